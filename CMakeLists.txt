@@ -1,0 +1,45 @@
+# SPDX-License-Identifier: Apache-2.0
+# followd: a person-following robot daemon for ARM64 boards.
+cmake_minimum_required(VERSION 3.25)
+project(followd VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FOLLOWD_BUILD_TESTS "Build the test suite" ON)
+option(FOLLOWD_BUILD_BENCH "Build the benchmarks" ON)
+option(FOLLOWD_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(FOLLOWD_STATIC "Link followd statically" OFF)
+set(FOLLOWD_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thread'")
+
+if(FOLLOWD_SANITIZE)
+  list(JOIN FOLLOWD_SANITIZE "," _san)
+  add_compile_options(-fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${_san})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp 0.7 REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc calib3d aruco imgcodecs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
+
+# Revision and build facts for `followd --version`.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE FOLLOWD_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FOLLOWD_GIT_REVISION)
+  set(FOLLOWD_GIT_REVISION "unknown")
+endif()
+
+set(FOLLOWD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Werror)
+
+include(CTest)
+add_subdirectory(src)
+if(FOLLOWD_BUILD_TESTS AND BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+
+install(TARGETS followd RUNTIME DESTINATION bin)

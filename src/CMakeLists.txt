@@ -1,0 +1,34 @@
+# SPDX-License-Identifier: Apache-2.0
+# One static library per layer; the binary and every test link them, so nothing is compiled twice.
+
+function(followd_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(followd_${name} STATIC ${L_SOURCES})
+  target_include_directories(followd_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(followd_${name} PRIVATE ${FOLLOWD_WARNINGS})
+  target_link_libraries(followd_${name} PUBLIC ${L_DEPS})
+endfunction()
+
+if(FOLLOWD_STATIC)
+  set(FOLLOWD_STATIC_BOOL true)
+else()
+  set(FOLLOWD_STATIC_BOOL false)
+endif()
+configure_file(core/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
+
+followd_layer(core
+  SOURCES core/result.cpp core/log.cpp core/config.cpp core/config_schema.cpp core/atomic_file.cpp
+  DEPS Eigen3::Eigen yaml-cpp Threads::Threads)
+target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+followd_layer(app
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_stubs_tmp.cpp
+  DEPS followd_core ${OpenCV_LIBS})
+target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+add_executable(followd app/main.cpp)
+target_compile_options(followd PRIVATE ${FOLLOWD_WARNINGS})
+target_link_libraries(followd PRIVATE followd_app)
+if(FOLLOWD_STATIC)
+  target_link_options(followd PRIVATE -static)
+endif()

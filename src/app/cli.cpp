@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: Apache-2.0
+// Parses the command line and dispatches to the subcommands.
+#include "app/cli.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <string_view>
+
+#include "core/log.hpp"
+
+namespace followd::app {
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(const Args&);
+  const char* summary;
+  const char* usage;
+};
+
+constexpr const char* kCommonHelp =
+    "Options for every command:\n"
+    "  --config FILE        config file (default /etc/followd/followd.yaml; drop-ins in FILE.d/*.yaml)\n"
+    "  --set KEY=VALUE      override one key (repeatable), e.g. --set follower.standoff_m=1.2\n"
+    "  --log-level SPEC     e.g. kobuki=debug,*=info\n"
+    "  --help               this text\n";
+
+const Command kCommands[] = {
+    {"run", cmd_run, "run the daemon (the default command)",
+     "followd run [--config FILE] [--set KEY=VALUE]... [--status-file FILE]\n"
+     "  Runs the daemon: cameras, detectors, tracker, follower, safety and the Kobuki, IMU and lidar drivers.\n"},
+    {"check-config", cmd_check_config, "check a config file and its drop-ins",
+     "followd check-config [FILE] [--set KEY=VALUE]...\n"
+     "  Exits 0 when the configuration is valid, 78 with one line per error otherwise.\n"},
+    {"print-config", cmd_print_config, "print the effective configuration as YAML",
+     "followd print-config [--config FILE] [--set KEY=VALUE]... [--annotated]\n"
+     "  Prints the configuration after layering defaults < FILE < FILE.d/*.yaml < --set.\n"
+     "  --annotated adds each key's doc, unit and range (this is config/followd.sample.yaml).\n"},
+    {"kobuki-sim", cmd_kobuki_sim, "run the Kobuki simulator on a pseudo-terminal",
+     "followd kobuki-sim --link PATH [--rate-hz HZ]\n"
+     "  Creates a pseudo-terminal that speaks the Kobuki protocol, links PATH to it, prints PATH and runs\n"
+     "  until SIGINT or SIGTERM.\n"},
+};
+
+void print_help() {
+  std::printf("followd: a person-following robot daemon\n\nUsage: followd [COMMAND] [OPTIONS]\n\nCommands:\n");
+  for (const Command& c : kCommands) std::printf("  %-14s %s\n", c.name, c.summary);
+  std::printf("\n%s  --version            print version and build facts\n", kCommonHelp);
+}
+
+const Command* find_command(std::string_view name) {
+  for (const Command& c : kCommands) {
+    if (name == c.name) return &c;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+int run_main(int argc, char** argv) {
+  Args args;
+  std::vector<std::string> words(argv + 1, argv + argc);
+  std::size_t i = 0;
+  if (!words.empty() && !words[0].starts_with("-")) {
+    args.command = words[0];
+    i = 1;
+  }
+  bool help = false;
+  for (; i < words.size(); ++i) {
+    const std::string& w = words[i];
+    auto take_value = [&](const char* option, std::string& out) -> bool {
+      if (w.starts_with(std::string(option) + "=")) {
+        out = w.substr(std::strlen(option) + 1);
+        return true;
+      }
+      if (i + 1 >= words.size()) {
+        std::fprintf(stderr, "followd: %s needs a value\n", option);
+        return false;
+      }
+      out = words[++i];
+      return true;
+    };
+    if (w == "--version") {
+      print_version();
+      return kExitOk;
+    } else if (w == "--help" || w == "-h") {
+      help = true;
+    } else if (w == "--config" || w.starts_with("--config=")) {
+      if (!take_value("--config", args.common.config_path)) return kExitUsage;
+      args.common.config_given = true;
+    } else if (w == "--set" || w.starts_with("--set=")) {
+      std::string v;
+      if (!take_value("--set", v)) return kExitUsage;
+      args.common.overrides.push_back(v);
+    } else if (w == "--log-level" || w.starts_with("--log-level=")) {
+      if (!take_value("--log-level", args.common.log_level)) return kExitUsage;
+    } else {
+      args.rest.push_back(w);
+    }
+  }
+  if (args.command.empty()) {
+    if (help) {
+      print_help();
+      return kExitOk;
+    }
+    args.command = "run";
+  }
+  const Command* command = find_command(args.command);
+  if (command == nullptr) {
+    std::fprintf(stderr, "followd: unknown command '%s' (try followd --help)\n", args.command.c_str());
+    return kExitUsage;
+  }
+  if (help) {
+    std::printf("%s\n%s", command->usage, kCommonHelp);
+    return kExitOk;
+  }
+  if (!args.common.log_level.empty()) {
+    if (auto st = log_sink().set_levels(args.common.log_level); !st) {
+      std::fprintf(stderr, "followd: %s\n", st.error().message.c_str());
+      return kExitUsage;
+    }
+  }
+  return command->run(args);
+}
+
+}  // namespace followd::app

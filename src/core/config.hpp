@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: Apache-2.0
+// The daemon's configuration: typed values, the one schema that defines every key, and layered loading.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace followd {
+
+/// Which implementation stands behind a device seam: a Linux device path, the simulated device, or none.
+struct DeviceChoice {
+  std::string value;  // "/dev/...", "sim" or "disabled"
+  bool is_sim() const { return value == "sim"; }
+  bool is_disabled() const { return value == "disabled"; }
+  bool is_path() const { return !value.empty() && value.front() == '/'; }
+};
+
+struct CameraConfig {
+  DeviceChoice device;
+  std::int64_t width_px = 640;
+  std::int64_t height_px = 480;
+  double fps_hz = 30.0;
+  std::string pixel_format = "mjpeg";
+  std::int64_t buffers = 2;
+  std::int64_t exposure = -1;  // V4L2 exposure_time_absolute (100 µs units); -1 leaves the driver's value
+  std::int64_t gain = -1;
+  double stall_timeout_s = 1.0;
+  std::string camera_info;  // path of a ROS camera_info YAML; empty = built-in model of the simulated lens
+  double x_m = 0, y_m = 0, z_m = 0, roll_rad = 0, pitch_rad = 0, yaw_rad = 0;  // camera body in base frame
+  bool mapping_enabled = false;
+  std::vector<double> mapping_bearing;  // Euclidean bearing = c0 + c1·b + c2·b², b = fisheye bearing [rad]
+  std::vector<double> mapping_range;    // Euclidean range = c0 + c1·r + c2·r², r = fisheye range [m]
+};
+
+struct KobukiConfig {
+  DeviceChoice device;
+  double command_timeout_s = 0.2;
+  double link_timeout_s = 0.1;
+  double reconnect_backoff_max_s = 2.0;
+  std::int64_t firmware_major = 1;
+  bool use_gyro_heading = true;
+  double battery_capacity_v = 16.5;
+  double battery_low_v = 14.0;
+  double battery_dangerous_v = 13.2;
+};
+
+struct ImuConfig {
+  DeviceChoice device;
+  std::int64_t address = 0x28;
+  std::string mode = "imu";
+  std::string placement = "P1";
+  double rate_hz = 100.0;
+  std::int64_t max_failures = 5;
+};
+
+struct LidarConfig {
+  DeviceChoice device;
+  std::int64_t address = 0x62;
+  std::int64_t preset = 0;
+  std::int64_t bias_correction_interval = 0;
+  double rate_hz = 100.0;
+  double timeout_s = 0.02;
+  std::int64_t max_failures = 5;
+};
+
+struct BeaconConfig {
+  double width_m = 0.06;
+  double height_m = 0.05;
+  std::int64_t threshold = 200;
+  double max_side_difference_px = 8.0;
+  double max_blob_radius_px = 12.0;
+  double max_side_px = 200.0;
+  double min_side_px = 3.0;
+  std::int64_t side_midpoint_max = 120;
+  std::int64_t centre_max = 120;
+  double newton_tolerance = 1e-10;
+  std::int64_t newton_max_iterations = 30;
+  double roi_margin_px = 40.0;
+};
+
+struct ArucoConfig {
+  std::string dictionary = "DICT_4X4_50";
+  std::int64_t marker_id = 7;
+  double marker_length_m = 0.15;
+  bool aruco3 = false;
+  double roi_margin_px = 60.0;
+};
+
+struct TrackerConfig {
+  std::int64_t particles = 400;
+  std::int64_t seed = 0;
+  double position_noise_mps = 0.3;
+  double velocity_noise_mps2 = 1.0;
+  double range_sigma_m = 0.10;
+  double bearing_sigma_rad = 0.05;
+  double lidar_sigma_m = 0.05;
+  double lost_after_s = 1.0;
+  double max_position_sigma_m = 1.0;
+  double gate_m = 1.0;
+  std::int64_t confirm_observations = 3;
+  double resample_threshold = 0.5;
+};
+
+struct FollowerConfig {
+  double standoff_m = 1.0;
+  double deadband_m = 0.10;
+  double deadband_bearing_rad = 0.10;
+  double kp_range = 1.0, ki_range = 0.05, kd_range = 0.1;
+  double kp_bearing = 2.0, ki_bearing = 0.0, kd_bearing = 0.1;
+  double integral_limit = 0.5;
+  double max_speed_mps = 0.7;
+  double max_accel_mps2 = 0.5;
+  double max_decel_mps2 = 1.0;
+  double max_jerk_mps3 = 5.0;
+  double max_yaw_rate_radps = 2.0;
+  double max_yaw_accel_radps2 = 3.5;
+  bool allow_reverse = false;
+  double rotate_in_place_rad = 1.2;
+  double search_delay_s = 0.3;
+  double search_max_s = 6.0;
+  double search_max_angle_rad = 3.5;
+  double search_yaw_rate_radps = 0.8;
+};
+
+struct SafetyConfig {
+  double min_clearance_m = 0.35;
+  double detection_timeout_s = 0.5;
+  double contact_hold_s = 1.0;
+  std::int64_t max_overrun_ticks = 5;
+  double imu_timeout_s = 0.5;
+  double camera_timeout_s = 1.0;
+};
+
+struct ControlConfig {
+  double rate_hz = 50.0;
+  std::int64_t realtime_priority = 0;
+  std::int64_t cpu = -1;
+  bool mlockall = false;
+};
+
+struct Config {
+  Config();
+  std::int64_t version = 1;
+  std::string log_level = "*=info";
+  std::string state_dir = "/var/lib/followd";
+  std::string status_file;
+  std::string detector = "ir";
+  ControlConfig control;
+  KobukiConfig kobuki;
+  ImuConfig imu;
+  LidarConfig lidar;
+  CameraConfig front_camera;
+  CameraConfig rear_camera;
+  BeaconConfig beacon;
+  ArucoConfig aruco;
+  TrackerConfig tracker;
+  FollowerConfig follower;
+  SafetyConfig safety;
+};
+
+using ConfigValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;
+
+enum class ValueKind { kBool, kInt, kDouble, kString, kDoubleList };
+
+/// One key of the schema: its path, type, unit, range, default and doc, and where it lives in Config.
+struct KeySpec {
+  std::string path;
+  ValueKind kind = ValueKind::kDouble;
+  std::string unit;
+  double min = 0, max = 0;            // inclusive range for numbers; list length for lists
+  std::vector<std::string> choices;   // allowed strings (empty = any, subject to `check`)
+  std::string doc;
+  ConfigValue default_value;
+  bool tunable = false;               // applied by SIGHUP while running
+  std::function<std::string(const std::string&)> check;  // extra string check; returns an error or ""
+  std::function<void(Config&, const ConfigValue&)> set;
+  std::function<ConfigValue(const Config&)> get;
+};
+
+const std::vector<KeySpec>& config_schema();
+const KeySpec* find_key(const std::string& path);
+
+/// An error that names FILE:LINE:COLUMN, the key path and what is wrong.
+struct ConfigError {
+  std::string file;
+  int line = 0;    // 1-based; 0 = unknown
+  int column = 0;  // 1-based
+  std::string key;
+  std::string message;
+  std::string to_string() const;
+};
+
+/// Loads the layers: built-in defaults < FILE < FILE.d/*.yaml (name order) < --set key=value.
+class ConfigLoader {
+ public:
+  ConfigLoader();
+  /// Applies one YAML file. A missing file is an error unless `optional`.
+  void apply_file(const std::string& path, bool optional = false);
+  /// Applies FILE.d/*.yaml in name order, if that directory exists.
+  void apply_dropins(const std::string& path);
+  /// Applies "key.path=value"; the value is read as YAML. Errors name "--set:N:COLUMN" for the N-th override.
+  void apply_override(const std::string& assignment);
+  void apply_yaml_text(const std::string& text, const std::string& name);
+  /// Checks relations between keys; call after the last layer.
+  void finish();
+
+  const Config& config() const { return config_; }
+  const std::vector<ConfigError>& errors() const { return errors_; }
+  bool ok() const { return errors_.empty(); }
+  std::vector<std::string> files() const { return files_; }
+
+ private:
+  struct Origin {
+    std::string file;
+    int line = 0, column = 0;
+  };
+  void error(const Origin& at, const std::string& key, const std::string& message);
+  void error_at_key(const std::string& key, const std::string& message);
+  Config config_;
+  std::vector<ConfigError> errors_;
+  std::map<std::string, Origin> origins_;
+  std::vector<std::string> files_;
+  int override_count_ = 0;
+  friend struct ConfigWalker;
+};
+
+/// Builds the effective config: defaults, the file (and its drop-ins), then overrides.
+ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides, bool file_optional);
+
+/// The effective config as YAML; `annotated` adds each key's doc, unit, range and default as comments.
+std::string config_to_yaml(const Config& config, bool annotated);
+
+/// Copies the keys marked tunable from `from` into `to` (SIGHUP reload).
+void apply_tunables(const Config& from, Config& to);
+
+}  // namespace followd
