@@ -21,9 +21,22 @@ followd_layer(core
   DEPS Eigen3::Eigen yaml-cpp Threads::Threads)
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
+followd_layer(hal
+  SOURCES hal/serial_link.cpp
+  DEPS followd_core PkgConfig::LIBSERIAL)
+
+followd_layer(drivers
+  SOURCES drivers/kobuki/protocol.cpp drivers/kobuki/parser.cpp drivers/kobuki/diff_drive.cpp
+          drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp
+  DEPS followd_hal)
+
+followd_layer(sim
+  SOURCES sim/kobuki_sim.cpp sim/pty.cpp
+  DEPS followd_drivers)
+
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_stubs_tmp.cpp
-  DEPS followd_core ${OpenCV_LIBS})
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_stubs_tmp.cpp
+  DEPS followd_sim ${OpenCV_LIBS})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(followd app/main.cpp)

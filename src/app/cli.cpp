@@ -33,9 +33,10 @@ const Command kCommands[] = {
      "followd check-config [FILE] [--set KEY=VALUE]...\n"
      "  Exits 0 when the configuration is valid, 78 with one line per error otherwise.\n"},
     {"print-config", cmd_print_config, "print the effective configuration as YAML",
-     "followd print-config [--config FILE] [--set KEY=VALUE]... [--annotated]\n"
+     "followd print-config [--config FILE | --defaults] [--set KEY=VALUE]... [--annotated]\n"
      "  Prints the configuration after layering defaults < FILE < FILE.d/*.yaml < --set.\n"
-     "  --annotated adds each key's doc, unit and range (this is config/followd.sample.yaml).\n"},
+     "  --defaults ignores every file; --annotated adds each key's doc, unit and range\n"
+     "  (`followd print-config --defaults --annotated` is config/followd.sample.yaml).\n"},
     {"kobuki-sim", cmd_kobuki_sim, "run the Kobuki simulator on a pseudo-terminal",
      "followd kobuki-sim --link PATH [--rate-hz HZ]\n"
      "  Creates a pseudo-terminal that speaks the Kobuki protocol, links PATH to it, prints PATH and runs\n"

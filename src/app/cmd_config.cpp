@@ -40,15 +40,19 @@ int cmd_check_config(const Args& args) {
 
 int cmd_print_config(const Args& args) {
   bool annotated = false;
+  bool defaults = false;
   for (const std::string& w : args.rest) {
     if (w == "--annotated") {
       annotated = true;
+    } else if (w == "--defaults") {
+      defaults = true;
     } else {
       std::fprintf(stderr, "followd print-config: unknown argument '%s'\n", w.c_str());
       return kExitUsage;
     }
   }
-  const ConfigLoader loader = load_from_args(args.common);
+  const ConfigLoader loader =
+      defaults ? load_config("", args.common.overrides, true) : load_from_args(args.common);
   if (!report_config_errors(loader)) return kExitConfig;
   if (annotated) {
     std::printf(

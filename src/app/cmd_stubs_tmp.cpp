@@ -1,2 +1,2 @@
 #include "app/cli.hpp"
-namespace followd::app { int cmd_kobuki_sim(const Args&) { return 1; } int cmd_run(const Args&) { return 1; } }
+namespace followd::app { int cmd_run(const Args&) { return 1; } }

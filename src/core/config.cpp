@@ -18,6 +18,11 @@
 namespace followd {
 namespace {
 
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -53,10 +58,6 @@ bool is_section(const std::string& path) {
                      [&](const KeySpec& k) { return k.path.starts_with(prefix); });
 }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 const char* node_kind(const YAML::Node& node) {
   switch (node.Type()) {
@@ -68,10 +69,19 @@ const char* node_kind(const YAML::Node& node) {
 }
 
 std::string format_number(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back exactly
+  return ec == std::errc{} ? std::string(buf, end) : std::string("?");
+}
+
+bool is_non_finite_literal(const std::string& text) {
+  const std::string s = lower(text);
+  return s == ".nan" || s == "nan" || s == ".inf" || s == "+.inf" || s == "-.inf" || s == "inf" || s == "-inf";
+}
+
+std::string got_text(const YAML::Node& value, bool quoted) {
+  if (!value.IsScalar()) return node_kind(value);
+  return std::string(quoted ? "a quoted string '" : "'") + value.Scalar() + "'";
 }
 
 std::string range_text(const KeySpec& k) {
@@ -194,8 +204,7 @@ struct ConfigWalker {
       case ValueKind::kInt: {
         std::int64_t v = 0;
         if (!value.IsScalar() || quoted || !parse_int(value.Scalar(), v)) {
-          why = "expected an integer in " + range_text(spec) + ", got " +
-                (value.IsScalar() ? "'" + value.Scalar() + "'" : std::string(node_kind(value)));
+          why = "expected an integer in " + range_text(spec) + ", got " + got_text(value, quoted);
           return false;
         }
         if (static_cast<double>(v) < spec.min || static_cast<double>(v) > spec.max) {
@@ -207,9 +216,12 @@ struct ConfigWalker {
       }
       case ValueKind::kDouble: {
         double v = 0;
+        if (value.IsScalar() && !quoted && is_non_finite_literal(value.Scalar())) {
+          why = "value must be finite, got '" + value.Scalar() + "'";
+          return false;
+        }
         if (!value.IsScalar() || quoted || !parse_double(value.Scalar(), v)) {
-          why = "expected a number in " + range_text(spec) + ", got " +
-                (value.IsScalar() ? "'" + value.Scalar() + "'" : std::string(node_kind(value)));
+          why = "expected a number in " + range_text(spec) + ", got " + got_text(value, quoted);
           return false;
         }
         if (!std::isfinite(v)) {

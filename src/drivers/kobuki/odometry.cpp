@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: Apache-2.0
+// Wheel odometry from the Kobuki's encoders (hardware.md 1.7).
+#include "drivers/kobuki/odometry.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "drivers/kobuki/diff_drive.hpp"
+
+namespace followd::kobuki {
+
+double wrap_angle(double a) {
+  if (!std::isfinite(a)) return 0.0;
+  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
+  if (a < 0) a += 2.0 * std::numbers::pi;
+  return a - std::numbers::pi;
+}
+
+namespace {
+std::int16_t delta16(std::uint16_t now, std::uint16_t last) {
+  return static_cast<std::int16_t>(static_cast<std::uint16_t>(now - last));
+}
+double gyro_angle_rad(const Inertial& in) {
+  return static_cast<double>(in.angle_cdeg) / 100.0 * std::numbers::pi / 180.0;
+}
+}  // namespace
+
+void Odometry::reset() {
+  state_ = {};
+  seeded_ = false;
+}
+
+void Odometry::update(const BasicSensorData& basic, const Inertial* inertial) {
+  if (!seeded_) {
+    last_left_ = basic.left_encoder;
+    last_right_ = basic.right_encoder;
+    last_timestamp_ = basic.timestamp_ms;
+    if (inertial != nullptr) gyro_offset_rad_ = gyro_angle_rad(*inertial) - state_.pose.yaw_rad;
+    seeded_ = true;
+    state_.v_mps = state_.w_radps = 0;
+    return;
+  }
+  const double dl = kTickToRad * delta16(basic.left_encoder, last_left_);
+  const double dr = kTickToRad * delta16(basic.right_encoder, last_right_);
+  const double dt_s = static_cast<double>(static_cast<std::uint16_t>(basic.timestamp_ms - last_timestamp_)) / 1000.0;
+  last_left_ = basic.left_encoder;
+  last_right_ = basic.right_encoder;
+  last_timestamp_ = basic.timestamp_ms;
+  state_.left_wheel_rad += dl;
+  state_.right_wheel_rad += dr;
+
+  const double ds = kWheelRadiusM * (dl + dr) / 2.0;
+  const double dpsi = wrap_angle(kWheelRadiusM * (dr - dl) / kWheelbaseM);
+  Pose2d& p = state_.pose;
+  p.x_m += std::cos(p.yaw_rad) * ds;
+  p.y_m += std::sin(p.yaw_rad) * ds;
+  p.yaw_rad = wrap_angle(p.yaw_rad + dpsi);
+  if (dt_s > 0) {
+    state_.v_mps = ds / dt_s;
+    state_.w_radps = dpsi / dt_s;
+  }
+  if (use_gyro_ && inertial != nullptr) {
+    p.yaw_rad = wrap_angle(gyro_angle_rad(*inertial) - gyro_offset_rad_);
+    state_.w_radps = static_cast<double>(inertial->angle_rate_cdegps) / 100.0 * std::numbers::pi / 180.0;
+  }
+}
+
+}  // namespace followd::kobuki

@@ -1,0 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
+followd_test(component_kobuki_test
+  SOURCES kobuki_driver_test.cpp
+  LIBS followd_sim LABELS "component;concurrency")

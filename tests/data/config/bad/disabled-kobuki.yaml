@@ -1,0 +1,4 @@
+# expect: 4:11 kobuki.device cannot be disabled
+version: 1
+kobuki:
+  device: disabled

@@ -1,0 +1,3 @@
+# expect: 1:1 version missing
+control:
+  rate_hz: 50

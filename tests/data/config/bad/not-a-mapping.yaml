@@ -1,0 +1,3 @@
+# expect: 2:1 - expected a mapping at the top level
+- version
+- 1

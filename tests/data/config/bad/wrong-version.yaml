@@ -1,0 +1,2 @@
+# expect: 2:10 version unsupported version
+version: 2

@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: Apache-2.0
+// Odometry: wrap-safe encoder and timestamp deltas, the reference kinematics, gyro heading and reseeding.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "drivers/kobuki/diff_drive.hpp"
+#include "drivers/kobuki/odometry.hpp"
+
+namespace followd::kobuki {
+namespace {
+
+BasicSensorData sample(std::uint16_t t_ms, std::uint16_t left, std::uint16_t right) {
+  BasicSensorData b;
+  b.timestamp_ms = t_ms;
+  b.left_encoder = left;
+  b.right_encoder = right;
+  return b;
+}
+
+TEST(KobukiOdometry, FirstSampleSeedsWithoutJump) {
+  Odometry o(false);
+  o.update(sample(100, 40000, 12345), nullptr);
+  EXPECT_EQ(o.state().pose.x_m, 0.0);
+  EXPECT_EQ(o.state().pose.yaw_rad, 0.0);
+}
+
+TEST(KobukiOdometry, StraightAcrossTheEncoderWrap) {
+  Odometry o(false);
+  o.update(sample(65530, 65530, 65530), nullptr);
+  o.update(sample(14, 4, 4), nullptr);  // +10 ticks each, timestamp wrapped: dt = 20 ms
+  const double ds = 10 * kTickToRad * kWheelRadiusM;
+  EXPECT_NEAR(o.state().pose.x_m, ds, 1e-12);
+  EXPECT_NEAR(o.state().v_mps, ds / 0.020, 1e-9);
+  EXPECT_NEAR(o.state().pose.yaw_rad, 0.0, 1e-12);
+  o.update(sample(34, 65534, 65534), nullptr);  // −6 ticks: backwards across the wrap
+  EXPECT_NEAR(o.state().pose.x_m, 4 * kTickToRad * kWheelRadiusM, 1e-12);
+}
+
+TEST(KobukiOdometry, RotationInPlace) {
+  Odometry o(false);
+  o.update(sample(0, 1000, 1000), nullptr);
+  // a quarter turn: Δψ = r (dR − dL) / b = π/2 with dR = −dL
+  const double ticks = (std::numbers::pi / 2) * kWheelbaseM / (2 * kWheelRadiusM * kTickToRad);
+  const auto t = static_cast<std::uint16_t>(std::lround(ticks));
+  o.update(sample(20, static_cast<std::uint16_t>(1000 - t), static_cast<std::uint16_t>(1000 + t)), nullptr);
+  EXPECT_NEAR(o.state().pose.yaw_rad, std::numbers::pi / 2, 0.002);
+  EXPECT_NEAR(o.state().pose.x_m, 0.0, 1e-12);
+}
+
+TEST(KobukiOdometry, GyroHeadingOverridesWheels) {
+  Odometry o(true);
+  Inertial in{9000, 0};  // the first reading is the zero heading
+  o.update(sample(0, 0, 0), &in);
+  in = {9000 + 4500, 1000};
+  o.update(sample(20, 0, 0), &in);
+  EXPECT_NEAR(o.state().pose.yaw_rad, std::numbers::pi / 4, 1e-9);
+  EXPECT_NEAR(o.state().w_radps, 10.0 * std::numbers::pi / 180.0, 1e-9);
+}
+
+TEST(KobukiOdometry, ReseedKeepsThePoseAcrossAGap) {
+  Odometry o(true);
+  Inertial in{0, 0};
+  o.update(sample(0, 0, 0), &in);
+  o.update(sample(20, 100, 100), &in);
+  const Pose2d before = o.state().pose;
+  o.reseed();
+  in = {12000, 0};                      // the base turned and moved while the link was down
+  o.update(sample(5000, 30000, 20000), &in);
+  EXPECT_DOUBLE_EQ(o.state().pose.x_m, before.x_m);
+  EXPECT_DOUBLE_EQ(o.state().pose.yaw_rad, before.yaw_rad);
+  o.update(sample(5020, 30010, 30010 - 10000), &in);
+  EXPECT_NEAR(o.state().pose.yaw_rad, before.yaw_rad, 1e-9);  // heading continues from where it was
+}
+
+TEST(KobukiOdometry, WrapAngle) {
+  EXPECT_NEAR(std::abs(wrap_angle(3 * std::numbers::pi)), std::numbers::pi, 1e-9);
+  EXPECT_NEAR(std::abs(wrap_angle(-3 * std::numbers::pi)), std::numbers::pi, 1e-9);
+  EXPECT_NEAR(wrap_angle(0.5), 0.5, 1e-12);
+  EXPECT_EQ(wrap_angle(std::nan("")), 0.0);
+}
+
+}  // namespace
+}  // namespace followd::kobuki
