@@ -35,6 +35,11 @@ if(NOT FOLLOWD_GIT_REVISION)
 endif()
 
 set(FOLLOWD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Werror)
+if(FOLLOWD_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false maybe-uninitialized warnings inside libstdc++'s <regex> under sanitizer
+  # instrumentation (GCC bug 105562); the plain builds keep the warning.
+  list(APPEND FOLLOWD_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 include(CTest)
 add_subdirectory(src)

@@ -30,9 +30,17 @@ followd_layer(drivers
           drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp
   DEPS followd_hal)
 
+followd_layer(tracking
+  SOURCES tracking/particle_filter.cpp
+  DEPS followd_core)
+
+followd_layer(control
+  SOURCES control/follower.cpp control/safety.cpp control/limits.cpp
+  DEPS followd_core)
+
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp
-  DEPS followd_drivers)
+  DEPS followd_drivers followd_tracking followd_control)
 
 followd_layer(app
   SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_stubs_tmp.cpp

@@ -28,7 +28,8 @@ constexpr const char* kCommonHelp =
 const Command kCommands[] = {
     {"run", cmd_run, "run the daemon (the default command)",
      "followd run [--config FILE] [--set KEY=VALUE]... [--status-file FILE]\n"
-     "  Runs the daemon: cameras, detectors, tracker, follower, safety and the Kobuki, IMU and lidar drivers.\n"},
+     "  Runs the daemon: cameras, detectors, tracker, follower, safety and the Kobuki, IMU and lidar "
+     "drivers.\n"},
     {"check-config", cmd_check_config, "check a config file and its drop-ins",
      "followd check-config [FILE] [--set KEY=VALUE]...\n"
      "  Exits 0 when the configuration is valid, 78 with one line per error otherwise.\n"},
@@ -44,7 +45,8 @@ const Command kCommands[] = {
 };
 
 void print_help() {
-  std::printf("followd: a person-following robot daemon\n\nUsage: followd [COMMAND] [OPTIONS]\n\nCommands:\n");
+  std::printf(
+      "followd: a person-following robot daemon\n\nUsage: followd [COMMAND] [OPTIONS]\n\nCommands:\n");
   for (const Command& c : kCommands) std::printf("  %-14s %s\n", c.name, c.summary);
   std::printf("\n%s  --version            print version and build facts\n", kCommonHelp);
 }

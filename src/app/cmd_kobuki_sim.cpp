@@ -25,7 +25,8 @@ int cmd_kobuki_sim(const Args& args) {
         return kExitUsage;
       }
     } else {
-      std::fprintf(stderr, "followd kobuki-sim: unexpected argument '%s' (usage: followd kobuki-sim --link PATH)\n",
+      std::fprintf(stderr,
+                   "followd kobuki-sim: unexpected argument '%s' (usage: followd kobuki-sim --link PATH)\n",
                    w.c_str());
       return kExitUsage;
     }

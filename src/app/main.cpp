@@ -2,4 +2,6 @@
 // Entry point of the followd binary.
 #include "app/cli.hpp"
 
-int main(int argc, char** argv) { return followd::app::run_main(argc, argv); }
+int main(int argc, char** argv) {
+  return followd::app::run_main(argc, argv);
+}

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Termination and reload signals taken synchronously with sigtimedwait, so no handler runs on a random thread.
+// Termination and reload signals taken synchronously with sigtimedwait, so no handler runs on a random
+// thread.
 #pragma once
 
 namespace followd::app {

@@ -11,8 +11,8 @@ namespace followd::app {
 
 void print_version() {
   std::printf("followd %s (git %s)\n", build::kVersion, build::kGitRevision);
-  std::printf("build: %s, %s, %s\n", build::kBuildType[0] ? build::kBuildType : "unspecified", build::kTargetArch,
-              build::kStatic ? "static" : "dynamic");
+  std::printf("build: %s, %s, %s\n", build::kBuildType[0] ? build::kBuildType : "unspecified",
+              build::kTargetArch, build::kStatic ? "static" : "dynamic");
   std::printf("opencv %s, eigen %d.%d.%d, yaml-cpp %s, libserial %s\n", CV_VERSION, EIGEN_WORLD_VERSION,
               EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, build::kYamlCppVersion, build::kLibSerialVersion);
 }

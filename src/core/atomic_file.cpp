@@ -78,7 +78,8 @@ Result<std::string> read_file(const std::string& path, std::size_t max_bytes) {
     out.append(buf, static_cast<std::size_t>(n));
     if (out.size() > max_bytes) {
       ::close(fd);
-      return make_error(Errc::kInvalidArgument, path + " is larger than " + std::to_string(max_bytes) + " bytes");
+      return make_error(Errc::kInvalidArgument,
+                        path + " is larger than " + std::to_string(max_bytes) + " bytes");
     }
   }
   ::close(fd);

@@ -10,6 +10,7 @@
 namespace followd {
 
 [[nodiscard]] Status write_file_atomically(const std::string& path, std::string_view content);
-[[nodiscard]] Result<std::string> read_file(const std::string& path, std::size_t max_bytes = 16 * 1024 * 1024);
+[[nodiscard]] Result<std::string> read_file(const std::string& path,
+                                            std::size_t max_bytes = 16 * 1024 * 1024);
 
 }  // namespace followd

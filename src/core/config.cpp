@@ -19,7 +19,8 @@ namespace followd {
 namespace {
 
 std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
@@ -58,13 +59,16 @@ bool is_section(const std::string& path) {
                      [&](const KeySpec& k) { return k.path.starts_with(prefix); });
 }
 
-
 const char* node_kind(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a sequence";
-    case YAML::NodeType::Null: return "nothing";
-    default: return "a scalar";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Null:
+      return "nothing";
+    default:
+      return "a scalar";
   }
 }
 
@@ -76,7 +80,8 @@ std::string format_number(double v) {
 
 bool is_non_finite_literal(const std::string& text) {
   const std::string s = lower(text);
-  return s == ".nan" || s == "nan" || s == ".inf" || s == "+.inf" || s == "-.inf" || s == "inf" || s == "-inf";
+  return s == ".nan" || s == "nan" || s == ".inf" || s == "+.inf" || s == "-.inf" || s == "inf" ||
+         s == "-inf";
 }
 
 std::string got_text(const YAML::Node& value, bool quoted) {
@@ -142,9 +147,10 @@ struct ConfigWalker {
 
   void walk_map(const YAML::Node& map, const std::string& prefix) {
     std::map<std::string, int> seen;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      const YAML::Node& key_node = it->first;
-      const YAML::Node& value = it->second;
+    for (const auto& entry : map) {
+      // yaml-cpp's iterator hands out a temporary pair: copy the node handles out of it.
+      const YAML::Node key_node = entry.first;
+      const YAML::Node value = entry.second;
       if (!key_node.IsScalar()) {
         loader.error(origin(key_node), prefix, "keys must be plain names");
         continue;
@@ -160,7 +166,8 @@ struct ConfigWalker {
         assign(*spec, value, at);
       } else if (is_section(path)) {
         if (!value.IsMap()) {
-          loader.error(origin(value), path, std::string("expected a mapping of keys, got ") + node_kind(value));
+          loader.error(origin(value), path,
+                       std::string("expected a mapping of keys, got ") + node_kind(value));
           continue;
         }
         walk_map(value, path);
@@ -241,7 +248,8 @@ struct ConfigWalker {
           return false;
         }
         const std::string s = value.Scalar();
-        if (!spec.choices.empty() && std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
+        if (!spec.choices.empty() &&
+            std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
           why = "'" + s + "' is not one of:";
           for (const auto& c : spec.choices) why += " " + c;
           return false;
@@ -255,7 +263,8 @@ struct ConfigWalker {
       }
       case ValueKind::kDoubleList: {
         if (!value.IsSequence()) {
-          why = std::string("expected a list of ") + format_number(spec.min) + " numbers, got " + node_kind(value);
+          why = std::string("expected a list of ") + format_number(spec.min) + " numbers, got " +
+                node_kind(value);
           return false;
         }
         std::vector<double> list;
@@ -285,7 +294,8 @@ struct ConfigWalker {
       return;
     }
     if (!root.IsMap()) {
-      loader.error(origin(root), "", std::string("expected a mapping at the top level, got ") + node_kind(root));
+      loader.error(origin(root), "",
+                   std::string("expected a mapping at the top level, got ") + node_kind(root));
       return;
     }
     const YAML::Node version = root["version"];
@@ -379,7 +389,8 @@ void ConfigLoader::apply_override(const std::string& assignment) {
   const std::string key = assignment.substr(0, eq);
   const KeySpec* spec = find_key(key);
   if (spec == nullptr) {
-    error(at, key, (is_section(key) ? std::string("is a section, not a key") : "unknown key" + suggestion(key)));
+    error(at, key,
+          (is_section(key) ? std::string("is a section, not a key") : "unknown key" + suggestion(key)));
     return;
   }
   if (key == "version") {
@@ -407,21 +418,24 @@ void ConfigLoader::apply_override(const std::string& assignment) {
 void ConfigLoader::finish() {
   const FollowerConfig& f = config_.follower;
   if (f.deadband_m >= f.standoff_m) {
-    error_at_key("follower.deadband_m", "must be smaller than follower.standoff_m (" +
-                                            format_number(f.standoff_m) + " m)");
+    error_at_key("follower.deadband_m",
+                 "must be smaller than follower.standoff_m (" + format_number(f.standoff_m) + " m)");
   }
   if (config_.safety.min_clearance_m >= f.standoff_m) {
     error_at_key("safety.min_clearance_m", "must be smaller than follower.standoff_m (" +
-                                               format_number(f.standoff_m) + " m), or the robot never follows");
+                                               format_number(f.standoff_m) +
+                                               " m), or the robot never follows");
   }
   const KobukiConfig& k = config_.kobuki;
   if (!(k.battery_dangerous_v < k.battery_low_v && k.battery_low_v < k.battery_capacity_v)) {
     error_at_key("kobuki.battery_low_v", "battery levels must satisfy dangerous < low < capacity");
   }
-  for (const auto& [name, cam] : {std::pair{"front", &config_.front_camera}, std::pair{"rear", &config_.rear_camera}}) {
+  for (const auto& [name, cam] :
+       {std::pair{"front", &config_.front_camera}, std::pair{"rear", &config_.rear_camera}}) {
     if (cam->mapping_enabled && (cam->mapping_bearing.size() != 3 || cam->mapping_range.size() != 3)) {
-      error_at_key(std::string("cameras.") + name + ".mapping.enabled",
-                   "the mapping is enabled but mapping.bearing and mapping.range do not both have 3 coefficients");
+      error_at_key(
+          std::string("cameras.") + name + ".mapping.enabled",
+          "the mapping is enabled but mapping.bearing and mapping.range do not both have 3 coefficients");
     }
   }
   if (config_.front_camera.device.is_disabled() && config_.rear_camera.device.is_disabled()) {
@@ -432,7 +446,8 @@ void ConfigLoader::finish() {
   }
 }
 
-ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides, bool file_optional) {
+ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides,
+                         bool file_optional) {
   ConfigLoader loader;
   if (!file.empty()) {
     loader.apply_file(file, file_optional);
@@ -493,10 +508,16 @@ std::vector<std::string> split(const std::string& path) {
 std::string describe(const KeySpec& k) {
   std::string s = k.doc;
   switch (k.kind) {
-    case ValueKind::kBool: s += " (true/false)"; break;
+    case ValueKind::kBool:
+      s += " (true/false)";
+      break;
     case ValueKind::kInt:
-    case ValueKind::kDouble: s += " " + range_text(k); break;
-    case ValueKind::kDoubleList: s += " (3 numbers" + (k.unit.empty() ? "" : ", " + k.unit) + ", or [])"; break;
+    case ValueKind::kDouble:
+      s += " " + range_text(k);
+      break;
+    case ValueKind::kDoubleList:
+      s += " (3 numbers" + (k.unit.empty() ? "" : ", " + k.unit) + ", or [])";
+      break;
     case ValueKind::kString:
       if (!k.choices.empty()) {
         s += " (one of:";

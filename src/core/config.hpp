@@ -115,22 +115,25 @@ struct FollowerConfig {
   double integral_limit = 0.5;
   double max_speed_mps = 0.7;
   double max_accel_mps2 = 0.5;
-  double max_decel_mps2 = 1.0;
+  double max_decel_mps2 = 2.5;
   double max_jerk_mps3 = 5.0;
   double max_yaw_rate_radps = 2.0;
   double max_yaw_accel_radps2 = 3.5;
   bool allow_reverse = false;
   double rotate_in_place_rad = 1.2;
-  double search_delay_s = 0.3;
+  double search_delay_s = 1.0;
   double search_max_s = 6.0;
   double search_max_angle_rad = 3.5;
   double search_yaw_rate_radps = 0.8;
+  double velocity_feedforward = 1.0;
+  double target_timeout_s = 0.15;
 };
 
 struct SafetyConfig {
   double min_clearance_m = 0.35;
   double detection_timeout_s = 0.5;
   double contact_hold_s = 1.0;
+  double contact_memory_s = 3.0;
   std::int64_t max_overrun_ticks = 5;
   double imu_timeout_s = 0.5;
   double camera_timeout_s = 1.0;
@@ -172,11 +175,11 @@ struct KeySpec {
   std::string path;
   ValueKind kind = ValueKind::kDouble;
   std::string unit;
-  double min = 0, max = 0;            // inclusive range for numbers; list length for lists
-  std::vector<std::string> choices;   // allowed strings (empty = any, subject to `check`)
+  double min = 0, max = 0;           // inclusive range for numbers; list length for lists
+  std::vector<std::string> choices;  // allowed strings (empty = any, subject to `check`)
   std::string doc;
   ConfigValue default_value;
-  bool tunable = false;               // applied by SIGHUP while running
+  bool tunable = false;                                  // applied by SIGHUP while running
   std::function<std::string(const std::string&)> check;  // extra string check; returns an error or ""
   std::function<void(Config&, const ConfigValue&)> set;
   std::function<ConfigValue(const Config&)> get;
@@ -230,7 +233,8 @@ class ConfigLoader {
 };
 
 /// Builds the effective config: defaults, the file (and its drop-ins), then overrides.
-ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides, bool file_optional);
+ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides,
+                         bool file_optional);
 
 /// The effective config as YAML; `annotated` adds each key's doc, unit, range and default as comments.
 std::string config_to_yaml(const Config& config, bool annotated);

@@ -9,13 +9,27 @@
 namespace followd {
 namespace {
 
-void from_value(bool& out, const ConfigValue& v) { out = std::get<bool>(v); }
-void from_value(std::int64_t& out, const ConfigValue& v) { out = std::get<std::int64_t>(v); }
-void from_value(double& out, const ConfigValue& v) { out = std::get<double>(v); }
-void from_value(std::string& out, const ConfigValue& v) { out = std::get<std::string>(v); }
-void from_value(std::vector<double>& out, const ConfigValue& v) { out = std::get<std::vector<double>>(v); }
-void from_value(DeviceChoice& out, const ConfigValue& v) { out.value = std::get<std::string>(v); }
-ConfigValue to_value(const DeviceChoice& d) { return d.value; }
+void from_value(bool& out, const ConfigValue& v) {
+  out = std::get<bool>(v);
+}
+void from_value(std::int64_t& out, const ConfigValue& v) {
+  out = std::get<std::int64_t>(v);
+}
+void from_value(double& out, const ConfigValue& v) {
+  out = std::get<double>(v);
+}
+void from_value(std::string& out, const ConfigValue& v) {
+  out = std::get<std::string>(v);
+}
+void from_value(std::vector<double>& out, const ConfigValue& v) {
+  out = std::get<std::vector<double>>(v);
+}
+void from_value(DeviceChoice& out, const ConfigValue& v) {
+  out.value = std::get<std::string>(v);
+}
+ConfigValue to_value(const DeviceChoice& d) {
+  return d.value;
+}
 template <class T>
 ConfigValue to_value(const T& v) {
   return v;
@@ -67,8 +81,8 @@ struct Builder {
     k.check = [optional](const std::string& v) -> std::string {
       if (v == "sim" || v.starts_with("/")) return "";
       if (v == "disabled") return optional ? "" : "this device cannot be disabled (use a device path or sim)";
-      return "expected a device path starting with '/', 'sim'" + std::string(optional ? " or 'disabled'" : "") +
-             ", got '" + v + "'";
+      return "expected a device path starting with '/', 'sim'" +
+             std::string(optional ? " or 'disabled'" : "") + ", got '" + v + "'";
     };
     return k;
   }
@@ -81,10 +95,15 @@ std::string path_check(const std::string& v) {
 
 void add_camera(Builder& b, const std::string& name, CameraConfig Config::*cam) {
   const std::string p = "cameras." + name + ".";
-  auto ref = [cam](auto member) { return [cam, member](Config& c) -> auto& { return (c.*cam).*member; }; };
+  auto ref = [cam](auto member) {
+    return [ cam, member ](Config & c) -> auto& {
+      return (c.*cam).*member;
+    };
+  };
   b.device(p + "device", true, "V4L2 capture device (/dev/videoN or /dev/v4l/by-path/...), sim or disabled",
            ref(&CameraConfig::device));
-  b.add(p + "width_px", "px", 64, 4096, "requested frame width (the driver may adjust it)", ref(&CameraConfig::width_px));
+  b.add(p + "width_px", "px", 64, 4096, "requested frame width (the driver may adjust it)",
+        ref(&CameraConfig::width_px));
   b.add(p + "height_px", "px", 48, 4096, "requested frame height", ref(&CameraConfig::height_px));
   b.add(p + "fps_hz", "Hz", 1, 240, "requested frame rate", ref(&CameraConfig::fps_hz));
   b.choice(p + "pixel_format", {"mjpeg", "yuyv", "grey"}, "pixel format to negotiate",
@@ -103,193 +122,303 @@ void add_camera(Builder& b, const std::string& name, CameraConfig Config::*cam) 
   b.add(p + "z_m", "m", -5, 5, "camera position in the base frame, z up", ref(&CameraConfig::z_m));
   b.add(p + "roll_rad", "rad", -std::numbers::pi, std::numbers::pi, "camera body roll about base x",
         ref(&CameraConfig::roll_rad));
-  b.add(p + "pitch_rad", "rad", -std::numbers::pi / 2, std::numbers::pi / 2, "camera body pitch, positive down",
-        ref(&CameraConfig::pitch_rad));
+  b.add(p + "pitch_rad", "rad", -std::numbers::pi / 2, std::numbers::pi / 2,
+        "camera body pitch, positive down", ref(&CameraConfig::pitch_rad));
   b.add(p + "yaw_rad", "rad", -std::numbers::pi, std::numbers::pi, "camera body yaw; the rear camera has pi",
         ref(&CameraConfig::yaw_rad));
   b.add(p + "mapping.enabled", "", 0, 0, "apply the quadratic fisheye-to-Euclidean map",
         ref(&CameraConfig::mapping_enabled));
   b.add(p + "mapping.bearing", "rad", 3, 3, "[c0, c1, c2]: bearing = c0 + c1 b + c2 b^2",
         ref(&CameraConfig::mapping_bearing));
-  b.add(p + "mapping.range", "m", 3, 3, "[c0, c1, c2]: range = c0 + c1 r + c2 r^2", ref(&CameraConfig::mapping_range));
+  b.add(p + "mapping.range", "m", 3, 3, "[c0, c1, c2]: range = c0 + c1 r + c2 r^2",
+        ref(&CameraConfig::mapping_range));
 }
 
 std::vector<KeySpec> build_schema() {
   Builder b;
-  b.add("version", "", 1, 1, "configuration format version", [](Config& c) -> auto& { return c.version; });
-  b.text("log_level", "log levels per component, e.g. kobuki=debug,*=info",
-         [](Config& c) -> auto& { return c.log_level; });
-  b.text("state_dir", "calibration profiles and telemetry", [](Config& c) -> auto& { return c.state_dir; })
+  b.add(
+      "version", "", 1, 1, "configuration format version", [](Config & c) -> auto& { return c.version; });
+  b.text(
+      "log_level", "log levels per component, e.g. kobuki=debug,*=info",
+      [](Config & c) -> auto& { return c.log_level; });
+  b.text(
+       "state_dir", "calibration profiles and telemetry", [](Config & c) -> auto& { return c.state_dir; })
       .check = path_check;
-  b.text("status_file", "JSON status updated once a second; empty = none",
-         [](Config& c) -> auto& { return c.status_file; })
+  b.text(
+       "status_file", "JSON status updated once a second; empty = none",
+       [](Config & c) -> auto& { return c.status_file; })
       .check = path_check;
-  b.choice("detector", {"ir", "aruco"}, "which target the person wears: IR beacon or ArUco marker",
-           [](Config& c) -> auto& { return c.detector; });
+  b.choice(
+      "detector", {"ir", "aruco"}, "which target the person wears: IR beacon or ArUco marker",
+      [](Config & c) -> auto& { return c.detector; });
 
-  b.add("control.rate_hz", "Hz", 5, 500, "fixed control loop rate", [](Config& c) -> auto& { return c.control.rate_hz; });
-  b.add("control.realtime_priority", "", 0, 99, "SCHED_FIFO priority of the control thread; 0 = normal",
-        [](Config& c) -> auto& { return c.control.realtime_priority; });
-  b.add("control.cpu", "", -1, 255, "CPU the control thread is pinned to; -1 = any",
-        [](Config& c) -> auto& { return c.control.cpu; });
-  b.add("control.mlockall", "", 0, 0, "lock the process memory (needs LimitMEMLOCK)",
-        [](Config& c) -> auto& { return c.control.mlockall; });
+  b.add(
+      "control.rate_hz", "Hz", 5, 500, "fixed control loop rate",
+      [](Config & c) -> auto& { return c.control.rate_hz; });
+  b.add(
+      "control.realtime_priority", "", 0, 99, "SCHED_FIFO priority of the control thread; 0 = normal",
+      [](Config & c) -> auto& { return c.control.realtime_priority; });
+  b.add(
+      "control.cpu", "", -1, 255, "CPU the control thread is pinned to; -1 = any",
+      [](Config & c) -> auto& { return c.control.cpu; });
+  b.add(
+      "control.mlockall", "", 0, 0, "lock the process memory (needs LimitMEMLOCK)",
+      [](Config & c) -> auto& { return c.control.mlockall; });
 
-  b.device("kobuki.device", false, "Kobuki serial port or sim", [](Config& c) -> auto& { return c.kobuki.device; });
-  b.add("kobuki.command_timeout_s", "s", 0.02, 2, "no command from the loop for this long: the driver sends zero",
-        [](Config& c) -> auto& { return c.kobuki.command_timeout_s; });
-  b.add("kobuki.link_timeout_s", "s", 0.03, 2, "no valid packet for this long: link down",
-        [](Config& c) -> auto& { return c.kobuki.link_timeout_s; });
-  b.add("kobuki.reconnect_backoff_max_s", "s", 0.1, 60, "longest wait between reconnection attempts",
-        [](Config& c) -> auto& { return c.kobuki.reconnect_backoff_max_s; });
-  b.add("kobuki.firmware_major", "", 0, 255, "required firmware major version",
-        [](Config& c) -> auto& { return c.kobuki.firmware_major; });
-  b.add("kobuki.use_gyro_heading", "", 0, 0, "heading from the base's gyro instead of the wheels",
-        [](Config& c) -> auto& { return c.kobuki.use_gyro_heading; });
-  b.add("kobuki.battery_capacity_v", "V", 10, 20, "voltage of a full battery",
-        [](Config& c) -> auto& { return c.kobuki.battery_capacity_v; });
-  b.add("kobuki.battery_low_v", "V", 10, 20, "low battery warning",
-        [](Config& c) -> auto& { return c.kobuki.battery_low_v; });
-  b.add("kobuki.battery_dangerous_v", "V", 10, 20, "battery voltage at which the robot stops",
-        [](Config& c) -> auto& { return c.kobuki.battery_dangerous_v; });
+  b.device(
+      "kobuki.device", false, "Kobuki serial port or sim",
+      [](Config & c) -> auto& { return c.kobuki.device; });
+  b.add(
+      "kobuki.command_timeout_s", "s", 0.02, 2,
+      "no command from the loop for this long: the driver sends zero",
+      [](Config & c) -> auto& { return c.kobuki.command_timeout_s; });
+  b.add(
+      "kobuki.link_timeout_s", "s", 0.03, 2, "no valid packet for this long: link down",
+      [](Config & c) -> auto& { return c.kobuki.link_timeout_s; });
+  b.add(
+      "kobuki.reconnect_backoff_max_s", "s", 0.1, 60, "longest wait between reconnection attempts",
+      [](Config & c) -> auto& { return c.kobuki.reconnect_backoff_max_s; });
+  b.add(
+      "kobuki.firmware_major", "", 0, 255, "required firmware major version",
+      [](Config & c) -> auto& { return c.kobuki.firmware_major; });
+  b.add(
+      "kobuki.use_gyro_heading", "", 0, 0, "heading from the base's gyro instead of the wheels",
+      [](Config & c) -> auto& { return c.kobuki.use_gyro_heading; });
+  b.add(
+      "kobuki.battery_capacity_v", "V", 10, 20, "voltage of a full battery",
+      [](Config & c) -> auto& { return c.kobuki.battery_capacity_v; });
+  b.add(
+      "kobuki.battery_low_v", "V", 10, 20, "low battery warning",
+      [](Config & c) -> auto& { return c.kobuki.battery_low_v; });
+  b.add(
+      "kobuki.battery_dangerous_v", "V", 10, 20, "battery voltage at which the robot stops",
+      [](Config & c) -> auto& { return c.kobuki.battery_dangerous_v; });
 
-  b.device("imu.device", true, "I2C bus of the BNO055 (/dev/i2c-N), sim or disabled",
-           [](Config& c) -> auto& { return c.imu.device; });
-  b.add("imu.address", "", 0x08, 0x77, "7-bit I2C address (0x28 or 0x29)", [](Config& c) -> auto& { return c.imu.address; });
-  b.choice("imu.mode", {"imu", "ndof"}, "fusion mode: imu (no magnetometer) or ndof",
-           [](Config& c) -> auto& { return c.imu.mode; });
-  b.choice("imu.placement", {"P0", "P1", "P2", "P3", "P4", "P5", "P6", "P7"}, "axis remap placement preset",
-           [](Config& c) -> auto& { return c.imu.placement; });
-  b.add("imu.rate_hz", "Hz", 1, 200, "read rate", [](Config& c) -> auto& { return c.imu.rate_hz; });
-  b.add("imu.max_failures", "", 1, 1000, "failed reads in a row before re-initialising",
-        [](Config& c) -> auto& { return c.imu.max_failures; });
+  b.device(
+      "imu.device", true, "I2C bus of the BNO055 (/dev/i2c-N), sim or disabled",
+      [](Config & c) -> auto& { return c.imu.device; });
+  b.add(
+      "imu.address", "", 0x08, 0x77, "7-bit I2C address (0x28 or 0x29)",
+      [](Config & c) -> auto& { return c.imu.address; });
+  b.choice(
+      "imu.mode", {"imu", "ndof"}, "fusion mode: imu (no magnetometer) or ndof",
+      [](Config & c) -> auto& { return c.imu.mode; });
+  b.choice(
+      "imu.placement", {"P0", "P1", "P2", "P3", "P4", "P5", "P6", "P7"}, "axis remap placement preset",
+      [](Config & c) -> auto& { return c.imu.placement; });
+  b.add(
+      "imu.rate_hz", "Hz", 1, 200, "read rate", [](Config & c) -> auto& { return c.imu.rate_hz; });
+  b.add(
+      "imu.max_failures", "", 1, 1000, "failed reads in a row before re-initialising",
+      [](Config & c) -> auto& { return c.imu.max_failures; });
 
-  b.device("lidar.device", true, "I2C bus of the LIDAR-Lite v3HP, sim or disabled",
-           [](Config& c) -> auto& { return c.lidar.device; });
-  b.add("lidar.address", "", 0x08, 0x77, "7-bit I2C address", [](Config& c) -> auto& { return c.lidar.address; });
-  b.add("lidar.preset", "", 0, 6, "Garmin configuration 0..6 (0 = balanced default)",
-        [](Config& c) -> auto& { return c.lidar.preset; });
-  b.add("lidar.bias_correction_interval", "", 0, 10000, "one bias-corrected reading every N; 0 = never",
-        [](Config& c) -> auto& { return c.lidar.bias_correction_interval; });
-  b.add("lidar.rate_hz", "Hz", 1, 500, "measurement rate", [](Config& c) -> auto& { return c.lidar.rate_hz; });
-  b.add("lidar.timeout_s", "s", 0.001, 1, "longest wait for the busy flag to clear",
-        [](Config& c) -> auto& { return c.lidar.timeout_s; });
-  b.add("lidar.max_failures", "", 1, 1000, "failed readings in a row before re-initialising",
-        [](Config& c) -> auto& { return c.lidar.max_failures; });
+  b.device(
+      "lidar.device", true, "I2C bus of the LIDAR-Lite v3HP, sim or disabled",
+      [](Config & c) -> auto& { return c.lidar.device; });
+  b.add(
+      "lidar.address", "", 0x08, 0x77, "7-bit I2C address",
+      [](Config & c) -> auto& { return c.lidar.address; });
+  b.add(
+      "lidar.preset", "", 0, 6, "Garmin configuration 0..6 (0 = balanced default)",
+      [](Config & c) -> auto& { return c.lidar.preset; });
+  b.add(
+      "lidar.bias_correction_interval", "", 0, 10000, "one bias-corrected reading every N; 0 = never",
+      [](Config & c) -> auto& { return c.lidar.bias_correction_interval; });
+  b.add(
+      "lidar.rate_hz", "Hz", 1, 500, "measurement rate", [](Config & c) -> auto& { return c.lidar.rate_hz; });
+  b.add(
+      "lidar.timeout_s", "s", 0.001, 1, "longest wait for the busy flag to clear",
+      [](Config & c) -> auto& { return c.lidar.timeout_s; });
+  b.add(
+      "lidar.max_failures", "", 1, 1000, "failed readings in a row before re-initialising",
+      [](Config & c) -> auto& { return c.lidar.max_failures; });
 
   add_camera(b, "front", &Config::front_camera);
   add_camera(b, "rear", &Config::rear_camera);
 
   b.tunable = true;
-  b.add("beacon.width_m", "m", 0.01, 1, "distance between the two base LEDs", [](Config& c) -> auto& { return c.beacon.width_m; });
-  b.add("beacon.height_m", "m", 0.01, 1, "distance from the base to the apex LED",
-        [](Config& c) -> auto& { return c.beacon.height_m; });
-  b.add("beacon.threshold", "", 1, 255, "pixel value above which a pixel is an LED",
-        [](Config& c) -> auto& { return c.beacon.threshold; });
-  b.add("beacon.max_side_difference_px", "px", 0, 1000, "apex-to-base sides may differ by at most this",
-        [](Config& c) -> auto& { return c.beacon.max_side_difference_px; });
-  b.add("beacon.max_blob_radius_px", "px", 0.5, 200, "largest enclosing-circle radius of an LED blob",
-        [](Config& c) -> auto& { return c.beacon.max_blob_radius_px; });
-  b.add("beacon.max_side_px", "px", 1, 2000, "longest triangle side", [](Config& c) -> auto& { return c.beacon.max_side_px; });
-  b.add("beacon.min_side_px", "px", 0, 100, "shortest triangle side", [](Config& c) -> auto& { return c.beacon.min_side_px; });
-  b.add("beacon.side_midpoint_max", "", 0, 255, "pixel midway along each side must be at most this (black puck)",
-        [](Config& c) -> auto& { return c.beacon.side_midpoint_max; });
-  b.add("beacon.centre_max", "", 0, 255, "pixel at the triangle centre must be at most this (black puck)",
-        [](Config& c) -> auto& { return c.beacon.centre_max; });
-  b.add("beacon.newton_tolerance", "", 1e-16, 1e-2, "Newton stops when the step norm is below this",
-        [](Config& c) -> auto& { return c.beacon.newton_tolerance; });
-  b.add("beacon.newton_max_iterations", "", 1, 200, "Newton iteration cap",
-        [](Config& c) -> auto& { return c.beacon.newton_max_iterations; });
-  b.add("beacon.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted beacon",
-        [](Config& c) -> auto& { return c.beacon.roi_margin_px; });
+  b.add(
+      "beacon.width_m", "m", 0.01, 1, "distance between the two base LEDs",
+      [](Config & c) -> auto& { return c.beacon.width_m; });
+  b.add(
+      "beacon.height_m", "m", 0.01, 1, "distance from the base to the apex LED",
+      [](Config & c) -> auto& { return c.beacon.height_m; });
+  b.add(
+      "beacon.threshold", "", 1, 255, "pixel value above which a pixel is an LED",
+      [](Config & c) -> auto& { return c.beacon.threshold; });
+  b.add(
+      "beacon.max_side_difference_px", "px", 0, 1000, "apex-to-base sides may differ by at most this",
+      [](Config & c) -> auto& { return c.beacon.max_side_difference_px; });
+  b.add(
+      "beacon.max_blob_radius_px", "px", 0.5, 200, "largest enclosing-circle radius of an LED blob",
+      [](Config & c) -> auto& { return c.beacon.max_blob_radius_px; });
+  b.add(
+      "beacon.max_side_px", "px", 1, 2000, "longest triangle side",
+      [](Config & c) -> auto& { return c.beacon.max_side_px; });
+  b.add(
+      "beacon.min_side_px", "px", 0, 100, "shortest triangle side",
+      [](Config & c) -> auto& { return c.beacon.min_side_px; });
+  b.add(
+      "beacon.side_midpoint_max", "", 0, 255,
+      "pixel midway along each side must be at most this (black puck)",
+      [](Config & c) -> auto& { return c.beacon.side_midpoint_max; });
+  b.add(
+      "beacon.centre_max", "", 0, 255, "pixel at the triangle centre must be at most this (black puck)",
+      [](Config & c) -> auto& { return c.beacon.centre_max; });
+  b.add(
+      "beacon.newton_tolerance", "", 1e-16, 1e-2, "Newton stops when the step norm is below this",
+      [](Config & c) -> auto& { return c.beacon.newton_tolerance; });
+  b.add(
+      "beacon.newton_max_iterations", "", 1, 200, "Newton iteration cap",
+      [](Config & c) -> auto& { return c.beacon.newton_max_iterations; });
+  b.add(
+      "beacon.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted beacon",
+      [](Config & c) -> auto& { return c.beacon.roi_margin_px; });
 
   b.tunable = false;
-  b.choice("aruco.dictionary",
-           {"DICT_4X4_50", "DICT_4X4_100", "DICT_4X4_250", "DICT_4X4_1000", "DICT_5X5_50", "DICT_5X5_100",
-            "DICT_5X5_250", "DICT_5X5_1000", "DICT_6X6_50", "DICT_6X6_100", "DICT_6X6_250", "DICT_6X6_1000",
-            "DICT_7X7_50", "DICT_7X7_100", "DICT_7X7_250", "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL"},
-           "ArUco dictionary of the person's marker", [](Config& c) -> auto& { return c.aruco.dictionary; });
-  b.add("aruco.marker_id", "", 0, 1023, "id of the person's marker; other markers are ignored",
-        [](Config& c) -> auto& { return c.aruco.marker_id; });
-  b.add("aruco.marker_length_m", "m", 0.01, 2, "side of the marker's black square",
-        [](Config& c) -> auto& { return c.aruco.marker_length_m; });
-  b.add("aruco.aruco3", "", 0, 0, "ArUco3 detection (faster, loses small markers)",
-        [](Config& c) -> auto& { return c.aruco.aruco3; });
-  b.add("aruco.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted marker",
-        [](Config& c) -> auto& { return c.aruco.roi_margin_px; });
+  b.choice(
+      "aruco.dictionary",
+      {"DICT_4X4_50", "DICT_4X4_100", "DICT_4X4_250", "DICT_4X4_1000", "DICT_5X5_50", "DICT_5X5_100",
+       "DICT_5X5_250", "DICT_5X5_1000", "DICT_6X6_50", "DICT_6X6_100", "DICT_6X6_250", "DICT_6X6_1000",
+       "DICT_7X7_50", "DICT_7X7_100", "DICT_7X7_250", "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL"},
+      "ArUco dictionary of the person's marker", [](Config & c) -> auto& { return c.aruco.dictionary; });
+  b.add(
+      "aruco.marker_id", "", 0, 1023, "id of the person's marker; other markers are ignored",
+      [](Config & c) -> auto& { return c.aruco.marker_id; });
+  b.add(
+      "aruco.marker_length_m", "m", 0.01, 2, "side of the marker's black square",
+      [](Config & c) -> auto& { return c.aruco.marker_length_m; });
+  b.add(
+      "aruco.aruco3", "", 0, 0, "ArUco3 detection (faster, loses small markers)",
+      [](Config & c) -> auto& { return c.aruco.aruco3; });
+  b.add(
+      "aruco.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted marker",
+      [](Config & c) -> auto& { return c.aruco.roi_margin_px; });
 
-  b.add("tracker.particles", "", 16, 100000, "particle count", [](Config& c) -> auto& { return c.tracker.particles; });
-  b.add("tracker.seed", "", 0, 4294967295.0, "random seed; 0 = from the clock",
-        [](Config& c) -> auto& { return c.tracker.seed; });
+  b.add(
+      "tracker.particles", "", 16, 100000, "particle count",
+      [](Config & c) -> auto& { return c.tracker.particles; });
+  b.add(
+      "tracker.seed", "", 0, 4294967295.0, "random seed; 0 = from the clock",
+      [](Config & c) -> auto& { return c.tracker.seed; });
   b.tunable = true;
-  b.add("tracker.position_noise_mps", "m/s", 0, 10, "process noise of the target position per sqrt(s)",
-        [](Config& c) -> auto& { return c.tracker.position_noise_mps; });
-  b.add("tracker.velocity_noise_mps2", "m/s^2", 0, 20, "process noise of the target velocity per sqrt(s)",
-        [](Config& c) -> auto& { return c.tracker.velocity_noise_mps2; });
-  b.add("tracker.range_sigma_m", "m", 0.001, 5, "range measurement noise at 1 m (grows with range)",
-        [](Config& c) -> auto& { return c.tracker.range_sigma_m; });
-  b.add("tracker.bearing_sigma_rad", "rad", 0.001, 1, "bearing measurement noise",
-        [](Config& c) -> auto& { return c.tracker.bearing_sigma_rad; });
-  b.add("tracker.lidar_sigma_m", "m", 0.001, 1, "lidar range noise", [](Config& c) -> auto& { return c.tracker.lidar_sigma_m; });
-  b.add("tracker.lost_after_s", "s", 0.05, 30, "no observation for this long: the track is lost",
-        [](Config& c) -> auto& { return c.tracker.lost_after_s; });
-  b.add("tracker.max_position_sigma_m", "m", 0.05, 10, "position uncertainty above which the track is lost",
-        [](Config& c) -> auto& { return c.tracker.max_position_sigma_m; });
-  b.add("tracker.gate_m", "m", 0.05, 10, "observations farther than this from the track are candidates",
-        [](Config& c) -> auto& { return c.tracker.gate_m; });
-  b.add("tracker.confirm_observations", "", 1, 100, "consistent observations needed to start or move a track",
-        [](Config& c) -> auto& { return c.tracker.confirm_observations; });
-  b.add("tracker.resample_threshold", "", 0.01, 1, "resample when effective sample size / N drops below",
-        [](Config& c) -> auto& { return c.tracker.resample_threshold; });
+  b.add(
+      "tracker.position_noise_mps", "m/s", 0, 10, "process noise of the target position per sqrt(s)",
+      [](Config & c) -> auto& { return c.tracker.position_noise_mps; });
+  b.add(
+      "tracker.velocity_noise_mps2", "m/s^2", 0, 20, "process noise of the target velocity per sqrt(s)",
+      [](Config & c) -> auto& { return c.tracker.velocity_noise_mps2; });
+  b.add(
+      "tracker.range_sigma_m", "m", 0.001, 5, "range measurement noise at 1 m (grows with range)",
+      [](Config & c) -> auto& { return c.tracker.range_sigma_m; });
+  b.add(
+      "tracker.bearing_sigma_rad", "rad", 0.001, 1, "bearing measurement noise",
+      [](Config & c) -> auto& { return c.tracker.bearing_sigma_rad; });
+  b.add(
+      "tracker.lidar_sigma_m", "m", 0.001, 1, "lidar range noise",
+      [](Config & c) -> auto& { return c.tracker.lidar_sigma_m; });
+  b.add(
+      "tracker.lost_after_s", "s", 0.05, 30, "no observation for this long: the track is lost",
+      [](Config & c) -> auto& { return c.tracker.lost_after_s; });
+  b.add(
+      "tracker.max_position_sigma_m", "m", 0.05, 10, "position uncertainty above which the track is lost",
+      [](Config & c) -> auto& { return c.tracker.max_position_sigma_m; });
+  b.add(
+      "tracker.gate_m", "m", 0.05, 10, "observations farther than this from the track are candidates",
+      [](Config & c) -> auto& { return c.tracker.gate_m; });
+  b.add(
+      "tracker.confirm_observations", "", 1, 100, "consistent observations needed to start or move a track",
+      [](Config & c) -> auto& { return c.tracker.confirm_observations; });
+  b.add(
+      "tracker.resample_threshold", "", 0.01, 1, "resample when effective sample size / N drops below",
+      [](Config & c) -> auto& { return c.tracker.resample_threshold; });
 
-  b.add("follower.standoff_m", "m", 0.3, 5, "distance d held from the person", [](Config& c) -> auto& { return c.follower.standoff_m; });
-  b.add("follower.deadband_m", "m", 0, 1, "range part of the deadband epsilon",
-        [](Config& c) -> auto& { return c.follower.deadband_m; });
-  b.add("follower.deadband_bearing_rad", "rad", 0, 1, "bearing part of the deadband epsilon",
-        [](Config& c) -> auto& { return c.follower.deadband_bearing_rad; });
-  b.add("follower.kp_range", "1/s", 0, 20, "P gain on range error", [](Config& c) -> auto& { return c.follower.kp_range; });
-  b.add("follower.ki_range", "1/s^2", 0, 20, "I gain on range error", [](Config& c) -> auto& { return c.follower.ki_range; });
-  b.add("follower.kd_range", "", 0, 20, "D gain on range (on measurement)", [](Config& c) -> auto& { return c.follower.kd_range; });
-  b.add("follower.kp_bearing", "1/s", 0, 20, "P gain on bearing", [](Config& c) -> auto& { return c.follower.kp_bearing; });
-  b.add("follower.ki_bearing", "1/s^2", 0, 20, "I gain on bearing", [](Config& c) -> auto& { return c.follower.ki_bearing; });
-  b.add("follower.kd_bearing", "", 0, 20, "D gain on bearing (on measurement)",
-        [](Config& c) -> auto& { return c.follower.kd_bearing; });
-  b.add("follower.integral_limit", "", 0, 10, "bound of each integral term's contribution (windup)",
-        [](Config& c) -> auto& { return c.follower.integral_limit; });
-  b.add("follower.max_speed_mps", "m/s", 0, 0.7, "forward speed limit (Kobuki: 0.7)",
-        [](Config& c) -> auto& { return c.follower.max_speed_mps; });
-  b.add("follower.max_accel_mps2", "m/s^2", 0.05, 5, "acceleration limit", [](Config& c) -> auto& { return c.follower.max_accel_mps2; });
-  b.add("follower.max_decel_mps2", "m/s^2", 0.05, 5, "deceleration limit", [](Config& c) -> auto& { return c.follower.max_decel_mps2; });
-  b.add("follower.max_jerk_mps3", "m/s^3", 0.1, 100, "jerk limit", [](Config& c) -> auto& { return c.follower.max_jerk_mps3; });
-  b.add("follower.max_yaw_rate_radps", "rad/s", 0, std::numbers::pi, "turn rate limit (Kobuki: pi)",
-        [](Config& c) -> auto& { return c.follower.max_yaw_rate_radps; });
-  b.add("follower.max_yaw_accel_radps2", "rad/s^2", 0.1, 20, "turn acceleration limit",
-        [](Config& c) -> auto& { return c.follower.max_yaw_accel_radps2; });
-  b.add("follower.allow_reverse", "", 0, 0, "back away when closer than the standoff",
-        [](Config& c) -> auto& { return c.follower.allow_reverse; });
-  b.add("follower.rotate_in_place_rad", "rad", 0.1, std::numbers::pi, "|bearing| above this: turn in place first",
-        [](Config& c) -> auto& { return c.follower.rotate_in_place_rad; });
-  b.add("follower.search_delay_s", "s", 0, 10, "lost this long: start searching",
-        [](Config& c) -> auto& { return c.follower.search_delay_s; });
-  b.add("follower.search_max_s", "s", 0, 120, "give up searching after this long",
-        [](Config& c) -> auto& { return c.follower.search_max_s; });
-  b.add("follower.search_max_angle_rad", "rad", 0, 20, "give up after turning this far",
-        [](Config& c) -> auto& { return c.follower.search_max_angle_rad; });
-  b.add("follower.search_yaw_rate_radps", "rad/s", 0.05, 3, "turn rate while searching",
-        [](Config& c) -> auto& { return c.follower.search_yaw_rate_radps; });
+  b.add(
+      "follower.standoff_m", "m", 0.3, 5, "distance d held from the person",
+      [](Config & c) -> auto& { return c.follower.standoff_m; });
+  b.add(
+      "follower.deadband_m", "m", 0, 1, "range part of the deadband epsilon",
+      [](Config & c) -> auto& { return c.follower.deadband_m; });
+  b.add(
+      "follower.deadband_bearing_rad", "rad", 0, 1, "bearing part of the deadband epsilon",
+      [](Config & c) -> auto& { return c.follower.deadband_bearing_rad; });
+  b.add(
+      "follower.kp_range", "1/s", 0, 20, "P gain on range error",
+      [](Config & c) -> auto& { return c.follower.kp_range; });
+  b.add(
+      "follower.ki_range", "1/s^2", 0, 20, "I gain on range error",
+      [](Config & c) -> auto& { return c.follower.ki_range; });
+  b.add(
+      "follower.kd_range", "", 0, 20, "D gain on range (on measurement)",
+      [](Config & c) -> auto& { return c.follower.kd_range; });
+  b.add(
+      "follower.kp_bearing", "1/s", 0, 20, "P gain on bearing",
+      [](Config & c) -> auto& { return c.follower.kp_bearing; });
+  b.add(
+      "follower.ki_bearing", "1/s^2", 0, 20, "I gain on bearing",
+      [](Config & c) -> auto& { return c.follower.ki_bearing; });
+  b.add(
+      "follower.kd_bearing", "", 0, 20, "D gain on bearing (on measurement)",
+      [](Config & c) -> auto& { return c.follower.kd_bearing; });
+  b.add(
+      "follower.integral_limit", "", 0, 10, "bound of each integral term's contribution (windup)",
+      [](Config & c) -> auto& { return c.follower.integral_limit; });
+  b.add(
+      "follower.max_speed_mps", "m/s", 0, 0.7, "forward speed limit (Kobuki: 0.7)",
+      [](Config & c) -> auto& { return c.follower.max_speed_mps; });
+  b.add(
+      "follower.max_accel_mps2", "m/s^2", 0.05, 5, "acceleration limit",
+      [](Config & c) -> auto& { return c.follower.max_accel_mps2; });
+  b.add(
+      "follower.max_decel_mps2", "m/s^2", 0.05, 5, "deceleration limit",
+      [](Config & c) -> auto& { return c.follower.max_decel_mps2; });
+  b.add(
+      "follower.max_jerk_mps3", "m/s^3", 0.1, 100, "jerk limit",
+      [](Config & c) -> auto& { return c.follower.max_jerk_mps3; });
+  b.add(
+      "follower.max_yaw_rate_radps", "rad/s", 0, std::numbers::pi, "turn rate limit (Kobuki: pi)",
+      [](Config & c) -> auto& { return c.follower.max_yaw_rate_radps; });
+  b.add(
+      "follower.max_yaw_accel_radps2", "rad/s^2", 0.1, 20, "turn acceleration limit",
+      [](Config & c) -> auto& { return c.follower.max_yaw_accel_radps2; });
+  b.add(
+      "follower.allow_reverse", "", 0, 0, "back away when closer than the standoff",
+      [](Config & c) -> auto& { return c.follower.allow_reverse; });
+  b.add(
+      "follower.rotate_in_place_rad", "rad", 0.1, std::numbers::pi,
+      "|bearing| above this: turn in place first",
+      [](Config & c) -> auto& { return c.follower.rotate_in_place_rad; });
+  b.add(
+      "follower.search_delay_s", "s", 0, 10, "lost this long: start searching",
+      [](Config & c) -> auto& { return c.follower.search_delay_s; });
+  b.add(
+      "follower.search_max_s", "s", 0, 120, "give up searching after this long",
+      [](Config & c) -> auto& { return c.follower.search_max_s; });
+  b.add(
+      "follower.search_max_angle_rad", "rad", 0, 20, "give up after turning this far",
+      [](Config & c) -> auto& { return c.follower.search_max_angle_rad; });
+  b.add(
+      "follower.search_yaw_rate_radps", "rad/s", 0.05, 3, "turn rate while searching",
+      [](Config & c) -> auto& { return c.follower.search_yaw_rate_radps; });
 
-  b.add("safety.min_clearance_m", "m", 0.05, 5, "lidar obstacle closer than this: no forward motion",
-        [](Config& c) -> auto& { return c.safety.min_clearance_m; });
-  b.add("safety.detection_timeout_s", "s", 0.05, 10, "target observation older than this: decelerate to a stop",
-        [](Config& c) -> auto& { return c.safety.detection_timeout_s; });
-  b.add("safety.contact_hold_s", "s", 0, 30, "bumper/cliff/wheel drop must be clear this long to release",
-        [](Config& c) -> auto& { return c.safety.contact_hold_s; });
-  b.add("safety.max_overrun_ticks", "", 1, 1000, "missed control periods in a row before stopping",
-        [](Config& c) -> auto& { return c.safety.max_overrun_ticks; });
-  b.add("safety.imu_timeout_s", "s", 0.01, 10, "IMU snapshot older than this: IMU health lost",
-        [](Config& c) -> auto& { return c.safety.imu_timeout_s; });
-  b.add("safety.camera_timeout_s", "s", 0.05, 10, "no frame from any camera for this long: stop",
-        [](Config& c) -> auto& { return c.safety.camera_timeout_s; });
+  b.add(
+      "safety.min_clearance_m", "m", 0.05, 5, "lidar obstacle closer than this: no forward motion",
+      [](Config & c) -> auto& { return c.safety.min_clearance_m; });
+  b.add(
+      "safety.detection_timeout_s", "s", 0.05, 10, "target observation older than this: decelerate to a stop",
+      [](Config & c) -> auto& { return c.safety.detection_timeout_s; });
+  b.add(
+      "safety.contact_hold_s", "s", 0, 30, "bumper/cliff/wheel drop must be clear this long to release",
+      [](Config & c) -> auto& { return c.safety.contact_hold_s; });
+  b.add(
+      "safety.max_overrun_ticks", "", 1, 1000, "missed control periods in a row before stopping",
+      [](Config & c) -> auto& { return c.safety.max_overrun_ticks; });
+  b.add(
+      "safety.imu_timeout_s", "s", 0.01, 10, "IMU snapshot older than this: IMU health lost",
+      [](Config & c) -> auto& { return c.safety.imu_timeout_s; });
+  b.add(
+      "safety.camera_timeout_s", "s", 0.05, 10, "no frame from any camera for this long: stop",
+      [](Config & c) -> auto& { return c.safety.camera_timeout_s; });
   return std::move(b.keys);
 }
 

@@ -25,11 +25,15 @@ bool parse_level(std::string_view text, LogLevel& out) {
 
 int journal_priority(LogLevel level) {
   switch (level) {
-    case LogLevel::kError: return 3;
-    case LogLevel::kWarn: return 4;
-    case LogLevel::kInfo: return 6;
+    case LogLevel::kError:
+      return 3;
+    case LogLevel::kWarn:
+      return 4;
+    case LogLevel::kInfo:
+      return 6;
     case LogLevel::kDebug:
-    case LogLevel::kTrace: return 7;
+    case LogLevel::kTrace:
+      return 7;
   }
   return 6;
 }
@@ -38,11 +42,16 @@ int journal_priority(LogLevel level) {
 
 const char* log_level_name(LogLevel level) {
   switch (level) {
-    case LogLevel::kError: return "error";
-    case LogLevel::kWarn: return "warn";
-    case LogLevel::kInfo: return "info";
-    case LogLevel::kDebug: return "debug";
-    case LogLevel::kTrace: return "trace";
+    case LogLevel::kError:
+      return "error";
+    case LogLevel::kWarn:
+      return "warn";
+    case LogLevel::kInfo:
+      return "info";
+    case LogLevel::kDebug:
+      return "debug";
+    case LogLevel::kTrace:
+      return "trace";
   }
   return "?";
 }
@@ -64,7 +73,8 @@ Status LogSink::set_levels(std::string_view spec) {
                                                     "' (expected error, warn, info, debug or trace)");
     }
     if (component.empty()) {
-      return make_error(Errc::kInvalidArgument, "--log-level: empty component name in '" + std::string(item) + "'");
+      return make_error(Errc::kInvalidArgument,
+                        "--log-level: empty component name in '" + std::string(item) + "'");
     }
     if (component == "*") {
       fallback = level;
@@ -194,17 +204,27 @@ void Logger::vlog(LogLevel level, const char* fmt, va_list args) const {
   sink.write(component_, level, buffer, monotonic_now_ns());
 }
 
-#define FOLLOWD_LOG_BODY(level)  \
-  va_list args;                  \
-  va_start(args, fmt);           \
-  vlog(level, fmt, args);        \
+#define FOLLOWD_LOG_BODY(level) \
+  va_list args;                 \
+  va_start(args, fmt);          \
+  vlog(level, fmt, args);       \
   va_end(args)
 
-void Logger::error(const char* fmt, ...) const { FOLLOWD_LOG_BODY(LogLevel::kError); }
-void Logger::warn(const char* fmt, ...) const { FOLLOWD_LOG_BODY(LogLevel::kWarn); }
-void Logger::info(const char* fmt, ...) const { FOLLOWD_LOG_BODY(LogLevel::kInfo); }
-void Logger::debug(const char* fmt, ...) const { FOLLOWD_LOG_BODY(LogLevel::kDebug); }
-void Logger::log(LogLevel level, const char* fmt, ...) const { FOLLOWD_LOG_BODY(level); }
+void Logger::error(const char* fmt, ...) const {
+  FOLLOWD_LOG_BODY(LogLevel::kError);
+}
+void Logger::warn(const char* fmt, ...) const {
+  FOLLOWD_LOG_BODY(LogLevel::kWarn);
+}
+void Logger::info(const char* fmt, ...) const {
+  FOLLOWD_LOG_BODY(LogLevel::kInfo);
+}
+void Logger::debug(const char* fmt, ...) const {
+  FOLLOWD_LOG_BODY(LogLevel::kDebug);
+}
+void Logger::log(LogLevel level, const char* fmt, ...) const {
+  FOLLOWD_LOG_BODY(level);
+}
 
 #undef FOLLOWD_LOG_BODY
 

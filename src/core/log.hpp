@@ -20,7 +20,8 @@ enum class LogLevel : int { kError = 0, kWarn = 1, kInfo = 2, kDebug = 3, kTrace
 const char* log_level_name(LogLevel level);
 
 /// The process's log sink. Thread-safe: any thread may log. Identical lines from one component within the
-/// aggregation window are counted and reported once as "... repeated N times in T s", never printed per packet.
+/// aggregation window are counted and reported once as "... repeated N times in T s", never printed per
+/// packet.
 class LogSink {
  public:
   using Writer = std::function<void(std::string_view line)>;

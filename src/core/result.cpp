@@ -6,15 +6,24 @@ namespace followd {
 
 const char* errc_name(Errc code) {
   switch (code) {
-    case Errc::kInvalidArgument: return "invalid argument";
-    case Errc::kIo: return "I/O error";
-    case Errc::kTimeout: return "timeout";
-    case Errc::kNoDevice: return "no device";
-    case Errc::kNoAck: return "no acknowledge";
-    case Errc::kBusy: return "busy";
-    case Errc::kProtocol: return "protocol error";
-    case Errc::kUnsupported: return "unsupported";
-    case Errc::kConfig: return "configuration error";
+    case Errc::kInvalidArgument:
+      return "invalid argument";
+    case Errc::kIo:
+      return "I/O error";
+    case Errc::kTimeout:
+      return "timeout";
+    case Errc::kNoDevice:
+      return "no device";
+    case Errc::kNoAck:
+      return "no acknowledge";
+    case Errc::kBusy:
+      return "busy";
+    case Errc::kProtocol:
+      return "protocol error";
+    case Errc::kUnsupported:
+      return "unsupported";
+    case Errc::kConfig:
+      return "configuration error";
   }
   return "unknown error";
 }

@@ -17,7 +17,10 @@ class Mailbox {
   static constexpr std::size_t kWords = (sizeof(T) + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
 
  public:
-  Mailbox() { store(T{}); version_.store(0, std::memory_order_relaxed); }
+  Mailbox() {
+    store(T{});
+    version_.store(0, std::memory_order_relaxed);
+  }
 
   void store(const T& value) {
     std::uint64_t words[kWords] = {};

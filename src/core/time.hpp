@@ -18,7 +18,11 @@ inline TimeNs monotonic_now_ns() {
   return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
 }
 
-constexpr double ns_to_s(TimeNs ns) { return static_cast<double>(ns) / static_cast<double>(kNsPerSecond); }
-constexpr TimeNs s_to_ns(double s) { return static_cast<TimeNs>(s * static_cast<double>(kNsPerSecond)); }
+constexpr double ns_to_s(TimeNs ns) {
+  return static_cast<double>(ns) / static_cast<double>(kNsPerSecond);
+}
+constexpr TimeNs s_to_ns(double s) {
+  return static_cast<TimeNs>(s * static_cast<double>(kNsPerSecond));
+}
 
 }  // namespace followd

@@ -2,8 +2,9 @@
 // SerialLink on LibSerial: configures the port and moves bytes; poll() bounds every wait.
 #include "hal/serial_link.hpp"
 
-#include <poll.h>
 #include <fcntl.h>
+#include <libserial/SerialPort.h>
+#include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -11,13 +12,12 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <libserial/SerialPort.h>
 
 namespace followd::hal {
 namespace {
 
-/// Replaces `fd` by the slave side of a new pseudo-terminal; returns its master, which must stay open until the
-/// descriptor is closed (or the slave hangs up too), or -1.
+/// Replaces `fd` by the slave side of a new pseudo-terminal; returns its master, which must stay open until
+/// the descriptor is closed (or the slave hangs up too), or -1.
 int swap_in_live_terminal(int fd) {
   const int master = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
   if (master < 0) return -1;
@@ -147,6 +147,8 @@ class LibSerialLink final : public SerialLink {
 
 }  // namespace
 
-std::unique_ptr<SerialLink> make_libserial_link() { return std::make_unique<LibSerialLink>(); }
+std::unique_ptr<SerialLink> make_libserial_link() {
+  return std::make_unique<LibSerialLink>();
+}
 
 }  // namespace followd::hal

@@ -16,16 +16,18 @@ namespace followd::sim {
 using namespace kobuki;
 
 namespace {
-constexpr TimeNs kFeedbackPeriodNs = 20 * kNsPerMs;   // hardware.md 1.1: 50 Hz
+constexpr TimeNs kFeedbackPeriodNs = 20 * kNsPerMs;  // hardware.md 1.1: 50 Hz
 constexpr double kMetersPerTick = kTickToRad * kWheelRadiusM;
-constexpr double kGyroDigitDegps = 0.00875;           // hardware.md 1.4 raw gyro scale
+constexpr double kGyroDigitDegps = 0.00875;  // hardware.md 1.4 raw gyro scale
 constexpr std::uint16_t kCliffFloorAdc = 2000;
 }  // namespace
 
 KobukiSim::KobukiSim(KobukiSimOptions options)
     : options_(std::move(options)), rng_(options_.seed), battery_v_(options_.battery_v) {}
 
-KobukiSim::~KobukiSim() { stop(); }
+KobukiSim::~KobukiSim() {
+  stop();
+}
 
 Status KobukiSim::open() {
   std::lock_guard lock(mutex_);
@@ -124,8 +126,11 @@ void KobukiSim::handle_command(std::uint8_t id, std::span<const std::uint8_t> da
     case CommandId::kSound:
     case CommandId::kSoundSequence:
     case CommandId::kGeneralPurposeOutput:
-    case CommandId::kSetControllerGain: break;  // accepted; no effect on motion
-    default: parser_.count_unknown(); break;
+    case CommandId::kSetControllerGain:
+      break;  // accepted; no effect on motion
+    default:
+      parser_.count_unknown();
+      break;
   }
 }
 
@@ -194,9 +199,11 @@ void KobukiSim::emit_feedback() {
   basic[3] = wheel_drop_;
   basic[4] = cliff_;
   put_u16(basic + 5, static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(left_ticks_)) & 0xFFFF));
-  put_u16(basic + 7, static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(right_ticks_)) & 0xFFFF));
+  put_u16(basic + 7,
+          static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(right_ticks_)) & 0xFFFF));
   auto pwm = [](double wheel_mps) {
-    return static_cast<std::uint8_t>(static_cast<std::int8_t>(std::clamp(wheel_mps / kMaxSpeedMps * 100.0, -100.0, 100.0)));
+    return static_cast<std::uint8_t>(
+        static_cast<std::int8_t>(std::clamp(wheel_mps / kMaxSpeedMps * 100.0, -100.0, 100.0)));
   };
   basic[9] = pwm(truth_.left_mps);
   basic[10] = pwm(truth_.right_mps);
@@ -212,8 +219,8 @@ void KobukiSim::emit_feedback() {
   std::uint8_t inertial[7] = {};
   const double heading_cdeg = kobuki::wrap_angle(heading_rad_) * 180.0 / std::numbers::pi * 100.0;
   put_u16(inertial, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(heading_cdeg))));
-  put_u16(inertial + 2, static_cast<std::uint16_t>(static_cast<std::int16_t>(
-                            std::lround(std::clamp(truth_.w_radps * 180.0 / std::numbers::pi * 100.0, -32768.0, 32767.0)))));
+  put_u16(inertial + 2, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(std::clamp(
+                            truth_.w_radps * 180.0 / std::numbers::pi * 100.0, -32768.0, 32767.0)))));
   f.append(static_cast<std::uint8_t>(FeedbackId::kInertial), inertial);
 
   std::uint8_t cliff[6];
@@ -222,7 +229,9 @@ void KobukiSim::emit_feedback() {
   put_u16(cliff + 4, (cliff_ & kCliffLeft) ? 0 : kCliffFloorAdc);
   f.append(static_cast<std::uint8_t>(FeedbackId::kCliff), cliff);
 
-  const auto amps = [](double wheel_mps) { return static_cast<std::uint8_t>(std::min(255.0, 5.0 + 40.0 * std::abs(wheel_mps))); };
+  const auto amps = [](double wheel_mps) {
+    return static_cast<std::uint8_t>(std::min(255.0, 5.0 + 40.0 * std::abs(wheel_mps)));
+  };
   const std::uint8_t current[2] = {amps(truth_.left_mps), amps(truth_.right_mps)};
   f.append(static_cast<std::uint8_t>(FeedbackId::kCurrent), current);
 
@@ -233,7 +242,8 @@ void KobukiSim::emit_feedback() {
   for (int s = 0; s < 2; ++s) {
     put_u16(gyro + 2 + 6 * s, 0);
     put_u16(gyro + 4 + 6 * s, 0);
-    put_u16(gyro + 6 + 6 * s, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::clamp(rate_digits, -32768.0, 32767.0))));
+    put_u16(gyro + 6 + 6 * s, static_cast<std::uint16_t>(
+                                  static_cast<std::int16_t>(std::clamp(rate_digits, -32768.0, 32767.0))));
   }
   f.append(static_cast<std::uint8_t>(FeedbackId::kRawGyro), gyro);
 

@@ -20,10 +20,10 @@
 namespace followd::sim {
 
 struct KobukiSimOptions {
-  std::string link;                 // symlink to create for the slave side; empty = none
+  std::string link;  // symlink to create for the slave side; empty = none
   double motor_time_constant_s = 0.08;
   double wheel_accel_limit_mps2 = 1.5;
-  double slip_fraction = 0.0;       // std-dev of the per-sample wheel slip (0.01 = 1 %)
+  double slip_fraction = 0.0;  // std-dev of the per-sample wheel slip (0.01 = 1 %)
   std::uint32_t seed = 1;
   kobuki::Version hardware{1, 0, 4};
   kobuki::Version firmware{1, 2, 0};
@@ -32,10 +32,10 @@ struct KobukiSimOptions {
 
 struct KobukiTruth {
   kobuki::Pose2d pose;
-  double v_mps = 0, w_radps = 0;        // actual motion of the centre
-  double left_mps = 0, right_mps = 0;   // actual wheel speeds
+  double v_mps = 0, w_radps = 0;       // actual motion of the centre
+  double left_mps = 0, right_mps = 0;  // actual wheel speeds
   kobuki::BaseControl last_command;
-  std::uint64_t commands = 0;           // Base Control commands received
+  std::uint64_t commands = 0;  // Base Control commands received
   TimeNs last_command_ns = 0;
 };
 
@@ -51,8 +51,8 @@ class KobukiSim {
   /// Runs the simulator in real time in its own thread.
   void start();
   void stop();
-  /// Advances the simulation to `now_ns` (reads commands, integrates, emits due feedback). Used by the thread,
-  /// or directly by a lockstep caller.
+  /// Advances the simulation to `now_ns` (reads commands, integrates, emits due feedback). Used by the
+  /// thread, or directly by a lockstep caller.
   void service(TimeNs now_ns);
   const std::string& path() const { return pty_.path(); }
 
@@ -88,8 +88,8 @@ class KobukiSim {
   std::mt19937 rng_;
   KobukiTruth truth_;
   double target_left_mps_ = 0, target_right_mps_ = 0;
-  double left_ticks_ = 0, right_ticks_ = 0;   // exact accumulated encoder position
-  double heading_rad_ = 0;                    // for the gyro, unwrapped
+  double left_ticks_ = 0, right_ticks_ = 0;  // exact accumulated encoder position
+  double heading_rad_ = 0;                   // for the gyro, unwrapped
   TimeNs now_ns_ = 0, next_feedback_ns_ = 0, start_ns_ = 0;
   std::uint8_t bumper_ = 0, cliff_ = 0, wheel_drop_ = 0, gyro_frame_ = 0;
   double battery_v_;

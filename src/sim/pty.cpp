@@ -43,7 +43,8 @@ Status Pty::open(const std::string& link) {
     const std::string tmp = link + ".tmp";
     ::unlink(tmp.c_str());
     if (::symlink(name, tmp.c_str()) != 0 || ::rename(tmp.c_str(), link.c_str()) != 0) {
-      const Error e = make_error(Errc::kIo, "cannot link " + link + " to " + slave_path_ + ": " + std::strerror(errno));
+      const Error e =
+          make_error(Errc::kIo, "cannot link " + link + " to " + slave_path_ + ": " + std::strerror(errno));
       close();
       return e;
     }

@@ -27,7 +27,9 @@ bool wait_until(const std::function<bool()>& pred, double timeout_s) {
   return pred();
 }
 
-std::string temp_link() { return "/tmp/followd-kobuki-test-" + std::to_string(::getpid()); }
+std::string temp_link() {
+  return "/tmp/followd-kobuki-test-" + std::to_string(::getpid());
+}
 
 class KobukiDriverTest : public ::testing::Test {
  protected:
@@ -114,7 +116,8 @@ TEST_F(KobukiDriverTest, OnePercentCorruptedBytesLoseOnlyTheCorruptedPackets) {
   const auto sent = sim_->feedback_packets() - sent_before;
   const auto corrupted = sim_->corrupted_packets() - corrupt_before;
   EXPECT_GT(corrupted, 10u);  // the fault injection did something
-  EXPECT_GE(received + corrupted, sent) << "received " << received << " sent " << sent << " corrupted " << corrupted;
+  EXPECT_GE(received + corrupted, sent)
+      << "received " << received << " sent " << sent << " corrupted " << corrupted;
   EXPECT_EQ(driver_->latest().link, LinkState::kUp);
 }
 

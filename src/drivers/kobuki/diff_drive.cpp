@@ -28,7 +28,8 @@ BaseControl to_base_control(double v_mps, double w_radps) {
   if (std::abs(v_mps) < kEpsilon || std::abs(radius_mm) <= 1.0) {
     return {bound(b_mm * w_radps / 2.0), 1};
   }
-  const double speed = radius_mm > 0 ? (radius_mm + b_mm / 2.0) * w_radps : (radius_mm - b_mm / 2.0) * w_radps;
+  const double speed =
+      radius_mm > 0 ? (radius_mm + b_mm / 2.0) * w_radps : (radius_mm - b_mm / 2.0) * w_radps;
   return {bound(speed), bound(radius_mm)};
 }
 

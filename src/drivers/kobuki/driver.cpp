@@ -10,7 +10,7 @@
 namespace followd::kobuki {
 namespace {
 
-constexpr TimeNs kReadSliceNs = 20 * kNsPerMs;            // one feedback period
+constexpr TimeNs kReadSliceNs = 20 * kNsPerMs;  // one feedback period
 constexpr TimeNs kFirstBackoffNs = 100 * kNsPerMs;
 constexpr TimeNs kHandshakeTimeoutNs = 1 * kNsPerSecond;  // no version answer: retry the connection
 constexpr double kDeciVolt = 0.1;
@@ -19,11 +19,16 @@ constexpr double kDeciVolt = 0.1;
 
 const char* link_state_name(LinkState s) {
   switch (s) {
-    case LinkState::kDisconnected: return "disconnected";
-    case LinkState::kHandshake: return "handshake";
-    case LinkState::kUp: return "up";
-    case LinkState::kIncompatible: return "incompatible firmware";
-    case LinkState::kStale: return "stale";
+    case LinkState::kDisconnected:
+      return "disconnected";
+    case LinkState::kHandshake:
+      return "handshake";
+    case LinkState::kUp:
+      return "up";
+    case LinkState::kIncompatible:
+      return "incompatible firmware";
+    case LinkState::kStale:
+      return "stale";
   }
   return "?";
 }
@@ -33,10 +38,16 @@ double battery_percent(double voltage_v, double capacity_v, double dangerous_v) 
   return std::clamp(pct, 0.0, 100.0);
 }
 
-KobukiDriver::KobukiDriver(const KobukiConfig& config, std::string device, std::unique_ptr<hal::SerialLink> link)
-    : config_(config), device_(std::move(device)), link_(std::move(link)), odometry_(config.use_gyro_heading) {}
+KobukiDriver::KobukiDriver(const KobukiConfig& config, std::string device,
+                           std::unique_ptr<hal::SerialLink> link)
+    : config_(config),
+      device_(std::move(device)),
+      link_(std::move(link)),
+      odometry_(config.use_gyro_heading) {}
 
-KobukiDriver::~KobukiDriver() { stop(); }
+KobukiDriver::~KobukiDriver() {
+  stop();
+}
 
 void KobukiDriver::start() {
   if (running_.exchange(true)) return;
@@ -84,7 +95,8 @@ bool KobukiDriver::connect(TimeNs now) {
     backoff_ns_ = std::min<TimeNs>(backoff_ns_ == 0 ? kFirstBackoffNs : backoff_ns_ * 2,
                                    s_to_ns(config_.reconnect_backoff_max_s));
     next_attempt_ns_ = now + backoff_ns_;
-    log_.warn("%s; retrying every %.1f s at most", st.error().message.c_str(), config_.reconnect_backoff_max_s);
+    log_.warn("%s; retrying every %.1f s at most", st.error().message.c_str(),
+              config_.reconnect_backoff_max_s);
     return false;
   }
   parser_.reset();
@@ -135,12 +147,14 @@ void KobukiDriver::handle(const Feedback& fb, TimeNs now) {
                    static_cast<long long>(config_.firmware_major));
       } else {
         state_.link = LinkState::kUp;
-        log_.info("base up: hardware %u.%u.%u, firmware %u.%u.%u", state_.hardware.major, state_.hardware.minor,
-                  state_.hardware.patch, fb.firmware.major, fb.firmware.minor, fb.firmware.patch);
+        log_.info("base up: hardware %u.%u.%u, firmware %u.%u.%u", state_.hardware.major,
+                  state_.hardware.minor, state_.hardware.patch, fb.firmware.major, fb.firmware.minor,
+                  fb.firmware.patch);
       }
     }
   }
-  if (state_.link == LinkState::kStale) state_.link = state_.versions_known ? LinkState::kUp : LinkState::kHandshake;
+  if (state_.link == LinkState::kStale)
+    state_.link = state_.versions_known ? LinkState::kUp : LinkState::kHandshake;
   if (!state_.versions_known) {
     // Like kobuki_core: keep asking after each feedback packet until the base answers.
     send(frame_request_extra(kRequestHardwareVersion | kRequestFirmwareVersion | kRequestUdid));
@@ -162,7 +176,8 @@ void KobukiDriver::handle(const Feedback& fb, TimeNs now) {
     if ((b.charger & kChargerStateMask) == kChargerCharged) {
       config_.battery_capacity_v = std::max(config_.battery_capacity_v, state_.battery_v);
     }
-    state_.battery_percent = battery_percent(state_.battery_v, config_.battery_capacity_v, config_.battery_dangerous_v);
+    state_.battery_percent =
+        battery_percent(state_.battery_v, config_.battery_capacity_v, config_.battery_dangerous_v);
     state_.battery = state_.battery_v <= config_.battery_dangerous_v ? BatteryLevel::kDangerous
                      : state_.battery_v <= config_.battery_low_v     ? BatteryLevel::kLow
                                                                      : BatteryLevel::kOk;
@@ -208,7 +223,8 @@ void KobukiDriver::run() {
     // The base never runs on a stale command: without a fresh one, the driver itself sends zero.
     if (state_.link == LinkState::kUp && now - last_command_ns_ > command_timeout &&
         now - last_watchdog_zero_ns_ >= kReadSliceNs) {
-      if (!(last_sent_ == BaseControl{})) log_.warn("no command for %.2f s: stopping the base", config_.command_timeout_s);
+      if (!(last_sent_ == BaseControl{}))
+        log_.warn("no command for %.2f s: stopping the base", config_.command_timeout_s);
       send_base_control({}, 0, now);
       last_watchdog_zero_ns_ = now;
       ++state_.watchdog_zeros;
@@ -216,7 +232,8 @@ void KobukiDriver::run() {
     // Link supervision.
     if (now - last_packet_ns_ > link_timeout &&
         (state_.link == LinkState::kUp || state_.link == LinkState::kHandshake)) {
-      if (state_.link == LinkState::kUp) log_.warn("no valid packet for %.0f ms: link down", config_.link_timeout_s * 1000);
+      if (state_.link == LinkState::kUp)
+        log_.warn("no valid packet for %.0f ms: link down", config_.link_timeout_s * 1000);
       state_.link = state_.versions_known ? LinkState::kStale : LinkState::kHandshake;
       publish();
     }

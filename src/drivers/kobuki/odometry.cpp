@@ -42,7 +42,8 @@ void Odometry::update(const BasicSensorData& basic, const Inertial* inertial) {
   }
   const double dl = kTickToRad * delta16(basic.left_encoder, last_left_);
   const double dr = kTickToRad * delta16(basic.right_encoder, last_right_);
-  const double dt_s = static_cast<double>(static_cast<std::uint16_t>(basic.timestamp_ms - last_timestamp_)) / 1000.0;
+  const double dt_s =
+      static_cast<double>(static_cast<std::uint16_t>(basic.timestamp_ms - last_timestamp_)) / 1000.0;
   last_left_ = basic.left_encoder;
   last_right_ = basic.right_encoder;
   last_timestamp_ = basic.timestamp_ms;

@@ -15,10 +15,10 @@ struct Pose2d {
 };
 
 struct OdometryState {
-  Pose2d pose;                 // in the odometry frame (where the robot started)
-  double v_mps = 0;            // forward speed
-  double w_radps = 0;          // yaw rate
-  double left_wheel_rad = 0;   // cumulative wheel angles
+  Pose2d pose;                // in the odometry frame (where the robot started)
+  double v_mps = 0;           // forward speed
+  double w_radps = 0;         // yaw rate
+  double left_wheel_rad = 0;  // cumulative wheel angles
   double right_wheel_rad = 0;
 };
 

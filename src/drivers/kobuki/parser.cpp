@@ -81,9 +81,14 @@ bool PacketParser::poll(Feedback& out) {
   out.present = 0;
   for_each_sub_payload(payload, [&](std::uint8_t id, std::span<const std::uint8_t> data) {
     switch (decode_sub_payload(id, data, out)) {
-      case DecodeStatus::kOk: break;
-      case DecodeStatus::kUnknownId: ++stats_.unknown_ids; break;
-      case DecodeStatus::kMalformed: ++stats_.malformed; break;
+      case DecodeStatus::kOk:
+        break;
+      case DecodeStatus::kUnknownId:
+        ++stats_.unknown_ids;
+        break;
+      case DecodeStatus::kMalformed:
+        ++stats_.malformed;
+        break;
     }
   });
   return true;

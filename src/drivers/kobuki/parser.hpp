@@ -16,10 +16,10 @@ struct ParserStats {
   std::uint64_t bytes = 0;
   std::uint64_t good_packets = 0;
   std::uint64_t checksum_errors = 0;
-  std::uint64_t resyncs = 0;            // times bytes had to be skipped to find a header
+  std::uint64_t resyncs = 0;  // times bytes had to be skipped to find a header
   std::uint64_t discarded_bytes = 0;
-  std::uint64_t unknown_ids = 0;        // sub-payloads skipped because their id is unknown
-  std::uint64_t malformed = 0;          // sub-payloads or packets whose lengths do not fit
+  std::uint64_t unknown_ids = 0;  // sub-payloads skipped because their id is unknown
+  std::uint64_t malformed = 0;    // sub-payloads or packets whose lengths do not fit
 };
 
 class PacketParser {

@@ -175,7 +175,8 @@ DecodeStatus decode_sub_payload(std::uint8_t id, std::span<const std::uint8_t> d
       if (n != 13) return DecodeStatus::kMalformed;
       out.controller = {p[0], get_u32(p + 1), get_u32(p + 5), get_u32(p + 9)};
       break;
-    default: return DecodeStatus::kUnknownId;
+    default:
+      return DecodeStatus::kUnknownId;
   }
   out.mark(fid);
   return DecodeStatus::kOk;

@@ -12,9 +12,9 @@ namespace followd::kobuki {
 
 constexpr std::uint8_t kHeader0 = 0xAA;
 constexpr std::uint8_t kHeader1 = 0x55;
-constexpr std::size_t kMaxPayload = 255;                 // the length field is one byte
-constexpr std::size_t kMaxFrame = 3 + kMaxPayload + 1;   // headers, length, payload, checksum
-constexpr std::size_t kMinPayload = 3;                   // one sub-payload: id, len, one data byte
+constexpr std::size_t kMaxPayload = 255;                // the length field is one byte
+constexpr std::size_t kMaxFrame = 3 + kMaxPayload + 1;  // headers, length, payload, checksum
+constexpr std::size_t kMinPayload = 3;                  // one sub-payload: id, len, one data byte
 
 /// Command sub-payload ids (host → robot).
 enum class CommandId : std::uint8_t {
@@ -47,7 +47,15 @@ constexpr std::uint16_t kRequestHardwareVersion = 0x01;
 constexpr std::uint16_t kRequestFirmwareVersion = 0x02;
 constexpr std::uint16_t kRequestUdid = 0x08;
 
-enum class SoundSequence : std::uint8_t { kOn = 0, kOff, kRecharge, kButton, kError, kCleaningStart, kCleaningEnd };
+enum class SoundSequence : std::uint8_t {
+  kOn = 0,
+  kOff,
+  kRecharge,
+  kButton,
+  kError,
+  kCleaningStart,
+  kCleaningEnd
+};
 
 // General Purpose Output bits.
 constexpr std::uint16_t kGpoPower3v3 = 0x0010;
@@ -113,7 +121,7 @@ struct DockingIr {
 };
 
 struct Inertial {
-  std::int16_t angle_cdeg = 0;        // hundredths of a degree
+  std::int16_t angle_cdeg = 0;         // hundredths of a degree
   std::int16_t angle_rate_cdegps = 0;  // hundredths of a degree per second
 };
 
@@ -179,7 +187,9 @@ DecodeStatus decode_sub_payload(std::uint8_t id, std::span<const std::uint8_t> d
 Version legacy_version(std::uint16_t value);
 
 // Little-endian helpers shared by the codec and the simulator.
-inline std::uint16_t get_u16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
+inline std::uint16_t get_u16(const std::uint8_t* p) {
+  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+}
 inline std::uint32_t get_u32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);

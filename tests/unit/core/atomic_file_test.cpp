@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Atomic replacement: a writer killed midway leaves the old file intact.
+#include "core/atomic_file.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -7,8 +9,6 @@
 
 #include <filesystem>
 #include <string>
-
-#include "core/atomic_file.hpp"
 
 namespace followd {
 namespace {

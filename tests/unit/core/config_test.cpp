@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Config loading: the broken-file corpus (each file states the error it must produce), layering, overrides.
+#include "core/config.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -8,8 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-
-#include "core/config.hpp"
 
 namespace followd {
 namespace {
@@ -44,8 +44,8 @@ TEST(ConfigCorpus, EveryBrokenFileNamesItsLineKeyAndProblem) {
     std::string all;
     for (const ConfigError& e : loader.errors()) {
       all += e.to_string() + "\n";
-      if (e.file == entry.path().string() && e.line == want.line && e.column == want.column && e.key == want.key &&
-          e.message.find(want.message) != std::string::npos) {
+      if (e.file == entry.path().string() && e.line == want.line && e.column == want.column &&
+          e.key == want.key && e.message.find(want.message) != std::string::npos) {
         found = true;
       }
     }
@@ -97,7 +97,9 @@ TEST_F(ConfigFiles, DirectoryMissingAndUnreadableFiles) {
   if (pid == 0) {
     if (::geteuid() == 0 && ::setuid(65534) != 0) ::_exit(3);
     const ConfigLoader l = load_config(secret, {}, false);
-    ::_exit(l.errors().size() == 1 && l.errors()[0].message.find("Permission denied") != std::string::npos ? 0 : 1);
+    ::_exit(l.errors().size() == 1 && l.errors()[0].message.find("Permission denied") != std::string::npos
+                ? 0
+                : 1);
   }
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -106,7 +108,8 @@ TEST_F(ConfigFiles, DirectoryMissingAndUnreadableFiles) {
 }
 
 TEST_F(ConfigFiles, LayersApplyInOrder) {
-  const std::string main = write("followd.yaml", "version: 1\nfollower:\n  standoff_m: 1.5\n  kp_range: 0.5\n");
+  const std::string main =
+      write("followd.yaml", "version: 1\nfollower:\n  standoff_m: 1.5\n  kp_range: 0.5\n");
   write("followd.yaml.d/20-late.yaml", "version: 1\nfollower:\n  kp_range: 0.9\n");
   write("followd.yaml.d/10-early.yaml", "version: 1\nfollower:\n  kp_range: 0.7\n  kd_range: 0.3\n");
   write("followd.yaml.d/ignored.txt", "not yaml at all: [");
@@ -129,8 +132,9 @@ TEST_F(ConfigFiles, DropInErrorsNameTheDropIn) {
 }
 
 TEST(ConfigOverrides, ErrorsNameTheOverride) {
-  const ConfigLoader loader = load_config("", {"follower.kp_range=1", "follower.kp_rnge=2", "follower=3",
-                                               "control.rate_hz=abc", "novalue"}, true);
+  const ConfigLoader loader = load_config(
+      "", {"follower.kp_range=1", "follower.kp_rnge=2", "follower=3", "control.rate_hz=abc", "novalue"},
+      true);
   ASSERT_EQ(loader.errors().size(), 4u);
   EXPECT_EQ(loader.errors()[0].to_string(),
             "--set:2:18: follower.kp_rnge: unknown key (did you mean 'follower.kp_range'?)");
@@ -142,8 +146,9 @@ TEST(ConfigOverrides, ErrorsNameTheOverride) {
 
 TEST(ConfigOverrides, TypedValues) {
   const ConfigLoader loader = load_config(
-      "", {"imu.address=0x29", "control.mlockall=true", "detector=aruco", "cameras.front.mapping.bearing=[0, 1.1, 0.02]",
-           "kobuki.device=/dev/ttyUSB0", "lidar.device=disabled"},
+      "",
+      {"imu.address=0x29", "control.mlockall=true", "detector=aruco",
+       "cameras.front.mapping.bearing=[0, 1.1, 0.02]", "kobuki.device=/dev/ttyUSB0", "lidar.device=disabled"},
       true);
   ASSERT_TRUE(loader.ok()) << loader.errors()[0].to_string();
   const Config& c = loader.config();
@@ -157,7 +162,8 @@ TEST(ConfigOverrides, TypedValues) {
 }
 
 TEST(ConfigYaml, PrintedConfigLoadsBackIdentically) {
-  const ConfigLoader first = load_config("", {"follower.standoff_m=1.25", "cameras.rear.mapping.range=[0.1, 0.9, 0.01]"}, true);
+  const ConfigLoader first =
+      load_config("", {"follower.standoff_m=1.25", "cameras.rear.mapping.range=[0.1, 0.9, 0.01]"}, true);
   ASSERT_TRUE(first.ok());
   const std::string yaml = config_to_yaml(first.config(), false);
   ConfigLoader second;

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // Per-component levels, journald prefixes and aggregation of repeated lines.
+#include "core/log.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
-
-#include "core/log.hpp"
 
 namespace followd {
 namespace {

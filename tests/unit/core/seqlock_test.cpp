@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // The latest-value mailbox never hands out a torn value, with a writer and readers running concurrently.
+#include "core/seqlock.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <thread>
-
-#include "core/seqlock.hpp"
 
 namespace followd {
 namespace {
@@ -27,7 +27,8 @@ TEST(Mailbox, ReadersNeverSeeTornValues) {
   std::atomic<bool> stop{false};
   std::atomic<std::uint64_t> torn{0}, reads{0};
   std::thread writer([&] {
-    for (std::uint64_t i = 1; i <= 200000; ++i) m.store({i, i, i, i, i});
+    // Keep writing until the readers have had a real chance to overlap with writes.
+    for (std::uint64_t i = 1; i <= 200000 || reads.load() < 100000; ++i) m.store({i, i, i, i, i});
     stop = true;
   });
   std::thread readers[2];

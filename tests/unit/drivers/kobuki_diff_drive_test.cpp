@@ -18,10 +18,11 @@ TEST(KobukiDiffDrive, Straight) {
 }
 
 TEST(KobukiDiffDrive, PureRotationUsesRadiusOne) {
-  EXPECT_EQ(to_base_control(0.0, 1.0), (BaseControl{115, 1}));    // ω·b/2 = 230/2 mm/s
-  EXPECT_EQ(to_base_control(0.0, -1.0), (BaseControl{-115, 1}));  // direction in the speed's sign, never radius -1
+  EXPECT_EQ(to_base_control(0.0, 1.0), (BaseControl{115, 1}));  // ω·b/2 = 230/2 mm/s
+  EXPECT_EQ(to_base_control(0.0, -1.0),
+            (BaseControl{-115, 1}));  // direction in the speed's sign, never radius -1
   EXPECT_EQ(to_base_control(0.0005, 1.0), (BaseControl{115, 1}));  // R = 0.5 mm ≤ 1
-  EXPECT_EQ(to_base_control(5e-5, 2.0), (BaseControl{230, 1}));   // |v| < 1e-4
+  EXPECT_EQ(to_base_control(5e-5, 2.0), (BaseControl{230, 1}));    // |v| < 1e-4
 }
 
 TEST(KobukiDiffDrive, ArcsCarryTheOuterWheelSpeed) {

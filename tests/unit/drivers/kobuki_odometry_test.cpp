@@ -66,7 +66,7 @@ TEST(KobukiOdometry, ReseedKeepsThePoseAcrossAGap) {
   o.update(sample(20, 100, 100), &in);
   const Pose2d before = o.state().pose;
   o.reseed();
-  in = {12000, 0};                      // the base turned and moved while the link was down
+  in = {12000, 0};  // the base turned and moved while the link was down
   o.update(sample(5000, 30000, 20000), &in);
   EXPECT_DOUBLE_EQ(o.state().pose.x_m, before.x_m);
   EXPECT_DOUBLE_EQ(o.state().pose.yaw_rad, before.yaw_rad);

@@ -9,28 +9,34 @@
 namespace followd::kobuki {
 namespace {
 
-std::vector<std::uint8_t> bytes(const CommandFrame& f) { return {f.bytes().begin(), f.bytes().end()}; }
+std::vector<std::uint8_t> bytes(const CommandFrame& f) {
+  return {f.bytes().begin(), f.bytes().end()};
+}
 using B = std::vector<std::uint8_t>;
 
 TEST(KobukiCommand, BaseControl) {
   // speed 100 mm/s = 0x0064, radius 0; checksum 06^01^04^64 = 0x67
-  EXPECT_EQ(bytes(frame_base_control(100, 0)), (B{0xAA, 0x55, 0x06, 0x01, 0x04, 0x64, 0x00, 0x00, 0x00, 0x67}));
+  EXPECT_EQ(bytes(frame_base_control(100, 0)),
+            (B{0xAA, 0x55, 0x06, 0x01, 0x04, 0x64, 0x00, 0x00, 0x00, 0x67}));
   // speed -1 = 0xFFFF, radius 1: 06^01^04^FF^FF^01^00 = 0x02
-  EXPECT_EQ(bytes(frame_base_control(-1, 1)), (B{0xAA, 0x55, 0x06, 0x01, 0x04, 0xFF, 0xFF, 0x01, 0x00, 0x02}));
+  EXPECT_EQ(bytes(frame_base_control(-1, 1)),
+            (B{0xAA, 0x55, 0x06, 0x01, 0x04, 0xFF, 0xFF, 0x01, 0x00, 0x02}));
 }
 
 TEST(KobukiCommand, Sound) {
   EXPECT_EQ(sound_note_for(1000.0), 364);  // 1 / (1000 Hz · 0.00000275)
   EXPECT_EQ(bytes(frame_sound(364, 100)), (B{0xAA, 0x55, 0x05, 0x03, 0x03, 0x6C, 0x01, 0x64, 0x0C}));
-  EXPECT_EQ(bytes(frame_sound_sequence(SoundSequence::kButton)), (B{0xAA, 0x55, 0x03, 0x04, 0x01, 0x03, 0x05}));
+  EXPECT_EQ(bytes(frame_sound_sequence(SoundSequence::kButton)),
+            (B{0xAA, 0x55, 0x03, 0x04, 0x01, 0x03, 0x05}));
 }
 
 TEST(KobukiCommand, RequestExtraGpoAndGains) {
   EXPECT_EQ(bytes(frame_request_extra(0x0B)), (B{0xAA, 0x55, 0x04, 0x09, 0x02, 0x0B, 0x00, 0x04}));
-  EXPECT_EQ(bytes(frame_general_purpose_output(kGpoDefault)), (B{0xAA, 0x55, 0x04, 0x0C, 0x02, 0xF0, 0x00, 0xFA}));
+  EXPECT_EQ(bytes(frame_general_purpose_output(kGpoDefault)),
+            (B{0xAA, 0x55, 0x04, 0x0C, 0x02, 0xF0, 0x00, 0xFA}));
   EXPECT_EQ(bytes(frame_set_controller_gain(1, 100000, 100, 2000)),
-            (B{0xAA, 0x55, 0x0F, 0x0D, 0x0D, 0x01, 0xA0, 0x86, 0x01, 0x00, 0x64, 0x00, 0x00, 0x00, 0xD0, 0x07, 0x00,
-               0x00, 0x9A}));
+            (B{0xAA, 0x55, 0x0F, 0x0D, 0x0D, 0x01, 0xA0, 0x86, 0x01, 0x00, 0x64, 0x00, 0x00, 0x00, 0xD0, 0x07,
+               0x00, 0x00, 0x9A}));
   EXPECT_EQ(bytes(frame_get_controller_gain()), (B{0xAA, 0x55, 0x03, 0x0E, 0x01, 0x00, 0x0C}));
 }
 
@@ -79,7 +85,8 @@ TEST(KobukiFeedback, SmallPayloads) {
   ASSERT_EQ(decode_sub_payload(6, B{12, 34}, fb), DecodeStatus::kOk);
   EXPECT_EQ(fb.current.left_10ma, 12);
   EXPECT_EQ(fb.current.right_10ma, 34);
-  EXPECT_EQ(decode_sub_payload(6, B{12, 34, 0, 0}, fb), DecodeStatus::kMalformed);  // the doc's "size 2 each" erratum
+  EXPECT_EQ(decode_sub_payload(6, B{12, 34, 0, 0}, fb),
+            DecodeStatus::kMalformed);  // the doc's "size 2 each" erratum
 }
 
 TEST(KobukiFeedback, Versions) {
@@ -107,7 +114,8 @@ TEST(KobukiFeedback, RawGyroGpiUdidControllerInfo) {
   EXPECT_EQ(fb.gyro.frame_id, 7);
   EXPECT_EQ(fb.gyro.count, 2);
   EXPECT_EQ(fb.gyro.samples[1][2], 6);
-  EXPECT_EQ(decode_sub_payload(13, B{7, 9, 1, 0, 2, 0, 3, 0, 4, 0, 5, 0, 6, 0}, fb), DecodeStatus::kMalformed);
+  EXPECT_EQ(decode_sub_payload(13, B{7, 9, 1, 0, 2, 0, 3, 0, 4, 0, 5, 0, 6, 0}, fb),
+            DecodeStatus::kMalformed);
   EXPECT_EQ(decode_sub_payload(13, B{7, 3, 1, 0, 2}, fb), DecodeStatus::kMalformed);
 
   B gpi(16, 0);
@@ -121,7 +129,8 @@ TEST(KobukiFeedback, RawGyroGpiUdidControllerInfo) {
   ASSERT_EQ(decode_sub_payload(19, B{1, 0, 0, 0, 2, 0, 0, 0, 0x78, 0x56, 0x34, 0x12}, fb), DecodeStatus::kOk);
   EXPECT_EQ(fb.udid.words[2], 0x12345678u);
 
-  ASSERT_EQ(decode_sub_payload(21, B{1, 0xA0, 0x86, 0x01, 0, 0x64, 0, 0, 0, 0xD0, 0x07, 0, 0}, fb), DecodeStatus::kOk);
+  ASSERT_EQ(decode_sub_payload(21, B{1, 0xA0, 0x86, 0x01, 0, 0x64, 0, 0, 0, 0xD0, 0x07, 0, 0}, fb),
+            DecodeStatus::kOk);
   EXPECT_EQ(fb.controller.type, 1);
   EXPECT_EQ(fb.controller.p_x1000, 100000u);
   EXPECT_EQ(fb.controller.i_x1000, 100u);

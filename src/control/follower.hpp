@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: Apache-2.0
+// The paper's follower: GoToHuman(ξ − d) while ‖ξ − d‖ ≥ ε, else stop; a PID on range error and on bearing
+// with windup limits and derivative on measurement, plus the person's own speed as feed-forward. Turns in place
+// toward a person behind, searches when the person is lost. Pure logic; thread-bound; no allocation.
+#pragma once
+
+#include <cstdint>
+
+#include "control/limits.hpp"
+#include "core/config.hpp"
+#include "core/time.hpp"
+
+namespace followd::control {
+
+enum class FollowerState : std::uint8_t { kIdle, kFollow, kHold, kSearch, kLost, kSafetyStop };
+const char* follower_state_name(FollowerState s);
+
+/// What the follower needs to know about the person (from the tracker), in the base frame.
+struct TargetInput {
+  bool valid = false;        // a confirmed, fresh track
+  double range_m = 0;
+  double bearing_rad = 0;
+  double vx_mps = 0, vy_mps = 0;  // the person's velocity over ground, in the base frame
+};
+
+struct FollowerOutput {
+  VelocityCommand command;
+  FollowerState state = FollowerState::kIdle;
+  bool changed = false;       // the state changed on this tick
+  const char* reason = "";    // why, when it changed
+};
+
+class Follower {
+ public:
+  explicit Follower(const FollowerConfig& config);
+  void set_config(const FollowerConfig& config);
+  /// One control tick of `dt_s`. `safety_stop` is the supervisor's verdict from the previous tick.
+  FollowerOutput update(const TargetInput& target, double dt_s, bool safety_stop);
+  FollowerState state() const { return state_; }
+
+ private:
+  void enter(FollowerState s, const char* why, FollowerOutput& out);
+  VelocityCommand follow(const TargetInput& t, double dt_s);
+  void reset_pid();
+
+  FollowerConfig config_;
+  FollowerState state_ = FollowerState::kIdle;
+  RateLimiter v_limiter_, w_limiter_;
+  double range_integral_ = 0, bearing_integral_ = 0;
+  double last_range_ = 0, last_bearing_ = 0;
+  bool have_last_ = false;
+  double lost_for_s_ = 0;            // since the track was last valid
+  double last_seen_bearing_rad_ = 0;
+  double searched_s_ = 0, searched_rad_ = 0;
+  bool ever_seen_ = false;
+};
+
+}  // namespace followd::control

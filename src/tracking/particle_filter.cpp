@@ -1,0 +1,353 @@
+// SPDX-License-Identifier: Apache-2.0
+// The target particle filter.
+#include "tracking/particle_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace followd::tracking {
+namespace {
+
+constexpr double kLidarHalfWidthM = 0.15;      // half a torso: the target is in the beam when |y| below this
+constexpr double kLidarGateM = 0.5;            // a lidar range this far from the track is something else
+constexpr double kReacquireGateFactor = 2.0;   // a lost track re-locks at once within this many gates
+constexpr double kMinRangeSigmaM = 0.02;
+
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+}  // namespace
+
+const char* track_state_name(TrackState s) {
+  switch (s) {
+    case TrackState::kNone: return "none";
+    case TrackState::kTentative: return "tentative";
+    case TrackState::kTracking: return "tracking";
+    case TrackState::kLost: return "lost";
+  }
+  return "?";
+}
+
+void PoseHistory::push(TimeNs stamp_ns, const RobotPose& pose) {
+  if (size_ > 0 && stamp_ns < entries_[head_].stamp_ns) return;  // time going backwards: ignore
+  head_ = (head_ + 1) % kCapacity;
+  entries_[head_] = {stamp_ns, pose};
+  size_ = std::min(size_ + 1, kCapacity);
+}
+
+RobotPose PoseHistory::at(TimeNs stamp_ns) const {
+  if (size_ == 0) return {};
+  const Entry* newer = &entries_[head_];
+  if (stamp_ns >= newer->stamp_ns) return newer->pose;
+  for (std::size_t k = 1; k < size_; ++k) {
+    const Entry* older = &entries_[(head_ + kCapacity - k) % kCapacity];
+    if (older->stamp_ns <= stamp_ns) {
+      const double span = static_cast<double>(newer->stamp_ns - older->stamp_ns);
+      const double f = span > 0 ? static_cast<double>(stamp_ns - older->stamp_ns) / span : 1.0;
+      return {older->pose.x_m + f * (newer->pose.x_m - older->pose.x_m),
+              older->pose.y_m + f * (newer->pose.y_m - older->pose.y_m),
+              older->pose.yaw_rad + f * wrap(newer->pose.yaw_rad - older->pose.yaw_rad)};
+    }
+    newer = older;
+  }
+  return newer->pose;  // older than the history: the oldest known pose
+}
+
+TargetTracker::TargetTracker(const TrackerConfig& config)
+    : config_(config),
+      rng_(config.seed != 0 ? static_cast<std::uint32_t>(config.seed) : static_cast<std::uint32_t>(monotonic_now_ns())) {
+  const auto n = static_cast<std::size_t>(std::max<std::int64_t>(config.particles, 16));
+  particles_.resize(n);
+  scratch_.resize(n);
+  weights_.assign(n, 1.0 / static_cast<double>(n));
+}
+
+void TargetTracker::set_config(const TrackerConfig& config) {
+  const std::int64_t particles = config_.particles;
+  const std::int64_t seed = config_.seed;
+  config_ = config;
+  config_.particles = particles;
+  config_.seed = seed;
+}
+
+void TargetTracker::reset() {
+  state_ = TrackState::kNone;
+  tentative_hits_ = challenger_hits_ = 0;
+  estimate_ = {};
+}
+
+TargetTracker::Point TargetTracker::to_odom(const TargetCandidate& c, const RobotPose& robot) const {
+  const double cs = std::cos(robot.yaw_rad), sn = std::sin(robot.yaw_rad);
+  return {robot.x_m + cs * c.x_m - sn * c.y_m, robot.y_m + sn * c.x_m + cs * c.y_m};
+}
+
+void TargetTracker::initialise(const Point& at, double spread_m) {
+  const auto spread = static_cast<float>(spread_m);
+  for (Particle& p : particles_) {
+    p = {static_cast<float>(at.x) + spread * normal_(rng_), static_cast<float>(at.y) + spread * normal_(rng_),
+         0.3f * normal_(rng_), 0.3f * normal_(rng_)};
+  }
+  std::fill(weights_.begin(), weights_.end(), 1.0 / static_cast<double>(weights_.size()));
+}
+
+void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
+  if (!std::isfinite(robot.x_m) || !std::isfinite(robot.y_m) || !std::isfinite(robot.yaw_rad)) return;
+  const double dt = now_ns_ == 0 ? 0.0 : ns_to_s(now_ns - now_ns_);
+  if (now_ns_ != 0 && dt < 0) return;  // time going backwards: keep the last state
+  now_ns_ = now_ns;
+  robot_ = robot;
+  poses_.push(now_ns, robot);
+  if (dt > 0 && state_ != TrackState::kNone) {
+    const double sdt = std::sqrt(dt);
+    const auto pos_noise = static_cast<float>(config_.position_noise_mps * sdt);
+    const auto vel_noise = static_cast<float>(config_.velocity_noise_mps2 * sdt);
+    const auto fdt = static_cast<float>(dt);
+    for (Particle& p : particles_) {
+      p.x += p.vx * fdt + pos_noise * normal_(rng_);
+      p.y += p.vy * fdt + pos_noise * normal_(rng_);
+      p.vx += vel_noise * normal_(rng_);
+      p.vy += vel_noise * normal_(rng_);
+    }
+  }
+  if (state_ == TrackState::kTracking) {
+    const double age = ns_to_s(now_ns_ - last_update_ns_);
+    refresh_estimate();
+    if (age > config_.lost_after_s || estimate_.position_sigma_m > config_.max_position_sigma_m) {
+      state_ = TrackState::kLost;
+    }
+  }
+  refresh_estimate();
+}
+
+bool TargetTracker::weigh(const std::array<Point, kMaxCandidates>& odom, const TargetObservation& obs,
+                          double dt_back_s) {
+  // Likelihood of each particle: the best-matching candidate, in range and bearing from where the robot was.
+  const RobotPose at = poses_.at(obs.stamp_ns);
+  const auto back = static_cast<float>(dt_back_s);
+  double total = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const Particle& p = particles_[i];
+    const double px = p.x - p.vx * back, py = p.y - p.vy * back;  // where this particle was at capture time
+    const double pr = std::hypot(px - at.x_m, py - at.y_m);
+    const double pb = std::atan2(py - at.y_m, px - at.x_m);
+    double best = 0;
+    for (std::size_t c = 0; c < obs.count; ++c) {
+      const double cr = std::hypot(odom[c].x - at.x_m, odom[c].y - at.y_m);
+      const double cb = std::atan2(odom[c].y - at.y_m, odom[c].x - at.x_m);
+      const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, cr));
+      const double er = (pr - cr) / sr, eb = wrap(pb - cb) / config_.bearing_sigma_rad;
+      best = std::max(best, std::exp(-0.5 * (er * er + eb * eb)));
+    }
+    weights_[i] *= best + 1e-300;
+    total += weights_[i];
+  }
+  return total > 0 && std::isfinite(total);
+}
+
+void TargetTracker::normalise_and_resample() {
+  double total = 0;
+  for (double w : weights_) total += w;
+  const double n = static_cast<double>(weights_.size());
+  if (!(total > 0) || !std::isfinite(total)) {
+    std::fill(weights_.begin(), weights_.end(), 1.0 / n);
+    return;
+  }
+  double sum_sq = 0;
+  for (double& w : weights_) {
+    w /= total;
+    sum_sq += w * w;
+  }
+  const double ess = 1.0 / sum_sq;
+  if (ess >= config_.resample_threshold * n) return;
+  // Systematic resampling.
+  std::uniform_real_distribution<double> u(0.0, 1.0 / n);
+  double target = u(rng_), cumulative = weights_[0];
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    while (target > cumulative && j + 1 < weights_.size()) cumulative += weights_[++j];
+    scratch_[i] = particles_[j];
+    target += 1.0 / n;
+  }
+  particles_.swap(scratch_);
+  std::fill(weights_.begin(), weights_.end(), 1.0 / n);
+}
+
+TargetTracker::Point TargetTracker::mean_position() const {
+  double x = 0, y = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    x += weights_[i] * particles_[i].x;
+    y += weights_[i] * particles_[i].y;
+  }
+  return {x, y};
+}
+
+void TargetTracker::update(const TargetObservation& obs) {
+  if (obs.count == 0 || obs.count > kMaxCandidates || obs.stamp_ns <= 0) return;
+  for (std::size_t c = 0; c < obs.count; ++c) {
+    if (!std::isfinite(obs.candidates[c].x_m) || !std::isfinite(obs.candidates[c].y_m)) return;
+  }
+  if (poses_.empty()) return;  // no robot pose yet: the observation cannot be placed
+  const RobotPose at = poses_.at(obs.stamp_ns);
+  std::array<Point, kMaxCandidates> odom{};
+  for (std::size_t c = 0; c < obs.count; ++c) odom[c] = to_odom(obs.candidates[c], at);
+  const double dt_back = std::max(0.0, ns_to_s(now_ns_ - obs.stamp_ns));
+
+  auto distance = [](const Point& a, const Point& b) { return std::hypot(a.x - b.x, a.y - b.y); };
+  auto nearest = [&](const Point& to) {
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < obs.count; ++c) {
+      if (distance(odom[c], to) < distance(odom[best], to)) best = c;
+    }
+    return best;
+  };
+
+  switch (state_) {
+    case TrackState::kNone:
+    case TrackState::kLost: {
+      const Point lost_at{estimate_.x_m, estimate_.y_m};
+      (void)lost_at;
+      if (state_ == TrackState::kLost) {
+        // Re-lock at once on an observation near where the lost track should be by now.
+        const Point predicted = mean_position();
+        const std::size_t c = nearest(predicted);
+        if (distance(odom[c], predicted) <= kReacquireGateFactor * config_.gate_m) {
+          initialise(odom[c], 0.1);
+          state_ = TrackState::kTracking;
+          last_update_ns_ = obs.stamp_ns;
+          ++estimate_.updates;
+          (void)weigh(odom, obs, 0.0);
+          normalise_and_resample();
+          refresh_estimate();
+          return;
+        }
+      }
+      state_ = TrackState::kTentative;
+      tentative_ = odom[0];
+      tentative_hits_ = 1;
+      break;
+    }
+    case TrackState::kTentative: {
+      const std::size_t c = nearest(tentative_);
+      if (distance(odom[c], tentative_) <= config_.gate_m) {
+        tentative_ = odom[c];
+        if (++tentative_hits_ >= config_.confirm_observations) {
+          initialise(tentative_, 0.15);
+          state_ = TrackState::kTracking;
+          last_update_ns_ = obs.stamp_ns;
+          (void)weigh(odom, obs, 0.0);
+          normalise_and_resample();
+        }
+      } else {
+        tentative_ = odom[0];
+        tentative_hits_ = 1;
+      }
+      break;
+    }
+    case TrackState::kTracking: {
+      const Point mean = mean_position();
+      const std::size_t c = nearest(mean);
+      const double gate = config_.gate_m + 2.0 * estimate_.position_sigma_m;
+      if (distance(odom[c], mean) <= gate) {
+        if (weigh(odom, obs, dt_back)) {
+          normalise_and_resample();
+          last_update_ns_ = std::max(last_update_ns_, obs.stamp_ns);
+          estimate_.last_camera = obs.camera;
+          ++estimate_.updates;
+        } else {
+          std::fill(weights_.begin(), weights_.end(), 1.0 / static_cast<double>(weights_.size()));
+        }
+        challenger_hits_ = 0;
+      } else {
+        ++estimate_.rejected;
+        const std::size_t k = challenger_hits_ > 0 ? nearest(challenger_) : 0;
+        if (challenger_hits_ > 0 && distance(odom[k], challenger_) <= config_.gate_m) {
+          challenger_ = odom[k];
+          ++challenger_hits_;
+        } else {
+          challenger_ = odom[k];
+          challenger_hits_ = 1;
+          challenger_first_ns_ = obs.stamp_ns;
+        }
+        const bool track_unsupported = last_update_ns_ < challenger_first_ns_;
+        if (challenger_hits_ >= config_.confirm_observations && track_unsupported) {
+          initialise(challenger_, 0.15);
+          last_update_ns_ = obs.stamp_ns;
+          challenger_hits_ = 0;
+          ++estimate_.replaced;
+        }
+      }
+      break;
+    }
+  }
+  refresh_estimate();
+}
+
+void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {
+  if (state_ != TrackState::kTracking || !std::isfinite(range_m) || range_m <= 0) return;
+  if (std::abs(estimate_.y_m) > kLidarHalfWidthM || estimate_.x_m <= 0) return;  // not in the beam
+  if (std::abs(estimate_.range_m - range_m) > kLidarGateM) return;              // something else is closer
+  const RobotPose at = poses_.at(stamp_ns);
+  const double cs = std::cos(at.yaw_rad), sn = std::sin(at.yaw_rad);
+  double total = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const Particle& p = particles_[i];
+    const double along = cs * (p.x - at.x_m) + sn * (p.y - at.y_m);  // range along the beam
+    const double e = (along - range_m) / config_.lidar_sigma_m;
+    weights_[i] *= std::exp(-0.5 * e * e) + 1e-300;
+    total += weights_[i];
+  }
+  if (!(total > 0) || !std::isfinite(total)) {
+    std::fill(weights_.begin(), weights_.end(), 1.0 / static_cast<double>(weights_.size()));
+    return;
+  }
+  normalise_and_resample();
+  refresh_estimate();
+}
+
+void TargetTracker::refresh_estimate() {
+  TrackEstimate& e = estimate_;
+  e.state = state_;
+  e.stamp_ns = now_ns_;
+  e.last_update_ns = last_update_ns_;
+  if (state_ != TrackState::kTracking && state_ != TrackState::kLost) {
+    e.confidence = 0;
+    return;
+  }
+  double x = 0, y = 0, vx = 0, vy = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const double w = weights_[i];
+    x += w * particles_[i].x;
+    y += w * particles_[i].y;
+    vx += w * particles_[i].vx;
+    vy += w * particles_[i].vy;
+  }
+  double cxx = 0, cxy = 0, cyy = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const double w = weights_[i], dx = particles_[i].x - x, dy = particles_[i].y - y;
+    cxx += w * dx * dx;
+    cxy += w * dx * dy;
+    cyy += w * dy * dy;
+  }
+  // In the current base frame.
+  const double cs = std::cos(robot_.yaw_rad), sn = std::sin(robot_.yaw_rad);
+  const double rx = x - robot_.x_m, ry = y - robot_.y_m;
+  e.x_m = cs * rx + sn * ry;
+  e.y_m = -sn * rx + cs * ry;
+  e.vx_mps = cs * vx + sn * vy;
+  e.vy_mps = -sn * vx + cs * vy;
+  e.range_m = std::hypot(e.x_m, e.y_m);
+  e.bearing_rad = std::atan2(e.y_m, e.x_m);
+  e.cov_xx = cs * cs * cxx + 2 * cs * sn * cxy + sn * sn * cyy;
+  e.cov_yy = sn * sn * cxx - 2 * cs * sn * cxy + cs * cs * cyy;
+  e.cov_xy = (cs * cs - sn * sn) * cxy + cs * sn * (cyy - cxx);
+  const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+  const double lmax = tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  e.position_sigma_m = std::sqrt(std::max(0.0, lmax));
+  const double age = ns_to_s(now_ns_ - last_update_ns_);
+  e.confidence = state_ == TrackState::kTracking
+                     ? std::clamp(1.0 - age / config_.lost_after_s, 0.0, 1.0) *
+                           std::clamp(1.0 - e.position_sigma_m / config_.max_position_sigma_m, 0.0, 1.0)
+                     : 0.0;
+}
+
+}  // namespace followd::tracking

@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: Apache-2.0
+// The followd binary as a black box: exit codes, config checking, the sample config, version, kobuki-sim.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "run_process.hpp"
+
+namespace followd::test {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSource = FOLLOWD_SOURCE_DIR;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Cli, CheckConfigRejectsEveryBrokenFileWithExit78) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator(kSource / "tests/data/config/bad")) {
+    std::ifstream in(entry.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(first, m, std::regex(R"(# expect: (\d+:\d+) (\S+) .+)")));
+    const ProcessResult r = run_followd({"check-config", entry.path().string()});
+    EXPECT_EQ(r.exit_code, 78) << entry.path();
+    const std::string key = m[2] == "-" ? "" : std::string(m[2]) + ": ";
+    EXPECT_NE(r.err.find(entry.path().string() + ":" + std::string(m[1]) + ": " + key), std::string::npos)
+        << entry.path() << "\n" << r.err;
+    ++n;
+  }
+  EXPECT_GE(n, 20);
+}
+
+TEST(Cli, ShippedConfigsAreValid) {
+  for (const char* f : {"config/followd.yaml", "config/sim.yaml", "config/followd.sample.yaml"}) {
+    const ProcessResult r = run_followd({"check-config", (kSource / f).string()});
+    EXPECT_EQ(r.exit_code, 0) << f << ": " << r.err;
+  }
+}
+
+TEST(Cli, SampleConfigMatchesTheSchema) {
+  const ProcessResult r = run_followd({"print-config", "--defaults", "--annotated"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string sample = slurp(kSource / "config/followd.sample.yaml");
+  const std::string spdx = "# SPDX-License-Identifier: Apache-2.0\n";
+  ASSERT_TRUE(sample.starts_with(spdx));
+  sample.erase(0, spdx.size());
+  EXPECT_EQ(sample, r.out) << "regenerate config/followd.sample.yaml with followd print-config --defaults --annotated";
+}
+
+TEST(Cli, PrintConfigAppliesOverrides) {
+  const ProcessResult r = run_followd({"print-config", "--config", (kSource / "config/sim.yaml").string(), "--set",
+                                       "follower.standoff_m=1.4"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("  standoff_m: 1.4\n"), std::string::npos);
+  EXPECT_NE(r.out.find("state_dir: \"/tmp/followd\""), std::string::npos);
+}
+
+TEST(Cli, UsageErrors) {
+  EXPECT_EQ(run_followd({"fly"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"check-config", "--bogus"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"print-config", "--set"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"--log-level", "kobuki=shout", "print-config"}).exit_code, 64);
+  const ProcessResult bad_set = run_followd({"check-config", "--set", "follower.standoff_m=9"});
+  EXPECT_EQ(bad_set.exit_code, 78);
+  EXPECT_NE(bad_set.err.find("--set:1:21: follower.standoff_m: value 9 is out of range"), std::string::npos)
+      << bad_set.err;
+}
+
+TEST(Cli, HelpAndVersion) {
+  const ProcessResult help = run_followd({"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("check-config"), std::string::npos);
+  EXPECT_EQ(run_followd({"check-config", "--help"}).exit_code, 0);
+  const ProcessResult v = run_followd({"--version"});
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(followd \d+\.\d+\.\d+ \(git \S+\))"))) << v.out;
+  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(build: \S+, (x86_64|aarch64), (static|dynamic))"))) << v.out;
+  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(opencv 4\.\d+\.\d+, eigen 3\.4\.\d+, yaml-cpp 0\.7\.\d+, libserial 1\.)")))
+      << v.out;
+}
+
+TEST(Cli, KobukiSimLinksAPseudoTerminalAndStopsOnSigterm) {
+  const std::string link = "/tmp/followd-kobuki-sim-cli-" + std::to_string(::getpid());
+  int out_pipe[2];
+  ASSERT_EQ(::pipe(out_pipe), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(out_pipe[1], 1);
+    ::execl(FOLLOWD_BINARY, FOLLOWD_BINARY, "kobuki-sim", "--link", link.c_str(), nullptr);
+    ::_exit(127);
+  }
+  ::close(out_pipe[1]);
+  char buf[256] = {};
+  const ssize_t n = ::read(out_pipe[0], buf, sizeof buf - 1);
+  ::close(out_pipe[0]);
+  ASSERT_GT(n, 0);
+  EXPECT_EQ(std::string(buf), link + "\n");
+  struct stat st {};
+  EXPECT_EQ(::stat(link.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_NE(::lstat(link.c_str(), &st), 0) << "the link is removed on exit";
+  EXPECT_EQ(run_followd({"kobuki-sim"}).exit_code, 64);
+}
+
+}  // namespace
+}  // namespace followd::test
