@@ -201,7 +201,7 @@ tracker:
   # process noise of the target position per sqrt(s) [0, 10] m/s; reloaded by SIGHUP
   position_noise_mps: 0.3
   # process noise of the target velocity per sqrt(s) [0, 20] m/s^2; reloaded by SIGHUP
-  velocity_noise_mps2: 1.0
+  velocity_noise_mps2: 2.0
   # range measurement noise at 1 m (grows with range) [0.001, 5] m; reloaded by SIGHUP
   range_sigma_m: 0.1
   # bearing measurement noise [0.001, 1] rad; reloaded by SIGHUP
@@ -227,7 +227,7 @@ follower:
   # bearing part of the deadband epsilon [0, 1] rad; reloaded by SIGHUP
   deadband_bearing_rad: 0.1
   # P gain on range error [0, 20] 1/s; reloaded by SIGHUP
-  kp_range: 1.0
+  kp_range: 2.0
   # I gain on range error [0, 20] 1/s^2; reloaded by SIGHUP
   ki_range: 0.05
   # D gain on range (on measurement) [0, 20]; reloaded by SIGHUP
@@ -243,9 +243,9 @@ follower:
   # forward speed limit (Kobuki: 0.7) [0, 0.7] m/s; reloaded by SIGHUP
   max_speed_mps: 0.7
   # acceleration limit [0.05, 5] m/s^2; reloaded by SIGHUP
-  max_accel_mps2: 0.5
+  max_accel_mps2: 1.0
   # deceleration limit [0.05, 5] m/s^2; reloaded by SIGHUP
-  max_decel_mps2: 1.0
+  max_decel_mps2: 3.0
   # jerk limit [0.1, 100] m/s^3; reloaded by SIGHUP
   max_jerk_mps3: 5.0
   # turn rate limit (Kobuki: pi) [0, 3.141592653589793] rad/s; reloaded by SIGHUP
@@ -257,7 +257,7 @@ follower:
   # |bearing| above this: turn in place first [0.1, 3.141592653589793] rad; reloaded by SIGHUP
   rotate_in_place_rad: 1.2
   # lost this long: start searching [0, 10] s; reloaded by SIGHUP
-  search_delay_s: 0.3
+  search_delay_s: 1.0
   # give up searching after this long [0, 120] s; reloaded by SIGHUP
   search_max_s: 6.0
   # give up after turning this far [0, 20] rad; reloaded by SIGHUP

@@ -8,16 +8,24 @@
 namespace followd::control {
 namespace {
 constexpr double kHoldExitFactor = 2.0;  // hysteresis: leave hold only beyond twice the deadband
-}
+constexpr double kMovingMps = 0.15;      // a person faster than this walks...
+constexpr double kStandingMps = 0.08;    // ...until slower than this (hysteresis against velocity noise)
+}  // namespace
 
 const char* follower_state_name(FollowerState s) {
   switch (s) {
-    case FollowerState::kIdle: return "idle";
-    case FollowerState::kFollow: return "follow";
-    case FollowerState::kHold: return "hold";
-    case FollowerState::kSearch: return "search";
-    case FollowerState::kLost: return "lost";
-    case FollowerState::kSafetyStop: return "safety_stop";
+    case FollowerState::kIdle:
+      return "idle";
+    case FollowerState::kFollow:
+      return "follow";
+    case FollowerState::kHold:
+      return "hold";
+    case FollowerState::kSearch:
+      return "search";
+    case FollowerState::kLost:
+      return "lost";
+    case FollowerState::kSafetyStop:
+      return "safety_stop";
   }
   return "?";
 }
@@ -25,12 +33,14 @@ const char* follower_state_name(FollowerState s) {
 Follower::Follower(const FollowerConfig& config)
     : config_(config),
       v_limiter_(config.max_accel_mps2, config.max_decel_mps2, config.max_jerk_mps3),
-      w_limiter_(config.max_yaw_accel_radps2, config.max_yaw_accel_radps2, 10.0 * config.max_yaw_accel_radps2) {}
+      w_limiter_(config.max_yaw_accel_radps2, config.max_yaw_accel_radps2,
+                 10.0 * config.max_yaw_accel_radps2) {}
 
 void Follower::set_config(const FollowerConfig& config) {
   config_ = config;
   v_limiter_.set_limits(config.max_accel_mps2, config.max_decel_mps2, config.max_jerk_mps3);
-  w_limiter_.set_limits(config.max_yaw_accel_radps2, config.max_yaw_accel_radps2, 10.0 * config.max_yaw_accel_radps2);
+  w_limiter_.set_limits(config.max_yaw_accel_radps2, config.max_yaw_accel_radps2,
+                        10.0 * config.max_yaw_accel_radps2);
 }
 
 void Follower::enter(FollowerState s, const char* why, FollowerOutput& out) {
@@ -61,7 +71,8 @@ VelocityCommand Follower::follow(const TargetInput& t, double dt_s) {
 
   const double lim = config_.integral_limit;
   if (config_.ki_range > 0) {
-    range_integral_ = std::clamp(range_integral_ + range_error * dt_s, -lim / config_.ki_range, lim / config_.ki_range);
+    range_integral_ =
+        std::clamp(range_integral_ + range_error * dt_s, -lim / config_.ki_range, lim / config_.ki_range);
   }
   if (config_.ki_bearing > 0) {
     bearing_integral_ =
@@ -72,7 +83,8 @@ VelocityCommand Follower::follow(const TargetInput& t, double dt_s) {
   // The error is range − d and d is constant, so the derivative of the error is that of the measurement.
   double v = feedforward + config_.kp_range * range_error + config_.ki_range * range_integral_ +
              config_.kd_range * d_range;
-  double w = config_.kp_bearing * bearing + config_.ki_bearing * bearing_integral_ + config_.kd_bearing * d_bearing;
+  double w =
+      config_.kp_bearing * bearing + config_.ki_bearing * bearing_integral_ + config_.kd_bearing * d_bearing;
   if (std::abs(bearing) >= config_.rotate_in_place_rad) {
     v = 0;  // the person is behind or far to the side: turn toward them first (rear camera case)
   } else {
@@ -100,18 +112,28 @@ FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool saf
     lost_for_s_ = 0;
     last_seen_bearing_rad_ = target.bearing_rad;
     const double range_error = target.range_m - config_.standoff_m;
-    const bool inside = std::abs(range_error) < config_.deadband_m && std::abs(target.bearing_rad) < config_.deadband_bearing_rad;
+    // The paper's deadband is for a person who stands: one who walks is followed with the PID and the
+    // feed-forward of their own speed, or the robot would stop and fall behind inside the deadband.
+    const double speed = std::hypot(target.vx_mps, target.vy_mps);
+    person_moving_ = person_moving_ ? speed > kStandingMps : speed > kMovingMps;
+    const bool inside = std::abs(range_error) < config_.deadband_m &&
+                        std::abs(target.bearing_rad) < config_.deadband_bearing_rad;
     const bool outside = std::abs(range_error) >= kHoldExitFactor * config_.deadband_m ||
                          std::abs(target.bearing_rad) >= kHoldExitFactor * config_.deadband_bearing_rad;
-    const bool too_close_ahead = range_error < 0 && !config_.allow_reverse &&
+    const bool too_close_ahead = range_error < -config_.deadband_m && !config_.allow_reverse &&
                                  std::abs(target.bearing_rad) < config_.deadband_bearing_rad;
-    if (state_ == FollowerState::kHold ? !outside || too_close_ahead : inside || too_close_ahead) {
-      enter(FollowerState::kHold, inside ? "the person is inside the deadband" : "the person is closer than the standoff",
-            out);
+    const bool hold =
+        too_close_ahead || (!person_moving_ && (state_ == FollowerState::kHold ? !outside : inside));
+    if (hold) {
+      enter(FollowerState::kHold,
+            inside ? "the person stands inside the deadband" : "the person is too close", out);
       brake = true;
     } else {
       enter(FollowerState::kFollow,
-            state_ == FollowerState::kHold ? "the person left the deadband" : "the person is in view", out);
+            state_ == FollowerState::kHold
+                ? (person_moving_ ? "the person walks on" : "the person left the deadband")
+                : "the person is in view",
+            out);
       wanted = follow(target, dt_s);
     }
   } else {
@@ -122,8 +144,12 @@ FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool saf
     } else if (state_ == FollowerState::kSearch) {
       if (lost_for_s_ >= config_.search_delay_s) {  // first come to a stop, then turn
         searched_s_ += dt_s;
-        searched_rad_ += std::abs(w_limiter_.value()) * dt_s;
-        if (searched_s_ >= config_.search_max_s || searched_rad_ >= config_.search_max_angle_rad) {
+        const double w = w_limiter_.value();
+        searched_rad_ += std::abs(w) * dt_s;
+        const double stopping_rad =
+            w * w / (2.0 * config_.max_yaw_accel_radps2);  // still turned while braking
+        if (searched_s_ >= config_.search_max_s ||
+            searched_rad_ + stopping_rad >= config_.search_max_angle_rad) {
           enter(FollowerState::kLost, "the search did not find the person", out);
         } else {
           brake = false;

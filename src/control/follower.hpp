@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The paper's follower: GoToHuman(ξ − d) while ‖ξ − d‖ ≥ ε, else stop; a PID on range error and on bearing
-// with windup limits and derivative on measurement, plus the person's own speed as feed-forward. Turns in place
-// toward a person behind, searches when the person is lost. Pure logic; thread-bound; no allocation.
+// with windup limits and derivative on measurement, plus the person's own speed as feed-forward. Turns in
+// place toward a person behind, searches when the person is lost. Pure logic; thread-bound; no allocation.
 #pragma once
 
 #include <cstdint>
@@ -17,7 +17,7 @@ const char* follower_state_name(FollowerState s);
 
 /// What the follower needs to know about the person (from the tracker), in the base frame.
 struct TargetInput {
-  bool valid = false;        // a confirmed, fresh track
+  bool valid = false;  // a confirmed, fresh track
   double range_m = 0;
   double bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // the person's velocity over ground, in the base frame
@@ -26,8 +26,8 @@ struct TargetInput {
 struct FollowerOutput {
   VelocityCommand command;
   FollowerState state = FollowerState::kIdle;
-  bool changed = false;       // the state changed on this tick
-  const char* reason = "";    // why, when it changed
+  bool changed = false;     // the state changed on this tick
+  const char* reason = "";  // why, when it changed
 };
 
 class Follower {
@@ -49,10 +49,11 @@ class Follower {
   double range_integral_ = 0, bearing_integral_ = 0;
   double last_range_ = 0, last_bearing_ = 0;
   bool have_last_ = false;
-  double lost_for_s_ = 0;            // since the track was last valid
+  double lost_for_s_ = 0;  // since the track was last valid
   double last_seen_bearing_rad_ = 0;
   double searched_s_ = 0, searched_rad_ = 0;
   bool ever_seen_ = false;
+  bool person_moving_ = false;
 };
 
 }  // namespace followd::control

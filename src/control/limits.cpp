@@ -7,7 +7,9 @@
 
 namespace followd::control {
 
-double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
+double finite_or_zero(double x) {
+  return std::isfinite(x) ? x : 0.0;
+}
 
 void RateLimiter::set_limits(double max_accel, double max_decel, double max_jerk) {
   max_accel_ = std::max(1e-6, finite_or_zero(max_accel));
@@ -19,16 +21,12 @@ double RateLimiter::step(double target, double dt_s) {
   target = finite_or_zero(target);
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return value_;
   const double error = target - value_;
-  // Speeding up means moving away from zero; slowing down (toward zero or through it) may use the decel limit.
-  const bool slowing = value_ * error < 0;
-  const double limit = slowing ? max_decel_ : max_accel_;
-  const double wanted = std::clamp(error / dt_s, -limit, limit);
+  // Slowing down (toward zero or through it) may use the deceleration limit.
+  const double limit = value_ * error < 0 ? max_decel_ : max_accel_;
+  // The acceleration falls off as sqrt(jerk·|error|) so that it can reach zero, at the jerk limit, by the
+  // time the value reaches the target.
+  const double wanted = std::copysign(std::min(limit, std::sqrt(max_jerk_ * std::abs(error))), error);
   accel_ = std::clamp(wanted, accel_ - max_jerk_ * dt_s, accel_ + max_jerk_ * dt_s);
-  // A jerk-limited approach must start braking the acceleration in time, or it overshoots the target.
-  const double stopping = accel_ * accel_ / (2.0 * max_jerk_);
-  if (std::abs(error) <= stopping && accel_ * error > 0) {
-    accel_ -= std::copysign(std::min(std::abs(accel_), max_jerk_ * dt_s), accel_);
-  }
   double next = value_ + accel_ * dt_s;
   if ((target - value_) * (target - next) <= 0) {  // reached or crossed the target
     next = target;

@@ -5,8 +5,8 @@
 namespace followd::control {
 
 struct VelocityCommand {
-  double v_mps = 0;     // forward
-  double w_radps = 0;   // yaw rate, positive left
+  double v_mps = 0;    // forward
+  double w_radps = 0;  // yaw rate, positive left
   bool operator==(const VelocityCommand&) const = default;
 };
 
@@ -14,7 +14,9 @@ struct VelocityCommand {
 /// Reentrant; one per controlled quantity.
 class RateLimiter {
  public:
-  RateLimiter(double max_accel, double max_decel, double max_jerk) { set_limits(max_accel, max_decel, max_jerk); }
+  RateLimiter(double max_accel, double max_decel, double max_jerk) {
+    set_limits(max_accel, max_decel, max_jerk);
+  }
   void set_limits(double max_accel, double max_decel, double max_jerk);
   /// Moves toward `target` over `dt_s`; returns the new value.
   double step(double target, double dt_s);

@@ -9,15 +9,21 @@
 namespace followd::control {
 
 const char* safety_reason_text(std::uint32_t reasons) {
-  static constexpr std::pair<std::uint32_t, const char*> kNames[] = {
-      {kBumper, "bumper"},         {kCliff, "cliff"},
-      {kWheelDrop, "wheel drop"},  {kContactLatched, "contact hold"},
-      {kObstacle, "obstacle ahead"}, {kStaleDetection, "stale detection"},
-      {kLinkDown, "base link down"}, {kImuLost, "IMU lost"},
-      {kCameraLost, "cameras lost"}, {kOverrun, "control loop overrun"},
-      {kBatteryLow, "battery low"},  {kBadCommand, "non-finite command"},
-      {kContactSide, "toward the side hit"}};
-  // One buffer per reason set would be unbounded; a thread-local buffer keeps this allocation-free after first use.
+  static constexpr std::pair<std::uint32_t, const char*> kNames[] = {{kBumper, "bumper"},
+                                                                     {kCliff, "cliff"},
+                                                                     {kWheelDrop, "wheel drop"},
+                                                                     {kContactLatched, "contact hold"},
+                                                                     {kObstacle, "obstacle ahead"},
+                                                                     {kStaleDetection, "stale detection"},
+                                                                     {kLinkDown, "base link down"},
+                                                                     {kImuLost, "IMU lost"},
+                                                                     {kCameraLost, "cameras lost"},
+                                                                     {kOverrun, "control loop overrun"},
+                                                                     {kBatteryLow, "battery low"},
+                                                                     {kBadCommand, "non-finite command"},
+                                                                     {kContactSide, "toward the side hit"}};
+  // One buffer per reason set would be unbounded; a thread-local buffer keeps this allocation-free after
+  // first use.
   thread_local char text[256];
   std::size_t at = 0;
   text[0] = '\0';
@@ -71,7 +77,8 @@ SafetyOutput SafetySupervisor::apply(const VelocityCommand& wanted, const Safety
   const double since_clear = ns_to_s(now - contact_clear_ns_);
   const bool latched = !contact && hit_side_ != kSideNone && since_clear < config_.contact_hold_s;
   if (latched) out.reasons |= kContactLatched;
-  if (!contact && hit_side_ != kSideNone && since_clear >= config_.contact_hold_s + config_.contact_memory_s) {
+  if (!contact && hit_side_ != kSideNone &&
+      since_clear >= config_.contact_hold_s + config_.contact_memory_s) {
     hit_side_ = kSideNone;
   }
 
@@ -83,7 +90,8 @@ SafetyOutput SafetySupervisor::apply(const VelocityCommand& wanted, const Safety
   if (in.imu_enabled && !in.imu_healthy) out.reasons |= kImuLost;
   if (!in.camera_healthy) out.reasons |= kCameraLost;
   if (in.overrun_periods > config_.max_overrun_ticks) out.reasons |= kOverrun;
-  const bool stale = in.last_detection_ns == 0 || ns_to_s(now - in.last_detection_ns) > config_.detection_timeout_s;
+  const bool stale =
+      in.last_detection_ns == 0 || ns_to_s(now - in.last_detection_ns) > config_.detection_timeout_s;
   if (stale) out.reasons |= kStaleDetection;
   const bool soft_stop = (out.reasons & (kBatteryLow | kImuLost | kCameraLost | kOverrun | kBadCommand)) != 0;
 

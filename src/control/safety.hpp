@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The safety supervisor, the last word before the motors: contacts, obstacles, stale detections, device health,
-// loop overruns and the battery. Pure logic; thread-bound; no allocation.
+// The safety supervisor, the last word before the motors: contacts, obstacles, stale detections, device
+// health, loop overruns and the battery. Pure logic; thread-bound; no allocation.
 #pragma once
 
 #include <cstdint>
@@ -17,16 +17,16 @@ enum SafetyReason : std::uint32_t {
   kBumper = 1u << 0,
   kCliff = 1u << 1,
   kWheelDrop = 1u << 2,
-  kContactLatched = 1u << 3,   // a contact cleared less than contact_hold_s ago
-  kObstacle = 1u << 4,         // lidar: something closer than min_clearance_m ahead (forward motion only)
+  kContactLatched = 1u << 3,  // a contact cleared less than contact_hold_s ago
+  kObstacle = 1u << 4,        // lidar: something closer than min_clearance_m ahead (forward motion only)
   kStaleDetection = 1u << 5,
   kLinkDown = 1u << 6,
   kImuLost = 1u << 7,
   kCameraLost = 1u << 8,
   kOverrun = 1u << 9,
-  kBatteryLow = 1u << 10,      // dangerous level
-  kBadCommand = 1u << 11,      // the follower produced a non-finite command
-  kContactSide = 1u << 12,     // after a contact: no driving toward the side that was hit
+  kBatteryLow = 1u << 10,   // dangerous level
+  kBadCommand = 1u << 11,   // the follower produced a non-finite command
+  kContactSide = 1u << 12,  // after a contact: no driving toward the side that was hit
 };
 
 /// Text naming every reason in `reasons`, e.g. "bumper, stale detection" (static storage).
@@ -46,10 +46,10 @@ struct SafetyInputs {
   double lidar_range_m = 0;
   bool imu_enabled = false;
   bool imu_healthy = true;
-  bool camera_healthy = true;   // a frame from some camera within camera_timeout_s
-  TimeNs last_detection_ns = 0; // capture time of the newest observation of the person; 0 = never
+  bool camera_healthy = true;        // a frame from some camera within camera_timeout_s
+  TimeNs last_detection_ns = 0;      // capture time of the newest observation of the person; 0 = never
   std::int64_t overrun_periods = 0;  // missed control periods in a row
-  bool searching = false;       // the follower is turning in place to find the person
+  bool searching = false;            // the follower is turning in place to find the person
 };
 
 struct SafetyOutput {
@@ -68,8 +68,8 @@ class SafetySupervisor {
  private:
   SafetyConfig config_;
   FollowerConfig limits_;
-  RateLimiter v_, w_;       // deceleration of soft stops
-  TimeNs contact_clear_ns_ = 0;     // when the last contact cleared
+  RateLimiter v_, w_;            // deceleration of soft stops
+  TimeNs contact_clear_ns_ = 0;  // when the last contact cleared
   bool contact_active_ = false;
   std::uint8_t hit_side_ = kSideNone;
   TimeNs last_now_ns_ = 0;

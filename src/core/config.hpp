@@ -95,7 +95,7 @@ struct TrackerConfig {
   std::int64_t particles = 400;
   std::int64_t seed = 0;
   double position_noise_mps = 0.3;
-  double velocity_noise_mps2 = 1.0;
+  double velocity_noise_mps2 = 2.0;
   double range_sigma_m = 0.10;
   double bearing_sigma_rad = 0.05;
   double lidar_sigma_m = 0.05;
@@ -110,12 +110,12 @@ struct FollowerConfig {
   double standoff_m = 1.0;
   double deadband_m = 0.10;
   double deadband_bearing_rad = 0.10;
-  double kp_range = 1.0, ki_range = 0.05, kd_range = 0.1;
+  double kp_range = 2.0, ki_range = 0.05, kd_range = 0.1;
   double kp_bearing = 2.0, ki_bearing = 0.0, kd_bearing = 0.1;
   double integral_limit = 0.5;
   double max_speed_mps = 0.7;
-  double max_accel_mps2 = 0.5;
-  double max_decel_mps2 = 2.5;
+  double max_accel_mps2 = 1.0;
+  double max_decel_mps2 = 3.0;
   double max_jerk_mps3 = 5.0;
   double max_yaw_rate_radps = 2.0;
   double max_yaw_accel_radps2 = 3.5;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// What a detector saw of the target: where, when, from which camera, and the candidate poses when the detector
-// could not tell them apart (the IR beacon's mirror ambiguity). Passed through the detection queue by value.
+// What a detector saw of the target: where, when, from which camera, and the candidate poses when the
+// detector could not tell them apart (the IR beacon's mirror ambiguity). Passed through the detection queue
+// by value.
 #pragma once
 
 #include <array>
@@ -25,7 +26,7 @@ struct TargetObservation {
   TimeNs stamp_ns = 0;  // the frame's capture time (monotonic)
   CameraId camera = CameraId::kFront;
   DetectorKind detector = DetectorKind::kIrBeacon;
-  float quality = 1;    // 0..1, the detector's confidence
+  float quality = 1;       // 0..1, the detector's confidence
   std::uint8_t count = 0;  // candidates in use, best first
   std::array<TargetCandidate, kMaxCandidates> candidates{};
   std::uint64_t frame_seq = 0;

@@ -9,21 +9,27 @@
 namespace followd::tracking {
 namespace {
 
-constexpr double kLidarHalfWidthM = 0.15;      // half a torso: the target is in the beam when |y| below this
-constexpr double kLidarGateM = 0.5;            // a lidar range this far from the track is something else
-constexpr double kReacquireGateFactor = 2.0;   // a lost track re-locks at once within this many gates
+constexpr double kLidarHalfWidthM = 0.15;     // half a torso: the target is in the beam when |y| below this
+constexpr double kLidarGateM = 0.5;           // a lidar range this far from the track is something else
+constexpr double kReacquireGateFactor = 2.0;  // a lost track re-locks at once within this many gates
 constexpr double kMinRangeSigmaM = 0.02;
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+double wrap(double a) {
+  return std::remainder(a, 2.0 * std::numbers::pi);
+}
 
 }  // namespace
 
 const char* track_state_name(TrackState s) {
   switch (s) {
-    case TrackState::kNone: return "none";
-    case TrackState::kTentative: return "tentative";
-    case TrackState::kTracking: return "tracking";
-    case TrackState::kLost: return "lost";
+    case TrackState::kNone:
+      return "none";
+    case TrackState::kTentative:
+      return "tentative";
+    case TrackState::kTracking:
+      return "tracking";
+    case TrackState::kLost:
+      return "lost";
   }
   return "?";
 }
@@ -55,7 +61,8 @@ RobotPose PoseHistory::at(TimeNs stamp_ns) const {
 
 TargetTracker::TargetTracker(const TrackerConfig& config)
     : config_(config),
-      rng_(config.seed != 0 ? static_cast<std::uint32_t>(config.seed) : static_cast<std::uint32_t>(monotonic_now_ns())) {
+      rng_(config.seed != 0 ? static_cast<std::uint32_t>(config.seed)
+                            : static_cast<std::uint32_t>(monotonic_now_ns())) {
   const auto n = static_cast<std::size_t>(std::max<std::int64_t>(config.particles, 16));
   particles_.resize(n);
   scratch_.resize(n);
@@ -119,26 +126,21 @@ void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   refresh_estimate();
 }
 
-bool TargetTracker::weigh(const std::array<Point, kMaxCandidates>& odom, const TargetObservation& obs,
-                          double dt_back_s) {
-  // Likelihood of each particle: the best-matching candidate, in range and bearing from where the robot was.
+bool TargetTracker::weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s) {
+  // Likelihood of each particle in range and bearing from where the robot was at capture time.
   const RobotPose at = poses_.at(obs.stamp_ns);
   const auto back = static_cast<float>(dt_back_s);
+  const double cr = std::hypot(candidate.x - at.x_m, candidate.y - at.y_m);
+  const double cb = std::atan2(candidate.y - at.y_m, candidate.x - at.x_m);
+  const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, cr));
   double total = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const Particle& p = particles_[i];
     const double px = p.x - p.vx * back, py = p.y - p.vy * back;  // where this particle was at capture time
     const double pr = std::hypot(px - at.x_m, py - at.y_m);
     const double pb = std::atan2(py - at.y_m, px - at.x_m);
-    double best = 0;
-    for (std::size_t c = 0; c < obs.count; ++c) {
-      const double cr = std::hypot(odom[c].x - at.x_m, odom[c].y - at.y_m);
-      const double cb = std::atan2(odom[c].y - at.y_m, odom[c].x - at.x_m);
-      const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, cr));
-      const double er = (pr - cr) / sr, eb = wrap(pb - cb) / config_.bearing_sigma_rad;
-      best = std::max(best, std::exp(-0.5 * (er * er + eb * eb)));
-    }
-    weights_[i] *= best + 1e-300;
+    const double er = (pr - cr) / sr, eb = wrap(pb - cb) / config_.bearing_sigma_rad;
+    weights_[i] *= std::exp(-0.5 * (er * er + eb * eb)) + 1e-300;
     total += weights_[i];
   }
   return total > 0 && std::isfinite(total);
@@ -204,8 +206,6 @@ void TargetTracker::update(const TargetObservation& obs) {
   switch (state_) {
     case TrackState::kNone:
     case TrackState::kLost: {
-      const Point lost_at{estimate_.x_m, estimate_.y_m};
-      (void)lost_at;
       if (state_ == TrackState::kLost) {
         // Re-lock at once on an observation near where the lost track should be by now.
         const Point predicted = mean_position();
@@ -215,7 +215,7 @@ void TargetTracker::update(const TargetObservation& obs) {
           state_ = TrackState::kTracking;
           last_update_ns_ = obs.stamp_ns;
           ++estimate_.updates;
-          (void)weigh(odom, obs, 0.0);
+          (void)weigh(odom[c], obs, 0.0);
           normalise_and_resample();
           refresh_estimate();
           return;
@@ -234,7 +234,7 @@ void TargetTracker::update(const TargetObservation& obs) {
           initialise(tentative_, 0.15);
           state_ = TrackState::kTracking;
           last_update_ns_ = obs.stamp_ns;
-          (void)weigh(odom, obs, 0.0);
+          (void)weigh(odom[c], obs, 0.0);
           normalise_and_resample();
         }
       } else {
@@ -248,7 +248,8 @@ void TargetTracker::update(const TargetObservation& obs) {
       const std::size_t c = nearest(mean);
       const double gate = config_.gate_m + 2.0 * estimate_.position_sigma_m;
       if (distance(odom[c], mean) <= gate) {
-        if (weigh(odom, obs, dt_back)) {
+        // Only the candidate the track's prior favours updates it: the mirror solution is never mixed in.
+        if (weigh(odom[c], obs, dt_back)) {
           normalise_and_resample();
           last_update_ns_ = std::max(last_update_ns_, obs.stamp_ns);
           estimate_.last_camera = obs.camera;
@@ -285,7 +286,7 @@ void TargetTracker::update(const TargetObservation& obs) {
 void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   if (state_ != TrackState::kTracking || !std::isfinite(range_m) || range_m <= 0) return;
   if (std::abs(estimate_.y_m) > kLidarHalfWidthM || estimate_.x_m <= 0) return;  // not in the beam
-  if (std::abs(estimate_.range_m - range_m) > kLidarGateM) return;              // something else is closer
+  if (std::abs(estimate_.range_m - range_m) > kLidarGateM) return;               // something else is closer
   const RobotPose at = poses_.at(stamp_ns);
   const double cs = std::cos(at.yaw_rad), sn = std::sin(at.yaw_rad);
   double total = 0;

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
-// The paper's particle filter for the person: position and velocity in the robot's odometry frame, moved by the
-// target's velocity (x ← x + v·dt + noise); observations from any camera are taken into the same frame with the
-// robot's pose at their capture time, so the robot's own motion (the paper's u(t)) and late frames are both
-// accounted for. Candidate poses (the beacon's mirror ambiguity) are weighed by the track's prior. Thread-bound;
-// no allocation after construction.
+// The paper's particle filter for the person: position and velocity in the robot's odometry frame, moved by
+// the target's velocity (x ← x + v·dt + noise); observations from any camera are taken into the same frame
+// with the robot's pose at their capture time, so the robot's own motion (the paper's u(t)) and late frames
+// are both accounted for. Candidate poses (the beacon's mirror ambiguity) are weighed by the track's prior.
+// Thread-bound; no allocation after construction.
 #pragma once
 
 #include <array>
@@ -47,14 +47,14 @@ const char* track_state_name(TrackState s);
 struct TrackEstimate {
   TrackState state = TrackState::kNone;
   bool valid() const { return state == TrackState::kTracking; }
-  TimeNs stamp_ns = 0;          // the time the estimate is for
-  TimeNs last_update_ns = 0;    // capture time of the newest observation that supported the track
-  double x_m = 0, y_m = 0;      // in the base frame at stamp_ns
+  TimeNs stamp_ns = 0;        // the time the estimate is for
+  TimeNs last_update_ns = 0;  // capture time of the newest observation that supported the track
+  double x_m = 0, y_m = 0;    // in the base frame at stamp_ns
   double range_m = 0, bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // target velocity over ground, expressed in the base frame
-  double position_sigma_m = 0;  // sqrt of the largest eigenvalue of the position covariance
+  double position_sigma_m = 0;    // sqrt of the largest eigenvalue of the position covariance
   double cov_xx = 0, cov_xy = 0, cov_yy = 0;
-  double confidence = 0;        // 0..1
+  double confidence = 0;  // 0..1
   CameraId last_camera = CameraId::kFront;
   std::uint64_t updates = 0, rejected = 0, replaced = 0;
 };
@@ -83,7 +83,7 @@ class TargetTracker {
     double x, y;
   };
   void initialise(const Point& at_odom, double spread_m);
-  bool weigh(const std::array<Point, kMaxCandidates>& odom, const TargetObservation& obs, double dt_back_s);
+  bool weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s);
   void normalise_and_resample();
   void refresh_estimate();
   Point mean_position() const;
@@ -101,8 +101,8 @@ class TargetTracker {
   TimeNs last_update_ns_ = 0;
   int tentative_hits_ = 0;
   Point tentative_{0, 0};
-  // An observation stream away from the track: it replaces the track only once confirmed while the track itself
-  // goes unsupported, so a reflection or a second marker never captures it.
+  // An observation stream away from the track: it replaces the track only once confirmed while the track
+  // itself goes unsupported, so a reflection or a second marker never captures it.
   Point challenger_{0, 0};
   int challenger_hits_ = 0;
   TimeNs challenger_first_ns_ = 0;

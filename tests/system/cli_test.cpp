@@ -37,7 +37,8 @@ TEST(Cli, CheckConfigRejectsEveryBrokenFileWithExit78) {
     EXPECT_EQ(r.exit_code, 78) << entry.path();
     const std::string key = m[2] == "-" ? "" : std::string(m[2]) + ": ";
     EXPECT_NE(r.err.find(entry.path().string() + ":" + std::string(m[1]) + ": " + key), std::string::npos)
-        << entry.path() << "\n" << r.err;
+        << entry.path() << "\n"
+        << r.err;
     ++n;
   }
   EXPECT_GE(n, 20);
@@ -57,12 +58,13 @@ TEST(Cli, SampleConfigMatchesTheSchema) {
   const std::string spdx = "# SPDX-License-Identifier: Apache-2.0\n";
   ASSERT_TRUE(sample.starts_with(spdx));
   sample.erase(0, spdx.size());
-  EXPECT_EQ(sample, r.out) << "regenerate config/followd.sample.yaml with followd print-config --defaults --annotated";
+  EXPECT_EQ(sample, r.out)
+      << "regenerate config/followd.sample.yaml with followd print-config --defaults --annotated";
 }
 
 TEST(Cli, PrintConfigAppliesOverrides) {
-  const ProcessResult r = run_followd({"print-config", "--config", (kSource / "config/sim.yaml").string(), "--set",
-                                       "follower.standoff_m=1.4"});
+  const ProcessResult r = run_followd({"print-config", "--config", (kSource / "config/sim.yaml").string(),
+                                       "--set", "follower.standoff_m=1.4"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("  standoff_m: 1.4\n"), std::string::npos);
   EXPECT_NE(r.out.find("state_dir: \"/tmp/followd\""), std::string::npos);
@@ -87,8 +89,10 @@ TEST(Cli, HelpAndVersion) {
   const ProcessResult v = run_followd({"--version"});
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(followd \d+\.\d+\.\d+ \(git \S+\))"))) << v.out;
-  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(build: \S+, (x86_64|aarch64), (static|dynamic))"))) << v.out;
-  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(opencv 4\.\d+\.\d+, eigen 3\.4\.\d+, yaml-cpp 0\.7\.\d+, libserial 1\.)")))
+  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(build: \S+, (x86_64|aarch64), (static|dynamic))")))
+      << v.out;
+  EXPECT_TRUE(std::regex_search(
+      v.out, std::regex(R"(opencv 4\.\d+\.\d+, eigen 3\.4\.\d+, yaml-cpp 0\.7\.\d+, libserial 1\.)")))
       << v.out;
 }
 

@@ -6,3 +6,13 @@ followd_test(unit_kobuki_test
   SOURCES drivers/kobuki_protocol_test.cpp drivers/kobuki_parser_test.cpp drivers/kobuki_diff_drive_test.cpp
           drivers/kobuki_odometry_test.cpp
   LIBS followd_drivers LABELS unit)
+followd_test(unit_tracking_test SOURCES tracking/particle_filter_test.cpp LIBS followd_tracking LABELS unit)
+followd_test(unit_control_test
+  SOURCES control/follower_test.cpp control/safety_test.cpp control/limits_test.cpp
+  LIBS followd_control LABELS unit)
+followd_test(unit_closed_loop_test
+  SOURCES control/closed_loop_test.cpp
+  LIBS followd_control followd_tracking LABELS unit)
+followd_test(unit_no_alloc_test
+  SOURCES control/no_alloc_test.cpp
+  LIBS followd_control followd_tracking followd_drivers LABELS unit)

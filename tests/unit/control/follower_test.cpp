@@ -1,0 +1,172 @@
+// SPDX-License-Identifier: Apache-2.0
+// Follower states and transitions, the PID, the deadband, the rear-camera turn and the search.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "control/follower.hpp"
+
+namespace followd::control {
+namespace {
+
+constexpr double kDt = 0.02;
+
+TargetInput at(double range, double bearing, double vx = 0) { return {true, range, bearing, vx, 0}; }
+
+FollowerOutput run(Follower& f, const TargetInput& t, double seconds) {
+  FollowerOutput out;
+  for (int i = 0; i < static_cast<int>(seconds / kDt); ++i) out = f.update(t, kDt, false);
+  return out;
+}
+
+TEST(Follower, IdleUntilThePersonIsSeen) {
+  Follower f(FollowerConfig{});
+  const FollowerOutput out = f.update({}, kDt, false);
+  EXPECT_EQ(out.state, FollowerState::kIdle);
+  EXPECT_EQ(out.command, (VelocityCommand{0, 0}));
+}
+
+TEST(Follower, FollowsTowardThePersonWithinLimits) {
+  FollowerConfig c;
+  Follower f(c);
+  FollowerOutput out = f.update(at(3.0, 0.2), kDt, false);
+  EXPECT_TRUE(out.changed);
+  EXPECT_EQ(out.state, FollowerState::kFollow);
+  EXPECT_STRNE(out.reason, "");
+  double last_v = 0;
+  for (int i = 0; i < 200; ++i) {
+    out = f.update(at(3.0, 0.2), kDt, false);
+    EXPECT_LE(out.command.v_mps - last_v, c.max_accel_mps2 * kDt + 1e-9);  // acceleration limit
+    last_v = out.command.v_mps;
+    EXPECT_LE(out.command.v_mps, c.max_speed_mps + 1e-12);
+  }
+  EXPECT_GT(out.command.v_mps, 0.5);
+  EXPECT_GT(out.command.w_radps, 0.0);  // person to the left: turn left
+}
+
+TEST(Follower, HoldsInsideTheDeadbandWithHysteresis) {
+  FollowerConfig c;
+  Follower f(c);
+  run(f, at(2.0, 0.0), 1.0);
+  FollowerOutput out = run(f, at(c.standoff_m + 0.05, 0.02), 1.0);
+  EXPECT_EQ(out.state, FollowerState::kHold);
+  EXPECT_NEAR(out.command.v_mps, 0.0, 1e-9);
+  out = f.update(at(c.standoff_m + 1.5 * c.deadband_m, 0.0), kDt, false);  // inside the exit band: stay
+  EXPECT_EQ(out.state, FollowerState::kHold);
+  out = f.update(at(c.standoff_m + 2.5 * c.deadband_m, 0.0), kDt, false);
+  EXPECT_EQ(out.state, FollowerState::kFollow);
+  EXPECT_TRUE(out.changed);
+}
+
+TEST(Follower, NeverReversesUnlessAllowed) {
+  FollowerConfig c;
+  Follower f(c);
+  FollowerOutput out = run(f, at(0.5, 0.0), 1.0);
+  EXPECT_GE(out.command.v_mps, 0.0);
+  EXPECT_EQ(out.state, FollowerState::kHold);
+  c.allow_reverse = true;
+  Follower r(c);
+  out = run(r, at(0.5, 0.3), 1.0);
+  EXPECT_LT(out.command.v_mps, 0.0);
+}
+
+TEST(Follower, PersonBehindMakesItTurnInPlace) {
+  FollowerConfig c;
+  Follower f(c);
+  const FollowerOutput out = run(f, at(2.0, 2.8), 1.0);  // seen by the rear camera
+  EXPECT_EQ(out.command.v_mps, 0.0);
+  EXPECT_NEAR(out.command.w_radps, c.max_yaw_rate_radps, 1e-9);
+  const FollowerOutput right = run(f, at(2.0, -2.8), 2.0);
+  EXPECT_LT(right.command.w_radps, 0.0);
+}
+
+TEST(Follower, SearchTurnsTowardTheLastSeenSideThenGivesUp) {
+  FollowerConfig c;
+  c.search_max_s = 3.0;
+  Follower f(c);
+  run(f, at(2.0, 0.5), 1.0);
+  FollowerOutput out = f.update({}, kDt, false);
+  EXPECT_EQ(out.state, FollowerState::kSearch);
+  EXPECT_TRUE(out.changed);
+  // First it slows to a stop...
+  out = run(f, {}, c.search_delay_s - 0.1);
+  EXPECT_NEAR(out.command.v_mps, 0.0, 1e-9);
+  EXPECT_NEAR(out.command.w_radps, 0.0, 1e-9);
+  // ...then turns left, where the person was last seen.
+  out = run(f, {}, 1.0);
+  EXPECT_EQ(out.command.v_mps, 0.0);
+  EXPECT_NEAR(out.command.w_radps, c.search_yaw_rate_radps, 1e-6);
+  out = run(f, {}, 4.0);
+  EXPECT_EQ(out.state, FollowerState::kLost);
+  out = run(f, {}, 1.0);
+  EXPECT_NEAR(out.command.w_radps, 0.0, 1e-9);
+  out = f.update(at(2.0, 0.0), kDt, false);
+  EXPECT_EQ(out.state, FollowerState::kFollow);
+}
+
+TEST(Follower, SearchStopsAtTheAngleLimit) {
+  FollowerConfig c;
+  c.search_max_s = 100;
+  c.search_max_angle_rad = 1.0;
+  Follower f(c);
+  run(f, at(2.0, -0.5), 0.5);
+  double turned = 0;
+  FollowerOutput out;
+  for (int i = 0; i < 1000 && out.state != FollowerState::kLost; ++i) {
+    out = f.update({}, kDt, false);
+    turned += std::abs(out.command.w_radps) * kDt;
+  }
+  EXPECT_EQ(out.state, FollowerState::kLost);
+  EXPECT_NEAR(turned, 1.0, 0.1);
+}
+
+TEST(Follower, DeadbandHoldsForAStanderButNotForAWalker) {
+  FollowerConfig c;
+  Follower f(c);
+  FollowerOutput out = run(f, at(c.standoff_m + 0.05, 0.0, 0.0), 2.0);
+  EXPECT_EQ(out.state, FollowerState::kHold);
+  EXPECT_NEAR(out.command.v_mps, 0.0, 1e-9);
+  out = run(f, at(c.standoff_m + 0.05, 0.0, 0.5), 2.0);  // the person walks on: follow at their pace
+  EXPECT_EQ(out.state, FollowerState::kFollow);
+  EXPECT_NEAR(out.command.v_mps, 0.5 + c.kp_range * 0.05, 0.05);
+}
+
+TEST(Follower, IntegralIsBounded) {
+  FollowerConfig c;
+  c.kp_range = 0;
+  c.kd_range = 0;
+  c.ki_range = 1.0;
+  c.integral_limit = 0.2;
+  c.velocity_feedforward = 0;
+  Follower f(c);
+  const FollowerOutput out = run(f, at(10.0, 0.0), 30.0);
+  EXPECT_NEAR(out.command.v_mps, 0.2, 1e-6);
+}
+
+TEST(Follower, FeedForwardRemovesTheLagBehindAWalker) {
+  FollowerConfig c;
+  c.kp_range = 1.0;
+  Follower with(c);
+  c.velocity_feedforward = 0;
+  Follower without(c);
+  // just beyond the deadband, the person walking away at 0.5 m/s
+  const double v_with = run(with, at(c.standoff_m + 0.15, 0.0, 0.5), 2.0).command.v_mps;
+  const double v_without = run(without, at(c.standoff_m + 0.15, 0.0, 0.5), 2.0).command.v_mps;
+  EXPECT_GT(v_with, v_without + 0.4);
+}
+
+TEST(Follower, SafetyStopAndBadInput) {
+  Follower f(FollowerConfig{});
+  run(f, at(3.0, 0.0), 2.0);
+  FollowerOutput out = f.update(at(3.0, 0.0), kDt, true);
+  EXPECT_EQ(out.state, FollowerState::kSafetyStop);
+  EXPECT_TRUE(out.changed);
+  out = f.update({true, std::nan(""), 0, 0, 0}, kDt, false);
+  EXPECT_TRUE(std::isfinite(out.command.v_mps));
+  EXPECT_NE(out.state, FollowerState::kFollow);
+  out = f.update(at(3.0, 0.0), -1.0, false);
+  EXPECT_TRUE(std::isfinite(out.command.v_mps));
+}
+
+}  // namespace
+}  // namespace followd::control

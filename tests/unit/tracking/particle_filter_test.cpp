@@ -1,0 +1,224 @@
+// SPDX-License-Identifier: Apache-2.0
+// The target tracker: confirmation, motion, late frames, the beacon's mirror ambiguity, distractors, loss.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "tracking/particle_filter.hpp"
+
+namespace followd::tracking {
+namespace {
+
+constexpr TimeNs kTick = 20 * kNsPerMs;
+
+TrackerConfig test_config() {
+  TrackerConfig c;
+  c.seed = 42;
+  return c;
+}
+
+TargetObservation obs_at(TimeNs stamp, double x, double y, CameraId cam = CameraId::kFront) {
+  TargetObservation o;
+  o.stamp_ns = stamp;
+  o.camera = cam;
+  o.count = 1;
+  o.candidates[0] = {static_cast<float>(x), static_cast<float>(y), 0.5f};
+  return o;
+}
+
+/// Runs `seconds` of ticks with the robot standing at the origin and a target at (x(t), y(t)) in view.
+template <class Path>
+void run(TargetTracker& t, TimeNs& now, double seconds, Path path, const RobotPose& robot = {}) {
+  for (int i = 0; i < static_cast<int>(seconds / 0.02); ++i) {
+    now += kTick;
+    t.predict(now, robot);
+    const auto [x, y] = path(ns_to_s(now));
+    t.update(obs_at(now, x, y));
+  }
+}
+
+TEST(Tracker, ConfirmsAfterConsistentObservations) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  t.predict(now, {});
+  EXPECT_EQ(t.estimate().state, TrackState::kNone);
+  t.update(obs_at(now, 2.0, 0.5));
+  EXPECT_EQ(t.estimate().state, TrackState::kTentative);
+  for (int i = 0; i < 2; ++i) {
+    now += kTick;
+    t.predict(now, {});
+    t.update(obs_at(now, 2.0, 0.5));
+  }
+  ASSERT_TRUE(t.estimate().valid());
+  run(t, now, 1.0, [](double) { return std::pair{2.0, 0.5}; });
+  const TrackEstimate e = t.estimate();
+  EXPECT_NEAR(e.x_m, 2.0, 0.05);
+  EXPECT_NEAR(e.y_m, 0.5, 0.05);
+  EXPECT_NEAR(e.range_m, std::hypot(2.0, 0.5), 0.05);
+  EXPECT_NEAR(e.bearing_rad, std::atan2(0.5, 2.0), 0.03);
+  EXPECT_GT(e.confidence, 0.5);
+}
+
+TEST(Tracker, FollowsAMovingTargetAndEstimatesItsVelocity) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 4.0, [](double s) { return std::pair{1.0 + 0.6 * s, 0.2}; });
+  const TrackEstimate e = t.estimate();
+  const double truth_x = 1.0 + 0.6 * ns_to_s(now);
+  EXPECT_NEAR(e.x_m, truth_x, 0.08);
+  EXPECT_NEAR(e.vx_mps, 0.6, 0.15);
+  EXPECT_NEAR(e.vy_mps, 0.0, 0.15);
+}
+
+TEST(Tracker, RobotMotionIsCompensatedThroughOdometry) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  // A target standing still at (3, 0) in the odometry frame while the robot drives toward it and turns.
+  RobotPose robot;
+  for (int i = 0; i < 150; ++i) {
+    now += kTick;
+    robot.x_m += 0.01;
+    robot.yaw_rad += 0.004;
+    t.predict(now, robot);
+    const double dx = 3.0 - robot.x_m, dy = 0.0 - robot.y_m;
+    const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+    t.update(obs_at(now, c * dx + s * dy, -s * dx + c * dy));
+  }
+  const TrackEstimate e = t.estimate();
+  EXPECT_NEAR(e.range_m, 3.0 - robot.x_m, 0.05);
+  EXPECT_NEAR(e.bearing_rad, -robot.yaw_rad, 0.03);
+  EXPECT_NEAR(std::hypot(e.vx_mps, e.vy_mps), 0.0, 0.15);  // the target itself does not move
+}
+
+TEST(Tracker, LateFrameDoesNotPullTheEstimateBackwards) {
+  // A person crossing in front of the robot at 1 m/s, 2 m away.
+  auto path = [](double s) { return std::pair{2.0, -2.0 + 1.0 * s}; };
+  auto late_frames = [&](TargetTracker& t, TimeNs now, bool stamped) {
+    const TimeNs late = now - 200 * kNsPerMs;  // captured 200 ms ago, arriving now
+    const auto [x, y] = path(ns_to_s(late));
+    for (int i = 0; i < 5; ++i) t.update(obs_at(stamped ? late : now, x, y));
+  };
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 3.0, path);
+  const double before = t.estimate().y_m;
+  late_frames(t, now, true);
+  EXPECT_NEAR(t.estimate().y_m, before, 0.03);
+  // The same frames treated as if captured now drag the estimate back toward where the person was.
+  TargetTracker naive(test_config());
+  TimeNs now2 = kNsPerSecond;
+  run(naive, now2, 3.0, path);
+  late_frames(naive, now2, false);
+  EXPECT_LT(naive.estimate().y_m, before - 0.08);
+}
+
+TEST(Tracker, MirrorSolutionDoesNotCaptureTheTrack) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 1.0, [](double) { return std::pair{2.0, 0.0}; });
+  ASSERT_NEAR(t.estimate().x_m, 2.0, 0.05);
+  // Now every frame has two solutions, and the wrong one (0.6 m farther, slightly to the side) comes first with
+  // the smaller reprojection error, as a mirrored isosceles triangle can.
+  for (int i = 0; i < 100; ++i) {
+    now += kTick;
+    t.predict(now, {});
+    TargetObservation o = obs_at(now, 2.6, 0.3);
+    o.count = 2;
+    o.candidates[0].reprojection_px = 0.3f;
+    o.candidates[1] = {2.0f, 0.0f, 0.4f};
+    t.update(o);
+  }
+  EXPECT_NEAR(t.estimate().x_m, 2.0, 0.05);
+  EXPECT_NEAR(t.estimate().y_m, 0.0, 0.05);
+}
+
+TEST(Tracker, DistractorIsRejectedWhileThePersonIsSeen) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 1.0, [](double) { return std::pair{1.5, 0.0}; });
+  for (int i = 0; i < 100; ++i) {
+    now += kTick;
+    t.predict(now, {});
+    t.update(obs_at(now, 1.5, 0.0));
+    t.update(obs_at(now, 3.0, -1.5));  // a reflection or a second marker in every frame
+  }
+  EXPECT_NEAR(t.estimate().x_m, 1.5, 0.05);
+  EXPECT_EQ(t.estimate().replaced, 0u);
+  EXPECT_GT(t.estimate().rejected, 50u);
+}
+
+TEST(Tracker, UnsupportedTrackIsReplacedByAConfirmedNewTarget) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 1.0, [](double) { return std::pair{1.5, 0.0}; });
+  run(t, now, 0.3, [](double) { return std::pair{3.0, -1.5}; });
+  EXPECT_EQ(t.estimate().replaced, 1u);
+  EXPECT_NEAR(t.estimate().x_m, 3.0, 0.1);
+}
+
+TEST(Tracker, LostAfterStalenessAndRelocksNearby) {
+  TrackerConfig c = test_config();
+  c.lost_after_s = 0.5;
+  TargetTracker t(c);
+  TimeNs now = kNsPerSecond;
+  run(t, now, 1.0, [](double) { return std::pair{2.0, 0.0}; });
+  for (int i = 0; i < 30; ++i) {
+    now += kTick;
+    t.predict(now, {});
+  }
+  EXPECT_EQ(t.estimate().state, TrackState::kLost);
+  EXPECT_FALSE(t.estimate().valid());
+  now += kTick;
+  t.predict(now, {});
+  t.update(obs_at(now, 2.1, 0.1));  // one observation near the lost track re-locks it
+  EXPECT_TRUE(t.estimate().valid());
+}
+
+TEST(Tracker, RearCameraObservationAndLidar) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  for (int i = 0; i < 50; ++i) {
+    now += kTick;
+    t.predict(now, {});
+    t.update(obs_at(now, -2.0, 0.1, CameraId::kRear));
+  }
+  EXPECT_NEAR(std::abs(t.estimate().bearing_rad), std::numbers::pi - 0.05, 0.05);
+  EXPECT_EQ(t.estimate().last_camera, CameraId::kRear);
+
+  TargetTracker ahead(test_config());
+  TimeNs n2 = kNsPerSecond;
+  run(ahead, n2, 0.5, [](double) { return std::pair{2.0, 0.0}; });
+  const double sigma = ahead.estimate().position_sigma_m;
+  for (int i = 0; i < 10; ++i) ahead.update_lidar(n2, 2.0);
+  EXPECT_LT(ahead.estimate().position_sigma_m, sigma);
+}
+
+TEST(Tracker, BadInputIsIgnored) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 0.5, [](double) { return std::pair{2.0, 0.0}; });
+  const TrackEstimate before = t.estimate();
+  t.update(obs_at(now, std::nan(""), 0.0));
+  t.update(obs_at(now, INFINITY, 0.0));
+  TargetObservation none = obs_at(now, 1, 1);
+  none.count = 0;
+  t.update(none);
+  t.predict(now - kNsPerSecond, {});  // time going backwards
+  t.predict(now, {std::nan(""), 0, 0});
+  EXPECT_DOUBLE_EQ(t.estimate().x_m, before.x_m);
+  EXPECT_TRUE(t.estimate().valid());
+}
+
+TEST(PoseHistory, InterpolatesAndClamps) {
+  PoseHistory h;
+  h.push(100, {0, 0, 0});
+  h.push(200, {1, 2, 0.2});
+  EXPECT_NEAR(h.at(150).x_m, 0.5, 1e-12);
+  EXPECT_NEAR(h.at(150).yaw_rad, 0.1, 1e-12);
+  EXPECT_NEAR(h.at(50).x_m, 0.0, 1e-12);
+  EXPECT_NEAR(h.at(500).y_m, 2.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace followd::tracking
