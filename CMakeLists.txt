@@ -46,5 +46,8 @@ add_subdirectory(src)
 if(FOLLOWD_BUILD_TESTS AND BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+if(FOLLOWD_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 install(TARGETS followd RUNTIME DESTINATION bin)

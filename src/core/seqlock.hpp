@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Latest-value mailbox for one writer and many readers: readers never block the writer and never see a torn
-// value. The payload is copied as relaxed atomic words, so the protocol is data-race free (TSan-clean).
+// Latest-value mailbox for one writer and many readers (a seqlock): readers never block the writer and never
+// see a torn value. The payload is copied as atomic words with release stores and acquire loads instead of
+// fences, so the protocol is data-race free in the C++ model and ThreadSanitizer can check it.
 #pragma once
 
 #include <atomic>
@@ -27,8 +28,9 @@ class Mailbox {
     std::memcpy(words, &value, sizeof(T));
     const std::uint64_t seq = seq_.load(std::memory_order_relaxed);
     seq_.store(seq + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < kWords; ++i) data_[i].store(words[i], std::memory_order_relaxed);
+    // Each word's release store orders the odd sequence number before it: a reader that sees a new word also
+    // sees the write in progress when it re-reads the sequence number.
+    for (std::size_t i = 0; i < kWords; ++i) data_[i].store(words[i], std::memory_order_release);
     seq_.store(seq + 2, std::memory_order_release);
     version_.fetch_add(1, std::memory_order_release);
   }
@@ -39,8 +41,7 @@ class Mailbox {
     for (;;) {
       const std::uint64_t before = seq_.load(std::memory_order_acquire);
       if (before & 1u) continue;
-      for (std::size_t i = 0; i < kWords; ++i) words[i] = data_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      for (std::size_t i = 0; i < kWords; ++i) words[i] = data_[i].load(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == before) break;
     }
     T value;

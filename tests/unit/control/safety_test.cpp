@@ -158,9 +158,9 @@ TEST(SafetyProperty, RandomInputsNeverProduceABadCommand) {
     now += static_cast<TimeNs>(weird(30e6));  // sometimes backwards, sometimes huge jumps
     in.now_ns = now;
     in.base_link_up = coin(rng) != 0;
-    in.bumper = coin(rng) == 0 ? static_cast<std::uint8_t>(1u << (coin(rng) % 3)) : 0;
-    in.cliff = coin(rng) == 0 ? 1 : 0;
-    in.wheel_drop = coin(rng) == 0 ? 2 : 0;
+    in.bumper = static_cast<std::uint8_t>(coin(rng) == 0 ? 1u << (coin(rng) % 3) : 0u);
+    in.cliff = static_cast<std::uint8_t>(coin(rng) == 0 ? 1 : 0);
+    in.wheel_drop = static_cast<std::uint8_t>(coin(rng) == 0 ? 2 : 0);
     in.battery_dangerous = coin(rng) == 0;
     in.lidar_enabled = coin(rng) < 10;
     in.lidar_valid = coin(rng) < 15;
