@@ -38,12 +38,16 @@ followd_layer(control
   SOURCES control/follower.cpp control/safety.cpp control/limits.cpp
   DEPS followd_core)
 
-followd_layer(sim
-  SOURCES sim/kobuki_sim.cpp sim/pty.cpp
+followd_layer(runtime
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp
   DEPS followd_drivers followd_tracking followd_control)
 
+followd_layer(sim
+  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp
+  DEPS followd_runtime)
+
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_stubs_tmp.cpp
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_stubs_tmp.cpp
   DEPS followd_sim ${OpenCV_LIBS})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 

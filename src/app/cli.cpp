@@ -38,6 +38,14 @@ const Command kCommands[] = {
      "  Prints the configuration after layering defaults < FILE < FILE.d/*.yaml < --set.\n"
      "  --defaults ignores every file; --annotated adds each key's doc, unit and range\n"
      "  (`followd print-config --defaults --annotated` is config/followd.sample.yaml).\n"},
+    {"sim", cmd_sim, "run the daemon against the simulated world and report how well it followed",
+     "followd sim [--scenario NAME|FILE] [--duration S] [--report DIR] [--seed N] [--config FILE] [--set "
+     "K=V]...\n"
+     "  Runs the Kobuki simulator, the real Kobuki driver, the control loop, the tracker, the follower and "
+     "the\n"
+     "  safety supervisor in real time against a person walking the scenario (config/scenarios/NAME.yaml).\n"
+     "  Detections are simulated from ground truth with each camera's field of view, noise and latency.\n"
+     "  Writes DIR/report.json and DIR/trajectory.png (default DIR: followd-sim-report).\n"},
     {"kobuki-sim", cmd_kobuki_sim, "run the Kobuki simulator on a pseudo-terminal",
      "followd kobuki-sim --link PATH [--rate-hz HZ]\n"
      "  Creates a pseudo-terminal that speaks the Kobuki protocol, links PATH to it, prints PATH and runs\n"

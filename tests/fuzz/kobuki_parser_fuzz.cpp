@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// libFuzzer target: arbitrary bytes, in arbitrary chunk sizes, through the Kobuki feedback parser and decoders.
+// libFuzzer target: arbitrary bytes, in arbitrary chunk sizes, through the Kobuki feedback parser and
+// decoders.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>

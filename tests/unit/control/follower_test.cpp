@@ -1,17 +1,19 @@
 // SPDX-License-Identifier: Apache-2.0
 // Follower states and transitions, the PID, the deadband, the rear-camera turn and the search.
+#include "control/follower.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "control/follower.hpp"
 
 namespace followd::control {
 namespace {
 
 constexpr double kDt = 0.02;
 
-TargetInput at(double range, double bearing, double vx = 0) { return {true, range, bearing, vx, 0}; }
+TargetInput at(double range, double bearing, double vx = 0) {
+  return {true, range, bearing, vx, 0};
+}
 
 FollowerOutput run(Follower& f, const TargetInput& t, double seconds) {
   FollowerOutput out;

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // The rate limiter: acceleration, deceleration and jerk bounds, no overshoot.
+#include "control/limits.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "control/limits.hpp"
 
 namespace followd::control {
 namespace {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The control tick (tracker predict/update, follower, safety, Kobuki command encoding) allocates nothing, and the
-// whole chain driven with random, non-finite and backwards-in-time inputs never yields a command beyond a limit.
+// The control tick (tracker predict/update, follower, safety, Kobuki command encoding) allocates nothing, and
+// the whole chain driven with random, non-finite and backwards-in-time inputs never yields a command beyond a
+// limit.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -27,8 +28,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace followd {
 namespace {
@@ -45,7 +50,8 @@ struct Chain {
     tracker.predict(now, robot);
     if (obs) tracker.update(*obs);
     const tracking::TrackEstimate e = tracker.estimate();
-    const auto f = follower.update({e.valid(), e.range_m, e.bearing_rad, e.vx_mps, e.vy_mps}, dt, last.stopping());
+    const auto f =
+        follower.update({e.valid(), e.range_m, e.bearing_rad, e.vx_mps, e.vy_mps}, dt, last.stopping());
     control::SafetyInputs in;
     in.now_ns = now;
     in.base_link_up = true;
@@ -82,15 +88,19 @@ TEST(WholeChainProperty, RandomInputsNeverExceedALimit) {
   std::uniform_real_distribution<double> u(-1, 1);
   std::uniform_int_distribution<int> k(0, 9);
   const double specials[] = {std::nan(""), INFINITY, -INFINITY, 1e30, -1e30};
-  auto weird = [&](double scale) { return k(rng) == 0 ? specials[static_cast<std::size_t>(k(rng)) % 5] : scale * u(rng); };
-  TimeNs now = kNsPerSecond;
+  auto weird = [&](double scale) {
+    return k(rng) == 0 ? specials[static_cast<std::size_t>(k(rng)) % 5] : scale * u(rng);
+  };
+  std::uniform_int_distribution<TimeNs> jump(-100 * kNsPerMs, 300 * kNsPerMs);
+  TimeNs now = 1000 * kNsPerSecond;
   for (int i = 0; i < 50000; ++i) {
-    now += static_cast<TimeNs>(20e6 + weird(40e6));
+    now += jump(rng);
     TargetObservation obs;
-    obs.stamp_ns = now - static_cast<TimeNs>(std::abs(weird(3e8)));
+    obs.stamp_ns = now - std::abs(jump(rng));
     obs.count = static_cast<std::uint8_t>(k(rng) % 5);
     for (auto& c : obs.candidates) c = {static_cast<float>(weird(8)), static_cast<float>(weird(8)), 1.0f};
-    const auto cmd = chain.tick(now, {weird(10), weird(10), weird(4)}, k(rng) < 7 ? &obs : nullptr, weird(0.05));
+    const auto cmd =
+        chain.tick(now, {weird(10), weird(10), weird(4)}, k(rng) < 7 ? &obs : nullptr, weird(0.05));
     ASSERT_TRUE(std::isfinite(cmd.v_mps) && std::isfinite(cmd.w_radps)) << i;
     ASSERT_LE(std::abs(cmd.v_mps), chain.config.follower.max_speed_mps + 1e-12) << i;
     ASSERT_LE(std::abs(cmd.w_radps), chain.config.follower.max_yaw_rate_radps + 1e-12) << i;

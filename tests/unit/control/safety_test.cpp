@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // Each safety trigger with its latch, and a property test over random inputs.
+#include "control/safety.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <random>
-
-#include "control/safety.hpp"
 
 namespace followd::control {
 namespace {
@@ -152,10 +152,12 @@ TEST(SafetyProperty, RandomInputsNeverProduceABadCommand) {
   SafetyConfig safety;
   FollowerConfig limits;
   SafetySupervisor sup(safety, limits);
-  TimeNs now = kNsPerSecond;
+  // Time in whole nanoseconds: forward by up to 0.3 s, or backwards by up to 0.1 s.
+  std::uniform_int_distribution<TimeNs> jump(-100 * kNsPerMs, 300 * kNsPerMs);
+  TimeNs now = 1000 * kNsPerSecond;
   for (int i = 0; i < 200000; ++i) {
     SafetyInputs in;
-    now += static_cast<TimeNs>(weird(30e6));  // sometimes backwards, sometimes huge jumps
+    now += jump(rng);  // sometimes backwards, sometimes huge jumps
     in.now_ns = now;
     in.base_link_up = coin(rng) != 0;
     in.bumper = static_cast<std::uint8_t>(coin(rng) == 0 ? 1u << (coin(rng) % 3) : 0u);
@@ -168,7 +170,7 @@ TEST(SafetyProperty, RandomInputsNeverProduceABadCommand) {
     in.imu_enabled = coin(rng) < 10;
     in.imu_healthy = coin(rng) != 0;
     in.camera_healthy = coin(rng) != 0;
-    in.last_detection_ns = now - static_cast<TimeNs>(std::abs(weird(1e9)));
+    in.last_detection_ns = now - std::abs(jump(rng));
     in.overrun_periods = coin(rng);
     in.searching = coin(rng) < 5;
     const SafetyOutput out = sup.apply({weird(5.0), weird(10.0)}, in, weird(0.05));

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // The target tracker: confirmation, motion, late frames, the beacon's mirror ambiguity, distractors, loss.
+#include "tracking/particle_filter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
-
-#include "tracking/particle_filter.hpp"
 
 namespace followd::tracking {
 namespace {
@@ -63,12 +63,22 @@ TEST(Tracker, ConfirmsAfterConsistentObservations) {
 TEST(Tracker, FollowsAMovingTargetAndEstimatesItsVelocity) {
   TargetTracker t(test_config());
   TimeNs now = kNsPerSecond;
-  run(t, now, 4.0, [](double s) { return std::pair{1.0 + 0.6 * s, 0.2}; });
-  const TrackEstimate e = t.estimate();
-  const double truth_x = 1.0 + 0.6 * ns_to_s(now);
-  EXPECT_NEAR(e.x_m, truth_x, 0.08);
-  EXPECT_NEAR(e.vx_mps, 0.6, 0.15);
-  EXPECT_NEAR(e.vy_mps, 0.0, 0.15);
+  auto path = [](double s) { return std::pair{1.0 + 0.6 * s, 0.2}; };
+  run(t, now, 3.0, path);
+  // The estimate over the next second: position error and the mean velocity (one sample is noisy by design:
+  // the velocity process noise lets the filter follow a person who changes pace).
+  double vx = 0, vy = 0, worst = 0;
+  const int n = 50;
+  for (int i = 0; i < n; ++i) {
+    run(t, now, 0.02, path);
+    const TrackEstimate e = t.estimate();
+    worst = std::max(worst, std::abs(e.x_m - path(ns_to_s(now)).first));
+    vx += e.vx_mps / n;
+    vy += e.vy_mps / n;
+  }
+  EXPECT_LT(worst, 0.08);
+  EXPECT_NEAR(vx, 0.6, 0.1);
+  EXPECT_NEAR(vy, 0.0, 0.1);
 }
 
 TEST(Tracker, RobotMotionIsCompensatedThroughOdometry) {
@@ -118,8 +128,8 @@ TEST(Tracker, MirrorSolutionDoesNotCaptureTheTrack) {
   TimeNs now = kNsPerSecond;
   run(t, now, 1.0, [](double) { return std::pair{2.0, 0.0}; });
   ASSERT_NEAR(t.estimate().x_m, 2.0, 0.05);
-  // Now every frame has two solutions, and the wrong one (0.6 m farther, slightly to the side) comes first with
-  // the smaller reprojection error, as a mirrored isosceles triangle can.
+  // Now every frame has two solutions, and the wrong one (0.6 m farther, slightly to the side) comes first
+  // with the smaller reprojection error, as a mirrored isosceles triangle can.
   for (int i = 0; i < 100; ++i) {
     now += kTick;
     t.predict(now, {});

@@ -1,0 +1,363 @@
+// SPDX-License-Identifier: Apache-2.0
+// `followd sim`: the whole daemon against the simulated world, in real time, with a report and a picture.
+#include <sys/resource.h>
+
+#include <csignal>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "app/config_load.hpp"
+#include "app/signals.hpp"
+#include "core/atomic_file.hpp"
+#include "core/log.hpp"
+#include "runtime/control_loop.hpp"
+#include "sim/kobuki_sim.hpp"
+#include "sim/scenario.hpp"
+#include "sim/synthetic_camera.hpp"
+
+namespace followd::app {
+namespace {
+
+struct Sample {
+  double t_s;
+  double person_x, person_y, robot_x, robot_y, robot_yaw;
+  double distance_m;
+  bool walking, visible, tracked;
+  control::FollowerState state;
+  double est_x, est_y;  // the tracked person in the world frame (if tracked)
+};
+
+struct Report {
+  double distance_error_rms_m = 0;
+  double min_distance_m = 1e9;
+  double tracked_fraction = 0;
+  double max_reacquire_s = 0;
+  int collisions = 0;
+  double time_lost_s = 0;
+  double stopped_after_gone_s = -1;
+  double cpu_s = 0;
+  double max_tick_ms = 0;
+  std::int64_t missed_periods = 0;
+  std::uint64_t ticks = 0, observations = 0, dropped_observations = 0;
+};
+
+constexpr double kCollisionM = 0.35;  // closer than this is a collision with the person
+constexpr double kSampleS = 0.05;
+
+Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, double standoff_m) {
+  Report r;
+  double sq = 0;
+  int n = 0, seen = 0, tracked = 0;
+  bool in_collision = false;
+  for (const Sample& s : samples) {
+    r.min_distance_m = std::min(r.min_distance_m, s.distance_m);
+    if (s.distance_m < kCollisionM && !in_collision) ++r.collisions;
+    in_collision = s.distance_m < kCollisionM;
+    if (s.walking && s.visible) {
+      sq += (s.distance_m - standoff_m) * (s.distance_m - standoff_m);
+      ++n;
+    }
+    if (s.visible) {
+      ++seen;
+      tracked += s.tracked ? 1 : 0;
+    }
+    if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost) r.time_lost_s += kSampleS;
+  }
+  r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
+  r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
+  for (const sim::Interval& o : sc.occlusions) {
+    for (const Sample& s : samples) {
+      if (s.t_s >= o.to_s && s.tracked) {
+        r.max_reacquire_s = std::max(r.max_reacquire_s, s.t_s - o.to_s);
+        break;
+      }
+    }
+  }
+  if (sc.gone_at_s >= 0) {
+    std::size_t i = 0;
+    while (i < samples.size() && samples[i].t_s < sc.gone_at_s) ++i;
+    for (std::size_t k = i + 1; k < samples.size(); ++k) {
+      const Sample& a = samples[k - 1];
+      const Sample& b = samples[k];
+      const double speed = std::hypot(b.robot_x - a.robot_x, b.robot_y - a.robot_y) / kSampleS;
+      if (speed < 0.05) {
+        r.stopped_after_gone_s = b.t_s - sc.gone_at_s;
+        break;
+      }
+    }
+  }
+  return r;
+}
+
+std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s, const std::string& picture) {
+  std::ostringstream o;
+  o.precision(4);
+  o << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"duration_s\": " << duration_s
+    << ",\n  \"mode\": \"realtime\",\n  \"detections\": \"simulated from ground truth (no rendering yet)\""
+    << ",\n  \"distance_error_rms_m\": " << r.distance_error_rms_m << ",\n  \"min_distance_m\": " << r.min_distance_m
+    << ",\n  \"tracked_fraction\": " << r.tracked_fraction << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s
+    << ",\n  \"collisions\": " << r.collisions << ",\n  \"time_lost_s\": " << r.time_lost_s
+    << ",\n  \"stopped_after_gone_s\": " << r.stopped_after_gone_s << ",\n  \"cpu_s\": " << r.cpu_s
+    << ",\n  \"cpu_fraction\": " << r.cpu_s / duration_s << ",\n  \"max_tick_ms\": " << r.max_tick_ms
+    << ",\n  \"missed_periods\": " << r.missed_periods << ",\n  \"ticks\": " << r.ticks
+    << ",\n  \"observations\": " << r.observations << ",\n  \"dropped_observations\": " << r.dropped_observations
+    << ",\n  \"picture\": \"" << picture << "\"\n}\n";
+  return o.str();
+}
+
+void draw(const std::vector<Sample>& samples, double standoff_m, const std::string& title, const std::string& path) {
+  constexpr int kW = 900, kMap = 700, kPlot = 200;
+  cv::Mat img(kMap + kPlot, kW, CV_8UC3, cv::Scalar(255, 255, 255));
+  double minx = 0, maxx = 1, miny = -1, maxy = 1;
+  for (const Sample& s : samples) {
+    minx = std::min({minx, s.person_x, s.robot_x});
+    maxx = std::max({maxx, s.person_x, s.robot_x});
+    miny = std::min({miny, s.person_y, s.robot_y});
+    maxy = std::max({maxy, s.person_y, s.robot_y});
+  }
+  const double margin = 1.0;
+  minx -= margin, maxx += margin, miny -= margin, maxy += margin;
+  const double scale = std::min((kW - 40) / (maxx - minx), (kMap - 60) / (maxy - miny));
+  auto px = [&](double x, double y) {  // world x right, y up on the picture
+    return cv::Point(static_cast<int>(20 + (x - minx) * scale), static_cast<int>(kMap - 20 - (y - miny) * scale));
+  };
+  for (double g = std::ceil(minx); g <= maxx; g += 1) cv::line(img, px(g, miny), px(g, maxy), {235, 235, 235});
+  for (double g = std::ceil(miny); g <= maxy; g += 1) cv::line(img, px(minx, g), px(maxx, g), {235, 235, 235});
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const Sample& a = samples[i - 1];
+    const Sample& b = samples[i];
+    cv::line(img, px(a.person_x, a.person_y), px(b.person_x, b.person_y),
+             b.visible ? cv::Scalar(200, 120, 30) : cv::Scalar(220, 200, 170), 2, cv::LINE_AA);
+    const bool lost = b.state == control::FollowerState::kSearch || b.state == control::FollowerState::kLost;
+    cv::line(img, px(a.robot_x, a.robot_y), px(b.robot_x, b.robot_y),
+             lost ? cv::Scalar(0, 0, 230) : cv::Scalar(30, 140, 255), 2, cv::LINE_AA);
+  }
+  if (!samples.empty()) {
+    const Sample& last = samples.back();
+    cv::circle(img, px(last.person_x, last.person_y), static_cast<int>(standoff_m * scale), {180, 180, 180}, 1,
+               cv::LINE_AA);
+    cv::circle(img, px(last.person_x, last.person_y), 5, {200, 120, 30}, cv::FILLED);
+    const cv::Point r = px(last.robot_x, last.robot_y);
+    cv::circle(img, r, 6, {30, 140, 255}, cv::FILLED);
+    cv::line(img, r, px(last.robot_x + 0.4 * std::cos(last.robot_yaw), last.robot_y + 0.4 * std::sin(last.robot_yaw)),
+             {30, 140, 255}, 2, cv::LINE_AA);
+  }
+  cv::putText(img, title, {20, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "person (pale: hidden)", {20, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {200, 120, 30}, 1, cv::LINE_AA);
+  cv::putText(img, "robot (red: searching or lost)", {220, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {30, 140, 255}, 1,
+              cv::LINE_AA);
+  // Distance over time.
+  const int top = kMap + 10, h = kPlot - 40;
+  const double tmax = samples.empty() ? 1 : samples.back().t_s;
+  const double dmax = 3.0;
+  auto pp = [&](double t, double d) {
+    return cv::Point(static_cast<int>(50 + t / tmax * (kW - 70)), static_cast<int>(top + h - std::min(d, dmax) / dmax * h));
+  };
+  cv::rectangle(img, pp(0, dmax), pp(tmax, 0), {200, 200, 200});
+  cv::line(img, pp(0, standoff_m), pp(tmax, standoff_m), {180, 180, 180}, 1);
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    cv::line(img, pp(samples[i - 1].t_s, samples[i - 1].distance_m), pp(samples[i].t_s, samples[i].distance_m),
+             {60, 60, 60}, 1, cv::LINE_AA);
+  }
+  cv::putText(img, "distance [m] over time [s]; grey line: standoff", {50, kMap + kPlot - 8}, cv::FONT_HERSHEY_SIMPLEX,
+              0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  std::vector<unsigned char> png;
+  cv::imencode(".png", img, png);
+  if (auto st = write_file_atomically(path, {reinterpret_cast<const char*>(png.data()), png.size()}); !st) {
+    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+  }
+}
+
+}  // namespace
+
+int cmd_sim(const Args& args) {
+  std::string scenario_name = "straight", report_dir = "followd-sim-report";
+  double duration_s = -1;
+  std::uint32_t seed = 1;
+  for (std::size_t i = 0; i < args.rest.size(); ++i) {
+    const std::string& w = args.rest[i];
+    auto value = [&](const char* name) -> const std::string* {
+      if (i + 1 >= args.rest.size()) {
+        std::fprintf(stderr, "followd sim: %s needs a value\n", name);
+        return nullptr;
+      }
+      return &args.rest[++i];
+    };
+    if (w == "--scenario") {
+      const auto* v = value("--scenario");
+      if (!v) return kExitUsage;
+      scenario_name = *v;
+    } else if (w == "--duration") {
+      const auto* v = value("--duration");
+      if (!v) return kExitUsage;
+      char* end = nullptr;
+      duration_s = std::strtod(v->c_str(), &end);
+      if (*end != '\0' || !(duration_s > 0 && duration_s <= 3600)) {
+        std::fprintf(stderr, "followd sim: --duration expects seconds in (0, 3600], got '%s'\n", v->c_str());
+        return kExitUsage;
+      }
+    } else if (w == "--report") {
+      const auto* v = value("--report");
+      if (!v) return kExitUsage;
+      report_dir = *v;
+    } else if (w == "--seed") {
+      const auto* v = value("--seed");
+      if (!v) return kExitUsage;
+      seed = static_cast<std::uint32_t>(std::strtoul(v->c_str(), nullptr, 10));
+    } else {
+      std::fprintf(stderr, "followd sim: unexpected argument '%s'\n", w.c_str());
+      return kExitUsage;
+    }
+  }
+  CommonOptions common = args.common;
+  ConfigLoader loader = common.config_given ? load_from_args(common) : load_config("", common.overrides, true);
+  if (!report_config_errors(loader)) return kExitConfig;
+  Config config = loader.config();
+  if (config.tracker.seed == 0) config.tracker.seed = seed;
+  auto scenario = sim::find_scenario(scenario_name);
+  if (!scenario) {
+    std::fprintf(stderr, "followd sim: %s\n", scenario.error().message.c_str());
+    return kExitNoInput;
+  }
+  if (duration_s > 0) scenario->duration_s = duration_s;
+  const sim::Trajectory world(*scenario);
+  std::error_code ec;
+  std::filesystem::create_directories(report_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "followd sim: cannot create %s: %s\n", report_dir.c_str(), ec.message().c_str());
+    return kExitIoErr;
+  }
+
+  Logger log("sim");
+  block_termination_signals();
+  // The base: the simulated Kobuki on a pseudo-terminal, or a real one whose odometry then moves the world's robot.
+  std::unique_ptr<sim::KobukiSim> base_sim;
+  std::string port = config.kobuki.device.value;
+  if (config.kobuki.device.is_sim()) {
+    sim::KobukiSimOptions o;
+    o.seed = seed;
+    o.slip_fraction = 0.01;
+    base_sim = std::make_unique<sim::KobukiSim>(o);
+    if (auto st = base_sim->open(); !st) {
+      std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+      return kExitIoErr;
+    }
+    base_sim->start();
+    port = base_sim->path();
+  }
+  kobuki::KobukiDriver driver(config.kobuki, port, hal::make_libserial_link());
+  driver.start();
+  auto truth = [&]() -> kobuki::Pose2d { return base_sim ? base_sim->truth().pose : driver.latest().pose; };
+
+  // Wait for the base before the world starts moving.
+  const TimeNs wait_until = monotonic_now_ns() + 3 * kNsPerSecond;
+  while (driver.latest().link != kobuki::LinkState::kUp && monotonic_now_ns() < wait_until) {
+    if (wait_for_termination_signal(10) != 0) return kExitOk;
+  }
+  if (driver.latest().link != kobuki::LinkState::kUp) {
+    std::fprintf(stderr, "followd sim: the base on %s did not come up (%s)\n", port.c_str(),
+                 kobuki::link_state_name(driver.latest().link));
+    return kExitUnavailable;
+  }
+
+  runtime::ControlLoop loop(config, driver);
+  const TimeNs t0 = monotonic_now_ns();
+  std::vector<std::unique_ptr<sim::SyntheticCamera>> cameras;
+  sim::SyntheticCameraOptions cam_options;
+  cam_options.seed = seed;
+  if (!config.front_camera.device.is_disabled()) {
+    cameras.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kFront, config.front_camera, world, truth, t0,
+                                                             loop, cam_options));
+  }
+  if (!config.rear_camera.device.is_disabled()) {
+    cameras.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kRear, config.rear_camera, world, truth, t0,
+                                                             loop, cam_options));
+  }
+  loop.start();
+  for (auto& c : cameras) c->start();
+  std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in real time; detections are simulated from ground "
+               "truth\n", scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s);
+
+  std::vector<Sample> samples;
+  samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
+  double next_progress = 1.0;
+  int stop_signal = 0;
+  for (;;) {
+    const int sig = wait_for_termination_signal(static_cast<int>(kSampleS * 1000));
+    if (sig == SIGINT || sig == SIGTERM) {
+      stop_signal = sig;
+      break;
+    }
+    const double t = ns_to_s(monotonic_now_ns() - t0);
+    if (t >= scenario->duration_s) break;
+    const kobuki::Pose2d robot = truth();
+    const sim::Trajectory::Sample p = world.at(t);
+    const runtime::TickRecord rec = loop.records().load();
+    Sample s{};
+    s.t_s = t;
+    s.person_x = p.x_m, s.person_y = p.y_m;
+    s.robot_x = robot.x_m, s.robot_y = robot.y_m, s.robot_yaw = robot.yaw_rad;
+    s.distance_m = std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
+    s.walking = p.walking;
+    s.visible = world.visible(t);
+    s.tracked = rec.estimate.valid() && ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
+    s.state = rec.state;
+    samples.push_back(s);
+    if (t >= next_progress) {
+      next_progress += 1.0;
+      std::fprintf(stderr, "t=%5.1f s  state=%-11s distance=%.2f m  %s\n", t, control::follower_state_name(rec.state),
+                   s.distance_m, s.tracked ? "tracked" : "not tracked");
+    }
+    log_sink().flush_repeats(monotonic_now_ns());
+  }
+  for (auto& c : cameras) c->stop();
+  loop.stop();
+  const runtime::LoopStats stats = loop.stats();
+  const std::uint64_t dropped = loop.detections().dropped();
+  driver.stop();
+  if (base_sim) base_sim->stop();
+
+  Report r = compute(samples, *scenario, config.follower.standoff_m);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+            static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
+  r.max_tick_ms = static_cast<double>(stats.max_tick_ns) / 1e6;
+  r.missed_periods = stats.missed_periods;
+  r.ticks = stats.ticks;
+  r.observations = stats.observations;
+  r.dropped_observations = dropped;
+  const double ran_s = samples.empty() ? 0 : samples.back().t_s;
+  const std::string picture = (std::filesystem::path(report_dir) / "trajectory.png").string();
+  const std::string json_path = (std::filesystem::path(report_dir) / "report.json").string();
+  char title[256];
+  std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
+                scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
+  draw(samples, config.follower.standoff_m, title, picture);
+  if (auto st = write_file_atomically(json_path, report_json(r, *scenario, ran_s, picture)); !st) {
+    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+    return kExitIoErr;
+  }
+  std::printf("scenario %s, %.1f s%s\n", scenario->name.c_str(), ran_s, stop_signal ? " (stopped early)" : "");
+  std::printf("  distance error RMS   %.3f m (standoff %.2f m)\n", r.distance_error_rms_m, config.follower.standoff_m);
+  std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);
+  std::printf("  tracked fraction     %.3f, max reacquire %.2f s, time lost %.1f s\n", r.tracked_fraction,
+              r.max_reacquire_s, r.time_lost_s);
+  if (scenario->gone_at_s >= 0) std::printf("  stopped after gone   %.2f s\n", r.stopped_after_gone_s);
+  std::printf("  control loop         %llu ticks, %lld missed periods, max tick %.2f ms, CPU %.1f %%\n",
+              static_cast<unsigned long long>(r.ticks), static_cast<long long>(r.missed_periods), r.max_tick_ms,
+              100 * r.cpu_s / std::max(ran_s, 1e-9));
+  std::printf("  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
+  return kExitOk;
+}
+
+}  // namespace followd::app

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: Apache-2.0
+// The fixed-rate control thread.
+#include "runtime/control_loop.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace followd::runtime {
+
+ControlLoop::ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki)
+    : config_(config), kobuki_(kobuki), pipeline_(config) {}
+
+ControlLoop::~ControlLoop() { stop(); }
+
+void ControlLoop::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "followd-ctl");
+    run();
+  });
+}
+
+void ControlLoop::stop() {
+  if (!running_.exchange(false)) return;
+  thread_.join();
+}
+
+void ControlLoop::note_frame(CameraId camera, TimeNs stamp_ns) {
+  last_frame_ns_[static_cast<std::size_t>(camera)].store(stamp_ns, std::memory_order_relaxed);
+}
+
+void ControlLoop::reload(const Config& config) {
+  std::lock_guard lock(reload_mutex_);
+  pending_config_ = config;
+  reload_pending_.store(true, std::memory_order_release);
+}
+
+void ControlLoop::run() {
+  Logger log("control");
+  if (config_.control.realtime_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = static_cast<int>(config_.control.realtime_priority);
+    if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0) {
+      log.warn("SCHED_FIFO priority %d not granted (%s): running with normal scheduling",
+               sp.sched_priority, std::strerror(e));
+    }
+  }
+  if (config_.control.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<std::size_t>(config_.control.cpu), &set);
+    if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0) {
+      log.warn("cannot pin the control thread to CPU %lld (%s)", static_cast<long long>(config_.control.cpu),
+               std::strerror(e));
+    }
+  }
+  if (config_.control.mlockall && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    log.warn("mlockall failed (%s): memory may be paged", std::strerror(errno));
+  }
+
+  RateTimer timer(config_.control.rate_hz);
+  LoopStats stats;
+  std::int64_t overrun_run = 0;
+  const TimeNs link_timeout = s_to_ns(config_.kobuki.link_timeout_s);
+  const TimeNs camera_timeout = s_to_ns(config_.safety.camera_timeout_s);
+  const TimeNs start_ns = monotonic_now_ns();
+  while (running_.load(std::memory_order_acquire)) {
+    const Tick tick = timer.wait();
+    if (reload_pending_.load(std::memory_order_acquire)) {
+      std::unique_lock lock(reload_mutex_, std::try_to_lock);
+      if (lock.owns_lock()) {
+        pipeline_.reconfigure(pending_config_);
+        reload_pending_.store(false, std::memory_order_release);
+      }
+    }
+    overrun_run = tick.missed > 0 ? overrun_run + tick.missed : 0;
+    const kobuki::KobukiSnapshot base = kobuki_.latest();
+    TickInputs in;
+    in.now_ns = tick.now_ns;
+    in.dt_s = ns_to_s(tick.period_ns);
+    in.robot = {base.pose.x_m, base.pose.y_m, base.pose.yaw_rad};
+    control::SafetyInputs& s = in.safety;
+    s.base_link_up = base.link == kobuki::LinkState::kUp && tick.now_ns - base.stamp_ns <= link_timeout;
+    s.bumper = base.bumper;
+    s.cliff = base.cliff;
+    s.wheel_drop = base.wheel_drop;
+    s.battery_dangerous = base.battery == kobuki::BatteryLevel::kDangerous;
+    s.overrun_periods = overrun_run;
+    TimeNs newest_frame = 0;
+    for (const auto& f : last_frame_ns_) newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
+    // Cameras get a grace period at start-up to deliver their first frame.
+    s.camera_healthy = tick.now_ns - std::max(newest_frame, start_ns) <= camera_timeout;
+    const LidarSnapshot lidar = lidar_.load();
+    s.lidar_enabled = !config_.lidar.device.is_disabled();
+    s.lidar_valid = lidar.valid && tick.now_ns - lidar.stamp_ns <= s_to_ns(0.1);
+    s.lidar_range_m = lidar.range_m;
+    in.lidar_valid = s.lidar_valid;
+    in.lidar_range_m = lidar.range_m;
+    in.lidar_stamp_ns = lidar.stamp_ns;
+
+    pipeline_.begin_tick(in);
+    TargetObservation obs;
+    while (queue_.pop(obs)) pipeline_.observe(obs);
+    const TickRecord& rec = pipeline_.end_tick(in);
+    kobuki_.command(rec.command.v_mps, rec.command.w_radps, rec.seq);
+    records_.store(rec);
+
+    ++stats.ticks;
+    stats.missed_periods = timer.missed_total();
+    stats.observations += rec.observations;
+    stats.max_tick_ns = std::max(stats.max_tick_ns, monotonic_now_ns() - tick.now_ns);
+    stats_.store(stats);
+  }
+}
+
+}  // namespace followd::runtime

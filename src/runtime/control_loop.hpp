@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: Apache-2.0
+// The control thread: at a fixed rate it drains the detection queue, runs the follow pipeline on the latest
+// device snapshots and hands the command to the Kobuki driver. It only ever tries to take shared data.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <thread>
+
+#include "core/config.hpp"
+#include "core/seqlock.hpp"
+#include "drivers/kobuki/driver.hpp"
+#include "runtime/bounded_queue.hpp"
+#include "runtime/follow_pipeline.hpp"
+#include "runtime/rate_timer.hpp"
+
+namespace followd::runtime {
+
+using DetectionQueue = BoundedQueue<TargetObservation, 64>;
+
+/// Latest forward range from the lidar driver (or the simulated one).
+struct LidarSnapshot {
+  TimeNs stamp_ns = 0;
+  bool valid = false;
+  double range_m = 0;
+};
+
+struct LoopStats {
+  std::uint64_t ticks = 0;
+  std::int64_t missed_periods = 0;
+  std::uint64_t observations = 0;
+  TimeNs max_tick_ns = 0;
+};
+
+/// Thread-safe API; the loop itself runs on its own thread ("followd-ctl").
+class ControlLoop {
+ public:
+  ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki);
+  ~ControlLoop();
+  void start();
+  /// Stops the loop; the driver is left to the caller (its stop() sends zero).
+  void stop();
+
+  DetectionQueue& detections() { return queue_; }
+  /// Camera threads report each frame (detected or not), for camera health.
+  void note_frame(CameraId camera, TimeNs stamp_ns);
+  Mailbox<LidarSnapshot>& lidar() { return lidar_; }
+  const Mailbox<TickRecord>& records() const { return records_; }
+  LoopStats stats() const { return stats_.load(); }
+  /// Queues a reload of the tunable keys, applied between two ticks.
+  void reload(const Config& config);
+
+ private:
+  void run();
+  Config config_;
+  kobuki::KobukiDriver& kobuki_;
+  FollowPipeline pipeline_;
+  DetectionQueue queue_;
+  std::array<std::atomic<TimeNs>, 2> last_frame_ns_{};
+  Mailbox<LidarSnapshot> lidar_;
+  Mailbox<TickRecord> records_;
+  Mailbox<LoopStats> stats_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+  // A reload hands a whole Config over: the control thread takes it with try_lock only.
+  std::mutex reload_mutex_;
+  Config pending_config_;
+  std::atomic<bool> reload_pending_{false};
+};
+
+}  // namespace followd::runtime

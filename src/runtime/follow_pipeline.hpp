@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: Apache-2.0
+// One control tick's logic: observations → tracker → follower → safety → command, with transitions logged.
+// The same code runs in the daemon's control thread, the simulation and the tests. Thread-bound; no allocation.
+#pragma once
+
+#include <cstdint>
+
+#include "control/follower.hpp"
+#include "control/safety.hpp"
+#include "core/config.hpp"
+#include "core/log.hpp"
+#include "core/observation.hpp"
+#include "tracking/particle_filter.hpp"
+
+namespace followd::runtime {
+
+/// The world as the control thread sees it at one tick (from the device mailboxes).
+struct TickInputs {
+  TimeNs now_ns = 0;
+  double dt_s = 0;
+  tracking::RobotPose robot;     // odometry pose
+  control::SafetyInputs safety;  // filled by the caller except now/last_detection/searching
+  bool lidar_valid = false;
+  double lidar_range_m = 0;
+  TimeNs lidar_stamp_ns = 0;
+};
+
+/// What one tick decided; trivially copyable so that it can go through a mailbox.
+struct TickRecord {
+  TimeNs now_ns = 0;
+  std::uint64_t seq = 0;
+  tracking::TrackEstimate estimate;
+  control::FollowerState state = control::FollowerState::kIdle;
+  control::VelocityCommand wanted;   // the follower's
+  control::VelocityCommand command;  // after the safety supervisor
+  std::uint32_t safety_reasons = 0;
+  std::uint32_t observations = 0;    // applied this tick
+};
+
+class FollowPipeline {
+ public:
+  explicit FollowPipeline(const Config& config);
+  /// Applies the tunable parts of a reloaded config.
+  void reconfigure(const Config& config);
+  void begin_tick(const TickInputs& in);
+  void observe(const TargetObservation& obs);
+  /// Finishes the tick: follower and safety. Call after begin_tick and the observations.
+  const TickRecord& end_tick(const TickInputs& in);
+  const TickRecord& last() const { return record_; }
+
+ private:
+  Config config_;
+  tracking::TargetTracker tracker_;
+  control::Follower follower_;
+  control::SafetySupervisor safety_;
+  std::uint32_t last_reasons_ = 0;
+  bool stopping_ = false;
+  TickRecord record_;
+  Logger log_{"control"};
+};
+
+}  // namespace followd::runtime

@@ -1,0 +1,196 @@
+// SPDX-License-Identifier: Apache-2.0
+// Scenario files and the person's trajectory.
+#include "sim/scenario.hpp"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace followd::sim {
+namespace {
+
+constexpr double kPersonAccelMps2 = 1.0;  // people take a moment to reach their pace and to stop
+
+struct Reader {
+  std::string file;
+  std::string error;
+  std::string where(const YAML::Node& n, const std::string& key) const {
+    const YAML::Mark m = n.Mark();
+    return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + key + ": ";
+  }
+  double number(const YAML::Node& parent, const std::string& key, double fallback, double lo, double hi) {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v) || v < lo || v > hi) {
+        fail(n, key, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return fallback;
+      }
+      return v;
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected a number");
+      return fallback;
+    }
+  }
+  std::pair<double, double> point(const YAML::Node& parent, const std::string& key) {
+    const YAML::Node n = parent[key];
+    if (!n || !n.IsSequence() || n.size() != 2) {
+      fail(n ? n : parent, key, "expected [x, y] in metres");
+      return {0, 0};
+    }
+    try {
+      return {n[0].as<double>(), n[1].as<double>()};
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected [x, y] in metres");
+      return {0, 0};
+    }
+  }
+  void fail(const YAML::Node& n, const std::string& key, const std::string& what) {
+    if (error.empty()) error = where(n, key) + what;
+  }
+  void check_keys(const YAML::Node& map, const std::string& ctx, std::initializer_list<const char*> allowed) {
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
+        fail(YAML::Node(kv.first), ctx + k, "unknown key");
+      }
+    }
+  }
+};
+
+}  // namespace
+
+Result<Scenario> load_scenario(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return make_error(Errc::kInvalidArgument, path + ": cannot read the scenario file");
+  } catch (const YAML::Exception& e) {
+    return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                                                  std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  Reader r{path, {}};
+  if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
+  r.check_keys(root, "", {"version", "name", "description", "duration_s", "target", "person", "occlusions",
+                          "gone_at_s", "distractors"});
+  Scenario s;
+  if (!root["version"] || root["version"].as<std::string>() != "1") r.fail(root, "version", "must be 1");
+  s.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
+  s.description = root["description"] ? root["description"].as<std::string>() : "";
+  s.duration_s = r.number(root, "duration_s", 30, 1, 3600);
+  s.target = root["target"] ? root["target"].as<std::string>() : "ir";
+  if (s.target != "ir" && s.target != "aruco") r.fail(root["target"], "target", "expected ir or aruco");
+  s.gone_at_s = r.number(root, "gone_at_s", -1, -1, 3600);
+  const YAML::Node person = root["person"];
+  if (!person || !person.IsMap()) {
+    r.fail(root, "person", "missing: expected start and path");
+  } else {
+    r.check_keys(person, "person.", {"start", "path"});
+    std::tie(s.start_x_m, s.start_y_m) = r.point(person, "start");
+    for (const auto& step : person["path"]) {
+      PathStep p;
+      if (step["pause_s"]) {
+        r.check_keys(step, "person.path.", {"pause_s"});
+        p.pause_s = r.number(step, "pause_s", 0, 0, 3600);
+      } else {
+        r.check_keys(step, "person.path.", {"to", "speed_mps"});
+        std::tie(p.x_m, p.y_m) = r.point(step, "to");
+        p.speed_mps = r.number(step, "speed_mps", 0.5, 0.05, 5);
+      }
+      s.path.push_back(p);
+    }
+  }
+  for (const auto& o : root["occlusions"]) {
+    r.check_keys(o, "occlusions.", {"from_s", "to_s"});
+    s.occlusions.push_back({r.number(o, "from_s", 0, 0, 3600), r.number(o, "to_s", 0, 0, 3600)});
+  }
+  for (const auto& d : root["distractors"]) {
+    r.check_keys(d, "distractors.", {"at"});
+    s.distractors.push_back(r.point(d, "at"));
+  }
+  if (!r.error.empty()) return make_error(Errc::kInvalidArgument, r.error);
+  return s;
+}
+
+Result<Scenario> find_scenario(const std::string& name_or_path) {
+  if (name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml")) {
+    return load_scenario(name_or_path);
+  }
+  std::vector<std::filesystem::path> dirs;
+  if (const char* env = std::getenv("FOLLOWD_SCENARIOS")) dirs.emplace_back(env);
+  char exe[4096] = {};
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    // build/<preset>/src/followd → <source>/config/scenarios; installed: <prefix>/bin → <prefix>/share/followd
+    const std::filesystem::path bin = std::filesystem::path(std::string(exe, static_cast<std::size_t>(n))).parent_path();
+    dirs.push_back(bin / "../../../config/scenarios");
+    dirs.push_back(bin / "../share/followd/scenarios");
+  }
+  dirs.emplace_back("config/scenarios");
+  dirs.emplace_back("/usr/share/followd/scenarios");
+  for (const auto& d : dirs) {
+    const auto f = d / (name_or_path + ".yaml");
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(f, ec)) return load_scenario(f.string());
+  }
+  return make_error(Errc::kInvalidArgument, "no scenario named '" + name_or_path +
+                                                "' (looked in config/scenarios and /usr/share/followd/scenarios)");
+}
+
+Trajectory::Trajectory(const Scenario& s) : scenario_(s) {
+  double x = s.start_x_m, y = s.start_y_m, speed = 0, paused = 0;
+  std::size_t next = 0;
+  const auto n = static_cast<std::size_t>(s.duration_s / kStepS) + 2;
+  samples_.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    bool walking = false;
+    if (next < s.path.size()) {
+      const PathStep& w = s.path[next];
+      if (w.speed_mps <= 0) {
+        speed = 0;
+        paused += kStepS;
+        if (paused >= w.pause_s) ++next, paused = 0;
+      } else {
+        const double dx = w.x_m - x, dy = w.y_m - y, d = std::hypot(dx, dy);
+        const bool stop_next = next + 1 >= s.path.size() || s.path[next + 1].speed_mps <= 0;
+        const double brake = stop_next ? std::sqrt(2.0 * kPersonAccelMps2 * d) : w.speed_mps;
+        speed = std::min({w.speed_mps, speed + kPersonAccelMps2 * kStepS, std::max(brake, 0.05)});
+        walking = true;
+        if (d <= speed * kStepS) {
+          x = w.x_m, y = w.y_m;
+          ++next;
+        } else {
+          x += dx / d * speed * kStepS, y += dy / d * speed * kStepS;
+        }
+      }
+    }
+    samples_.push_back({x, y, walking});
+  }
+}
+
+Trajectory::Sample Trajectory::at(double t_s) const {
+  const double f = std::clamp(t_s / kStepS, 0.0, static_cast<double>(samples_.size() - 1));
+  const auto i = static_cast<std::size_t>(f);
+  const std::size_t j = std::min(i + 1, samples_.size() - 1);
+  const double a = f - static_cast<double>(i);
+  return {samples_[i].x_m + a * (samples_[j].x_m - samples_[i].x_m),
+          samples_[i].y_m + a * (samples_[j].y_m - samples_[i].y_m), samples_[i].walking};
+}
+
+double Trajectory::speed_at(double t_s) const {
+  const Sample a = at(t_s - kStepS), b = at(t_s + kStepS);
+  return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) / (2 * kStepS);
+}
+
+bool Trajectory::visible(double t_s) const {
+  if (gone(t_s)) return false;
+  return std::none_of(scenario_.occlusions.begin(), scenario_.occlusions.end(),
+                      [&](const Interval& o) { return t_s >= o.from_s && t_s < o.to_s; });
+}
+
+}  // namespace followd::sim

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: Apache-2.0
+// Simulated camera-and-detector from ground truth.
+#include "sim/synthetic_camera.hpp"
+
+#include <pthread.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace followd::sim {
+
+SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world, TruthFn truth,
+                                 TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options)
+    : id_(id),
+      camera_(camera),
+      world_(world),
+      truth_(std::move(truth)),
+      t0_ns_(t0_ns),
+      loop_(loop),
+      options_(options),
+      rng_(options.seed + static_cast<std::uint32_t>(id)) {}
+
+SyntheticCamera::~SyntheticCamera() { stop(); }
+
+void SyntheticCamera::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), id_ == CameraId::kFront ? "followd-cam-front" : "followd-cam-rear");
+    run();
+  });
+}
+
+void SyntheticCamera::stop() {
+  if (!running_.exchange(false)) return;
+  thread_.join();
+}
+
+bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot, TimeNs stamp,
+                              TargetObservation& out) {
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  const double dx = xw - robot.x_m, dy = yw - robot.y_m;
+  const double bx = c * dx + s * dy, by = -s * dx + c * dy;  // in the base frame
+  // Seen from the camera's body: its position and yaw on the base.
+  const double cx = bx - camera_.x_m, cy = by - camera_.y_m;
+  const double cam_bearing = std::remainder(std::atan2(cy, cx) - camera_.yaw_rad, 2 * M_PI);
+  const double range = std::hypot(cx, cy);
+  if (std::abs(cam_bearing) > options_.half_fov_rad || range > options_.max_range_m || range < 0.2) return false;
+  std::normal_distribution<double> n01(0, 1);
+  const double r = range * (1 + options_.range_noise * n01(rng_));
+  const double b = cam_bearing + camera_.yaw_rad + options_.bearing_noise_rad * n01(rng_);
+  out.stamp_ns = stamp;
+  out.camera = id_;
+  out.quality = 0.9f;
+  out.count = 1;
+  out.candidates[0] = {static_cast<float>(camera_.x_m + r * std::cos(b)), static_cast<float>(camera_.y_m + r * std::sin(b)),
+                       0.3f};
+  return true;
+}
+
+void SyntheticCamera::run() {
+  const TimeNs period = static_cast<TimeNs>(1e9 / camera_.fps_hz);
+  TimeNs next = monotonic_now_ns();
+  std::uniform_real_distribution<double> u(0, 1);
+  std::uint64_t seq = 0;
+  while (running_.load()) {
+    next += period;
+    const TimeNs now = monotonic_now_ns();
+    if (next > now) std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
+    const TimeNs stamp = monotonic_now_ns();
+    const double t = ns_to_s(stamp - t0_ns_);
+    const kobuki::Pose2d robot = truth_();
+    TargetObservation obs[4];
+    int n = 0;
+    const Trajectory::Sample p = world_.at(t);
+    if (world_.visible(t) && u(rng_) >= options_.drop_probability && observe(p.x_m, p.y_m, robot, stamp, obs[n])) ++n;
+    for (const auto& [dx, dy] : world_.scenario().distractors) {
+      if (n < 4 && observe(dx, dy, robot, stamp, obs[n])) ++n;
+    }
+    // The detector's processing time: results leave the camera thread a little after the capture.
+    std::this_thread::sleep_for(std::chrono::nanoseconds(options_.latency_ns));
+    for (int i = 0; i < n; ++i) {
+      obs[i].frame_seq = seq;
+      (void)loop_.detections().push(obs[i]);
+    }
+    loop_.note_frame(id_, stamp);
+    ++seq;
+    frames_.fetch_add(1);
+  }
+}
+
+}  // namespace followd::sim
