@@ -264,6 +264,12 @@ follower:
   search_max_angle_rad: 3.5
   # turn rate while searching [0.05, 3] rad/s; reloaded by SIGHUP
   search_yaw_rate_radps: 0.8
+  # share of the person's own speed added to the range PID [0, 1.5]; reloaded by SIGHUP
+  velocity_feedforward: 1.0
+  # no observation for this long: coast on the prediction, no speeding up [0.02, 5] s; reloaded by SIGHUP
+  target_timeout_s: 0.15
+  # no observation for this long: the person is lost, slow to a stop and search [0.02, 5] s; reloaded by SIGHUP
+  coast_s: 0.45
 
 safety:
   # lidar obstacle closer than this: no forward motion [0.05, 5] m; reloaded by SIGHUP
@@ -272,6 +278,8 @@ safety:
   detection_timeout_s: 0.5
   # bumper/cliff/wheel drop must be clear this long to release [0, 30] s; reloaded by SIGHUP
   contact_hold_s: 1.0
+  # after a contact, no driving toward the side that was hit for this long [0, 60] s; reloaded by SIGHUP
+  contact_memory_s: 3.0
   # missed control periods in a row before stopping [1, 1000]; reloaded by SIGHUP
   max_overrun_ticks: 5
   # IMU snapshot older than this: IMU health lost [0.01, 10] s; reloaded by SIGHUP

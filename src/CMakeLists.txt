@@ -39,7 +39,7 @@ followd_layer(control
   DEPS followd_core)
 
 followd_layer(runtime
-  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp
   DEPS followd_drivers followd_tracking followd_control)
 
 followd_layer(sim
@@ -47,7 +47,7 @@ followd_layer(sim
   DEPS followd_runtime)
 
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_stubs_tmp.cpp
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp
   DEPS followd_sim ${OpenCV_LIBS})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 

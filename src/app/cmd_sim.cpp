@@ -2,10 +2,9 @@
 // `followd sim`: the whole daemon against the simulated world, in real time, with a report and a picture.
 #include <sys/resource.h>
 
-#include <csignal>
-
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,6 +15,7 @@
 
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
+#include "app/daemon.hpp"
 #include "app/signals.hpp"
 #include "core/atomic_file.hpp"
 #include "core/log.hpp"
@@ -70,7 +70,8 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
       ++seen;
       tracked += s.tracked ? 1 : 0;
     }
-    if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost) r.time_lost_s += kSampleS;
+    if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost)
+      r.time_lost_s += kSampleS;
   }
   r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
   r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
@@ -98,23 +99,27 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
   return r;
 }
 
-std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s, const std::string& picture) {
+std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s,
+                        const std::string& picture) {
   std::ostringstream o;
   o.precision(4);
   o << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"duration_s\": " << duration_s
     << ",\n  \"mode\": \"realtime\",\n  \"detections\": \"simulated from ground truth (no rendering yet)\""
-    << ",\n  \"distance_error_rms_m\": " << r.distance_error_rms_m << ",\n  \"min_distance_m\": " << r.min_distance_m
-    << ",\n  \"tracked_fraction\": " << r.tracked_fraction << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s
-    << ",\n  \"collisions\": " << r.collisions << ",\n  \"time_lost_s\": " << r.time_lost_s
+    << ",\n  \"distance_error_rms_m\": " << r.distance_error_rms_m
+    << ",\n  \"min_distance_m\": " << r.min_distance_m << ",\n  \"tracked_fraction\": " << r.tracked_fraction
+    << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s << ",\n  \"collisions\": " << r.collisions
+    << ",\n  \"time_lost_s\": " << r.time_lost_s
     << ",\n  \"stopped_after_gone_s\": " << r.stopped_after_gone_s << ",\n  \"cpu_s\": " << r.cpu_s
     << ",\n  \"cpu_fraction\": " << r.cpu_s / duration_s << ",\n  \"max_tick_ms\": " << r.max_tick_ms
     << ",\n  \"missed_periods\": " << r.missed_periods << ",\n  \"ticks\": " << r.ticks
-    << ",\n  \"observations\": " << r.observations << ",\n  \"dropped_observations\": " << r.dropped_observations
-    << ",\n  \"picture\": \"" << picture << "\"\n}\n";
+    << ",\n  \"observations\": " << r.observations
+    << ",\n  \"dropped_observations\": " << r.dropped_observations << ",\n  \"picture\": \"" << picture
+    << "\"\n}\n";
   return o.str();
 }
 
-void draw(const std::vector<Sample>& samples, double standoff_m, const std::string& title, const std::string& path) {
+void draw(const std::vector<Sample>& samples, double standoff_m, const std::string& title,
+          const std::string& path) {
   constexpr int kW = 900, kMap = 700, kPlot = 200;
   cv::Mat img(kMap + kPlot, kW, CV_8UC3, cv::Scalar(255, 255, 255));
   double minx = 0, maxx = 1, miny = -1, maxy = 1;
@@ -128,10 +133,13 @@ void draw(const std::vector<Sample>& samples, double standoff_m, const std::stri
   minx -= margin, maxx += margin, miny -= margin, maxy += margin;
   const double scale = std::min((kW - 40) / (maxx - minx), (kMap - 60) / (maxy - miny));
   auto px = [&](double x, double y) {  // world x right, y up on the picture
-    return cv::Point(static_cast<int>(20 + (x - minx) * scale), static_cast<int>(kMap - 20 - (y - miny) * scale));
+    return cv::Point(static_cast<int>(20 + (x - minx) * scale),
+                     static_cast<int>(kMap - 20 - (y - miny) * scale));
   };
-  for (double g = std::ceil(minx); g <= maxx; g += 1) cv::line(img, px(g, miny), px(g, maxy), {235, 235, 235});
-  for (double g = std::ceil(miny); g <= maxy; g += 1) cv::line(img, px(minx, g), px(maxx, g), {235, 235, 235});
+  for (double g = std::ceil(minx); g <= maxx; g += 1)
+    cv::line(img, px(g, miny), px(g, maxy), {235, 235, 235});
+  for (double g = std::ceil(miny); g <= maxy; g += 1)
+    cv::line(img, px(minx, g), px(maxx, g), {235, 235, 235});
   for (std::size_t i = 1; i < samples.size(); ++i) {
     const Sample& a = samples[i - 1];
     const Sample& b = samples[i];
@@ -143,33 +151,36 @@ void draw(const std::vector<Sample>& samples, double standoff_m, const std::stri
   }
   if (!samples.empty()) {
     const Sample& last = samples.back();
-    cv::circle(img, px(last.person_x, last.person_y), static_cast<int>(standoff_m * scale), {180, 180, 180}, 1,
-               cv::LINE_AA);
+    cv::circle(img, px(last.person_x, last.person_y), static_cast<int>(standoff_m * scale), {180, 180, 180},
+               1, cv::LINE_AA);
     cv::circle(img, px(last.person_x, last.person_y), 5, {200, 120, 30}, cv::FILLED);
     const cv::Point r = px(last.robot_x, last.robot_y);
     cv::circle(img, r, 6, {30, 140, 255}, cv::FILLED);
-    cv::line(img, r, px(last.robot_x + 0.4 * std::cos(last.robot_yaw), last.robot_y + 0.4 * std::sin(last.robot_yaw)),
+    cv::line(img, r,
+             px(last.robot_x + 0.4 * std::cos(last.robot_yaw), last.robot_y + 0.4 * std::sin(last.robot_yaw)),
              {30, 140, 255}, 2, cv::LINE_AA);
   }
   cv::putText(img, title, {20, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, "person (pale: hidden)", {20, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {200, 120, 30}, 1, cv::LINE_AA);
-  cv::putText(img, "robot (red: searching or lost)", {220, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {30, 140, 255}, 1,
+  cv::putText(img, "person (pale: hidden)", {20, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {200, 120, 30}, 1,
               cv::LINE_AA);
+  cv::putText(img, "robot (red: searching or lost)", {220, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              {30, 140, 255}, 1, cv::LINE_AA);
   // Distance over time.
   const int top = kMap + 10, h = kPlot - 40;
   const double tmax = samples.empty() ? 1 : samples.back().t_s;
   const double dmax = 3.0;
   auto pp = [&](double t, double d) {
-    return cv::Point(static_cast<int>(50 + t / tmax * (kW - 70)), static_cast<int>(top + h - std::min(d, dmax) / dmax * h));
+    return cv::Point(static_cast<int>(50 + t / tmax * (kW - 70)),
+                     static_cast<int>(top + h - std::min(d, dmax) / dmax * h));
   };
   cv::rectangle(img, pp(0, dmax), pp(tmax, 0), {200, 200, 200});
   cv::line(img, pp(0, standoff_m), pp(tmax, standoff_m), {180, 180, 180}, 1);
   for (std::size_t i = 1; i < samples.size(); ++i) {
-    cv::line(img, pp(samples[i - 1].t_s, samples[i - 1].distance_m), pp(samples[i].t_s, samples[i].distance_m),
-             {60, 60, 60}, 1, cv::LINE_AA);
+    cv::line(img, pp(samples[i - 1].t_s, samples[i - 1].distance_m),
+             pp(samples[i].t_s, samples[i].distance_m), {60, 60, 60}, 1, cv::LINE_AA);
   }
-  cv::putText(img, "distance [m] over time [s]; grey line: standoff", {50, kMap + kPlot - 8}, cv::FONT_HERSHEY_SIMPLEX,
-              0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "distance [m] over time [s]; grey line: standoff", {50, kMap + kPlot - 8},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   std::vector<unsigned char> png;
   cv::imencode(".png", img, png);
   if (auto st = write_file_atomically(path, {reinterpret_cast<const char*>(png.data()), png.size()}); !st) {
@@ -219,7 +230,8 @@ int cmd_sim(const Args& args) {
     }
   }
   CommonOptions common = args.common;
-  ConfigLoader loader = common.config_given ? load_from_args(common) : load_config("", common.overrides, true);
+  ConfigLoader loader =
+      common.config_given ? load_from_args(common) : load_config("", common.overrides, true);
   if (!report_config_errors(loader)) return kExitConfig;
   Config config = loader.config();
   if (config.tracker.seed == 0) config.tracker.seed = seed;
@@ -229,7 +241,6 @@ int cmd_sim(const Args& args) {
     return kExitNoInput;
   }
   if (duration_s > 0) scenario->duration_s = duration_s;
-  const sim::Trajectory world(*scenario);
   std::error_code ec;
   std::filesystem::create_directories(report_dir, ec);
   if (ec) {
@@ -237,71 +248,28 @@ int cmd_sim(const Args& args) {
     return kExitIoErr;
   }
 
-  Logger log("sim");
   block_termination_signals();
-  // The base: the simulated Kobuki on a pseudo-terminal, or a real one whose odometry then moves the world's robot.
-  std::unique_ptr<sim::KobukiSim> base_sim;
-  std::string port = config.kobuki.device.value;
-  if (config.kobuki.device.is_sim()) {
-    sim::KobukiSimOptions o;
-    o.seed = seed;
-    o.slip_fraction = 0.01;
-    base_sim = std::make_unique<sim::KobukiSim>(o);
-    if (auto st = base_sim->open(); !st) {
-      std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
-      return kExitIoErr;
-    }
-    base_sim->start();
-    port = base_sim->path();
+  DaemonOptions options;
+  options.common = common;
+  options.world = *scenario;
+  options.seed = seed;
+  Daemon daemon(config, options);
+  if (const int rc = daemon.start(); rc != kExitOk) {
+    daemon.stop();
+    return rc;
   }
-  kobuki::KobukiDriver driver(config.kobuki, port, hal::make_libserial_link());
-  driver.start();
-  auto truth = [&]() -> kobuki::Pose2d { return base_sim ? base_sim->truth().pose : driver.latest().pose; };
-
-  // Wait for the base before the world starts moving.
-  const TimeNs wait_until = monotonic_now_ns() + 3 * kNsPerSecond;
-  while (driver.latest().link != kobuki::LinkState::kUp && monotonic_now_ns() < wait_until) {
-    if (wait_for_termination_signal(10) != 0) return kExitOk;
-  }
-  if (driver.latest().link != kobuki::LinkState::kUp) {
-    std::fprintf(stderr, "followd sim: the base on %s did not come up (%s)\n", port.c_str(),
-                 kobuki::link_state_name(driver.latest().link));
-    return kExitUnavailable;
-  }
-
-  runtime::ControlLoop loop(config, driver);
-  const TimeNs t0 = monotonic_now_ns();
-  std::vector<std::unique_ptr<sim::SyntheticCamera>> cameras;
-  sim::SyntheticCameraOptions cam_options;
-  cam_options.seed = seed;
-  if (!config.front_camera.device.is_disabled()) {
-    cameras.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kFront, config.front_camera, world, truth, t0,
-                                                             loop, cam_options));
-  }
-  if (!config.rear_camera.device.is_disabled()) {
-    cameras.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kRear, config.rear_camera, world, truth, t0,
-                                                             loop, cam_options));
-  }
-  loop.start();
-  for (auto& c : cameras) c->start();
-  std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in real time; detections are simulated from ground "
-               "truth\n", scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s);
-
+  const sim::Trajectory& world = *daemon.world();
+  std::fprintf(stderr,
+               "followd sim: scenario '%s' (%s), %.0f s in real time; detections are simulated from ground "
+               "truth\n",
+               scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s);
   std::vector<Sample> samples;
   samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
   double next_progress = 1.0;
-  int stop_signal = 0;
-  for (;;) {
-    const int sig = wait_for_termination_signal(static_cast<int>(kSampleS * 1000));
-    if (sig == SIGINT || sig == SIGTERM) {
-      stop_signal = sig;
-      break;
-    }
-    const double t = ns_to_s(monotonic_now_ns() - t0);
-    if (t >= scenario->duration_s) break;
-    const kobuki::Pose2d robot = truth();
+  const int stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
+    const kobuki::Pose2d robot = daemon.truth();
     const sim::Trajectory::Sample p = world.at(t);
-    const runtime::TickRecord rec = loop.records().load();
+    const runtime::TickRecord rec = daemon.loop().records().load();
     Sample s{};
     s.t_s = t;
     s.person_x = p.x_m, s.person_y = p.y_m;
@@ -309,22 +277,20 @@ int cmd_sim(const Args& args) {
     s.distance_m = std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
     s.walking = p.walking;
     s.visible = world.visible(t);
-    s.tracked = rec.estimate.valid() && ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
+    s.tracked = rec.estimate.valid() &&
+                ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
     s.state = rec.state;
     samples.push_back(s);
     if (t >= next_progress) {
       next_progress += 1.0;
-      std::fprintf(stderr, "t=%5.1f s  state=%-11s distance=%.2f m  %s\n", t, control::follower_state_name(rec.state),
-                   s.distance_m, s.tracked ? "tracked" : "not tracked");
+      std::fprintf(stderr, "t=%5.1f s  state=%-11s distance=%.2f m  %s\n", t,
+                   control::follower_state_name(rec.state), s.distance_m,
+                   s.tracked ? "tracked" : "not tracked");
     }
-    log_sink().flush_repeats(monotonic_now_ns());
-  }
-  for (auto& c : cameras) c->stop();
-  loop.stop();
-  const runtime::LoopStats stats = loop.stats();
-  const std::uint64_t dropped = loop.detections().dropped();
-  driver.stop();
-  if (base_sim) base_sim->stop();
+  });
+  const runtime::LoopStats stats = daemon.loop().stats();
+  const std::uint64_t dropped = daemon.loop().detections().dropped();
+  daemon.stop();
 
   Report r = compute(samples, *scenario, config.follower.standoff_m);
   rusage ru{};
@@ -347,15 +313,17 @@ int cmd_sim(const Args& args) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;
   }
-  std::printf("scenario %s, %.1f s%s\n", scenario->name.c_str(), ran_s, stop_signal ? " (stopped early)" : "");
-  std::printf("  distance error RMS   %.3f m (standoff %.2f m)\n", r.distance_error_rms_m, config.follower.standoff_m);
+  std::printf("scenario %s, %.1f s%s\n", scenario->name.c_str(), ran_s,
+              stop_signal ? " (stopped early)" : "");
+  std::printf("  distance error RMS   %.3f m (standoff %.2f m)\n", r.distance_error_rms_m,
+              config.follower.standoff_m);
   std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);
   std::printf("  tracked fraction     %.3f, max reacquire %.2f s, time lost %.1f s\n", r.tracked_fraction,
               r.max_reacquire_s, r.time_lost_s);
   if (scenario->gone_at_s >= 0) std::printf("  stopped after gone   %.2f s\n", r.stopped_after_gone_s);
   std::printf("  control loop         %llu ticks, %lld missed periods, max tick %.2f ms, CPU %.1f %%\n",
-              static_cast<unsigned long long>(r.ticks), static_cast<long long>(r.missed_periods), r.max_tick_ms,
-              100 * r.cpu_s / std::max(ran_s, 1e-9));
+              static_cast<unsigned long long>(r.ticks), static_cast<long long>(r.missed_periods),
+              r.max_tick_ms, 100 * r.cpu_s / std::max(ran_s, 1e-9));
   std::printf("  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
   return kExitOk;
 }

@@ -90,6 +90,7 @@ VelocityCommand Follower::follow(const TargetInput& t, double dt_s) {
   } else {
     v *= std::max(0.0, std::cos(bearing));  // less speed while the person is off to the side
   }
+  if (coasting_) v = std::min(v, std::max(0.0, v_limiter_.value()));  // on a prediction: never speed up
   if (!config_.allow_reverse) v = std::max(0.0, v);
   v = std::clamp(v, config_.allow_reverse ? -config_.max_speed_mps : 0.0, config_.max_speed_mps);
   w = std::clamp(w, -config_.max_yaw_rate_radps, config_.max_yaw_rate_radps);
@@ -99,8 +100,12 @@ VelocityCommand Follower::follow(const TargetInput& t, double dt_s) {
 FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool safety_stop) {
   FollowerOutput out;
   if (!std::isfinite(dt_s) || dt_s < 0) dt_s = 0;
+  // A short gap in the observations (a dropped frame, a brief occlusion) is bridged on the tracker's
+  // prediction for up to coast_s without speeding up; after that the person counts as lost.
   const bool usable = target.valid && std::isfinite(target.range_m) && std::isfinite(target.bearing_rad) &&
-                      std::isfinite(target.vx_mps) && std::isfinite(target.vy_mps) && target.range_m >= 0;
+                      std::isfinite(target.vx_mps) && std::isfinite(target.vy_mps) && target.range_m >= 0 &&
+                      std::isfinite(target.age_s) && target.age_s <= config_.coast_s;
+  coasting_ = usable && target.age_s > config_.target_timeout_s;
   VelocityCommand wanted{};
   bool brake = false;
 

@@ -17,7 +17,8 @@ const char* follower_state_name(FollowerState s);
 
 /// What the follower needs to know about the person (from the tracker), in the base frame.
 struct TargetInput {
-  bool valid = false;  // a confirmed, fresh track
+  bool valid = false;  // a confirmed track
+  double age_s = 0;    // since the newest observation that supported it
   double range_m = 0;
   double bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // the person's velocity over ground, in the base frame
@@ -54,6 +55,7 @@ class Follower {
   double searched_s_ = 0, searched_rad_ = 0;
   bool ever_seen_ = false;
   bool person_moving_ = false;
+  bool coasting_ = false;
 };
 
 }  // namespace followd::control

@@ -441,6 +441,9 @@ void ConfigLoader::finish() {
   if (config_.front_camera.device.is_disabled() && config_.rear_camera.device.is_disabled()) {
     error_at_key("cameras.rear.device", "both cameras are disabled: the robot could never see the person");
   }
+  if (f.coast_s < f.target_timeout_s) {
+    error_at_key("follower.coast_s", "must not be shorter than follower.target_timeout_s");
+  }
   if (config_.beacon.min_side_px >= config_.beacon.max_side_px) {
     error_at_key("beacon.min_side_px", "must be smaller than beacon.max_side_px");
   }

@@ -127,6 +127,7 @@ struct FollowerConfig {
   double search_yaw_rate_radps = 0.8;
   double velocity_feedforward = 1.0;
   double target_timeout_s = 0.15;
+  double coast_s = 0.45;
 };
 
 struct SafetyConfig {

@@ -400,6 +400,17 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "follower.search_yaw_rate_radps", "rad/s", 0.05, 3, "turn rate while searching",
       [](Config & c) -> auto& { return c.follower.search_yaw_rate_radps; });
+  b.add(
+      "follower.velocity_feedforward", "", 0, 1.5, "share of the person's own speed added to the range PID",
+      [](Config & c) -> auto& { return c.follower.velocity_feedforward; });
+  b.add(
+      "follower.target_timeout_s", "s", 0.02, 5,
+      "no observation for this long: coast on the prediction, no speeding up",
+      [](Config & c) -> auto& { return c.follower.target_timeout_s; });
+  b.add(
+      "follower.coast_s", "s", 0.02, 5,
+      "no observation for this long: the person is lost, slow to a stop and search",
+      [](Config & c) -> auto& { return c.follower.coast_s; });
 
   b.add(
       "safety.min_clearance_m", "m", 0.05, 5, "lidar obstacle closer than this: no forward motion",
@@ -410,6 +421,10 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "safety.contact_hold_s", "s", 0, 30, "bumper/cliff/wheel drop must be clear this long to release",
       [](Config & c) -> auto& { return c.safety.contact_hold_s; });
+  b.add(
+      "safety.contact_memory_s", "s", 0, 60,
+      "after a contact, no driving toward the side that was hit for this long",
+      [](Config & c) -> auto& { return c.safety.contact_memory_s; });
   b.add(
       "safety.max_overrun_ticks", "", 1, 1000, "missed control periods in a row before stopping",
       [](Config & c) -> auto& { return c.safety.max_overrun_ticks; });

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// A bounded lock-free queue for many producers and one or more consumers (Vyukov's cell-sequence design): atomics
-// only, no allocation after construction. When full, a push is refused and counted (drop-newest), so a slow
-// consumer never blocks a camera thread and the queue never holds more than its capacity of stale entries.
+// A bounded lock-free queue for many producers and one or more consumers (Vyukov's cell-sequence design):
+// atomics only, no allocation after construction. When full, a push is refused and counted (drop-newest), so
+// a slow consumer never blocks a camera thread and the queue never holds more than its capacity of stale
+// entries.
 #pragma once
 
 #include <array>

@@ -14,7 +14,9 @@ namespace followd::runtime {
 ControlLoop::ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki)
     : config_(config), kobuki_(kobuki), pipeline_(config) {}
 
-ControlLoop::~ControlLoop() { stop(); }
+ControlLoop::~ControlLoop() {
+  stop();
+}
 
 void ControlLoop::start() {
   if (running_.exchange(true)) return;
@@ -45,8 +47,8 @@ void ControlLoop::run() {
     sched_param sp{};
     sp.sched_priority = static_cast<int>(config_.control.realtime_priority);
     if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0) {
-      log.warn("SCHED_FIFO priority %d not granted (%s): running with normal scheduling",
-               sp.sched_priority, std::strerror(e));
+      log.warn("SCHED_FIFO priority %d not granted (%s): running with normal scheduling", sp.sched_priority,
+               std::strerror(e));
     }
   }
   if (config_.control.cpu >= 0) {
@@ -91,7 +93,8 @@ void ControlLoop::run() {
     s.battery_dangerous = base.battery == kobuki::BatteryLevel::kDangerous;
     s.overrun_periods = overrun_run;
     TimeNs newest_frame = 0;
-    for (const auto& f : last_frame_ns_) newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
+    for (const auto& f : last_frame_ns_)
+      newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
     // Cameras get a grace period at start-up to deliver their first frame.
     s.camera_healthy = tick.now_ns - std::max(newest_frame, start_ns) <= camera_timeout;
     const LidarSnapshot lidar = lidar_.load();

@@ -32,9 +32,9 @@ void FollowPipeline::observe(const TargetObservation& obs) {
 const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   if (in.lidar_valid) tracker_.update_lidar(in.lidar_stamp_ns, in.lidar_range_m);
   const tracking::TrackEstimate est = tracker_.estimate();
-  const bool fresh = est.valid() && ns_to_s(in.now_ns - est.last_update_ns) <= config_.follower.target_timeout_s;
-  const control::FollowerOutput f =
-      follower_.update({fresh, est.range_m, est.bearing_rad, est.vx_mps, est.vy_mps}, in.dt_s, stopping_);
+  const double age_s = ns_to_s(in.now_ns - est.last_update_ns);
+  const control::FollowerOutput f = follower_.update(
+      {est.valid(), age_s, est.range_m, est.bearing_rad, est.vx_mps, est.vy_mps}, in.dt_s, stopping_);
   if (f.changed) {
     log_.info("%s: %s", control::follower_state_name(f.state), f.reason);
   }
@@ -49,7 +49,8 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   if (out.reasons != last_reasons_) {
     const std::uint32_t added = out.reasons & ~last_reasons_;
     if (added != 0) log_.warn("safety: %s", control::safety_reason_text(added));
-    if ((last_reasons_ & ~out.reasons) != 0) log_.info("safety cleared: %s", control::safety_reason_text(last_reasons_ & ~out.reasons));
+    if ((last_reasons_ & ~out.reasons) != 0)
+      log_.info("safety cleared: %s", control::safety_reason_text(last_reasons_ & ~out.reasons));
     last_reasons_ = out.reasons;
   }
   record_.now_ns = in.now_ns;

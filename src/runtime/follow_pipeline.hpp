@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // One control tick's logic: observations → tracker → follower → safety → command, with transitions logged.
-// The same code runs in the daemon's control thread, the simulation and the tests. Thread-bound; no allocation.
+// The same code runs in the daemon's control thread, the simulation and the tests. Thread-bound; no
+// allocation.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,7 @@ struct TickRecord {
   control::VelocityCommand wanted;   // the follower's
   control::VelocityCommand command;  // after the safety supervisor
   std::uint32_t safety_reasons = 0;
-  std::uint32_t observations = 0;    // applied this tick
+  std::uint32_t observations = 0;  // applied this tick
 };
 
 class FollowPipeline {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// A fixed-rate tick: sleeps to absolute deadlines on CLOCK_MONOTONIC (next += period), hands the measured period
-// to the caller, and skips whole missed periods, counting them, instead of bursting to catch up. Thread-bound.
+// A fixed-rate tick: sleeps to absolute deadlines on CLOCK_MONOTONIC (next += period), hands the measured
+// period to the caller, and skips whole missed periods, counting them, instead of bursting to catch up.
+// Thread-bound.
 #pragma once
 
 #include <cstdint>

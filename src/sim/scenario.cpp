@@ -72,12 +72,14 @@ Result<Scenario> load_scenario(const std::string& path) {
     return make_error(Errc::kInvalidArgument, path + ": cannot read the scenario file");
   } catch (const YAML::Exception& e) {
     return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(e.mark.line + 1) + ":" +
-                                                  std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+                                                  std::to_string(e.mark.column + 1) +
+                                                  ": YAML syntax error: " + e.msg);
   }
   Reader r{path, {}};
   if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
-  r.check_keys(root, "", {"version", "name", "description", "duration_s", "target", "person", "occlusions",
-                          "gone_at_s", "distractors"});
+  r.check_keys(root, "",
+               {"version", "name", "description", "duration_s", "target", "person", "occlusions", "gone_at_s",
+                "distractors", "loop"});
   Scenario s;
   if (!root["version"] || root["version"].as<std::string>() != "1") r.fail(root, "version", "must be 1");
   s.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
@@ -86,6 +88,13 @@ Result<Scenario> load_scenario(const std::string& path) {
   s.target = root["target"] ? root["target"].as<std::string>() : "ir";
   if (s.target != "ir" && s.target != "aruco") r.fail(root["target"], "target", "expected ir or aruco");
   s.gone_at_s = r.number(root, "gone_at_s", -1, -1, 3600);
+  if (root["loop"]) {
+    try {
+      s.loop = root["loop"].as<bool>();
+    } catch (const YAML::Exception&) {
+      r.fail(root["loop"], "loop", "expected true or false");
+    }
+  }
   const YAML::Node person = root["person"];
   if (!person || !person.IsMap()) {
     r.fail(root, "person", "missing: expected start and path");
@@ -113,6 +122,15 @@ Result<Scenario> load_scenario(const std::string& path) {
     r.check_keys(d, "distractors.", {"at"});
     s.distractors.push_back(r.point(d, "at"));
   }
+  if (s.loop) {
+    const PathStep* last = nullptr;
+    for (const PathStep& p : s.path) {
+      if (p.speed_mps > 0) last = &p;
+    }
+    if (last == nullptr || std::hypot(last->x_m - s.start_x_m, last->y_m - s.start_y_m) > 1e-6) {
+      r.fail(root["loop"], "loop", "a looping path must end at person.start");
+    }
+  }
   if (!r.error.empty()) return make_error(Errc::kInvalidArgument, r.error);
   return s;
 }
@@ -126,8 +144,10 @@ Result<Scenario> find_scenario(const std::string& name_or_path) {
   char exe[4096] = {};
   const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n > 0) {
-    // build/<preset>/src/followd → <source>/config/scenarios; installed: <prefix>/bin → <prefix>/share/followd
-    const std::filesystem::path bin = std::filesystem::path(std::string(exe, static_cast<std::size_t>(n))).parent_path();
+    // build/<preset>/src/followd → <source>/config/scenarios; installed: <prefix>/bin →
+    // <prefix>/share/followd
+    const std::filesystem::path bin =
+        std::filesystem::path(std::string(exe, static_cast<std::size_t>(n))).parent_path();
     dirs.push_back(bin / "../../../config/scenarios");
     dirs.push_back(bin / "../share/followd/scenarios");
   }
@@ -138,8 +158,9 @@ Result<Scenario> find_scenario(const std::string& name_or_path) {
     std::error_code ec;
     if (std::filesystem::is_regular_file(f, ec)) return load_scenario(f.string());
   }
-  return make_error(Errc::kInvalidArgument, "no scenario named '" + name_or_path +
-                                                "' (looked in config/scenarios and /usr/share/followd/scenarios)");
+  return make_error(Errc::kInvalidArgument,
+                    "no scenario named '" + name_or_path +
+                        "' (looked in config/scenarios and /usr/share/followd/scenarios)");
 }
 
 Trajectory::Trajectory(const Scenario& s) : scenario_(s) {
@@ -148,6 +169,10 @@ Trajectory::Trajectory(const Scenario& s) : scenario_(s) {
   const auto n = static_cast<std::size_t>(s.duration_s / kStepS) + 2;
   samples_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
+    if (s.loop && next >= s.path.size()) {
+      cycle_ = i;  // one lap sampled: at() wraps around it
+      break;
+    }
     bool walking = false;
     if (next < s.path.size()) {
       const PathStep& w = s.path[next];
@@ -174,6 +199,7 @@ Trajectory::Trajectory(const Scenario& s) : scenario_(s) {
 }
 
 Trajectory::Sample Trajectory::at(double t_s) const {
+  if (cycle_ > 0) t_s = std::fmod(std::max(0.0, t_s), static_cast<double>(cycle_) * kStepS);
   const double f = std::clamp(t_s / kStepS, 0.0, static_cast<double>(samples_.size() - 1));
   const auto i = static_cast<std::size_t>(f);
   const std::size_t j = std::min(i + 1, samples_.size() - 1);

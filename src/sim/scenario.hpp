@@ -23,17 +23,19 @@ struct Scenario {
   std::string name;
   std::string description;
   double duration_s = 30;
-  std::string target = "ir";         // ir | aruco
+  std::string target = "ir";  // ir | aruco
   double start_x_m = 1.1, start_y_m = 0;
   std::vector<PathStep> path;
   std::vector<Interval> occlusions;  // the target is hidden from every camera
   double gone_at_s = -1;             // from then on the person is gone for good
+  bool loop = false;                 // walk the path again and again (it must end where it starts)
   std::vector<std::pair<double, double>> distractors;  // second sources standing in the world
 };
 
 /// Loads a scenario from a YAML file; errors name FILE:LINE:COLUMN and the key.
 [[nodiscard]] Result<Scenario> load_scenario(const std::string& path);
-/// Finds NAME in the scenario directory (config/scenarios next to the binary's source, or /usr/share/followd).
+/// Finds NAME in the scenario directory (config/scenarios next to the binary's source, or
+/// /usr/share/followd).
 [[nodiscard]] Result<Scenario> find_scenario(const std::string& name_or_path);
 
 /// The person's motion sampled once; positions at any time by interpolation. Immutable: thread-safe.
@@ -54,6 +56,7 @@ class Trajectory {
   static constexpr double kStepS = 0.01;
   Scenario scenario_;
   std::vector<Sample> samples_;
+  std::size_t cycle_ = 0;  // samples in one lap of a looping path
 };
 
 }  // namespace followd::sim

@@ -9,8 +9,9 @@
 
 namespace followd::sim {
 
-SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world, TruthFn truth,
-                                 TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options)
+SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world,
+                                 TruthFn truth, TimeNs t0_ns, runtime::ControlLoop& loop,
+                                 SyntheticCameraOptions options)
     : id_(id),
       camera_(camera),
       world_(world),
@@ -20,7 +21,9 @@ SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const 
       options_(options),
       rng_(options.seed + static_cast<std::uint32_t>(id)) {}
 
-SyntheticCamera::~SyntheticCamera() { stop(); }
+SyntheticCamera::~SyntheticCamera() {
+  stop();
+}
 
 void SyntheticCamera::start() {
   if (running_.exchange(true)) return;
@@ -44,7 +47,8 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
   const double cx = bx - camera_.x_m, cy = by - camera_.y_m;
   const double cam_bearing = std::remainder(std::atan2(cy, cx) - camera_.yaw_rad, 2 * M_PI);
   const double range = std::hypot(cx, cy);
-  if (std::abs(cam_bearing) > options_.half_fov_rad || range > options_.max_range_m || range < 0.2) return false;
+  if (std::abs(cam_bearing) > options_.half_fov_rad || range > options_.max_range_m || range < 0.2)
+    return false;
   std::normal_distribution<double> n01(0, 1);
   const double r = range * (1 + options_.range_noise * n01(rng_));
   const double b = cam_bearing + camera_.yaw_rad + options_.bearing_noise_rad * n01(rng_);
@@ -52,8 +56,8 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
   out.camera = id_;
   out.quality = 0.9f;
   out.count = 1;
-  out.candidates[0] = {static_cast<float>(camera_.x_m + r * std::cos(b)), static_cast<float>(camera_.y_m + r * std::sin(b)),
-                       0.3f};
+  out.candidates[0] = {static_cast<float>(camera_.x_m + r * std::cos(b)),
+                       static_cast<float>(camera_.y_m + r * std::sin(b)), 0.3f};
   return true;
 }
 
@@ -72,7 +76,9 @@ void SyntheticCamera::run() {
     TargetObservation obs[4];
     int n = 0;
     const Trajectory::Sample p = world_.at(t);
-    if (world_.visible(t) && u(rng_) >= options_.drop_probability && observe(p.x_m, p.y_m, robot, stamp, obs[n])) ++n;
+    if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
+        observe(p.x_m, p.y_m, robot, stamp, obs[n]))
+      ++n;
     for (const auto& [dx, dy] : world_.scenario().distractors) {
       if (n < 4 && observe(dx, dy, robot, stamp, obs[n])) ++n;
     }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// A simulated camera-and-detector that turns the world's ground truth into observations: the camera's field of
-// view and range, detection noise growing with range, dropped detections, processing latency, distractors.
+// A simulated camera-and-detector that turns the world's ground truth into observations: the camera's field
+// of view and range, detection noise growing with range, dropped detections, processing latency, distractors.
 // It stands in for capture + detection until frames are rendered; it feeds the same queue the real
 // capture threads do. One thread per camera ("followd-cam-front", "followd-cam-rear").
 #pragma once
@@ -19,9 +19,9 @@
 namespace followd::sim {
 
 struct SyntheticCameraOptions {
-  double half_fov_rad = 1.75;      // about 200° fisheye
+  double half_fov_rad = 1.75;  // about 200° fisheye
   double max_range_m = 6.0;
-  double range_noise = 0.03;       // fraction of range (1 sigma)
+  double range_noise = 0.03;  // fraction of range (1 sigma)
   double bearing_noise_rad = 0.01;
   double drop_probability = 0.03;
   TimeNs latency_ns = 30 * kNsPerMs;
@@ -31,8 +31,8 @@ struct SyntheticCameraOptions {
 class SyntheticCamera {
  public:
   using TruthFn = std::function<kobuki::Pose2d()>;  // the robot's true pose in the world
-  SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world, TruthFn truth, TimeNs t0_ns,
-                  runtime::ControlLoop& loop, SyntheticCameraOptions options = {});
+  SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world, TruthFn truth,
+                  TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options = {});
   ~SyntheticCamera();
   void start();
   void stop();
@@ -40,7 +40,8 @@ class SyntheticCamera {
 
  private:
   void run();
-  bool observe(double x_world, double y_world, const kobuki::Pose2d& robot, TimeNs stamp, TargetObservation& out);
+  bool observe(double x_world, double y_world, const kobuki::Pose2d& robot, TimeNs stamp,
+               TargetObservation& out);
   CameraId id_;
   CameraConfig camera_;
   const Trajectory& world_;

@@ -12,7 +12,7 @@ followd_test(unit_control_test
   LIBS followd_control LABELS unit)
 followd_test(unit_closed_loop_test
   SOURCES control/closed_loop_test.cpp
-  LIBS followd_control followd_tracking LABELS unit)
+  LIBS followd_runtime LABELS unit)
 followd_test(unit_no_alloc_test
   SOURCES control/no_alloc_test.cpp
   LIBS followd_control followd_tracking followd_drivers LABELS unit)

@@ -12,7 +12,7 @@ namespace {
 constexpr double kDt = 0.02;
 
 TargetInput at(double range, double bearing, double vx = 0) {
-  return {true, range, bearing, vx, 0};
+  return {true, 0.0, range, bearing, vx, 0};
 }
 
 FollowerOutput run(Follower& f, const TargetInput& t, double seconds) {
@@ -163,7 +163,7 @@ TEST(Follower, SafetyStopAndBadInput) {
   FollowerOutput out = f.update(at(3.0, 0.0), kDt, true);
   EXPECT_EQ(out.state, FollowerState::kSafetyStop);
   EXPECT_TRUE(out.changed);
-  out = f.update({true, std::nan(""), 0, 0, 0}, kDt, false);
+  out = f.update({true, 0.0, std::nan(""), 0, 0, 0}, kDt, false);
   EXPECT_TRUE(std::isfinite(out.command.v_mps));
   EXPECT_NE(out.state, FollowerState::kFollow);
   out = f.update(at(3.0, 0.0), -1.0, false);

@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: Apache-2.0
+// The daemon: builds the devices, starts and supervises the threads, reloads and stops.
+#include "app/daemon.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <sstream>
+
+#include "app/config_load.hpp"
+#include "app/signals.hpp"
+#include "core/atomic_file.hpp"
+
+namespace followd::app {
+namespace {
+constexpr TimeNs kSampleNs = 50 * kNsPerMs;
+constexpr TimeNs kStatusPeriodNs = kNsPerSecond;
+constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
+}  // namespace
+
+Daemon::Daemon(Config config, DaemonOptions options) : config_(std::move(config)), options_(std::move(options)) {
+  if (!options_.status_file.empty()) config_.status_file = options_.status_file;
+}
+
+Daemon::~Daemon() { stop(); }
+
+kobuki::Pose2d Daemon::truth() const { return base_sim_ ? base_sim_->truth().pose : driver_->latest().pose; }
+
+int Daemon::start() {
+  stopped_ = false;
+  (void)log_sink().set_levels(config_.log_level);
+  for (const auto* cam : {&config_.front_camera, &config_.rear_camera}) {
+    if (cam->device.is_path()) {
+      std::fprintf(stderr, "followd: %s: V4L2 capture is not part of this build yet; use sim or disabled\n",
+                   cam == &config_.front_camera ? "cameras.front.device" : "cameras.rear.device");
+      return kExitUnavailable;
+    }
+  }
+  for (const auto& [key, dev] : {std::pair{"imu.device", &config_.imu.device}, std::pair{"lidar.device", &config_.lidar.device}}) {
+    if (!dev->is_disabled()) {
+      log_.warn("%s: the I2C drivers are not part of this build yet: running without this sensor", key);
+    }
+  }
+  const bool any_sim_camera = config_.front_camera.device.is_sim() || config_.rear_camera.device.is_sim();
+  if (any_sim_camera || config_.kobuki.device.is_sim()) {
+    auto scenario = options_.world ? Result<sim::Scenario>(*options_.world) : sim::find_scenario(options_.scenario);
+    if (!scenario) {
+      std::fprintf(stderr, "followd: %s\n", scenario.error().message.c_str());
+      return kExitNoInput;
+    }
+    world_ = std::make_unique<sim::Trajectory>(*scenario);
+    log_.info("simulated world: scenario '%s'", scenario->name.c_str());
+  }
+
+  // The base: the simulated Kobuki on a pseudo-terminal, or the real one.
+  std::string port = config_.kobuki.device.value;
+  if (config_.kobuki.device.is_sim()) {
+    sim::KobukiSimOptions o;
+    o.seed = options_.seed;
+    o.slip_fraction = 0.01;
+    base_sim_ = std::make_unique<sim::KobukiSim>(o);
+    if (auto st = base_sim_->open(); !st) {
+      std::fprintf(stderr, "followd: simulated Kobuki: %s\n", st.error().message.c_str());
+      return kExitIoErr;
+    }
+    base_sim_->start();
+    port = base_sim_->path();
+  }
+  driver_ = std::make_unique<kobuki::KobukiDriver>(config_.kobuki, port, hal::make_libserial_link());
+  driver_->start();
+  (void)notifier_.notify("STATUS=waiting for the Kobuki base");
+  const TimeNs until = monotonic_now_ns() + kBaseWaitNs;
+  while (driver_->latest().link != kobuki::LinkState::kUp && monotonic_now_ns() < until) {
+    const int sig = wait_for_termination_signal(10);
+    if (sig == SIGINT || sig == SIGTERM) return kExitFailure;
+  }
+  if (driver_->latest().link != kobuki::LinkState::kUp) {
+    // Not fatal: the driver keeps reconnecting and the safety supervisor holds the robot until the link is up.
+    log_.warn("the Kobuki base on %s is not up yet (%s); continuing, the robot stays stopped until it is", port.c_str(),
+              kobuki::link_state_name(driver_->latest().link));
+  }
+
+  loop_ = std::make_unique<runtime::ControlLoop>(config_, *driver_);
+  loop_->start();
+  t0_ns_ = monotonic_now_ns();
+  sim::SyntheticCameraOptions cam;
+  cam.seed = options_.seed;
+  auto truth_fn = [this] { return truth(); };
+  if (config_.front_camera.device.is_sim()) {
+    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kFront, config_.front_camera, *world_, truth_fn,
+                                                              t0_ns_, *loop_, cam));
+  }
+  if (config_.rear_camera.device.is_sim()) {
+    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kRear, config_.rear_camera, *world_, truth_fn,
+                                                              t0_ns_, *loop_, cam));
+  }
+  for (auto& c : cameras_) c->start();
+  last_frames_.assign(cameras_.size(), 0);
+  if (auto st = notifier_.notify("READY=1\nSTATUS=" + status_line()); !st) log_.warn("%s", st.error().message.c_str());
+  log_.info("running: control loop at %.0f Hz, %zu camera(s)", config_.control.rate_hz, cameras_.size());
+  return kExitOk;
+}
+
+std::string Daemon::status_line() const {
+  const runtime::TickRecord rec = loop_ ? loop_->records().load() : runtime::TickRecord{};
+  const kobuki::KobukiSnapshot base = driver_ ? driver_->latest() : kobuki::KobukiSnapshot{};
+  char line[256];
+  std::snprintf(line, sizeof line, "%s; base %s, battery %.1f V; %s", control::follower_state_name(rec.state),
+                kobuki::link_state_name(base.link), base.battery_v,
+                rec.estimate.valid() ? "person tracked" : "no person tracked");
+  return line;
+}
+
+bool Daemon::heartbeats_fresh() {
+  bool fresh = true;
+  const std::uint64_t ticks = loop_->stats().ticks;
+  fresh &= ticks != last_ticks_;
+  last_ticks_ = ticks;
+  const std::uint64_t wakeups = driver_->wakeups();
+  fresh &= wakeups != last_kobuki_wakeups_;
+  last_kobuki_wakeups_ = wakeups;
+  for (std::size_t i = 0; i < cameras_.size(); ++i) {
+    const std::uint64_t f = cameras_[i]->frames();
+    fresh &= f != last_frames_[i];
+    last_frames_[i] = f;
+  }
+  return fresh;
+}
+
+void Daemon::write_status(TimeNs now) {
+  if (config_.status_file.empty()) return;
+  const runtime::TickRecord rec = loop_->records().load();
+  const kobuki::KobukiSnapshot base = driver_->latest();
+  const runtime::LoopStats stats = loop_->stats();
+  std::ostringstream o;
+  o.precision(4);
+  o << "{\"uptime_s\": " << ns_to_s(now - t0_ns_) << ", \"state\": \"" << control::follower_state_name(rec.state)
+    << "\", \"target\": {\"tracked\": " << (rec.estimate.valid() ? "true" : "false")
+    << ", \"range_m\": " << rec.estimate.range_m << ", \"bearing_rad\": " << rec.estimate.bearing_rad
+    << ", \"confidence\": " << rec.estimate.confidence << "}, \"command\": {\"v_mps\": " << rec.command.v_mps
+    << ", \"w_radps\": " << rec.command.w_radps << "}, \"safety\": \"" << control::safety_reason_text(rec.safety_reasons)
+    << "\", \"kobuki\": {\"link\": \"" << kobuki::link_state_name(base.link) << "\", \"battery_v\": " << base.battery_v
+    << ", \"packets\": " << base.packets << ", \"checksum_errors\": " << base.checksum_errors
+    << ", \"reconnects\": " << base.reconnects << "}, \"cameras\": [";
+  for (std::size_t i = 0; i < cameras_.size(); ++i) o << (i ? ", " : "") << cameras_[i]->frames();
+  o << "], \"loop\": {\"ticks\": " << stats.ticks << ", \"missed_periods\": " << stats.missed_periods
+    << ", \"max_tick_ms\": " << static_cast<double>(stats.max_tick_ns) / 1e6 << ", \"observations\": " << stats.observations
+    << ", \"dropped_observations\": " << loop_->detections().dropped() << "}}\n";
+  if (auto st = write_file_atomically(config_.status_file, o.str()); !st) {
+    log_.warn("status file: %s", st.error().message.c_str());
+  }
+}
+
+void Daemon::reload() {
+  (void)notifier_.notify("RELOADING=1\nMONOTONIC_USEC=" + std::to_string(monotonic_now_ns() / 1000));
+  const ConfigLoader fresh = load_from_args(options_.common);
+  if (!fresh.ok()) {
+    for (const ConfigError& e : fresh.errors()) log_.error("reload rejected: %s", e.to_string().c_str());
+    log_.error("the configuration was not reloaded; the running one stays");
+  } else {
+    apply_tunables(fresh.config(), config_);
+    loop_->reload(config_);
+    if (auto st = log_sink().set_levels(fresh.config().log_level); !st) log_.warn("%s", st.error().message.c_str());
+    log_.info("configuration reloaded (gains, limits and thresholds)");
+  }
+  (void)notifier_.notify("READY=1\nSTATUS=" + status_line());
+}
+
+int Daemon::wait(double duration_s, const std::function<void(double)>& each_sample) {
+  const TimeNs watchdog = notifier_.watchdog_ns();
+  TimeNs next_status = monotonic_now_ns(), next_watchdog = monotonic_now_ns();
+  for (;;) {
+    const int sig = wait_for_termination_signal(static_cast<int>(kSampleNs / kNsPerMs));
+    if (sig == SIGINT || sig == SIGTERM) {
+      log_.info("stopping on signal %d", sig);
+      return sig;
+    }
+    if (sig == SIGHUP) reload();
+    const TimeNs now = monotonic_now_ns();
+    const double t = ns_to_s(now - t0_ns_);
+    if (duration_s >= 0 && t >= duration_s) return 0;
+    if (each_sample) each_sample(t);
+    if (now >= next_status) {
+      next_status += kStatusPeriodNs;
+      write_status(now);
+      (void)notifier_.notify("STATUS=" + status_line());
+      log_sink().flush_repeats(now);
+    }
+    if (watchdog > 0 && now >= next_watchdog) {
+      next_watchdog = now + watchdog / 2;
+      // Only a daemon whose threads all make progress keeps the watchdog quiet.
+      if (heartbeats_fresh()) {
+        (void)notifier_.notify("WATCHDOG=1");
+      } else {
+        log_.error("a thread stopped making progress: withholding the watchdog keep-alive");
+      }
+    }
+  }
+}
+
+void Daemon::stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  (void)notifier_.notify("STOPPING=1");
+  for (auto& c : cameras_) c->stop();
+  if (loop_) loop_->stop();
+  if (driver_) driver_->stop();  // writes zero velocity, then closes the port
+  if (base_sim_) base_sim_->stop();
+}
+
+}  // namespace followd::app
