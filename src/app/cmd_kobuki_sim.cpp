@@ -46,6 +46,9 @@ int cmd_kobuki_sim(const Args& args) {
   std::fflush(stdout);
   const int sig = wait_for_termination_signal(-1);
   sim.stop();
+  const sim::KobukiTruth truth = sim.truth();
+  std::printf("last command: speed %d mm/s radius %d mm (%llu commands)\n", truth.last_command.speed_mmps,
+              truth.last_command.radius_mm, static_cast<unsigned long long>(truth.commands));
   std::fprintf(stderr, "followd kobuki-sim: stopped by signal %d after %llu feedback packets\n", sig,
                static_cast<unsigned long long>(sim.feedback_packets()));
   return kExitOk;

@@ -36,7 +36,8 @@ int cmd_run(const Args& args) {
   const ConfigLoader loader = load_from_args(options.common);
   if (!report_config_errors(loader)) return kExitConfig;
   if (loader.files().empty()) {
-    std::fprintf(stderr, "followd: no config file at %s: running on the built-in defaults (every device simulated)\n",
+    std::fprintf(stderr,
+                 "followd: no config file at %s: running on the built-in defaults (every device simulated)\n",
                  kDefaultConfigPath);
   }
   block_termination_signals();

@@ -17,13 +17,18 @@ constexpr TimeNs kStatusPeriodNs = kNsPerSecond;
 constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
 }  // namespace
 
-Daemon::Daemon(Config config, DaemonOptions options) : config_(std::move(config)), options_(std::move(options)) {
+Daemon::Daemon(Config config, DaemonOptions options)
+    : config_(std::move(config)), options_(std::move(options)) {
   if (!options_.status_file.empty()) config_.status_file = options_.status_file;
 }
 
-Daemon::~Daemon() { stop(); }
+Daemon::~Daemon() {
+  stop();
+}
 
-kobuki::Pose2d Daemon::truth() const { return base_sim_ ? base_sim_->truth().pose : driver_->latest().pose; }
+kobuki::Pose2d Daemon::truth() const {
+  return base_sim_ ? base_sim_->truth().pose : driver_->latest().pose;
+}
 
 int Daemon::start() {
   stopped_ = false;
@@ -35,14 +40,16 @@ int Daemon::start() {
       return kExitUnavailable;
     }
   }
-  for (const auto& [key, dev] : {std::pair{"imu.device", &config_.imu.device}, std::pair{"lidar.device", &config_.lidar.device}}) {
+  for (const auto& [key, dev] :
+       {std::pair{"imu.device", &config_.imu.device}, std::pair{"lidar.device", &config_.lidar.device}}) {
     if (!dev->is_disabled()) {
       log_.warn("%s: the I2C drivers are not part of this build yet: running without this sensor", key);
     }
   }
   const bool any_sim_camera = config_.front_camera.device.is_sim() || config_.rear_camera.device.is_sim();
   if (any_sim_camera || config_.kobuki.device.is_sim()) {
-    auto scenario = options_.world ? Result<sim::Scenario>(*options_.world) : sim::find_scenario(options_.scenario);
+    auto scenario =
+        options_.world ? Result<sim::Scenario>(*options_.world) : sim::find_scenario(options_.scenario);
     if (!scenario) {
       std::fprintf(stderr, "followd: %s\n", scenario.error().message.c_str());
       return kExitNoInput;
@@ -74,9 +81,10 @@ int Daemon::start() {
     if (sig == SIGINT || sig == SIGTERM) return kExitFailure;
   }
   if (driver_->latest().link != kobuki::LinkState::kUp) {
-    // Not fatal: the driver keeps reconnecting and the safety supervisor holds the robot until the link is up.
-    log_.warn("the Kobuki base on %s is not up yet (%s); continuing, the robot stays stopped until it is", port.c_str(),
-              kobuki::link_state_name(driver_->latest().link));
+    // Not fatal: the driver keeps reconnecting and the safety supervisor holds the robot until the link is
+    // up.
+    log_.warn("the Kobuki base on %s is not up yet (%s); continuing, the robot stays stopped until it is",
+              port.c_str(), kobuki::link_state_name(driver_->latest().link));
   }
 
   loop_ = std::make_unique<runtime::ControlLoop>(config_, *driver_);
@@ -86,16 +94,17 @@ int Daemon::start() {
   cam.seed = options_.seed;
   auto truth_fn = [this] { return truth(); };
   if (config_.front_camera.device.is_sim()) {
-    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kFront, config_.front_camera, *world_, truth_fn,
-                                                              t0_ns_, *loop_, cam));
+    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kFront, config_.front_camera, *world_,
+                                                              truth_fn, t0_ns_, *loop_, cam));
   }
   if (config_.rear_camera.device.is_sim()) {
-    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kRear, config_.rear_camera, *world_, truth_fn,
-                                                              t0_ns_, *loop_, cam));
+    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kRear, config_.rear_camera, *world_,
+                                                              truth_fn, t0_ns_, *loop_, cam));
   }
   for (auto& c : cameras_) c->start();
   last_frames_.assign(cameras_.size(), 0);
-  if (auto st = notifier_.notify("READY=1\nSTATUS=" + status_line()); !st) log_.warn("%s", st.error().message.c_str());
+  if (auto st = notifier_.notify("READY=1\nSTATUS=" + status_line()); !st)
+    log_.warn("%s", st.error().message.c_str());
   log_.info("running: control loop at %.0f Hz, %zu camera(s)", config_.control.rate_hz, cameras_.size());
   return kExitOk;
 }
@@ -133,17 +142,20 @@ void Daemon::write_status(TimeNs now) {
   const runtime::LoopStats stats = loop_->stats();
   std::ostringstream o;
   o.precision(4);
-  o << "{\"uptime_s\": " << ns_to_s(now - t0_ns_) << ", \"state\": \"" << control::follower_state_name(rec.state)
+  o << "{\"uptime_s\": " << ns_to_s(now - t0_ns_) << ", \"state\": \""
+    << control::follower_state_name(rec.state)
     << "\", \"target\": {\"tracked\": " << (rec.estimate.valid() ? "true" : "false")
     << ", \"range_m\": " << rec.estimate.range_m << ", \"bearing_rad\": " << rec.estimate.bearing_rad
     << ", \"confidence\": " << rec.estimate.confidence << "}, \"command\": {\"v_mps\": " << rec.command.v_mps
-    << ", \"w_radps\": " << rec.command.w_radps << "}, \"safety\": \"" << control::safety_reason_text(rec.safety_reasons)
-    << "\", \"kobuki\": {\"link\": \"" << kobuki::link_state_name(base.link) << "\", \"battery_v\": " << base.battery_v
+    << ", \"w_radps\": " << rec.command.w_radps << "}, \"safety\": \""
+    << control::safety_reason_text(rec.safety_reasons) << "\", \"kobuki\": {\"link\": \""
+    << kobuki::link_state_name(base.link) << "\", \"battery_v\": " << base.battery_v
     << ", \"packets\": " << base.packets << ", \"checksum_errors\": " << base.checksum_errors
     << ", \"reconnects\": " << base.reconnects << "}, \"cameras\": [";
   for (std::size_t i = 0; i < cameras_.size(); ++i) o << (i ? ", " : "") << cameras_[i]->frames();
   o << "], \"loop\": {\"ticks\": " << stats.ticks << ", \"missed_periods\": " << stats.missed_periods
-    << ", \"max_tick_ms\": " << static_cast<double>(stats.max_tick_ns) / 1e6 << ", \"observations\": " << stats.observations
+    << ", \"max_tick_ms\": " << static_cast<double>(stats.max_tick_ns) / 1e6
+    << ", \"observations\": " << stats.observations
     << ", \"dropped_observations\": " << loop_->detections().dropped() << "}}\n";
   if (auto st = write_file_atomically(config_.status_file, o.str()); !st) {
     log_.warn("status file: %s", st.error().message.c_str());
@@ -159,7 +171,8 @@ void Daemon::reload() {
   } else {
     apply_tunables(fresh.config(), config_);
     loop_->reload(config_);
-    if (auto st = log_sink().set_levels(fresh.config().log_level); !st) log_.warn("%s", st.error().message.c_str());
+    if (auto st = log_sink().set_levels(fresh.config().log_level); !st)
+      log_.warn("%s", st.error().message.c_str());
     log_.info("configuration reloaded (gains, limits and thresholds)");
   }
   (void)notifier_.notify("READY=1\nSTATUS=" + status_line());

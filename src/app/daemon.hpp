@@ -23,9 +23,9 @@
 namespace followd::app {
 
 struct DaemonOptions {
-  CommonOptions common;       // how to reload the config on SIGHUP
-  std::string status_file;    // overrides the config's status_file when not empty
-  std::string scenario = "patrol";  // the simulated world's scenario, when any device is simulated...
+  CommonOptions common;                // how to reload the config on SIGHUP
+  std::string status_file;             // overrides the config's status_file when not empty
+  std::string scenario = "patrol";     // the simulated world's scenario, when any device is simulated...
   std::optional<sim::Scenario> world;  // ...or this one, already loaded
   std::uint32_t seed = 1;
 };

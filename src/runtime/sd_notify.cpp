@@ -29,7 +29,8 @@ Status Notifier::notify(std::string_view message) const {
   if (socket_.empty()) return {};
   if (message.empty()) return make_error(Errc::kInvalidArgument, "sd_notify: empty message");
   if (socket_[0] != '/' && socket_[0] != '@') {
-    return make_error(Errc::kUnsupported, "NOTIFY_SOCKET '" + socket_ + "' is neither a path nor an abstract name");
+    return make_error(Errc::kUnsupported,
+                      "NOTIFY_SOCKET '" + socket_ + "' is neither a path nor an abstract name");
   }
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
@@ -42,8 +43,8 @@ Status Notifier::notify(std::string_view message) const {
   const auto length = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + socket_.size());
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return make_error(Errc::kIo, std::string("sd_notify: socket: ") + std::strerror(errno));
-  const ssize_t n = ::sendto(fd, message.data(), message.size(), MSG_NOSIGNAL, reinterpret_cast<sockaddr*>(&addr),
-                             length);
+  const ssize_t n =
+      ::sendto(fd, message.data(), message.size(), MSG_NOSIGNAL, reinterpret_cast<sockaddr*>(&addr), length);
   const int err = errno;
   ::close(fd);
   if (n < 0) return make_error(Errc::kIo, "sd_notify to " + socket_ + ": " + std::strerror(err));

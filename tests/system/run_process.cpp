@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 namespace followd::test {
 
@@ -64,6 +66,93 @@ ProcessResult run_followd(const std::vector<std::string>& args, double timeout_s
   ::waitpid(pid, &status, 0);
   r.exit_code = (!killed && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+}  // namespace followd::test
+
+namespace followd::test {
+namespace {
+std::string read_all(const std::string& path) {
+  std::string s;
+  if (FILE* f = std::fopen(path.c_str(), "rb")) {
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+    std::fclose(f);
+  }
+  return s;
+}
+int counter = 0;
+}  // namespace
+
+Background::Background(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+  const std::string base =
+      "/tmp/followd-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  out_path_ = base + ".out";
+  err_path_ = base + ".err";
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    const int out = ::open(out_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open(err_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv;
+    std::string binary = FOLLOWD_BINARY;
+    argv.push_back(binary.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(binary.c_str(), argv.data());
+    ::_exit(127);
+  }
+}
+
+Background::~Background() {
+  if (!reaped_ && pid_ > 0) {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  ::unlink(out_path_.c_str());
+  ::unlink(err_path_.c_str());
+}
+
+void Background::signal(int sig) const {
+  ::kill(pid_, sig);
+}
+
+int Background::wait(double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      reaped_ = true;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    ::usleep(10000);
+  }
+  ::kill(pid_, SIGKILL);
+  ::waitpid(pid_, nullptr, 0);
+  reaped_ = true;
+  return -1;
+}
+
+std::string Background::out() const {
+  return read_all(out_path_);
+}
+std::string Background::err() const {
+  return read_all(err_path_);
+}
+
+std::string Background::first_line(double timeout_s) const {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const std::string s = out();
+    const auto nl = s.find('\n');
+    if (nl != std::string::npos) return s.substr(0, nl);
+    ::usleep(10000);
+  }
+  return "";
 }
 
 }  // namespace followd::test

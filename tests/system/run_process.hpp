@@ -16,3 +16,27 @@ struct ProcessResult {
 ProcessResult run_followd(const std::vector<std::string>& args, double timeout_s = 30.0);
 
 }  // namespace followd::test
+
+namespace followd::test {
+
+/// A followd process running in the background, its output going to files.
+class Background {
+ public:
+  Background(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
+  ~Background();
+  int pid() const { return pid_; }
+  void signal(int sig) const;
+  /// Waits up to `timeout_s` for the exit; returns the exit code, or -1 (then it is killed).
+  int wait(double timeout_s);
+  std::string out() const;
+  std::string err() const;
+  /// Waits until stdout has a complete first line and returns it.
+  std::string first_line(double timeout_s) const;
+
+ private:
+  int pid_ = -1;
+  std::string out_path_, err_path_;
+  bool reaped_ = false;
+};
+
+}  // namespace followd::test

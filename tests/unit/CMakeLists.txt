@@ -16,3 +16,4 @@ followd_test(unit_closed_loop_test
 followd_test(unit_no_alloc_test
   SOURCES control/no_alloc_test.cpp
   LIBS followd_control followd_tracking followd_drivers LABELS unit)
+followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp LIBS followd_runtime LABELS "unit;concurrency")
