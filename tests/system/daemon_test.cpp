@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The daemon as a black box: READY on a notify socket (path and abstract), the status file, SIGHUP with a good
-// and a bad config, SIGTERM, and the last Kobuki command seen by the base on the pty being zero.
+// The daemon as a black box: READY on a notify socket (path and abstract), the status file, SIGHUP with a
+// good and a bad config, SIGTERM, and the last Kobuki command seen by the base on the pty being zero.
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
@@ -78,7 +78,9 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+void write(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
 
 class DaemonTest : public ::testing::TestWithParam<bool> {};
 
@@ -92,7 +94,8 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   ASSERT_EQ(base.first_line(10), link) << base.err();
 
   const std::string good = "version: 1\nkobuki:\n  device: \"" + link +
-                           "\"\nimu:\n  device: disabled\nlidar:\n  device: disabled\nstatus_file: \"" + status + "\"\n";
+                           "\"\nimu:\n  device: disabled\nlidar:\n  device: disabled\nstatus_file: \"" +
+                           status + "\"\n";
   write(config, good);
   NotifyListener notify(GetParam());
   ASSERT_TRUE(notify.bound());
@@ -145,7 +148,8 @@ TEST(Daemon, RefusesABadConfigWithExit78) {
   write(config, "version: 1\nkobuki:\n  devce: sim\n");
   const ProcessResult r = run_followd({"run", "--config", config});
   EXPECT_EQ(r.exit_code, 78);
-  EXPECT_NE(r.err.find(config + ":3:3: kobuki.devce: unknown key (did you mean 'kobuki.device'?)"), std::string::npos)
+  EXPECT_NE(r.err.find(config + ":3:3: kobuki.devce: unknown key (did you mean 'kobuki.device'?)"),
+            std::string::npos)
       << r.err;
   ::unlink(config.c_str());
 }

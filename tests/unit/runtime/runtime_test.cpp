@@ -99,7 +99,9 @@ TEST_P(NotifyTest, SendsOneDatagramToPathAndAbstractSockets) {
   std::memcpy(addr.sun_path, name.data(), name.size());
   if (abstract) addr.sun_path[0] = '\0';
   ::unlink(name.c_str());
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + name.size())), 0);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr),
+                   static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + name.size())),
+            0);
   Notifier n;
   n.set_socket(abstract ? "@" + name.substr(1) : name);
   ASSERT_TRUE(n.enabled());
