@@ -280,6 +280,8 @@ safety:
   contact_hold_s: 1.0
   # after a contact, no driving toward the side that was hit for this long [0, 60] s; reloaded by SIGHUP
   contact_memory_s: 3.0
+  # stop when the BNO055 is lost (the heading comes from the base's gyro) (true/false); reloaded by SIGHUP
+  require_imu: false
   # missed control periods in a row before stopping [1, 1000]; reloaded by SIGHUP
   max_overrun_ticks: 5
   # IMU snapshot older than this: IMU health lost [0.01, 10] s; reloaded by SIGHUP

@@ -22,12 +22,12 @@ followd_layer(core
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 followd_layer(hal
-  SOURCES hal/serial_link.cpp
-  DEPS followd_core PkgConfig::LIBSERIAL)
+  SOURCES hal/serial_link.cpp hal/i2c_bus.cpp
+  DEPS followd_core PkgConfig::LIBSERIAL i2c)
 
 followd_layer(drivers
   SOURCES drivers/kobuki/protocol.cpp drivers/kobuki/parser.cpp drivers/kobuki/diff_drive.cpp
-          drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp
+          drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp drivers/bno055/bno055.cpp drivers/lidarlite/lidarlite.cpp
   DEPS followd_hal)
 
 followd_layer(tracking
@@ -39,15 +39,15 @@ followd_layer(control
   DEPS followd_core)
 
 followd_layer(runtime
-  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp
   DEPS followd_drivers followd_tracking followd_control)
 
 followd_layer(sim
-  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp
+  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/i2c_sim.cpp
   DEPS followd_runtime)
 
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp
   DEPS followd_sim ${OpenCV_LIBS})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 

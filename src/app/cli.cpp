@@ -46,6 +46,11 @@ const Command kCommands[] = {
      "  safety supervisor in real time against a person walking the scenario (config/scenarios/NAME.yaml).\n"
      "  Detections are simulated from ground truth with each camera's field of view, noise and latency.\n"
      "  Writes DIR/report.json and DIR/trajectory.png (default DIR: followd-sim-report).\n"},
+    {"calibrate", cmd_calibrate, "calibrate a sensor and save its profile",
+     "followd calibrate imu [--config FILE] [--state-dir DIR] [--timeout S]\n"
+     "  Shows the BNO055's calibration status per sensor until it is fully calibrated, then saves the\n"
+     "  calibration profile to DIR/bno055-calibration.bin (default DIR: state_dir, /var/lib/followd);\n"
+     "  the daemon restores it at every start.\n"},
     {"kobuki-sim", cmd_kobuki_sim, "run the Kobuki simulator on a pseudo-terminal",
      "followd kobuki-sim --link PATH [--rate-hz HZ]\n"
      "  Creates a pseudo-terminal that speaks the Kobuki protocol, links PATH to it, prints PATH and runs\n"

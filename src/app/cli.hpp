@@ -42,6 +42,7 @@ int cmd_print_config(const Args& args);
 int cmd_kobuki_sim(const Args& args);
 int cmd_run(const Args& args);
 int cmd_sim(const Args& args);
+int cmd_calibrate(const Args& args);
 void print_version();
 
 }  // namespace followd::app

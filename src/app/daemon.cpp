@@ -2,6 +2,7 @@
 // The daemon: builds the devices, starts and supervises the threads, reloads and stops.
 #include "app/daemon.hpp"
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <sstream>
@@ -38,12 +39,6 @@ int Daemon::start() {
       std::fprintf(stderr, "followd: %s: V4L2 capture is not part of this build yet; use sim or disabled\n",
                    cam == &config_.front_camera ? "cameras.front.device" : "cameras.rear.device");
       return kExitUnavailable;
-    }
-  }
-  for (const auto& [key, dev] :
-       {std::pair{"imu.device", &config_.imu.device}, std::pair{"lidar.device", &config_.lidar.device}}) {
-    if (!dev->is_disabled()) {
-      log_.warn("%s: the I2C drivers are not part of this build yet: running without this sensor", key);
     }
   }
   const bool any_sim_camera = config_.front_camera.device.is_sim() || config_.rear_camera.device.is_sim();
@@ -87,9 +82,12 @@ int Daemon::start() {
               port.c_str(), kobuki::link_state_name(driver_->latest().link));
   }
 
-  loop_ = std::make_unique<runtime::ControlLoop>(config_, *driver_);
-  loop_->start();
   t0_ns_ = monotonic_now_ns();
+  if (const int rc = start_i2c(); rc != kExitOk) return rc;
+  loop_ = std::make_unique<runtime::ControlLoop>(config_, *driver_);
+  if (imu_) loop_->attach_imu(&imu_->snapshot());
+  if (lidar_) loop_->attach_lidar(&lidar_->snapshot());
+  loop_->start();
   sim::SyntheticCameraOptions cam;
   cam.seed = options_.seed;
   auto truth_fn = [this] { return truth(); };
@@ -162,6 +160,77 @@ void Daemon::write_status(TimeNs now) {
   }
 }
 
+Daemon::Bus* Daemon::bus_for(const DeviceChoice& device, int& rc) {
+  auto [it, fresh] = buses_.try_emplace(device.value);
+  Bus& bus = it->second;
+  if (!fresh) return &bus;
+  if (device.is_sim()) {
+    bus.sim = std::make_unique<sim::SimI2cBus>([] { return monotonic_now_ns(); });
+    bus.sim->set_logging(false);
+  } else {
+    auto real = hal::open_linux_i2c(device.value, s_to_ns(config_.lidar.timeout_s));
+    if (!real) {
+      std::fprintf(stderr, "followd: %s\n", real.error().message.c_str());
+      rc = real.error().code == Errc::kNoDevice ? kExitUnavailable : kExitIoErr;
+      buses_.erase(it);
+      return nullptr;
+    }
+    bus.real = std::move(*real);
+  }
+  bus.thread = std::make_unique<runtime::I2cBusThread>(device.is_sim() ? "followd-i2c-sim" : "followd-i2c");
+  return &bus;
+}
+
+int Daemon::start_i2c() {
+  int rc = kExitOk;
+  if (config_.imu.device.is_disabled()) {
+    log_.info("imu disabled: the heading comes from the base's gyro and wheels only");
+  } else if (Bus* bus = bus_for(config_.imu.device, rc)) {
+    if (bus->sim) {
+      auto model = std::make_shared<sim::Bno055Model>(
+          [] { return monotonic_now_ns(); },
+          [this] {
+            const kobuki::Pose2d p = truth();
+            return sim::ImuMotion{p.yaw_rad,
+                                  base_sim_ ? base_sim_->truth().w_radps : driver_->latest().w_radps, 0.0};
+          });
+      bus->sim->attach(static_cast<std::uint8_t>(config_.imu.address), model);
+    }
+    imu_ = std::make_unique<bno055::Bno055>(bus->bus(), config_.imu,
+                                            config_.state_dir + "/bno055-calibration.bin");
+    bus->thread->add([this](TimeNs now) { return imu_->step(now); });
+  } else {
+    return rc;
+  }
+  if (config_.lidar.device.is_disabled()) {
+    log_.info(
+        "lidar disabled: no obstacle stop from the lidar and no lidar range for the tracker (bumpers "
+        "remain)");
+  } else if (Bus* bus = bus_for(config_.lidar.device, rc)) {
+    if (bus->sim) {
+      // The beam sees the person when they stand in front of it, else a wall 8 m away.
+      auto model = std::make_shared<sim::LidarLiteModel>([this] {
+        constexpr double kWallM = 8.0, kHalfWidthM = 0.2;
+        if (!world_) return kWallM;
+        const double t = ns_to_s(monotonic_now_ns() - t0_ns_);
+        const kobuki::Pose2d r = truth();
+        const sim::Trajectory::Sample p = world_->at(t);
+        const double dx = p.x_m - r.x_m, dy = p.y_m - r.y_m;
+        const double ahead = std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy;
+        const double side = -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy;
+        return ahead > 0 && std::abs(side) < kHalfWidthM && !world_->gone(t) ? ahead : kWallM;
+      });
+      bus->sim->attach(static_cast<std::uint8_t>(config_.lidar.address), model);
+    }
+    lidar_ = std::make_unique<lidarlite::LidarLite>(bus->bus(), config_.lidar);
+    bus->thread->add([this](TimeNs now) { return lidar_->step(now); });
+  } else {
+    return rc;
+  }
+  for (auto& [name, bus] : buses_) bus.thread->start();
+  return kExitOk;
+}
+
 void Daemon::reload() {
   (void)notifier_.notify("RELOADING=1\nMONOTONIC_USEC=" + std::to_string(monotonic_now_ns() / 1000));
   const ConfigLoader fresh = load_from_args(options_.common);
@@ -216,6 +285,9 @@ void Daemon::stop() {
   (void)notifier_.notify("STOPPING=1");
   for (auto& c : cameras_) c->stop();
   if (loop_) loop_->stop();
+  for (auto& [name, bus] : buses_) {
+    if (bus.thread) bus.thread->stop();
+  }
   if (driver_) driver_->stop();  // writes zero velocity, then closes the port
   if (base_sim_) base_sim_->stop();
 }

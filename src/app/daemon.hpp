@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,7 +16,9 @@
 #include "core/log.hpp"
 #include "drivers/kobuki/driver.hpp"
 #include "runtime/control_loop.hpp"
+#include "runtime/i2c_thread.hpp"
 #include "runtime/sd_notify.hpp"
+#include "sim/i2c_sim.hpp"
 #include "sim/kobuki_sim.hpp"
 #include "sim/scenario.hpp"
 #include "sim/synthetic_camera.hpp"
@@ -67,6 +70,18 @@ class Daemon {
   std::unique_ptr<runtime::ControlLoop> loop_;
   std::unique_ptr<sim::Trajectory> world_;
   std::vector<std::unique_ptr<sim::SyntheticCamera>> cameras_;
+  // The I2C sensors: one bus (real or simulated) per device name, each run by its own thread.
+  struct Bus {
+    std::unique_ptr<hal::I2cBus> real;
+    std::unique_ptr<sim::SimI2cBus> sim;
+    std::unique_ptr<runtime::I2cBusThread> thread;
+    hal::I2cBus& bus() { return real ? *real : static_cast<hal::I2cBus&>(*sim); }
+  };
+  std::map<std::string, Bus> buses_;
+  std::unique_ptr<bno055::Bno055> imu_;
+  std::unique_ptr<lidarlite::LidarLite> lidar_;
+  int start_i2c();
+  Bus* bus_for(const DeviceChoice& device, int& rc);
   TimeNs t0_ns_ = 0;
   bool stopped_ = true;
   // Heartbeats seen at the previous watchdog check.

@@ -137,6 +137,7 @@ struct SafetyConfig {
   double contact_memory_s = 3.0;
   std::int64_t max_overrun_ticks = 5;
   double imu_timeout_s = 0.5;
+  bool require_imu = false;
   double camera_timeout_s = 1.0;
 };
 

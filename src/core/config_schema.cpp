@@ -426,6 +426,9 @@ std::vector<KeySpec> build_schema() {
       "after a contact, no driving toward the side that was hit for this long",
       [](Config & c) -> auto& { return c.safety.contact_memory_s; });
   b.add(
+      "safety.require_imu", "", 0, 0, "stop when the BNO055 is lost (the heading comes from the base's gyro)",
+      [](Config & c) -> auto& { return c.safety.require_imu; });
+  b.add(
       "safety.max_overrun_ticks", "", 1, 1000, "missed control periods in a row before stopping",
       [](Config & c) -> auto& { return c.safety.max_overrun_ticks; });
   b.add(

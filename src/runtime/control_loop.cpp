@@ -10,6 +10,10 @@
 #include <cstring>
 
 namespace followd::runtime {
+namespace {
+constexpr TimeNs kLidarFreshNs = 100 * kNsPerMs;    // a lidar reading older than this is not used
+constexpr TimeNs kImuStartupNs = 3 * kNsPerSecond;  // probe, reset (650 ms) and configure
+}  // namespace
 
 ControlLoop::ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki)
     : config_(config), kobuki_(kobuki), pipeline_(config) {}
@@ -70,6 +74,7 @@ void ControlLoop::run() {
   const TimeNs link_timeout = s_to_ns(config_.kobuki.link_timeout_s);
   const TimeNs camera_timeout = s_to_ns(config_.safety.camera_timeout_s);
   const TimeNs start_ns = monotonic_now_ns();
+  const TimeNs imu_timeout = s_to_ns(config_.safety.imu_timeout_s);
   while (running_.load(std::memory_order_acquire)) {
     const Tick tick = timer.wait();
     if (reload_pending_.load(std::memory_order_acquire)) {
@@ -97,13 +102,25 @@ void ControlLoop::run() {
       newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
     // Cameras get a grace period at start-up to deliver their first frame.
     s.camera_healthy = tick.now_ns - std::max(newest_frame, start_ns) <= camera_timeout;
-    const LidarSnapshot lidar = lidar_.load();
-    s.lidar_enabled = !config_.lidar.device.is_disabled();
-    s.lidar_valid = lidar.valid && tick.now_ns - lidar.stamp_ns <= s_to_ns(0.1);
-    s.lidar_range_m = lidar.range_m;
-    in.lidar_valid = s.lidar_valid;
-    in.lidar_range_m = lidar.range_m;
-    in.lidar_stamp_ns = lidar.stamp_ns;
+    if (lidar_ != nullptr) {
+      const lidarlite::LidarSnapshot lidar = lidar_->load();
+      s.lidar_enabled = true;
+      s.lidar_valid = lidar.valid && tick.now_ns - lidar.stamp_ns <= kLidarFreshNs;
+      s.lidar_range_m = lidar.range_m;
+      in.lidar_valid = s.lidar_valid;
+      in.lidar_range_m = lidar.range_m;
+      in.lidar_stamp_ns = lidar.stamp_ns;
+    }
+    if (imu_ != nullptr) {
+      const bno055::ImuSnapshot imu = imu_->load();
+      // The heading comes from the base's gyro, so a lost BNO055 stops the robot only when the config says
+      // the IMU is required. Start-up grace: the chip boots and configures for about a second.
+      s.imu_enabled = config_.safety.require_imu;
+      const bool starting = tick.now_ns < start_ns + kImuStartupNs;
+      const bool fresh = tick.now_ns - imu.stamp_ns <= imu_timeout;
+      const bool working = imu.health == bno055::Health::kOk || imu.health == bno055::Health::kDegraded;
+      s.imu_healthy = starting || (working && fresh);
+    }
 
     pipeline_.begin_tick(in);
     TargetObservation obs;

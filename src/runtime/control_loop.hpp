@@ -9,7 +9,9 @@
 
 #include "core/config.hpp"
 #include "core/seqlock.hpp"
+#include "drivers/bno055/bno055.hpp"
 #include "drivers/kobuki/driver.hpp"
+#include "drivers/lidarlite/lidarlite.hpp"
 #include "runtime/bounded_queue.hpp"
 #include "runtime/follow_pipeline.hpp"
 #include "runtime/rate_timer.hpp"
@@ -17,13 +19,6 @@
 namespace followd::runtime {
 
 using DetectionQueue = BoundedQueue<TargetObservation, 64>;
-
-/// Latest forward range from the lidar driver (or the simulated one).
-struct LidarSnapshot {
-  TimeNs stamp_ns = 0;
-  bool valid = false;
-  double range_m = 0;
-};
 
 struct LoopStats {
   std::uint64_t ticks = 0;
@@ -44,7 +39,9 @@ class ControlLoop {
   DetectionQueue& detections() { return queue_; }
   /// Camera threads report each frame (detected or not), for camera health.
   void note_frame(CameraId camera, TimeNs stamp_ns);
-  Mailbox<LidarSnapshot>& lidar() { return lidar_; }
+  /// The optional sensors' snapshots (before start(); absent = disabled).
+  void attach_imu(const Mailbox<bno055::ImuSnapshot>* imu) { imu_ = imu; }
+  void attach_lidar(const Mailbox<lidarlite::LidarSnapshot>* lidar) { lidar_ = lidar; }
   const Mailbox<TickRecord>& records() const { return records_; }
   LoopStats stats() const { return stats_.load(); }
   /// Queues a reload of the tunable keys, applied between two ticks.
@@ -57,7 +54,8 @@ class ControlLoop {
   FollowPipeline pipeline_;
   DetectionQueue queue_;
   std::array<std::atomic<TimeNs>, 2> last_frame_ns_{};
-  Mailbox<LidarSnapshot> lidar_;
+  const Mailbox<bno055::ImuSnapshot>* imu_ = nullptr;
+  const Mailbox<lidarlite::LidarSnapshot>* lidar_ = nullptr;
   Mailbox<TickRecord> records_;
   Mailbox<LoopStats> stats_;
   std::atomic<bool> running_{false};

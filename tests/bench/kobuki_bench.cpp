@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Kobuki parser throughput (chunked as the driver reads, against byte-at-a-time as a state-machine parser is fed)
-// and the driver thread's wake-ups per second against the simulated base.
+// Kobuki parser throughput (chunked as the driver reads, against byte-at-a-time as a state-machine parser is
+// fed) and the driver thread's wake-ups per second against the simulated base.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -15,7 +15,8 @@ namespace followd::kobuki {
 namespace {
 
 std::vector<std::uint8_t> feedback_stream(int packets) {
-  // One full feedback packet as the base streams it (Basic, Docking IR, Inertial, Cliff, Current, Raw Gyro, GPI).
+  // One full feedback packet as the base streams it (Basic, Docking IR, Inertial, Cliff, Current, Raw Gyro,
+  // GPI).
   CommandFrame f;
   std::uint8_t basic[15] = {0x34, 0x12, 0, 0, 0, 0xFA, 0xFF, 12, 0, 5, 0xFB, 0, 0, 162, 0};
   std::uint8_t dock[3] = {};
@@ -53,12 +54,16 @@ void parse(benchmark::State& state, std::size_t chunk) {
     benchmark::DoNotOptimize(fb);
   }
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(stream.size()));
-  state.counters["ns_per_packet"] =
-      benchmark::Counter(static_cast<double>(packets), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_packet"] = benchmark::Counter(
+      static_cast<double>(packets), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_ParserChunked(benchmark::State& state) { parse(state, 512); }
-void BM_ParserByteAtATime(benchmark::State& state) { parse(state, 1); }
+void BM_ParserChunked(benchmark::State& state) {
+  parse(state, 512);
+}
+void BM_ParserByteAtATime(benchmark::State& state) {
+  parse(state, 1);
+}
 BENCHMARK(BM_ParserChunked);
 BENCHMARK(BM_ParserByteAtATime);
 

@@ -71,16 +71,22 @@ void two_producers_one_consumer(benchmark::State& state) {
     a.join();
     b.join();
     delivered += latencies.size();
-    std::nth_element(latencies.begin(), latencies.begin() + static_cast<std::ptrdiff_t>(latencies.size() * 99 / 100),
+    std::nth_element(latencies.begin(),
+                     latencies.begin() + static_cast<std::ptrdiff_t>(latencies.size() * 99 / 100),
                      latencies.end());
     p99 = static_cast<double>(latencies[latencies.size() * 99 / 100]);
   }
-  state.counters["items_per_s"] = benchmark::Counter(static_cast<double>(delivered), benchmark::Counter::kIsRate);
+  state.counters["items_per_s"] =
+      benchmark::Counter(static_cast<double>(delivered), benchmark::Counter::kIsRate);
   state.counters["p99_latency_ns"] = p99;
 }
 
-void BM_QueueLockFree(benchmark::State& state) { two_producers_one_consumer<BoundedQueue<TargetObservation, 64>>(state); }
-void BM_QueueMutexDeque(benchmark::State& state) { two_producers_one_consumer<MutexQueue>(state); }
+void BM_QueueLockFree(benchmark::State& state) {
+  two_producers_one_consumer<BoundedQueue<TargetObservation, 64>>(state);
+}
+void BM_QueueMutexDeque(benchmark::State& state) {
+  two_producers_one_consumer<MutexQueue>(state);
+}
 BENCHMARK(BM_QueueLockFree)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_QueueMutexDeque)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 

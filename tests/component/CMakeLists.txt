@@ -2,3 +2,4 @@
 followd_test(component_kobuki_test
   SOURCES kobuki_driver_test.cpp
   LIBS followd_sim LABELS "component;concurrency")
+followd_test(component_i2c_test SOURCES i2c_drivers_test.cpp LIBS followd_sim LABELS component)

@@ -124,5 +124,17 @@ TEST(Cli, KobukiSimLinksAPseudoTerminalAndStopsOnSigterm) {
   EXPECT_EQ(run_followd({"kobuki-sim"}).exit_code, 64);
 }
 
+TEST(Cli, CalibrateImuSavesAProfileInTheStateDirectory) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-cal-" + std::to_string(::getpid()));
+  const ProcessResult r =
+      run_followd({"calibrate", "imu", "--state-dir", dir.string(), "--timeout", "20"}, 30);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("system 3/3  gyroscope 3/3  accelerometer 3/3"), std::string::npos) << r.out;
+  EXPECT_EQ(fs::file_size(dir / "bno055-calibration.bin"), 35u);
+  fs::remove_all(dir);
+  EXPECT_EQ(run_followd({"calibrate"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"calibrate", "imu", "--set", "imu.device=disabled"}).exit_code, 78);
+}
+
 }  // namespace
 }  // namespace followd::test
