@@ -157,9 +157,9 @@ cameras:
 
 beacon:
   # distance between the two base LEDs [0.01, 1] m; reloaded by SIGHUP
-  width_m: 0.06
+  width_m: 0.2
   # distance from the base to the apex LED [0.01, 1] m; reloaded by SIGHUP
-  height_m: 0.05
+  height_m: 0.14
   # pixel value above which a pixel is an LED [1, 255]; reloaded by SIGHUP
   threshold: 200
   # apex-to-base sides may differ by at most this [0, 1000] px; reloaded by SIGHUP
@@ -170,10 +170,16 @@ beacon:
   max_side_px: 200.0
   # shortest triangle side [0, 100] px; reloaded by SIGHUP
   min_side_px: 3.0
-  # pixel midway along each side must be at most this (black puck) [0, 255]; reloaded by SIGHUP
-  side_midpoint_max: 120
-  # pixel at the triangle centre must be at most this (black puck) [0, 255]; reloaded by SIGHUP
-  centre_max: 120
+  # the paper's two pixel tests: the puck between the LEDs is dark (below) or, literally, above the thresholds (one of: below above); reloaded by SIGHUP
+  pixel_test: "below"
+  # threshold of the pixel midway along each side [0, 255]; reloaded by SIGHUP
+  side_midpoint_threshold: 120
+  # threshold of the pixel at the triangle's centre [0, 255]; reloaded by SIGHUP
+  centre_threshold: 120
+  # a pose whose LEDs reproject farther than this is rejected [0.1, 50] px; reloaded by SIGHUP
+  max_reprojection_px: 2.0
+  # reject poses with the puck upside down (floor reflections) (true/false); reloaded by SIGHUP
+  upright_only: true
   # Newton stops when the step norm is below this [1e-16, 0.01]; reloaded by SIGHUP
   newton_tolerance: 1e-10
   # Newton iteration cap [1, 200]; reloaded by SIGHUP

@@ -30,6 +30,11 @@ followd_layer(drivers
           drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp drivers/bno055/bno055.cpp drivers/lidarlite/lidarlite.cpp
   DEPS followd_hal)
 
+followd_layer(perception
+  SOURCES perception/camera_model.cpp perception/beacon_pose.cpp perception/ir_detector.cpp
+  DEPS followd_core ${OpenCV_LIBS})
+target_include_directories(followd_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 followd_layer(tracking
   SOURCES tracking/particle_filter.cpp
   DEPS followd_core)
@@ -44,7 +49,8 @@ followd_layer(runtime
 
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/i2c_sim.cpp
-  DEPS followd_runtime)
+          sim/ir_renderer.cpp
+  DEPS followd_runtime followd_perception)
 
 followd_layer(app
   SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp

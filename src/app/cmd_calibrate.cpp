@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// `followd calibrate imu`: the BNO055's live calibration status until it is fully calibrated, then the profile
-// saved in the state directory (restored at every start).
+// `followd calibrate imu`: the BNO055's live calibration status until it is fully calibrated, then the
+// profile saved in the state directory (restored at every start).
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -41,7 +41,8 @@ int calibrate_imu(const Args& args) {
   std::error_code ec;
   std::filesystem::create_directories(state_dir, ec);
   if (ec) {
-    std::fprintf(stderr, "followd calibrate imu: cannot create %s: %s\n", state_dir.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "followd calibrate imu: cannot create %s: %s\n", state_dir.c_str(),
+                 ec.message().c_str());
     return kExitIoErr;
   }
   const std::string profile = state_dir + "/bno055-calibration.bin";
@@ -50,7 +51,8 @@ int calibrate_imu(const Args& args) {
     auto sim_bus = std::make_unique<sim::SimI2cBus>([] { return monotonic_now_ns(); });
     sim_bus->set_logging(false);
     sim_bus->attach(static_cast<std::uint8_t>(config.imu.address),
-                    std::make_shared<sim::Bno055Model>([] { return monotonic_now_ns(); }, [] { return sim::ImuMotion{}; }));
+                    std::make_shared<sim::Bno055Model>([] { return monotonic_now_ns(); },
+                                                       [] { return sim::ImuMotion{}; }));
     bus = std::move(sim_bus);
   } else {
     auto real = hal::open_linux_i2c(config.imu.device.value, 20 * kNsPerMs);
@@ -64,9 +66,11 @@ int calibrate_imu(const Args& args) {
   std::filesystem::remove(profile, ec);
   block_termination_signals();
   bno055::Bno055 imu(*bus, config.imu, profile);
-  std::printf("calibrating the BNO055 on %s: keep the robot still for the gyroscope, then move it through a few\n"
-              "orientations for the accelerometer%s. Ctrl-C stops.\n",
-              config.imu.device.value.c_str(), config.imu.mode == "ndof" ? " and in a figure eight for the magnetometer" : "");
+  std::printf(
+      "calibrating the BNO055 on %s: keep the robot still for the gyroscope, then move it through a few\n"
+      "orientations for the accelerometer%s. Ctrl-C stops.\n",
+      config.imu.device.value.c_str(),
+      config.imu.mode == "ndof" ? " and in a figure eight for the magnetometer" : "");
   const TimeNs end = monotonic_now_ns() + s_to_ns(timeout_s);
   std::string last;
   TimeNs due = monotonic_now_ns();
@@ -88,7 +92,8 @@ int calibrate_imu(const Args& args) {
         std::printf("fully calibrated: profile saved to %s\n", profile.c_str());
         return kExitOk;
       }
-      std::fprintf(stderr, "followd calibrate imu: fully calibrated but the profile could not be saved in %s\n",
+      std::fprintf(stderr,
+                   "followd calibrate imu: fully calibrated but the profile could not be saved in %s\n",
                    state_dir.c_str());
       return kExitIoErr;
     }

@@ -69,15 +69,18 @@ struct LidarConfig {
 };
 
 struct BeaconConfig {
-  double width_m = 0.06;
-  double height_m = 0.05;
+  double width_m = 0.20;
+  double height_m = 0.14;
   std::int64_t threshold = 200;
   double max_side_difference_px = 8.0;
   double max_blob_radius_px = 12.0;
   double max_side_px = 200.0;
   double min_side_px = 3.0;
-  std::int64_t side_midpoint_max = 120;
-  std::int64_t centre_max = 120;
+  std::string pixel_test = "below";
+  std::int64_t side_midpoint_threshold = 120;
+  std::int64_t centre_threshold = 120;
+  double max_reprojection_px = 2.0;
+  bool upright_only = true;
   double newton_tolerance = 1e-10;
   std::int64_t newton_max_iterations = 30;
   double roi_margin_px = 40.0;

@@ -258,13 +258,24 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "beacon.min_side_px", "px", 0, 100, "shortest triangle side",
       [](Config & c) -> auto& { return c.beacon.min_side_px; });
+  b.choice(
+      "beacon.pixel_test", {"below", "above"},
+      "the paper's two pixel tests: the puck between the LEDs is dark (below) or, literally, above the "
+      "thresholds",
+      [](Config & c) -> auto& { return c.beacon.pixel_test; });
   b.add(
-      "beacon.side_midpoint_max", "", 0, 255,
-      "pixel midway along each side must be at most this (black puck)",
-      [](Config & c) -> auto& { return c.beacon.side_midpoint_max; });
+      "beacon.side_midpoint_threshold", "", 0, 255, "threshold of the pixel midway along each side",
+      [](Config & c) -> auto& { return c.beacon.side_midpoint_threshold; });
   b.add(
-      "beacon.centre_max", "", 0, 255, "pixel at the triangle centre must be at most this (black puck)",
-      [](Config & c) -> auto& { return c.beacon.centre_max; });
+      "beacon.centre_threshold", "", 0, 255, "threshold of the pixel at the triangle's centre",
+      [](Config & c) -> auto& { return c.beacon.centre_threshold; });
+  b.add(
+      "beacon.max_reprojection_px", "px", 0.1, 50,
+      "a pose whose LEDs reproject farther than this is rejected",
+      [](Config & c) -> auto& { return c.beacon.max_reprojection_px; });
+  b.add(
+      "beacon.upright_only", "", 0, 0, "reject poses with the puck upside down (floor reflections)",
+      [](Config & c) -> auto& { return c.beacon.upright_only; });
   b.add(
       "beacon.newton_tolerance", "", 1e-16, 1e-2, "Newton stops when the step norm is below this",
       [](Config & c) -> auto& { return c.beacon.newton_tolerance; });

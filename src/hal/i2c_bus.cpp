@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// I2cBus on Linux i2c-dev: I2C_RDWR combined transfers, or SMBus block calls where the adapter only offers those.
+// I2cBus on Linux i2c-dev: I2C_RDWR combined transfers, or SMBus block calls where the adapter only offers
+// those.
 #include "hal/i2c_bus.hpp"
 
 #include <fcntl.h>
@@ -22,14 +23,21 @@ Error i2c_error(int errnum, const std::string& what) {
   const std::string why = what + ": " + std::strerror(errnum);
   switch (errnum) {
     case ENXIO:
-    case EREMOTEIO: return make_error(Errc::kNoAck, why + " (no acknowledge: is the device connected and addressed?)");
-    case ETIMEDOUT: return make_error(Errc::kTimeout, why + " (the bus timed out: a device may hold the clock)");
-    case EAGAIN: return make_error(Errc::kBusy, why + " (arbitration lost)");
+    case EREMOTEIO:
+      return make_error(Errc::kNoAck, why + " (no acknowledge: is the device connected and addressed?)");
+    case ETIMEDOUT:
+      return make_error(Errc::kTimeout, why + " (the bus timed out: a device may hold the clock)");
+    case EAGAIN:
+      return make_error(Errc::kBusy, why + " (arbitration lost)");
     case ENODEV:
-    case ENOENT: return make_error(Errc::kNoDevice, why);
-    case EOPNOTSUPP: return make_error(Errc::kUnsupported, why);
-    case EPROTO: return make_error(Errc::kProtocol, why);
-    default: return make_error(Errc::kIo, why);
+    case ENOENT:
+      return make_error(Errc::kNoDevice, why);
+    case EOPNOTSUPP:
+      return make_error(Errc::kUnsupported, why);
+    case EPROTO:
+      return make_error(Errc::kProtocol, why);
+    default:
+      return make_error(Errc::kIo, why);
   }
 }
 
@@ -39,10 +47,12 @@ constexpr std::size_t kSmbusBlockMax = 32;  // I2C_SMBUS_BLOCK_MAX
 
 class LinuxI2cBus final : public I2cBus {
  public:
-  LinuxI2cBus(int fd, std::string device, bool plain_i2c) : fd_(fd), device_(std::move(device)), plain_(plain_i2c) {}
+  LinuxI2cBus(int fd, std::string device, bool plain_i2c)
+      : fd_(fd), device_(std::move(device)), plain_(plain_i2c) {}
   ~LinuxI2cBus() override { ::close(fd_); }
 
-  Status transfer(std::uint8_t address, std::span<const std::uint8_t> tx, std::span<std::uint8_t> rx) override {
+  Status transfer(std::uint8_t address, std::span<const std::uint8_t> tx,
+                  std::span<std::uint8_t> rx) override {
     if (plain_) {
       i2c_msg msgs[2];
       __u32 n = 0;
@@ -57,10 +67,12 @@ class LinuxI2cBus final : public I2cBus {
     }
     // SMBus-only adapter: register writes and reads as block transactions.
     if (::ioctl(fd_, I2C_SLAVE, address) < 0) return i2c_error(errno, device_ + " I2C_SLAVE");
-    if (tx.empty()) return make_error(Errc::kUnsupported, device_ + ": an SMBus adapter needs a register address");
+    if (tx.empty())
+      return make_error(Errc::kUnsupported, device_ + ": an SMBus adapter needs a register address");
     if (rx.empty()) {
       const int r = tx.size() == 1 ? i2c_smbus_write_byte(fd_, tx[0])
-                                   : i2c_smbus_write_i2c_block_data(fd_, tx[0], static_cast<__u8>(tx.size() - 1), tx.data() + 1);
+                                   : i2c_smbus_write_i2c_block_data(
+                                         fd_, tx[0], static_cast<__u8>(tx.size() - 1), tx.data() + 1);
       if (r < 0) return i2c_error(errno, device_ + " @0x" + hex(address));
       return {};
     }
@@ -69,7 +81,8 @@ class LinuxI2cBus final : public I2cBus {
     }
     const int r = i2c_smbus_read_i2c_block_data(fd_, tx[0], static_cast<__u8>(rx.size()), rx.data());
     if (r < 0) return i2c_error(errno, device_ + " @0x" + hex(address));
-    if (static_cast<std::size_t>(r) != rx.size()) return make_error(Errc::kProtocol, device_ + ": short SMBus read");
+    if (static_cast<std::size_t>(r) != rx.size())
+      return make_error(Errc::kProtocol, device_ + ": short SMBus read");
     return {};
   }
 

@@ -17,7 +17,8 @@ class I2cBus {
  public:
   virtual ~I2cBus() = default;
   /// Writes `tx` (if any), then reads `rx.size()` bytes (if any) after a repeated start; one STOP at the end.
-  /// Errors: kNoAck (nothing answered, ENXIO), kTimeout, kBusy (arbitration lost), kNoDevice (adapter gone), kIo.
+  /// Errors: kNoAck (nothing answered, ENXIO), kTimeout, kBusy (arbitration lost), kNoDevice (adapter gone),
+  /// kIo.
   [[nodiscard]] virtual Status transfer(std::uint8_t address, std::span<const std::uint8_t> tx,
                                         std::span<std::uint8_t> rx) = 0;
 };

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// One thread owns an I2C bus and runs every device on it: it calls each driver's step() when due and sleeps to
-// the earliest next due time, so devices never block each other or the control loop. Thread-safe start/stop.
+// One thread owns an I2C bus and runs every device on it: it calls each driver's step() when due and sleeps
+// to the earliest next due time, so devices never block each other or the control loop. Thread-safe
+// start/stop.
 #pragma once
 
 #include <atomic>

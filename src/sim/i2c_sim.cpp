@@ -39,7 +39,8 @@ void SimI2cBus::set_logging(bool on) {
   logging_ = on;
 }
 
-Status SimI2cBus::transfer(std::uint8_t address, std::span<const std::uint8_t> tx, std::span<std::uint8_t> rx) {
+Status SimI2cBus::transfer(std::uint8_t address, std::span<const std::uint8_t> tx,
+                           std::span<std::uint8_t> rx) {
   std::shared_ptr<I2cDeviceModel> dev;
   I2cFaults faults;
   bool nak = false;
@@ -47,7 +48,8 @@ Status SimI2cBus::transfer(std::uint8_t address, std::span<const std::uint8_t> t
     std::lock_guard lock(mutex_);
     if (auto it = devices_.find(address); it != devices_.end()) dev = it->second;
     if (auto it = faults_.find(address); it != faults_.end()) faults = it->second;
-    nak = faults.nak_probability > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < faults.nak_probability;
+    nak = faults.nak_probability > 0 &&
+          std::uniform_real_distribution<double>(0, 1)(rng_) < faults.nak_probability;
   }
   const TimeNs now = clock_();
   bool ok = false;
@@ -66,7 +68,8 @@ Status SimI2cBus::transfer(std::uint8_t address, std::span<const std::uint8_t> t
       std::lock_guard lock(mutex_);
       std::uniform_real_distribution<double> u(0, 1);
       for (std::uint8_t& b : rx) {
-        if (u(rng_) < faults.flip_probability) b ^= static_cast<std::uint8_t>(1u << std::uniform_int_distribution<int>(0, 7)(rng_));
+        if (u(rng_) < faults.flip_probability)
+          b ^= static_cast<std::uint8_t>(1u << std::uniform_int_distribution<int>(0, 7)(rng_));
       }
     }
   }
@@ -79,15 +82,17 @@ Status SimI2cBus::transfer(std::uint8_t address, std::span<const std::uint8_t> t
 
 namespace {
 using namespace bno055;
-constexpr TimeNs kSimBootNs = 650 * kNsPerMs;     // the model NAKs this long after power-on or reset
+constexpr TimeNs kSimBootNs = 650 * kNsPerMs;  // the model NAKs this long after power-on or reset
 constexpr TimeNs kStillForGyroNs = 1 * kNsPerSecond;
-constexpr double kCalibLevelS = 1.5;             // seconds of fusion per calibration level of acc and mag
+constexpr double kCalibLevelS = 1.5;  // seconds of fusion per calibration level of acc and mag
 void put16(std::uint8_t* p, double v) {
   const auto i = static_cast<std::int16_t>(std::clamp(std::lround(v), -32768L, 32767L));
   p[0] = static_cast<std::uint8_t>(i & 0xFF);
   p[1] = static_cast<std::uint8_t>((i >> 8) & 0xFF);
 }
-bool is_fusion(std::uint8_t mode) { return mode >= 0x08 && mode <= 0x0C; }
+bool is_fusion(std::uint8_t mode) {
+  return mode >= 0x08 && mode <= 0x0C;
+}
 }  // namespace
 
 Bno055Model::Bno055Model(Clock clock, std::function<ImuMotion()> motion) : motion_(std::move(motion)) {
@@ -142,20 +147,21 @@ void Bno055Model::update(TimeNs now) {
   put16(&regs_[kQuaData + 6], std::sin(m.yaw_rad / 2) * kQuaternionLsb);
   put16(&regs_[kEulData], m.yaw_rad * 900.0);
   regs_[kTemp] = 25;
-  // Calibration: the gyro once the robot stood still for a while, accelerometer and magnetometer as fusion runs
-  // (on the robot: as it is moved through orientations); a restored profile starts them calibrated.
+  // Calibration: the gyro once the robot stood still for a while, accelerometer and magnetometer as fusion
+  // runs (on the robot: as it is moved through orientations); a restored profile starts them calibrated.
   const double fused_s = ns_to_s(now - fusion_since_ns_);
   const int gyr = now - still_since_ns_ >= kStillForGyroNs || offsets_written_ ? 3 : 1;
   const int acc = offsets_written_ ? 3 : std::min(3, static_cast<int>(fused_s / kCalibLevelS));
-  const int mag = mode == kModeNdof ? (offsets_written_ ? 3 : std::min(3, static_cast<int>(fused_s / kCalibLevelS))) : 0;
+  const int mag =
+      mode == kModeNdof ? (offsets_written_ ? 3 : std::min(3, static_cast<int>(fused_s / kCalibLevelS))) : 0;
   const int sys = std::min({gyr, acc, mode == kModeNdof ? mag : 3});
   regs_[kCalibStat] = static_cast<std::uint8_t>((sys << 6) | (gyr << 4) | (acc << 2) | mag);
   regs_[kSysStatus] = kSysStatusFusionRunning;
   if (sys == 3 && !offsets_written_) {
     // What a calibrated chip reports: offsets and radii of its own.
-    static constexpr std::uint8_t kLearned[22] = {0xF6, 0xFF, 0x0C, 0x00, 0xE2, 0xFF, 0x3A, 0x01, 0x1F, 0xFF,
-                                                  0x90, 0x00, 0xFE, 0xFF, 0x01, 0x00, 0x00, 0x00, 0xE8, 0x03,
-                                                  0x4B, 0x02};
+    static constexpr std::uint8_t kLearned[22] = {0xF6, 0xFF, 0x0C, 0x00, 0xE2, 0xFF, 0x3A, 0x01,
+                                                  0x1F, 0xFF, 0x90, 0x00, 0xFE, 0xFF, 0x01, 0x00,
+                                                  0x00, 0x00, 0xE8, 0x03, 0x4B, 0x02};
     std::copy(std::begin(kLearned), std::end(kLearned), regs_.begin() + kOffsets);
   }
 }
@@ -189,7 +195,8 @@ bool Bno055Model::transfer(std::span<const std::uint8_t> tx, std::span<std::uint
         ++refused_;  // read-only
       } else {
         regs_[r] = v;
-        if (r == kOffsets + kOffsetsLength - 1) offsets_written_ = regs_[kOffsets + 18] != 0 || regs_[kOffsets + 19] != 0;
+        if (r == kOffsets + kOffsetsLength - 1)
+          offsets_written_ = regs_[kOffsets + 18] != 0 || regs_[kOffsets + 19] != 0;
       }
     }
   }
@@ -239,7 +246,8 @@ bool LidarLiteModel::transfer(std::span<const std::uint8_t> tx, std::span<std::u
     const double r = range_m_ ? range_m_() : 10.0;
     std::normal_distribution<double> noise(0.0, r < 2.0 ? 0.025 : 0.0125);
     const bool ret = r > 0 && r < kMaxRangeM;
-    const auto cm = static_cast<std::uint16_t>(ret ? std::clamp(std::lround((r + noise(rng_)) * 100.0), 1L, 65535L) : 1);
+    const auto cm =
+        static_cast<std::uint16_t>(ret ? std::clamp(std::lround((r + noise(rng_)) * 100.0), 1L, 65535L) : 1);
     regs_[kFullDelayHigh] = static_cast<std::uint8_t>(cm >> 8);
     regs_[kFullDelayLow] = static_cast<std::uint8_t>(cm & 0xFF);
     regs_[kSignalStrength] = ret ? static_cast<std::uint8_t>(std::clamp(255.0 - 5.0 * r, 20.0, 255.0)) : 0;
@@ -247,7 +255,8 @@ bool LidarLiteModel::transfer(std::span<const std::uint8_t> tx, std::span<std::u
     ++measurements_;
   }
   if (!tx.empty()) {
-    ptr_ = tx[0] & 0x7F;  // bit 7 (auto-increment in the v3 manual) is accepted and ignored: v3HP always increments
+    ptr_ = tx[0] &
+           0x7F;  // bit 7 (auto-increment in the v3 manual) is accepted and ignored: v3HP always increments
     for (std::size_t i = 1; i < tx.size(); ++i) {
       const std::uint8_t r = static_cast<std::uint8_t>(ptr_ + i - 1);
       if (r == kAcqCommand && tx[i] != 0) {

@@ -34,10 +34,10 @@ struct I2cTransaction {
 };
 
 struct I2cFaults {
-  double nak_probability = 0;      // per transaction
-  double flip_probability = 0;     // per byte read
-  bool timeout = false;            // transactions hang until the adapter's timeout, then fail
-  bool gone = false;               // the device is unplugged: every transaction NAKs
+  double nak_probability = 0;   // per transaction
+  double flip_probability = 0;  // per byte read
+  bool timeout = false;         // transactions hang until the adapter's timeout, then fail
+  bool gone = false;            // the device is unplugged: every transaction NAKs
 };
 
 class SimI2cBus final : public hal::I2cBus {
@@ -45,7 +45,8 @@ class SimI2cBus final : public hal::I2cBus {
   explicit SimI2cBus(Clock clock, TimeNs timeout_ns = 20 * kNsPerMs, std::uint32_t seed = 1);
   void attach(std::uint8_t address, std::shared_ptr<I2cDeviceModel> device);
   void set_faults(std::uint8_t address, const I2cFaults& faults);
-  Status transfer(std::uint8_t address, std::span<const std::uint8_t> tx, std::span<std::uint8_t> rx) override;
+  Status transfer(std::uint8_t address, std::span<const std::uint8_t> tx,
+                  std::span<std::uint8_t> rx) override;
   std::vector<I2cTransaction> log() const;
   void clear_log();
   void set_logging(bool on);
@@ -69,8 +70,8 @@ struct ImuMotion {
 };
 
 /// BNO055 register model: page and mode rules (outputs zero in CONFIG, configuration writes refused outside
-/// CONFIG, switch and reset times, NAKs while booting), calibration status that rises with time in fusion (the
-/// gyro once the robot stands still), offset registers, fusion outputs from the world's motion.
+/// CONFIG, switch and reset times, NAKs while booting), calibration status that rises with time in fusion
+/// (the gyro once the robot stands still), offset registers, fusion outputs from the world's motion.
 class Bno055Model final : public I2cDeviceModel {
  public:
   Bno055Model(Clock clock, std::function<ImuMotion()> motion);
@@ -91,8 +92,8 @@ class Bno055Model final : public I2cDeviceModel {
   bool offsets_written_ = false;
 };
 
-/// LIDAR-Lite v3HP register model: a measurement is busy for its acquisition time, then the distance registers
-/// hold the range the world reports; a stuck busy flag can be injected.
+/// LIDAR-Lite v3HP register model: a measurement is busy for its acquisition time, then the distance
+/// registers hold the range the world reports; a stuck busy flag can be injected.
 class LidarLiteModel final : public I2cDeviceModel {
  public:
   explicit LidarLiteModel(std::function<double()> range_m, std::uint32_t seed = 1);

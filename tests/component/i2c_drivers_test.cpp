@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The real BNO055 and LIDAR-Lite drivers against the register models on the simulated bus, on a simulated clock:
-// start-up order (asserted on the recorded traffic), calibration round trip, faults, recovery, bounded waits.
+// The real BNO055 and LIDAR-Lite drivers against the register models on the simulated bus, on a simulated
+// clock: start-up order (asserted on the recorded traffic), calibration round trip, faults, recovery, bounded
+// waits.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -87,11 +88,12 @@ TEST_F(Bno055Test, StartUpFollowsTheDatasheetOrder) {
     }
   }
   const std::vector<std::pair<std::uint8_t, std::uint8_t>> expected = {
-      {kSysTrigger, kTriggerReset}, {kOprMode, kModeConfig}, {kPageId, 0},      {kPwrMode, kPowerNormal},
-      {kSysTrigger, 0x00},          {kUnitSel, 0x86},         {kAxisMapConfig, 0x21}, {kAxisMapSign, 0x02},
-      {kOprMode, kModeImu}};
+      {kSysTrigger, kTriggerReset}, {kOprMode, kModeConfig}, {kPageId, 0},
+      {kPwrMode, kPowerNormal},     {kSysTrigger, 0x00},     {kUnitSel, 0x86},
+      {kAxisMapConfig, 0x21},       {kAxisMapSign, 0x02},    {kOprMode, kModeImu}};
   ASSERT_GE(writes.size(), expected.size());
-  EXPECT_EQ(std::vector(writes.begin(), writes.begin() + static_cast<std::ptrdiff_t>(expected.size())), expected);
+  EXPECT_EQ(std::vector(writes.begin(), writes.begin() + static_cast<std::ptrdiff_t>(expected.size())),
+            expected);
   // Waits: 650 ms after the reset, the switch times after each OPR_MODE write.
   auto first_after = [&](TimeNs t0) {
     for (const auto& t : log) {
@@ -236,11 +238,12 @@ TEST_F(LidarTest, ConfiguresThePresetResetsTheReferenceFilterAndMeasures) {
     if (t.ok && t.tx.size() == 2) writes.emplace_back(t.tx[0], t.tx[1]);
   }
   const std::vector<std::pair<std::uint8_t, std::uint8_t>> expected = {
-      {kSigCountVal, 0x80}, {kAcqConfig, 0x08},        {kRefCountVal, 0x05}, {kThresholdBypass, 0x80},
-      {kAcqConfig, 0x18},   {kRefCountVal, 0xFF},      {kAcqCommand, 0x01},  {kAcqConfig, 0x08},
+      {kSigCountVal, 0x80}, {kAcqConfig, 0x08},     {kRefCountVal, 0x05}, {kThresholdBypass, 0x80},
+      {kAcqConfig, 0x18},   {kRefCountVal, 0xFF},   {kAcqCommand, 0x01},  {kAcqConfig, 0x08},
       {kRefCountVal, 0x05}, {kAcqCommand, kMeasure}};
   ASSERT_GE(writes.size(), expected.size());
-  EXPECT_EQ(std::vector(writes.begin(), writes.begin() + static_cast<std::ptrdiff_t>(expected.size())), expected);
+  EXPECT_EQ(std::vector(writes.begin(), writes.begin() + static_cast<std::ptrdiff_t>(expected.size())),
+            expected);
   const auto s = lidar.latest();
   EXPECT_TRUE(s.valid);
   EXPECT_NEAR(s.range_m, 3.2, 0.06);

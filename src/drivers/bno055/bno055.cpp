@@ -17,16 +17,22 @@ constexpr std::size_t kProfileSize = sizeof kProfileMagic + 1 + kOffsetsLength +
 constexpr std::uint64_t kModeCheckEvery = 50;  // cycles between re-reads of OPR_MODE (0.5 s at 100 Hz)
 constexpr TimeNs kFailedBackoffNs = 1 * kNsPerSecond;
 
-std::int16_t s16(const std::uint8_t* p) { return static_cast<std::int16_t>(p[0] | (p[1] << 8)); }
+std::int16_t s16(const std::uint8_t* p) {
+  return static_cast<std::int16_t>(p[0] | (p[1] << 8));
+}
 
 }  // namespace
 
 const char* health_name(Health h) {
   switch (h) {
-    case Health::kInitializing: return "initializing";
-    case Health::kOk: return "ok";
-    case Health::kDegraded: return "degraded";
-    case Health::kFailed: return "failed";
+    case Health::kInitializing:
+      return "initializing";
+    case Health::kOk:
+      return "ok";
+    case Health::kDegraded:
+      return "degraded";
+    case Health::kFailed:
+      return "failed";
   }
   return "?";
 }
@@ -62,7 +68,8 @@ Result<CalibrationProfile> decode_profile(const std::string& data) {
   }
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(data.data());
   std::uint32_t stored = 0;
-  for (int i = 0; i < 4; ++i) stored |= static_cast<std::uint32_t>(bytes[kProfileSize - 4 + static_cast<std::size_t>(i)]) << (8 * i);
+  for (int i = 0; i < 4; ++i)
+    stored |= static_cast<std::uint32_t>(bytes[kProfileSize - 4 + static_cast<std::size_t>(i)]) << (8 * i);
   if (crc32(bytes, kProfileSize - 4) != stored) {
     return make_error(Errc::kInvalidArgument, "calibration profile checksum mismatch (corrupt file)");
   }
@@ -129,8 +136,9 @@ TimeNs Bno055::step(TimeNs now) {
       // NAKs and a wrong id are normal while the chip boots; after the boot window they count as failures.
       if (now - boot_ns_ < kBootWindowNs) return now + kRetryNs;
       boot_ns_ = now;
-      return fail(now, st ? make_error(Errc::kProtocol, "chip id 0x" + std::to_string(id) + " is not a BNO055")
-                          : st.error());
+      return fail(now,
+                  st ? make_error(Errc::kProtocol, "chip id 0x" + std::to_string(id) + " is not a BNO055")
+                     : st.error());
     }
     case State::kReset:
       if (auto st = write(kSysTrigger, kTriggerReset); !st) return fail(now, st.error());
@@ -148,9 +156,12 @@ TimeNs Bno055::step(TimeNs now) {
       }
       return now + kRetryNs;
     }
-    case State::kConfigure: return configure(now);
-    case State::kRun: return run(now);
-    case State::kSaveProfile: return save_profile(now);
+    case State::kConfigure:
+      return configure(now);
+    case State::kRun:
+      return run(now);
+    case State::kSaveProfile:
+      return save_profile(now);
   }
   return now + kRetryNs;
 }
@@ -163,12 +174,24 @@ TimeNs Bno055::configure(TimeNs now) {
       st = write(kOprMode, kModeConfig);
       if (st) return ++step_, now + kToConfigNs;
       break;
-    case 1: st = write(kPageId, 0); break;
-    case 2: st = write(kPwrMode, kPowerNormal); break;
-    case 3: st = write(kSysTrigger, 0x00); break;  // internal oscillator
-    case 4: st = write(kUnitSel, kUnitSelValue); break;
-    case 5: st = write(kAxisMapConfig, placement[0]); break;
-    case 6: st = write(kAxisMapSign, placement[1]); break;
+    case 1:
+      st = write(kPageId, 0);
+      break;
+    case 2:
+      st = write(kPwrMode, kPowerNormal);
+      break;
+    case 3:
+      st = write(kSysTrigger, 0x00);
+      break;  // internal oscillator
+    case 4:
+      st = write(kUnitSel, kUnitSelValue);
+      break;
+    case 5:
+      st = write(kAxisMapConfig, placement[0]);
+      break;
+    case 6:
+      st = write(kAxisMapSign, placement[1]);
+      break;
     case 7: {
       restore_.reset();
       if (!profile_path_.empty()) {
@@ -211,7 +234,8 @@ TimeNs Bno055::configure(TimeNs now) {
       }
       break;
     }
-    default: break;
+    default:
+      break;
   }
   if (!st) return fail(now, st.error());
   ++step_;
@@ -219,8 +243,8 @@ TimeNs Bno055::configure(TimeNs now) {
 }
 
 TimeNs Bno055::run(TimeNs now) {
-  // One burst from GYR_DATA to SYS_ERR: gyro, Euler, quaternion, linear and gravity acceleration, temperature,
-  // calibration and system status.
+  // One burst from GYR_DATA to SYS_ERR: gyro, Euler, quaternion, linear and gravity acceleration,
+  // temperature, calibration and system status.
   std::uint8_t b[kSysErr - kGyrData + 1];
   if (auto st = read(kGyrData, b, sizeof b); !st) return fail(now, st.error());
   const auto at = [&](std::uint8_t reg) { return b + (reg - kGyrData); };
@@ -236,12 +260,14 @@ TimeNs Bno055::run(TimeNs now) {
   snap_.yaw_rad = std::atan2(2 * (snap_.qw * snap_.qz + snap_.qx * snap_.qy),
                              1 - 2 * (snap_.qy * snap_.qy + snap_.qz * snap_.qz));
   const std::uint8_t c = *at(kCalibStat);
-  snap_.calib_sys = (c >> 6) & 3, snap_.calib_gyr = (c >> 4) & 3, snap_.calib_acc = (c >> 2) & 3, snap_.calib_mag = c & 3;
+  snap_.calib_sys = (c >> 6) & 3, snap_.calib_gyr = (c >> 4) & 3, snap_.calib_acc = (c >> 2) & 3,
+  snap_.calib_mag = c & 3;
   snap_.sys_status = *at(kSysStatus);
   snap_.sys_err = *at(kSysErr);
   ++snap_.reads;
   failures_in_row_ = 0;
-  snap_.health = snap_.sys_status == kSysStatusFusionRunning && snap_.sys_err == 0 ? Health::kOk : Health::kDegraded;
+  snap_.health =
+      snap_.sys_status == kSysStatusFusionRunning && snap_.sys_err == 0 ? Health::kOk : Health::kDegraded;
   snapshot_.store(snap_);
 
   // Re-check one configuration register now and then: a chip that reset itself is back in CONFIG mode.
@@ -271,7 +297,9 @@ TimeNs Bno055::save_profile(TimeNs now) {
       st = write(kOprMode, kModeConfig);  // the offsets are read in CONFIG mode
       if (st) return ++step_, now + kToConfigNs;
       break;
-    case 1: st = read(kOffsets, read_back_.bytes.data(), kOffsetsLength); break;
+    case 1:
+      st = read(kOffsets, read_back_.bytes.data(), kOffsetsLength);
+      break;
     case 2:
       st = write(kOprMode, mode_);
       if (st) return ++step_, now + kFromConfigNs;
@@ -288,7 +316,8 @@ TimeNs Bno055::save_profile(TimeNs now) {
       enter(State::kRun);
       return now + period_ns_;
     }
-    default: break;
+    default:
+      break;
   }
   if (!st) return fail(now, st.error());
   ++step_;

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
-// The BNO055 driver: a state machine (probe → reset → wait → configure → run) that never sleeps; the bus thread
-// calls step() and sleeps until the time it returns. Counts failures and re-initialises after N in a row,
-// re-checks the operating mode while running, saves the calibration profile once the chip is fully calibrated
-// and restores it in CONFIG mode before fusion starts. Thread-bound (the bus thread); the snapshot is lock-free.
+// The BNO055 driver: a state machine (probe → reset → wait → configure → run) that never sleeps; the bus
+// thread calls step() and sleeps until the time it returns. Counts failures and re-initialises after N in a
+// row, re-checks the operating mode while running, saves the calibration profile once the chip is fully
+// calibrated and restores it in CONFIG mode before fusion starts. Thread-bound (the bus thread); the snapshot
+// is lock-free.
 #pragma once
 
 #include <array>
@@ -24,7 +25,7 @@ struct ImuSnapshot {
   TimeNs stamp_ns = 0;
   Health health = Health::kInitializing;
   double qw = 1, qx = 0, qy = 0, qz = 0;
-  double yaw_rad = 0;                    // heading from the quaternion, positive left
+  double yaw_rad = 0;  // heading from the quaternion, positive left
   std::array<double, 3> gyro_radps{};
   std::array<double, 3> linear_accel_mps2{};
   std::uint8_t calib_sys = 0, calib_gyr = 0, calib_acc = 0, calib_mag = 0;
@@ -70,7 +71,7 @@ class Bno055 {
   std::uint8_t mode_;
   Logger log_{"imu"};
   State state_ = State::kProbe;
-  int step_ = 0;                 // position in the configure / save sequences
+  int step_ = 0;  // position in the configure / save sequences
   TimeNs state_since_ns_ = 0, boot_ns_ = 0;
   int failures_in_row_ = 0;
   std::uint64_t cycle_ = 0;

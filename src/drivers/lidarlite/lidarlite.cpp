@@ -95,17 +95,28 @@ TimeNs LidarLite::step(TimeNs now) {
       // measurement; then the preset's values back. Power-on transients are gone after it.
       bool busy = false;
       switch (step_) {
-        case 0: st = write(kAcqConfig, acq_config_ | kAcqConfigNoRefFilter); break;
-        case 1: st = write(kRefCountVal, 0xFF); break;
-        case 2: st = write(kAcqCommand, kMeasure); break;
+        case 0:
+          st = write(kAcqConfig, acq_config_ | kAcqConfigNoRefFilter);
+          break;
+        case 1:
+          st = write(kRefCountVal, 0xFF);
+          break;
+        case 2:
+          st = write(kAcqCommand, kMeasure);
+          break;
         case 3: {
           const TimeNs next = poll_busy(now, busy);
           if (busy || next != now) return next;
           break;
         }
-        case 4: st = write(kAcqConfig, acq_config_); break;
-        case 5: st = write(kRefCountVal, ref_count_); break;
-        default: break;
+        case 4:
+          st = write(kAcqConfig, acq_config_);
+          break;
+        case 5:
+          st = write(kRefCountVal, ref_count_);
+          break;
+        default:
+          break;
       }
       if (!st) return fail(now, st.error());
       if (++step_ == 6) {
@@ -122,7 +133,8 @@ TimeNs LidarLite::step(TimeNs now) {
       // Pipelined: start the next measurement, then read the previous result, which stays valid meanwhile.
       const bool bias = config_.bias_correction_interval > 0 &&
                         measurements_ % static_cast<std::uint64_t>(config_.bias_correction_interval) == 0;
-      if (auto w = write(kAcqCommand, bias ? kMeasureBiasCorrected : kMeasure); !w) return fail(now, w.error());
+      if (auto w = write(kAcqCommand, bias ? kMeasureBiasCorrected : kMeasure); !w)
+        return fail(now, w.error());
       ++measurements_;
       if (have_previous_) {
         std::uint8_t sig = 0, d[2] = {};

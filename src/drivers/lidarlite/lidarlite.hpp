@@ -19,7 +19,7 @@ using Health = bno055::Health;
 struct LidarSnapshot {
   TimeNs stamp_ns = 0;
   Health health = Health::kInitializing;
-  bool valid = false;       // false: no return, weak signal, out of range
+  bool valid = false;  // false: no return, weak signal, out of range
   double range_m = 0;
   std::uint8_t signal = 0;
   std::uint64_t readings = 0, invalid = 0, failures = 0, timeouts = 0, reinits = 0;

@@ -21,8 +21,9 @@ constexpr std::uint8_t kUnitIdHigh = 0x16;
 constexpr std::uint8_t kThresholdBypass = 0x1C;
 
 constexpr std::uint8_t kStatusBusy = 0x01;
-constexpr std::uint8_t kMeasure = 0x01;            // what Garmin's v3HP library writes
-constexpr std::uint8_t kMeasureBiasCorrected = 0x04;  // the v3's bias-corrected measurement (unconfirmed on v3HP)
+constexpr std::uint8_t kMeasure = 0x01;  // what Garmin's v3HP library writes
+constexpr std::uint8_t kMeasureBiasCorrected =
+    0x04;  // the v3's bias-corrected measurement (unconfirmed on v3HP)
 constexpr std::uint8_t kAcqConfigNoRefFilter = 0x10;
 
 /// Garmin presets 0..6: SIG_COUNT_VAL, ACQ_CONFIG, REF_COUNT_VAL, THRESHOLD_BYPASS.
@@ -38,6 +39,6 @@ constexpr std::array<std::array<std::uint8_t, 4>, 7> kPresets = {{
 
 constexpr TimeNs kPowerUpNs = 22 * kNsPerMs;  // re-initialisation after power-up or reset
 constexpr double kMaxRangeM = 40.0;
-constexpr std::uint8_t kMinSignal = 10;       // below this the reading is flagged invalid
+constexpr std::uint8_t kMinSignal = 10;  // below this the reading is flagged invalid
 
 }  // namespace followd::lidarlite

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: Apache-2.0
+// The IR-beacon detector.
+#include "perception/ir_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace followd::perception {
+namespace {
+
+constexpr double kApproxEpsilonPx = 1.0;   // polygon approximation tolerance
+constexpr std::size_t kMaxBlobs = 24;      // the brightest candidates kept; the rest is glare
+constexpr std::size_t kMaxTrianglesSolved = 4;
+constexpr double kMinUprightCos = 0.2;     // the puck's up axis at least this much above horizontal
+
+double dist(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+}  // namespace
+
+bool is_upright(const CameraModel& camera, const PoseSolution& pose) {
+  const Eigen::Vector3d up = camera.base_from_camera().linear() * pose.rotation.col(1);
+  return up.z() > kMinUprightCos;
+}
+
+IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera)
+    : config_(config),
+      camera_(camera),
+      solver_({config.width_m, config.height_m}, config.newton_tolerance, static_cast<int>(config.newton_max_iterations)) {
+  blobs_.reserve(256);
+  triangles_.reserve(1024);
+  polygon_.reserve(64);
+}
+
+void IrBeaconDetector::set_config(const BeaconConfig& config) {
+  config_ = config;
+  solver_ = NewtonPoseSolver({config.width_m, config.height_m}, config.newton_tolerance,
+                             static_cast<int>(config.newton_max_iterations));
+}
+
+void IrBeaconDetector::set_prior(const PoseSolution* prior) {
+  have_prior_ = prior != nullptr;
+  if (prior) prior_ = *prior;
+}
+
+bool IrBeaconDetector::pixel_test(const cv::Mat& gray, cv::Point2f p, std::int64_t threshold) const {
+  const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, gray.cols - 1);
+  const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, gray.rows - 1);
+  const int v = gray.at<std::uint8_t>(y, x);
+  return config_.pixel_test == "below" ? v <= threshold : v >= threshold;
+}
+
+cv::Point2f IrBeaconDetector::refine(const cv::Mat& gray, cv::Point2f centre, float radius) const {
+  // The enclosing circle's centre is quantised to the blob's outline; the intensity-weighted centroid of the
+  // pixels around it is sub-pixel.
+  const int reach = static_cast<int>(std::ceil(radius)) + 2;
+  const int cx = static_cast<int>(std::lround(centre.x)), cy = static_cast<int>(std::lround(centre.y));
+  const double floor = 0.5 * static_cast<double>(config_.threshold);
+  double sw = 0, sx = 0, sy = 0;
+  for (int y = std::max(0, cy - reach); y <= std::min(gray.rows - 1, cy + reach); ++y) {
+    const std::uint8_t* row = gray.ptr<std::uint8_t>(y);
+    for (int x = std::max(0, cx - reach); x <= std::min(gray.cols - 1, cx + reach); ++x) {
+      const double w = row[x] - floor;
+      if (w <= 0) continue;
+      sw += w, sx += w * x, sy += w * y;
+    }
+  }
+  return sw > 0 ? cv::Point2f(static_cast<float>(sx / sw), static_cast<float>(sy / sw)) : centre;
+}
+
+int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out) {
+  out.clear();
+  stats_ = {};
+  if (gray.empty() || gray.type() != CV_8UC1) return 0;
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  const cv::Rect area = roi & frame;
+  if (area.area() > 0) {
+    stats_.used_roi = true;
+    if (detect_in(gray, area, out) > 0) return static_cast<int>(out.size());
+  }
+  stats_.used_roi = false;
+  return detect_in(gray, frame, out);
+}
+
+int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out) {
+  const cv::Mat view = gray(area);
+  cv::threshold(view, binary_, static_cast<double>(config_.threshold), 255, cv::THRESH_BINARY);
+  cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  blobs_.clear();
+  const cv::Point2f offset(static_cast<float>(area.x), static_cast<float>(area.y));
+  for (const auto& c : contours_) {
+    cv::approxPolyDP(c, polygon_, kApproxEpsilonPx, true);
+    cv::Point2f centre;
+    float radius = 0;
+    cv::minEnclosingCircle(polygon_, centre, radius);
+    if (radius > config_.max_blob_radius_px) continue;  // the paper's second constraint: small blobs only
+    blobs_.push_back({refine(gray, centre + offset, radius), std::max(radius, 0.5f)});
+  }
+  stats_.blobs = static_cast<int>(blobs_.size());
+  if (blobs_.size() > kMaxBlobs) {
+    // Keep the largest: LEDs bloom, specks of noise do not.
+    std::partial_sort(blobs_.begin(), blobs_.begin() + kMaxBlobs, blobs_.end(),
+                      [](const Blob& a, const Blob& b) { return a.radius > b.radius; });
+    blobs_.resize(kMaxBlobs);
+  }
+  triangles_.clear();
+  const int n = static_cast<int>(blobs_.size());
+  for (int a = 0; a < n; ++a) {
+    for (int j = 0; j < n; ++j) {
+      if (j == a) continue;
+      for (int k = j + 1; k < n; ++k) {
+        if (k == a) continue;
+        ++stats_.triangles_tested;
+        const cv::Point2f pa = blobs_[static_cast<std::size_t>(a)].centre, pj = blobs_[static_cast<std::size_t>(j)].centre,
+                          pk = blobs_[static_cast<std::size_t>(k)].centre;
+        const double sj = dist(pa, pj), sk = dist(pa, pk), base = dist(pj, pk);
+        // 1: the two sides from the apex are equal within a tolerance.
+        // (In pixels, or 30 % of the shorter leg when that is more: a near, oblique beacon is foreshortened.)
+        const double side_difference = std::abs(sj - sk);
+        if (side_difference > std::max(config_.max_side_difference_px, 0.3 * std::min(sj, sk))) continue;
+        // 3: side lengths within their limits.
+        const double longest = std::max({sj, sk, base}), shortest = std::min({sj, sk, base});
+        if (longest > config_.max_side_px || shortest < config_.min_side_px) continue;
+        // 4 and 5: the pixels midway along the sides and at the centre (the black puck).
+        if (!pixel_test(gray, (pa + pj) * 0.5f, config_.side_midpoint_threshold) ||
+            !pixel_test(gray, (pa + pk) * 0.5f, config_.side_midpoint_threshold) ||
+            !pixel_test(gray, (pj + pk) * 0.5f, config_.side_midpoint_threshold) ||
+            !pixel_test(gray, (pa + pj + pk) * (1.0f / 3.0f), config_.centre_threshold)) {
+          continue;
+        }
+        // Left and right as the camera sees a puck facing it with the apex up.
+        const double cross = (pj.x - pa.x) * (pk.y - pa.y) - (pj.y - pa.y) * (pk.x - pa.x);
+        const int left = cross < 0 ? j : k, right = cross < 0 ? k : j;
+        // Score: equal legs, similar blob sizes, and the shape of the configured triangle (legs vs base).
+        const double legs = 0.5 * (sj + sk);
+        const double want = std::hypot(config_.width_m / 2, config_.height_m) / config_.width_m;
+        const double shape = std::abs(legs / std::max(base, 1e-6) - want);
+        const float ra = blobs_[static_cast<std::size_t>(a)].radius, rj = blobs_[static_cast<std::size_t>(j)].radius,
+                    rk = blobs_[static_cast<std::size_t>(k)].radius;
+        const double sizes = (std::max({ra, rj, rk}) - std::min({ra, rj, rk})) / std::max({ra, rj, rk});
+        triangles_.push_back({a, left, right, side_difference / legs + 2.0 * shape + sizes});
+        ++stats_.triangles_passed;
+      }
+    }
+  }
+  std::sort(triangles_.begin(), triangles_.end(), [](const Triangle& x, const Triangle& y) { return x.score < y.score; });
+  const double f = camera_.focal_px();
+  std::size_t solved = 0, accepted = 0;
+  std::array<std::array<int, 3>, kMaxTrianglesSolved> seen{};
+  for (std::size_t t = 0; t < triangles_.size() && solved < 2 * kMaxTrianglesSolved; ++t) {
+    const Triangle& tri = triangles_[t];
+    // The same three blobs with another apex are the same beacon: the first assignment that solves wins.
+    std::array<int, 3> key = {tri.apex, tri.left, tri.right};
+    std::sort(key.begin(), key.end());
+    if (std::find(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(accepted), key) !=
+        seen.begin() + static_cast<std::ptrdiff_t>(accepted)) {
+      continue;
+    }
+    ++solved;
+    BeaconDetection d;
+    d.points_px = {blobs_[static_cast<std::size_t>(tri.apex)].centre, blobs_[static_cast<std::size_t>(tri.left)].centre,
+                   blobs_[static_cast<std::size_t>(tri.right)].centre};
+    std::array<Eigen::Vector3d, 3> rays;
+    for (std::size_t i = 0; i < 3; ++i) rays[i] = camera_.unproject({d.points_px[i].x, d.points_px[i].y});
+    std::array<PoseSolution, kMaxPoseSolutions> poses;
+    int count = 0;
+    if (have_prior_) {
+      const PoseSolution warm = solver_.solve(rays, prior_.rotation, prior_.translation);
+      if (warm.converged) poses[static_cast<std::size_t>(count++)] = warm;
+    }
+    if (count == 0) count = solver_.solve_cold(rays, poses);
+    for (int i = 0; i < count; ++i) {
+      const PoseSolution& p = poses[static_cast<std::size_t>(i)];
+      if (p.error_rad * f > config_.max_reprojection_px) continue;
+      if (config_.upright_only && !is_upright(camera_, p)) continue;
+      d.poses[static_cast<std::size_t>(d.pose_count++)] = p;
+    }
+    if (d.pose_count == 0) continue;
+    if (accepted < kMaxTrianglesSolved) seen[accepted++] = key;
+    d.reprojection_px = d.poses[0].error_rad * f;
+    d.quality = std::exp(-tri.score) * std::exp(-d.reprojection_px / config_.max_reprojection_px);
+    out.push_back(d);
+  }
+  std::sort(out.begin(), out.end(), [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
+  return static_cast<int>(out.size());
+}
+
+}  // namespace followd::perception

@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: Apache-2.0
+// The paper's IR-beacon detector: threshold → contours → polygon approximation → minimum enclosing circles →
+// triples of circles that pass its five constraints → Newton pose per candidate triangle. Candidates are scored;
+// the best pass with a quality, each with every pose solution the triangle admits. A region of interest around
+// a predicted beacon is searched first when given. Thread-bound (one per camera thread); buffers are reused.
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/config.hpp"
+#include "perception/beacon_pose.hpp"
+#include "perception/camera_model.hpp"
+
+namespace followd::perception {
+
+struct Blob {
+  cv::Point2f centre;
+  float radius;
+};
+
+struct BeaconDetection {
+  std::array<cv::Point2f, 3> points_px;  // apex, base left, base right
+  std::array<PoseSolution, kMaxPoseSolutions> poses;
+  int pose_count = 0;
+  double reprojection_px = 0;            // of the best pose
+  double quality = 0;                    // 0..1
+};
+
+struct IrStats {
+  int blobs = 0;
+  int triangles_tested = 0;
+  int triangles_passed = 0;
+  bool used_roi = false;
+};
+
+class IrBeaconDetector {
+ public:
+  IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera);
+  void set_config(const BeaconConfig& config);
+  /// Detects beacons in an 8-bit grey frame; `roi` (if not empty) is searched first. Results best first.
+  int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out);
+  /// With a prior pose (the tracked beacon, optical frame): a warm-started solve of the best triangle.
+  void set_prior(const PoseSolution* prior);
+  const IrStats& stats() const { return stats_; }
+  const std::vector<Blob>& blobs() const { return blobs_; }
+
+ private:
+  int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out);
+  bool pixel_test(const cv::Mat& gray, cv::Point2f p, std::int64_t threshold) const;
+  cv::Point2f refine(const cv::Mat& gray, cv::Point2f centre, float radius) const;
+  BeaconConfig config_;
+  const CameraModel& camera_;
+  NewtonPoseSolver solver_;
+  cv::Mat binary_;
+  std::vector<std::vector<cv::Point>> contours_;
+  std::vector<cv::Point> polygon_;
+  std::vector<Blob> blobs_;
+  struct Triangle {
+    int apex, left, right;
+    double score;
+  };
+  std::vector<Triangle> triangles_;
+  bool have_prior_ = false;
+  PoseSolution prior_;
+  IrStats stats_;
+};
+
+/// The beacon's up axis in the base frame is up (not a reflection in the floor).
+bool is_upright(const CameraModel& camera, const PoseSolution& pose);
+
+}  // namespace followd::perception

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: Apache-2.0
+// The IR-beacon pipeline on rendered fisheye frames with known ground truth: range 0.5–6 m, bearings across the
+// field of view, noise and distractors, the mirror ambiguity and edge-on poses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "perception/camera_model.hpp"
+#include "perception/ir_detector.hpp"
+#include "sim/ir_renderer.hpp"
+
+namespace followd::perception {
+namespace {
+
+constexpr double kChestM = 1.1;  // the beacon's height above the floor
+
+struct Rig {
+  Config config;
+  CameraModel camera{simulated_fisheye(), config.front_camera};
+  BeaconGeometry geometry{config.beacon.width_m, config.beacon.height_m};
+  sim::IrRenderer renderer{camera, geometry, 7};
+  IrBeaconDetector detector{config.beacon, camera};
+  cv::Mat frame;
+  std::vector<BeaconDetection> found;
+  /// Renders the scene and detects; returns the best detection's centroid in the base frame.
+  bool run(const sim::IrScene& scene, Eigen::Vector3d& best, const cv::Rect& roi = {}) {
+    renderer.render(scene, frame);
+    if (detector.detect(frame, roi, found) == 0) return false;
+    best = camera.base_from_camera() * found[0].poses[0].translation;
+    return true;
+  }
+};
+
+TEST(CameraModel, ProjectAndUnprojectRoundTripAcrossTheFisheye) {
+  const CameraModel cam(simulated_fisheye(), CameraConfig{});
+  for (double a = 0; a < 95 * std::numbers::pi / 180; a += 0.1) {
+    const Eigen::Vector3d ray(std::sin(a) * 0.6, std::sin(a) * 0.8, std::cos(a));
+    Eigen::Vector2d px;
+    ASSERT_TRUE(cam.project(ray * 3.0, px)) << a;
+    EXPECT_LT((cam.unproject(px) - ray.normalized()).norm(), 1e-9) << a;
+  }
+  Eigen::Vector2d px;
+  EXPECT_FALSE(cam.project(Eigen::Vector3d(0, 0, -1), px)) << "straight behind a 200° lens";
+}
+
+TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
+  Rig rig;
+  double worst_bearing = 0, worst_range_rel = 0;
+  int tested = 0, far_found = 0, far_tried = 0;
+  for (double range : {0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) {
+    for (double bearing_deg : {-75.0, -45.0, 0.0, 30.0, 60.0, 75.0}) {
+      const double b = bearing_deg * std::numbers::pi / 180;
+      sim::IrScene scene;
+      // Chest height; at half a metre a chest-high puck would sit 60° above the lens, so it is held lower there.
+      const double height = range < 0.8 ? 0.5 : kChestM;
+      scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), height, 0.0);
+      Eigen::Vector3d est;
+      const bool found = rig.run(scene, est);
+      // At 6 m the 20 cm triangle spans 6 px and its LEDs start to blur into each other: most, not all, are found.
+      if (range < 5.5) {
+        ASSERT_TRUE(found) << "range " << range << " bearing " << bearing_deg;
+      } else {
+        far_found += found ? 1 : 0;
+        ++far_tried;
+        if (!found) continue;
+      }
+      const Eigen::Vector3d truth = scene.beacon_in_base.translation();
+      const double bearing_err = std::abs(std::remainder(std::atan2(est.y(), est.x()) - std::atan2(truth.y(), truth.x()), 2 * M_PI));
+      const double range_err = std::abs(est.head<2>().norm() - truth.head<2>().norm()) / truth.head<2>().norm();
+      worst_bearing = std::max(worst_bearing, bearing_err);
+      worst_range_rel = std::max(worst_range_rel, range_err);
+      EXPECT_LT(bearing_err, 0.03) << range << " m, " << bearing_deg << "°";
+      // Range comes from the triangle's size and shape, which shrink with distance: the bound grows with it.
+      EXPECT_LT(range_err, 0.04 + 0.03 * range) << range << " m, " << bearing_deg << "°";
+      ++tested;
+    }
+  }
+  std::printf("[ ir sweep   ] %d poses 0.5-6 m, ±75°: worst bearing error %.4f rad, worst range error %.1f %%, "
+              "found %d of %d at 6 m\n", tested, worst_bearing, 100 * worst_range_rel, far_found, far_tried);
+}
+
+TEST(IrDetector, FloorReflectionsLampsAndASecondSourceDoNotWin) {
+  Rig rig;
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(2.0, 0.3, kChestM, 0.0);
+  scene.floor_reflections = true;
+  scene.lamps = {Eigen::Vector3d(3.0, -1.5, 2.4)};
+  scene.point_sources = {Eigen::Vector3d(2.5, -1.0, 1.0)};
+  Eigen::Vector3d est;
+  ASSERT_TRUE(rig.run(scene, est));
+  EXPECT_NEAR(est.x(), 2.0, 0.1);
+  EXPECT_NEAR(est.y(), 0.3, 0.05);
+  EXPECT_NEAR(est.z(), kChestM, 0.1) << "the reflection below the floor must not be taken";
+  for (const BeaconDetection& d : rig.found) {
+    for (int i = 0; i < d.pose_count; ++i) {
+      EXPECT_TRUE(is_upright(rig.camera, d.poses[static_cast<std::size_t>(i)]));
+    }
+  }
+}
+
+TEST(IrDetector, AHiddenLedGivesNoDetectionRatherThanAWrongOne) {
+  Rig rig;
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, kChestM, 0.0);
+  scene.occluded_led = 1;
+  Eigen::Vector3d est;
+  EXPECT_FALSE(rig.run(scene, est));
+  scene.occluded_led = -1;
+  scene.beacon_visible = false;
+  EXPECT_FALSE(rig.run(scene, est));
+  cv::Mat wrong(10, 10, CV_8UC3);
+  EXPECT_EQ(rig.detector.detect(wrong, {}, rig.found), 0) << "a colour frame is refused, not misread";
+  EXPECT_EQ(rig.detector.detect(cv::Mat(), {}, rig.found), 0);
+}
+
+TEST(IrDetector, TurnedPucksAndTheMirrorSolution) {
+  // The puck turned 35° away: the detector returns every pose the triangle admits, the true one among them.
+  Rig rig;
+  for (double yaw : {-0.6, 0.6}) {
+    sim::IrScene scene;
+    scene.beacon_in_base = sim::beacon_facing(1.5, 0.2, kChestM, yaw);
+    Eigen::Vector3d est;
+    ASSERT_TRUE(rig.run(scene, est)) << yaw;
+    const BeaconDetection& d = rig.found[0];
+    const Eigen::Matrix3d truth = rig.camera.base_from_camera().linear().transpose() * scene.beacon_in_base.linear();
+    double best_angle = 10;
+    for (int i = 0; i < d.pose_count; ++i) {
+      best_angle = std::min(best_angle, Eigen::AngleAxisd(truth.transpose() * d.poses[static_cast<std::size_t>(i)].rotation).angle());
+    }
+    std::printf("[ turned     ] yaw %+.1f rad: %d solutions, nearest to the truth %.3f rad off, first is %.3f rad off\n", yaw,
+                d.pose_count, best_angle, Eigen::AngleAxisd(truth.transpose() * d.poses[0].rotation).angle());
+    EXPECT_GE(d.pose_count, 1);
+    EXPECT_LT(best_angle, 0.1) << "the true pose is among the candidates";
+    EXPECT_NEAR(est.head<2>().norm(), std::hypot(1.5, 0.2), 0.1);
+  }
+}
+
+TEST(IrDetector, EdgeOnPuckIsNotReported) {
+  Rig rig;
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, kChestM, 1.5);  // nearly edge-on: the LEDs face away
+  Eigen::Vector3d est;
+  EXPECT_FALSE(rig.run(scene, est));
+}
+
+TEST(IrDetector, SearchesTheRegionOfInterestFirst) {
+  Rig rig;
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(2.0, 0.0, kChestM, 0.0);
+  std::array<Eigen::Vector2d, 3> px;
+  ASSERT_TRUE(rig.renderer.led_pixels(scene, px));
+  const cv::Rect roi(static_cast<int>(px[1].x()) - 30, static_cast<int>(px[0].y()) - 30, 80, 80);
+  Eigen::Vector3d est;
+  ASSERT_TRUE(rig.run(scene, est, roi));
+  EXPECT_TRUE(rig.detector.stats().used_roi);
+  // A window elsewhere falls back to the whole frame.
+  ASSERT_TRUE(rig.run(scene, est, cv::Rect(0, 0, 40, 40)));
+  EXPECT_FALSE(rig.detector.stats().used_roi);
+  EXPECT_NEAR(est.x(), 2.0, 0.15);
+}
+
+TEST(PoseSolver, WarmStartConvergesInFewIterations) {
+  const BeaconGeometry g{0.2, 0.14};
+  const NewtonPoseSolver solver(g, 1e-10, 30);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix() *
+                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d t(0.3, -0.2, 2.0);
+  std::array<Eigen::Vector3d, 3> rays;
+  const auto leds = g.leds();
+  for (std::size_t i = 0; i < 3; ++i) rays[i] = (r * leds[i] + t).normalized();
+  const PoseSolution warm = solver.solve(rays, Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix() * r,
+                                         t + Eigen::Vector3d(0.02, 0, 0.05));
+  EXPECT_TRUE(warm.converged);
+  EXPECT_LE(warm.iterations, 6);
+  EXPECT_LT((warm.translation - t).norm(), 1e-6);
+  std::array<PoseSolution, kMaxPoseSolutions> cold;
+  const int n = solver.solve_cold(rays, cold);
+  ASSERT_GE(n, 1);
+  double nearest = 1e9;
+  for (int i = 0; i < n; ++i) nearest = std::min(nearest, (cold[static_cast<std::size_t>(i)].translation - t).norm());
+  EXPECT_LT(nearest, 1e-6) << "the cold starts find the true pose among the solutions";
+}
+
+}  // namespace
+}  // namespace followd::perception
