@@ -193,7 +193,7 @@ aruco:
   # id of the person's marker; other markers are ignored [0, 1023]
   marker_id: 7
   # side of the marker's black square [0.01, 2] m
-  marker_length_m: 0.15
+  marker_length_m: 0.2
   # ArUco3 detection (faster, loses small markers) (true/false)
   aruco3: false
   # margin of the tracking window around the predicted marker [0, 1000] px

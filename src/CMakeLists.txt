@@ -31,7 +31,7 @@ followd_layer(drivers
   DEPS followd_hal)
 
 followd_layer(perception
-  SOURCES perception/camera_model.cpp perception/beacon_pose.cpp perception/ir_detector.cpp
+  SOURCES perception/camera_model.cpp perception/beacon_pose.cpp perception/ir_detector.cpp perception/aruco_detector.cpp
   DEPS followd_core ${OpenCV_LIBS})
 target_include_directories(followd_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
@@ -49,11 +49,11 @@ followd_layer(runtime
 
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/i2c_sim.cpp
-          sim/ir_renderer.cpp
+          sim/ir_renderer.cpp sim/marker_renderer.cpp
   DEPS followd_runtime followd_perception)
 
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp app/cmd_detect.cpp
   DEPS followd_sim ${OpenCV_LIBS})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -46,6 +46,18 @@ const Command kCommands[] = {
      "  safety supervisor in real time against a person walking the scenario (config/scenarios/NAME.yaml).\n"
      "  Detections are simulated from ground truth with each camera's field of view, noise and latency.\n"
      "  Writes DIR/report.json and DIR/trajectory.png (default DIR: followd-sim-report).\n"},
+    {"detect", cmd_detect, "run a detector on images and print JSON",
+     "followd detect [--camera CAMERA_INFO.yaml] --detector ir|aruco [--config FILE]\n"
+     "               [--beacon-width-m W --beacon-height-m H] [--dictionary DICT --marker-id ID "
+     "--marker-length-m L]\n"
+     "               IMAGE...\n"
+     "  Prints one JSON object per image: the time taken and the detections, best first, each with t_cam_m "
+     "(the\n"
+     "  beacon's centroid or the marker's centre in the OpenCV camera frame), range_m, bearing_rad "
+     "(atan2(-x, z)),\n"
+     "  reprojection_px, points_px (apex first, or the marker's corners) and marker_id. Without --camera "
+     "the\n"
+     "  simulated lens is used; without --marker-id every marker is reported.\n"},
     {"calibrate", cmd_calibrate, "calibrate a sensor and save its profile",
      "followd calibrate imu [--config FILE] [--state-dir DIR] [--timeout S]\n"
      "  Shows the BNO055's calibration status per sensor until it is fully calibrated, then saves the\n"

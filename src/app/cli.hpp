@@ -43,6 +43,7 @@ int cmd_kobuki_sim(const Args& args);
 int cmd_run(const Args& args);
 int cmd_sim(const Args& args);
 int cmd_calibrate(const Args& args);
+int cmd_detect(const Args& args);
 void print_version();
 
 }  // namespace followd::app

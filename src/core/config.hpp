@@ -89,7 +89,7 @@ struct BeaconConfig {
 struct ArucoConfig {
   std::string dictionary = "DICT_4X4_50";
   std::int64_t marker_id = 7;
-  double marker_length_m = 0.15;
+  double marker_length_m = 0.20;
   bool aruco3 = false;
   double roi_margin_px = 60.0;
 };

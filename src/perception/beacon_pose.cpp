@@ -22,7 +22,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 
 /// Two unit vectors across `ray`.
 void basis(const Eigen::Vector3d& ray, Eigen::Vector3d& b1, Eigen::Vector3d& b2) {
-  const Eigen::Vector3d helper = std::abs(ray.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d helper =
+      std::abs(ray.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   b1 = ray.cross(helper).normalized();
   b2 = ray.cross(b1);
 }
@@ -30,7 +31,7 @@ void basis(const Eigen::Vector3d& ray, Eigen::Vector3d& b1, Eigen::Vector3d& b2)
 constexpr double kStartTiltsRad[] = {0.6, 1.2};  // the starts around the facing pose
 constexpr double kSameRotationRad = 0.05;        // solutions closer than this and kSameTranslationM are one
 constexpr double kSameTranslationM = 0.01;
-constexpr double kMaxErrorRad = 0.02;            // a start that converges worse than this found no solution
+constexpr double kMaxErrorRad = 0.02;  // a start that converges worse than this found no solution
 
 }  // namespace
 
@@ -41,12 +42,17 @@ std::array<Eigen::Vector3d, 3> BeaconGeometry::leds() const {
 }
 
 NewtonPoseSolver::NewtonPoseSolver(const BeaconGeometry& geometry, double tolerance, int max_iterations)
-    : leds_(geometry.leds()), tolerance_(tolerance), max_iterations_(max_iterations), width_m_(geometry.width_m) {}
+    : leds_(geometry.leds()),
+      tolerance_(tolerance),
+      max_iterations_(max_iterations),
+      width_m_(geometry.width_m) {}
 
 PoseSolution NewtonPoseSolver::solve(const std::array<Eigen::Vector3d, 3>& rays, const Eigen::Matrix3d& r0,
                                      const Eigen::Vector3d& t0) const {
   std::array<Eigen::Vector3d, 3> b1, b2;
-  for (int i = 0; i < 3; ++i) basis(rays[static_cast<std::size_t>(i)], b1[static_cast<std::size_t>(i)], b2[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 3; ++i)
+    basis(rays[static_cast<std::size_t>(i)], b1[static_cast<std::size_t>(i)],
+          b2[static_cast<std::size_t>(i)]);
   PoseSolution s;
   s.rotation = r0;
   s.translation = t0;
@@ -114,8 +120,8 @@ int NewtonPoseSolver::solve_cold(const std::array<Eigen::Vector3d, 3>& rays,
   facing.col(0) = x, facing.col(1) = y, facing.col(2) = z;
   const Eigen::Vector3d t0 = c * distance;
 
-  // The facing pose and poses tilted about the puck's vertical and horizontal axes: together they fall into the
-  // basins of all the solutions three points and a mirror admit.
+  // The facing pose and poses tilted about the puck's vertical and horizontal axes: together they fall into
+  // the basins of all the solutions three points and a mirror admit.
   Eigen::Matrix3d starts[1 + 4 * std::size(kStartTiltsRad)];
   std::size_t count = 0;
   starts[count++] = facing;
@@ -131,17 +137,21 @@ int NewtonPoseSolver::solve_cold(const std::array<Eigen::Vector3d, 3>& rays,
     if (!s.converged || s.error_rad > kMaxErrorRad) continue;
     bool duplicate = false;
     for (int k = 0; k < n; ++k) {
-      const double dr = Eigen::AngleAxisd(out[static_cast<std::size_t>(k)].rotation.transpose() * s.rotation).angle();
-      if (dr < kSameRotationRad && (out[static_cast<std::size_t>(k)].translation - s.translation).norm() < kSameTranslationM) {
+      const double dr =
+          Eigen::AngleAxisd(out[static_cast<std::size_t>(k)].rotation.transpose() * s.rotation).angle();
+      if (dr < kSameRotationRad &&
+          (out[static_cast<std::size_t>(k)].translation - s.translation).norm() < kSameTranslationM) {
         duplicate = true;
         break;
       }
     }
     if (!duplicate && n < kMaxPoseSolutions) out[static_cast<std::size_t>(n++)] = s;
   }
-  // Three rays fit every solution exactly, so the error rarely separates them; a puck worn toward the robot faces
-  // the camera, so among equally good solutions the one tilted least from facing it comes first.
-  auto tilt = [&](const PoseSolution& p) { return std::acos(std::clamp(-p.rotation.col(2).dot(p.translation.normalized()), -1.0, 1.0)); };
+  // Three rays fit every solution exactly, so the error rarely separates them; a puck worn toward the robot
+  // faces the camera, so among equally good solutions the one tilted least from facing it comes first.
+  auto tilt = [&](const PoseSolution& p) {
+    return std::acos(std::clamp(-p.rotation.col(2).dot(p.translation.normalized()), -1.0, 1.0));
+  };
   std::sort(out.begin(), out.begin() + n, [&](const PoseSolution& a, const PoseSolution& b) {
     constexpr double kSameErrorRad = 1e-3;
     if (std::abs(a.error_rad - b.error_rad) > kSameErrorRad) return a.error_rad < b.error_rad;

@@ -2,8 +2,8 @@
 // The paper's pose solver for the IR beacon: multivariate Newton's method x ← x − J⁺ f(x) over SE(3) on the
 // three LEDs' rays. f stacks, for each LED, the two components of its predicted direction across the observed
 // ray (6 equations, 6 unknowns); the rotation is updated on the manifold. Three points admit up to four
-// solutions and the isosceles triangle adds a mirror: without a prior the solver starts from several poses and
-// returns every distinct solution with its reprojection error, best first. Reentrant.
+// solutions and the isosceles triangle adds a mirror: without a prior the solver starts from several poses
+// and returns every distinct solution with its reprojection error, best first. Reentrant.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,7 +22,7 @@ struct BeaconGeometry {
 struct PoseSolution {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // beacon → camera (optical frame)
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();   // the centroid in the optical frame
-  double error_rad = 0;    // RMS angle between the observed and predicted rays
+  double error_rad = 0;  // RMS angle between the observed and predicted rays
   int iterations = 0;
   bool converged = false;
 };
@@ -36,7 +36,8 @@ class NewtonPoseSolver {
   PoseSolution solve(const std::array<Eigen::Vector3d, 3>& rays, const Eigen::Matrix3d& r0,
                      const Eigen::Vector3d& t0) const;
   /// Without a prior: several starts; returns how many distinct solutions were written, best first.
-  int solve_cold(const std::array<Eigen::Vector3d, 3>& rays, std::array<PoseSolution, kMaxPoseSolutions>& out) const;
+  int solve_cold(const std::array<Eigen::Vector3d, 3>& rays,
+                 std::array<PoseSolution, kMaxPoseSolutions>& out) const;
 
  private:
   std::array<Eigen::Vector3d, 3> leds_;

@@ -30,9 +30,10 @@ CameraModel::CameraModel(const Intrinsics& k, const CameraConfig& mount) : k_(k)
                                           .toRotationMatrix();
   base_from_cam_.linear() = r_base_body * body_from_optical();
   base_from_cam_.translation() = Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m);
-  // The widest angle the lens is used for: where the projection leaves the image's circumscribed circle, where a
-  // distortion polynomial would fold back, or 110° (a 220° lens), whichever comes first.
-  const double r_max = std::hypot(std::max(k_.cx, k_.width - k_.cx), std::max(k_.cy, k_.height - k_.cy)) / focal_px();
+  // The widest angle the lens is used for: where the projection leaves the image's circumscribed circle,
+  // where a distortion polynomial would fold back, or 110° (a 220° lens), whichever comes first.
+  const double r_max =
+      std::hypot(std::max(k_.cx, k_.width - k_.cx), std::max(k_.cy, k_.height - k_.cy)) / focal_px();
   constexpr double kLimitRad = 110.0 * std::numbers::pi / 180.0;
   if (k_.model == Distortion::kEquidistant) {
     double last = 0, th = 0;
@@ -112,12 +113,14 @@ Result<Intrinsics> load_camera_info(const std::string& path) {
                                          std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
   auto where = [&](const YAML::Node& n, const std::string& key) {
-    return path + ":" + std::to_string(n.Mark().line + 1) + ":" + std::to_string(n.Mark().column + 1) + ": " + key + ": ";
+    return path + ":" + std::to_string(n.Mark().line + 1) + ":" + std::to_string(n.Mark().column + 1) + ": " +
+           key + ": ";
   };
   Intrinsics k;
   try {
     if (!root.IsMap()) return make_error(Errc::kConfig, path + ": expected a camera_info mapping");
-    for (const char* key : {"image_width", "image_height", "camera_matrix", "distortion_model", "distortion_coefficients"}) {
+    for (const char* key :
+         {"image_width", "image_height", "camera_matrix", "distortion_model", "distortion_coefficients"}) {
       if (!root[key]) return make_error(Errc::kConfig, path + ": " + key + ": missing");
     }
     k.width = root["image_width"].as<int>();
@@ -127,7 +130,8 @@ Result<Intrinsics> load_camera_info(const std::string& path) {
     }
     const YAML::Node m = root["camera_matrix"]["data"];
     if (!m || !m.IsSequence() || m.size() != 9) {
-      return make_error(Errc::kConfig, where(root["camera_matrix"], "camera_matrix.data") + "expected 9 numbers");
+      return make_error(Errc::kConfig,
+                        where(root["camera_matrix"], "camera_matrix.data") + "expected 9 numbers");
     }
     k.fx = m[0].as<double>(), k.cx = m[2].as<double>(), k.fy = m[4].as<double>(), k.cy = m[5].as<double>();
     if (!(k.fx > 0 && k.fy > 0 && std::isfinite(k.cx) && std::isfinite(k.cy))) {
@@ -138,14 +142,16 @@ Result<Intrinsics> load_camera_info(const std::string& path) {
     if (model == "equidistant") {
       k.model = Distortion::kEquidistant;
       if (!d || !d.IsSequence() || d.size() != 4) {
-        return make_error(Errc::kConfig, where(root["distortion_coefficients"], "distortion_coefficients.data") +
-                                             "equidistant needs 4 coefficients (k1..k4)");
+        return make_error(Errc::kConfig,
+                          where(root["distortion_coefficients"], "distortion_coefficients.data") +
+                              "equidistant needs 4 coefficients (k1..k4)");
       }
     } else if (model == "plumb_bob") {
       k.model = Distortion::kPlumbBob;
       if (!d || !d.IsSequence() || d.size() != 5) {
-        return make_error(Errc::kConfig, where(root["distortion_coefficients"], "distortion_coefficients.data") +
-                                             "plumb_bob needs 5 coefficients (k1, k2, p1, p2, k3)");
+        return make_error(Errc::kConfig,
+                          where(root["distortion_coefficients"], "distortion_coefficients.data") +
+                              "plumb_bob needs 5 coefficients (k1, k2, p1, p2, k3)");
       }
     } else {
       return make_error(Errc::kConfig, where(root["distortion_model"], "distortion_model") + "'" + model +
@@ -162,15 +168,15 @@ std::string camera_info_yaml(const Intrinsics& k, const std::string& name, doubl
   std::ostringstream o;
   o.precision(10);
   o << "# reprojection RMS " << rms_px << " px\nimage_width: " << k.width << "\nimage_height: " << k.height
-    << "\ncamera_name: " << name << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, " << k.cx
-    << ", 0, " << k.fy << ", " << k.cy << ", 0, 0, 1]\n";
+    << "\ncamera_name: " << name << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, "
+    << k.cx << ", 0, " << k.fy << ", " << k.cy << ", 0, 0, 1]\n";
   const bool eq = k.model == Distortion::kEquidistant;
-  o << "distortion_model: " << (eq ? "equidistant" : "plumb_bob") << "\ndistortion_coefficients:\n  rows: 1\n  cols: "
-    << (eq ? 4 : 5) << "\n  data: [";
+  o << "distortion_model: " << (eq ? "equidistant" : "plumb_bob")
+    << "\ndistortion_coefficients:\n  rows: 1\n  cols: " << (eq ? 4 : 5) << "\n  data: [";
   for (int i = 0; i < (eq ? 4 : 5); ++i) o << (i ? ", " : "") << k.d[static_cast<std::size_t>(i)];
   o << "]\nrectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
-    << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, 0, " << k.fy << ", "
-    << k.cy << ", 0, 0, 0, 1, 0]\n";
+    << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, 0, " << k.fy
+    << ", " << k.cy << ", 0, 0, 0, 1, 0]\n";
   return o.str();
 }
 

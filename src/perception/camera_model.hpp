@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// The camera model shared by detection and rendering: intrinsics from a ROS camera_info YAML (equidistant, i.e.
-// Kannala-Brandt as in cv::fisheye, or plumb_bob), rays beyond 90° for 200° lenses, and the camera's pose on
-// the robot (REP-103 base frame: x forward, y left, z up; OpenCV optical frame: x right, y down, z forward).
-// Immutable after construction: thread-safe.
+// The camera model shared by detection and rendering: intrinsics from a ROS camera_info YAML (equidistant,
+// i.e. Kannala-Brandt as in cv::fisheye, or plumb_bob), rays beyond 90° for 200° lenses, and the camera's
+// pose on the robot (REP-103 base frame: x forward, y left, z up; OpenCV optical frame: x right, y down, z
+// forward). Immutable after construction: thread-safe.
 #pragma once
 
 #include <Eigen/Core>

@@ -9,12 +9,14 @@
 namespace followd::perception {
 namespace {
 
-constexpr double kApproxEpsilonPx = 1.0;   // polygon approximation tolerance
-constexpr std::size_t kMaxBlobs = 24;      // the brightest candidates kept; the rest is glare
+constexpr double kApproxEpsilonPx = 1.0;  // polygon approximation tolerance
+constexpr std::size_t kMaxBlobs = 24;     // the brightest candidates kept; the rest is glare
 constexpr std::size_t kMaxTrianglesSolved = 4;
-constexpr double kMinUprightCos = 0.2;     // the puck's up axis at least this much above horizontal
+constexpr double kMinUprightCos = 0.2;  // the puck's up axis at least this much above horizontal
 
-double dist(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+double dist(cv::Point2f a, cv::Point2f b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
 
 }  // namespace
 
@@ -26,7 +28,8 @@ bool is_upright(const CameraModel& camera, const PoseSolution& pose) {
 IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera)
     : config_(config),
       camera_(camera),
-      solver_({config.width_m, config.height_m}, config.newton_tolerance, static_cast<int>(config.newton_max_iterations)) {
+      solver_({config.width_m, config.height_m}, config.newton_tolerance,
+              static_cast<int>(config.newton_max_iterations)) {
   blobs_.reserve(256);
   triangles_.reserve(1024);
   polygon_.reserve(64);
@@ -82,7 +85,8 @@ int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vect
   return detect_in(gray, frame, out);
 }
 
-int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out) {
+int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
+                                std::vector<BeaconDetection>& out) {
   const cv::Mat view = gray(area);
   cv::threshold(view, binary_, static_cast<double>(config_.threshold), 255, cv::THRESH_BINARY);
   cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -111,7 +115,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::
       for (int k = j + 1; k < n; ++k) {
         if (k == a) continue;
         ++stats_.triangles_tested;
-        const cv::Point2f pa = blobs_[static_cast<std::size_t>(a)].centre, pj = blobs_[static_cast<std::size_t>(j)].centre,
+        const cv::Point2f pa = blobs_[static_cast<std::size_t>(a)].centre,
+                          pj = blobs_[static_cast<std::size_t>(j)].centre,
                           pk = blobs_[static_cast<std::size_t>(k)].centre;
         const double sj = dist(pa, pj), sk = dist(pa, pk), base = dist(pj, pk);
         // 1: the two sides from the apex are equal within a tolerance.
@@ -135,7 +140,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::
         const double legs = 0.5 * (sj + sk);
         const double want = std::hypot(config_.width_m / 2, config_.height_m) / config_.width_m;
         const double shape = std::abs(legs / std::max(base, 1e-6) - want);
-        const float ra = blobs_[static_cast<std::size_t>(a)].radius, rj = blobs_[static_cast<std::size_t>(j)].radius,
+        const float ra = blobs_[static_cast<std::size_t>(a)].radius,
+                    rj = blobs_[static_cast<std::size_t>(j)].radius,
                     rk = blobs_[static_cast<std::size_t>(k)].radius;
         const double sizes = (std::max({ra, rj, rk}) - std::min({ra, rj, rk})) / std::max({ra, rj, rk});
         triangles_.push_back({a, left, right, side_difference / legs + 2.0 * shape + sizes});
@@ -143,7 +149,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::
       }
     }
   }
-  std::sort(triangles_.begin(), triangles_.end(), [](const Triangle& x, const Triangle& y) { return x.score < y.score; });
+  std::sort(triangles_.begin(), triangles_.end(),
+            [](const Triangle& x, const Triangle& y) { return x.score < y.score; });
   const double f = camera_.focal_px();
   std::size_t solved = 0, accepted = 0;
   std::array<std::array<int, 3>, kMaxTrianglesSolved> seen{};
@@ -158,7 +165,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::
     }
     ++solved;
     BeaconDetection d;
-    d.points_px = {blobs_[static_cast<std::size_t>(tri.apex)].centre, blobs_[static_cast<std::size_t>(tri.left)].centre,
+    d.points_px = {blobs_[static_cast<std::size_t>(tri.apex)].centre,
+                   blobs_[static_cast<std::size_t>(tri.left)].centre,
                    blobs_[static_cast<std::size_t>(tri.right)].centre};
     std::array<Eigen::Vector3d, 3> rays;
     for (std::size_t i = 0; i < 3; ++i) rays[i] = camera_.unproject({d.points_px[i].x, d.points_px[i].y});
@@ -181,7 +189,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::
     d.quality = std::exp(-tri.score) * std::exp(-d.reprojection_px / config_.max_reprojection_px);
     out.push_back(d);
   }
-  std::sort(out.begin(), out.end(), [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
+  std::sort(out.begin(), out.end(),
+            [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
   return static_cast<int>(out.size());
 }
 

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // The paper's IR-beacon detector: threshold → contours → polygon approximation → minimum enclosing circles →
-// triples of circles that pass its five constraints → Newton pose per candidate triangle. Candidates are scored;
-// the best pass with a quality, each with every pose solution the triangle admits. A region of interest around
-// a predicted beacon is searched first when given. Thread-bound (one per camera thread); buffers are reused.
+// triples of circles that pass its five constraints → Newton pose per candidate triangle. Candidates are
+// scored; the best pass with a quality, each with every pose solution the triangle admits. A region of
+// interest around a predicted beacon is searched first when given. Thread-bound (one per camera thread);
+// buffers are reused.
 #pragma once
 
 #include <array>
@@ -24,8 +25,8 @@ struct BeaconDetection {
   std::array<cv::Point2f, 3> points_px;  // apex, base left, base right
   std::array<PoseSolution, kMaxPoseSolutions> poses;
   int pose_count = 0;
-  double reprojection_px = 0;            // of the best pose
-  double quality = 0;                    // 0..1
+  double reprojection_px = 0;  // of the best pose
+  double quality = 0;          // 0..1
 };
 
 struct IrStats {

@@ -9,9 +9,9 @@
 namespace followd::sim {
 namespace {
 constexpr double kLedRadiusM = 0.003;
-constexpr double kLedPeak = 900.0;       // well above 255: the core blooms to saturation
+constexpr double kLedPeak = 900.0;  // well above 255: the core blooms to saturation
 constexpr double kLampRadiusM = 0.06;
-constexpr double kEmissionCos = 0.25;    // LEDs emit into about ±75°
+constexpr double kEmissionCos = 0.25;  // LEDs emit into about ±75°
 }  // namespace
 
 Eigen::Isometry3d beacon_facing(double x_m, double y_m, double z_m, double yaw_rad) {
@@ -42,8 +42,10 @@ void IrRenderer::blob(cv::Mat& img, const Eigen::Vector3d& p_base, double radius
   // Apparent size: the source's own size plus optical blur, never below the lens's spot.
   const double sigma = std::max(min_sigma_px, camera_.focal_px() * radius_m / range);
   const int reach = static_cast<int>(std::ceil(4 * sigma + 2));
-  const int x0 = std::max(0, static_cast<int>(c.x()) - reach), x1 = std::min(img.cols - 1, static_cast<int>(c.x()) + reach);
-  const int y0 = std::max(0, static_cast<int>(c.y()) - reach), y1 = std::min(img.rows - 1, static_cast<int>(c.y()) + reach);
+  const int x0 = std::max(0, static_cast<int>(c.x()) - reach),
+            x1 = std::min(img.cols - 1, static_cast<int>(c.x()) + reach);
+  const int y0 = std::max(0, static_cast<int>(c.y()) - reach),
+            y1 = std::min(img.rows - 1, static_cast<int>(c.y()) + reach);
   for (int y = y0; y <= y1; ++y) {
     float* row = img.ptr<float>(y);
     for (int x = x0; x <= x1; ++x) {

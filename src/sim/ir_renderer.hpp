@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Renders what an IR-filtered fisheye camera sees, through the same camera model the detector uses: a dark
-// scene with sensor noise, the beacon's three LEDs as blurred, blooming blobs (dimmer when the puck turns away),
-// their reflections in the floor, lamps and a second IR source. Reentrant.
+// scene with sensor noise, the beacon's three LEDs as blurred, blooming blobs (dimmer when the puck turns
+// away), their reflections in the floor, lamps and a second IR source. Reentrant.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -15,7 +15,8 @@
 namespace followd::sim {
 
 struct IrScene {
-  Eigen::Isometry3d beacon_in_base = Eigen::Isometry3d::Identity();  // beacon frame (x right, y up, z out) in base
+  Eigen::Isometry3d beacon_in_base =
+      Eigen::Isometry3d::Identity();  // beacon frame (x right, y up, z out) in base
   bool beacon_visible = true;
   bool floor_reflections = false;
   double floor_reflectance = 0.35;
@@ -23,23 +24,25 @@ struct IrScene {
   std::vector<Eigen::Vector3d> point_sources;  // LED-like distractors (base frame)
   double noise_sigma = 3.0;
   double background = 8.0;
-  int occluded_led = -1;                       // 0..2: that LED is hidden (partial occlusion)
+  int occluded_led = -1;  // 0..2: that LED is hidden (partial occlusion)
 };
 
-/// A beacon worn upright on a person's chest at (x, y, height) in the base frame, facing the robot's direction
-/// of view rotated by `yaw_rad` (0 = facing the robot when it stands in front of it).
+/// A beacon worn upright on a person's chest at (x, y, height) in the base frame, facing the robot's
+/// direction of view rotated by `yaw_rad` (0 = facing the robot when it stands in front of it).
 Eigen::Isometry3d beacon_facing(double x_m, double y_m, double z_m, double yaw_rad);
 
 class IrRenderer {
  public:
-  IrRenderer(const perception::CameraModel& camera, const perception::BeaconGeometry& geometry, std::uint32_t seed = 1);
+  IrRenderer(const perception::CameraModel& camera, const perception::BeaconGeometry& geometry,
+             std::uint32_t seed = 1);
   /// Draws the scene into `out` (8-bit grey, the camera's size).
   void render(const IrScene& scene, cv::Mat& out);
   /// The LEDs' true pixels (apex, left, right) for the last beacon rendered; false if not all visible.
   bool led_pixels(const IrScene& scene, std::array<Eigen::Vector2d, 3>& px) const;
 
  private:
-  void blob(cv::Mat& img, const Eigen::Vector3d& p_base, double radius_m, double intensity, double min_sigma_px) const;
+  void blob(cv::Mat& img, const Eigen::Vector3d& p_base, double radius_m, double intensity,
+            double min_sigma_px) const;
   const perception::CameraModel& camera_;
   perception::BeaconGeometry geometry_;
   std::mt19937 rng_;

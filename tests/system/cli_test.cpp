@@ -7,10 +7,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <sstream>
 
+#include "perception/camera_model.hpp"
 #include "run_process.hpp"
+#include "sim/ir_renderer.hpp"
 
 namespace followd::test {
 namespace {
@@ -134,6 +137,31 @@ TEST(Cli, CalibrateImuSavesAProfileInTheStateDirectory) {
   fs::remove_all(dir);
   EXPECT_EQ(run_followd({"calibrate"}).exit_code, 64);
   EXPECT_EQ(run_followd({"calibrate", "imu", "--set", "imu.device=disabled"}).exit_code, 78);
+}
+
+TEST(Cli, DetectPrintsOneJsonObjectPerImage) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-detect-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Config config;
+  const perception::CameraModel camera(perception::simulated_fisheye(), CameraConfig{});
+  sim::IrRenderer renderer(camera, {config.beacon.width_m, config.beacon.height_m});
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(2.0, 0.0, 0.0, 0.0);  // 2 m straight ahead of the lens
+  cv::Mat frame;
+  renderer.render(scene, frame);
+  const std::string image = (dir / "beacon.png").string();
+  ASSERT_TRUE(cv::imwrite(image, frame));
+  const ProcessResult r = run_followd({"detect", "--detector", "ir", image, (dir / "missing.png").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(r.out, m, std::regex(R"json("range_m": ([0-9.]+), "bearing_rad": ([-0-9.e]+))json")))
+      << r.out;
+  EXPECT_NEAR(std::stod(m[1]), 2.0, 0.15);
+  EXPECT_NEAR(std::stod(m[2]), 0.0, 0.02);
+  EXPECT_NE(r.out.find("missing.png\", \"error\": \"cannot read the image\""), std::string::npos) << r.out;
+  EXPECT_EQ(run_followd({"detect", "--detector", "laser", image}).exit_code, 64);
+  fs::remove_all(dir);
 }
 
 }  // namespace

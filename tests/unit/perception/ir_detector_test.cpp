@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// The IR-beacon pipeline on rendered fisheye frames with known ground truth: range 0.5–6 m, bearings across the
-// field of view, noise and distractors, the mirror ambiguity and edge-on poses.
+// The IR-beacon pipeline on rendered fisheye frames with known ground truth: range 0.5–6 m, bearings across
+// the field of view, noise and distractors, the mirror ambiguity and edge-on poses.
+#include "perception/ir_detector.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <random>
 
 #include "perception/camera_model.hpp"
-#include "perception/ir_detector.hpp"
 #include "sim/ir_renderer.hpp"
 
 namespace followd::perception {
@@ -54,12 +55,14 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
     for (double bearing_deg : {-75.0, -45.0, 0.0, 30.0, 60.0, 75.0}) {
       const double b = bearing_deg * std::numbers::pi / 180;
       sim::IrScene scene;
-      // Chest height; at half a metre a chest-high puck would sit 60° above the lens, so it is held lower there.
+      // Chest height; at half a metre a chest-high puck would sit 60° above the lens, so it is held lower
+      // there.
       const double height = range < 0.8 ? 0.5 : kChestM;
       scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), height, 0.0);
       Eigen::Vector3d est;
       const bool found = rig.run(scene, est);
-      // At 6 m the 20 cm triangle spans 6 px and its LEDs start to blur into each other: most, not all, are found.
+      // At 6 m the 20 cm triangle spans 6 px and its LEDs start to blur into each other: most, not all, are
+      // found.
       if (range < 5.5) {
         ASSERT_TRUE(found) << "range " << range << " bearing " << bearing_deg;
       } else {
@@ -68,8 +71,10 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
         if (!found) continue;
       }
       const Eigen::Vector3d truth = scene.beacon_in_base.translation();
-      const double bearing_err = std::abs(std::remainder(std::atan2(est.y(), est.x()) - std::atan2(truth.y(), truth.x()), 2 * M_PI));
-      const double range_err = std::abs(est.head<2>().norm() - truth.head<2>().norm()) / truth.head<2>().norm();
+      const double bearing_err =
+          std::abs(std::remainder(std::atan2(est.y(), est.x()) - std::atan2(truth.y(), truth.x()), 2 * M_PI));
+      const double range_err =
+          std::abs(est.head<2>().norm() - truth.head<2>().norm()) / truth.head<2>().norm();
       worst_bearing = std::max(worst_bearing, bearing_err);
       worst_range_rel = std::max(worst_range_rel, range_err);
       EXPECT_LT(bearing_err, 0.03) << range << " m, " << bearing_deg << "°";
@@ -78,8 +83,10 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
       ++tested;
     }
   }
-  std::printf("[ ir sweep   ] %d poses 0.5-6 m, ±75°: worst bearing error %.4f rad, worst range error %.1f %%, "
-              "found %d of %d at 6 m\n", tested, worst_bearing, 100 * worst_range_rel, far_found, far_tried);
+  std::printf(
+      "[ ir sweep   ] %d poses 0.5-6 m, ±75°: worst bearing error %.4f rad, worst range error %.1f %%, "
+      "found %d of %d at 6 m\n",
+      tested, worst_bearing, 100 * worst_range_rel, far_found, far_tried);
 }
 
 TEST(IrDetector, FloorReflectionsLampsAndASecondSourceDoNotWin) {
@@ -125,13 +132,18 @@ TEST(IrDetector, TurnedPucksAndTheMirrorSolution) {
     Eigen::Vector3d est;
     ASSERT_TRUE(rig.run(scene, est)) << yaw;
     const BeaconDetection& d = rig.found[0];
-    const Eigen::Matrix3d truth = rig.camera.base_from_camera().linear().transpose() * scene.beacon_in_base.linear();
+    const Eigen::Matrix3d truth =
+        rig.camera.base_from_camera().linear().transpose() * scene.beacon_in_base.linear();
     double best_angle = 10;
     for (int i = 0; i < d.pose_count; ++i) {
-      best_angle = std::min(best_angle, Eigen::AngleAxisd(truth.transpose() * d.poses[static_cast<std::size_t>(i)].rotation).angle());
+      best_angle = std::min(
+          best_angle,
+          Eigen::AngleAxisd(truth.transpose() * d.poses[static_cast<std::size_t>(i)].rotation).angle());
     }
-    std::printf("[ turned     ] yaw %+.1f rad: %d solutions, nearest to the truth %.3f rad off, first is %.3f rad off\n", yaw,
-                d.pose_count, best_angle, Eigen::AngleAxisd(truth.transpose() * d.poses[0].rotation).angle());
+    std::printf(
+        "[ turned     ] yaw %+.1f rad: %d solutions, nearest to the truth %.3f rad off, first is %.3f rad "
+        "off\n",
+        yaw, d.pose_count, best_angle, Eigen::AngleAxisd(truth.transpose() * d.poses[0].rotation).angle());
     EXPECT_GE(d.pose_count, 1);
     EXPECT_LT(best_angle, 0.1) << "the true pose is among the candidates";
     EXPECT_NEAR(est.head<2>().norm(), std::hypot(1.5, 0.2), 0.1);
@@ -165,14 +177,16 @@ TEST(IrDetector, SearchesTheRegionOfInterestFirst) {
 TEST(PoseSolver, WarmStartConvergesInFewIterations) {
   const BeaconGeometry g{0.2, 0.14};
   const NewtonPoseSolver solver(g, 1e-10, 30);
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix() *
-                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix() *
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Vector3d t(0.3, -0.2, 2.0);
   std::array<Eigen::Vector3d, 3> rays;
   const auto leds = g.leds();
   for (std::size_t i = 0; i < 3; ++i) rays[i] = (r * leds[i] + t).normalized();
-  const PoseSolution warm = solver.solve(rays, Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix() * r,
-                                         t + Eigen::Vector3d(0.02, 0, 0.05));
+  const PoseSolution warm =
+      solver.solve(rays, Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix() * r,
+                   t + Eigen::Vector3d(0.02, 0, 0.05));
   EXPECT_TRUE(warm.converged);
   EXPECT_LE(warm.iterations, 6);
   EXPECT_LT((warm.translation - t).norm(), 1e-6);
@@ -180,7 +194,8 @@ TEST(PoseSolver, WarmStartConvergesInFewIterations) {
   const int n = solver.solve_cold(rays, cold);
   ASSERT_GE(n, 1);
   double nearest = 1e9;
-  for (int i = 0; i < n; ++i) nearest = std::min(nearest, (cold[static_cast<std::size_t>(i)].translation - t).norm());
+  for (int i = 0; i < n; ++i)
+    nearest = std::min(nearest, (cold[static_cast<std::size_t>(i)].translation - t).norm());
   EXPECT_LT(nearest, 1e-6) << "the cold starts find the true pose among the solutions";
 }
 

@@ -103,7 +103,9 @@ TEST_P(NotifyTest, SendsOneDatagramToPathAndAbstractSockets) {
                    static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + name.size())),
             0);
   Notifier n;
-  n.set_socket(abstract ? "@" + name.substr(1) : name);
+  std::string socket = name;
+  if (abstract) socket[0] = '@';  // the same name in the abstract namespace
+  n.set_socket(socket);
   ASSERT_TRUE(n.enabled());
   ASSERT_TRUE(n.notify("READY=1\nSTATUS=ok"));
   pollfd p{fd, POLLIN, 0};

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: Apache-2.0
+// ArUco markers through the fisheye camera model.
+#include "perception/aruco_detector.hpp"
+
+#include <Eigen/Geometry>
+#include <map>
+#include <opencv2/calib3d.hpp>
+
+namespace followd::perception {
+
+Result<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_by_name(const std::string& name) {
+  using D = cv::aruco::PREDEFINED_DICTIONARY_NAME;
+  static const std::map<std::string, D> kNames = {
+      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},       {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},     {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},       {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},     {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},       {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},     {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},       {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},     {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
+  const auto it = kNames.find(name);
+  if (it == kNames.end()) return make_error(Errc::kConfig, "unknown ArUco dictionary '" + name + "'");
+  return it->second;
+}
+
+ArucoDetector::ArucoDetector(const ArucoConfig& config, const CameraModel& camera, bool any_id)
+    : config_(config), camera_(camera), any_id_(any_id) {
+  auto dict = dictionary_by_name(config.dictionary);
+  dictionary_ = cv::aruco::getPredefinedDictionary(dict ? *dict : cv::aruco::DICT_4X4_50);
+  params_ = cv::aruco::DetectorParameters::create();
+  params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  if (config.aruco3) {
+    // ArUco3 loses small markers at 640x480 with its default canonical size; keep it small.
+    params_->useAruco3Detection = true;
+    params_->minSideLengthCanonicalImg = 16;
+  }
+}
+
+int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out) {
+  out.clear();
+  used_roi_ = false;
+  if (gray.empty() || gray.type() != CV_8UC1) return 0;
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  const cv::Rect area = roi & frame;
+  if (area.area() > 0) {
+    used_roi_ = true;
+    if (detect_in(gray, area, out) > 0) return static_cast<int>(out.size());
+  }
+  used_roi_ = false;
+  return detect_in(gray, frame, out);
+}
+
+int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out) {
+  cv::aruco::detectMarkers(gray(area), dictionary_, corners_, ids_, params_, rejected_);
+  const double half = config_.marker_length_m / 2;
+  const std::vector<cv::Point3f> object = {{static_cast<float>(-half), static_cast<float>(half), 0},
+                                           {static_cast<float>(half), static_cast<float>(half), 0},
+                                           {static_cast<float>(half), static_cast<float>(-half), 0},
+                                           {static_cast<float>(-half), static_cast<float>(-half), 0}};
+  for (std::size_t m = 0; m < ids_.size(); ++m) {
+    if (!any_id_ && ids_[m] != config_.marker_id) continue;  // another marker is never the person
+    MarkerDetection d;
+    d.id = ids_[m];
+    std::vector<cv::Point2f> normalised(4);
+    bool ok = true;
+    for (std::size_t c = 0; c < 4; ++c) {
+      d.corners_px[c] = corners_[m][c] + cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
+      const Eigen::Vector3d ray = camera_.unproject({d.corners_px[c].x, d.corners_px[c].y});
+      if (ray.z() <= 0.05) ok = false;  // a corner beyond 87°: no pinhole pose for it
+      normalised[c] = {static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z())};
+    }
+    if (!ok) continue;
+    cv::Mat rvec, tvec;
+    if (!cv::solvePnP(object, normalised, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false,
+                      cv::SOLVEPNP_IPPE_SQUARE)) {
+      continue;
+    }
+    cv::Mat r;
+    cv::Rodrigues(rvec, r);
+    for (int i = 0; i < 3; ++i) {
+      d.t_cam(i) = tvec.at<double>(i);
+      for (int k = 0; k < 3; ++k) d.rotation(i, k) = r.at<double>(i, k);
+    }
+    double sq = 0;
+    for (std::size_t c = 0; c < 4; ++c) {
+      const Eigen::Vector3d p = d.rotation * Eigen::Vector3d(object[c].x, object[c].y, 0) + d.t_cam;
+      Eigen::Vector2d px;
+      if (camera_.project(p, px)) sq += (px - Eigen::Vector2d(d.corners_px[c].x, d.corners_px[c].y)).squaredNorm();
+    }
+    d.reprojection_px = std::sqrt(sq / 4);
+    out.push_back(d);
+  }
+  return static_cast<int>(out.size());
+}
+
+}  // namespace followd::perception

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: Apache-2.0
+// The ArUco detector: OpenCV's contrib cv::aruco with the configured dictionary; the pose of each marker from its
+// corners undistorted through the camera model (IPPE for squares), so the fisheye's edges do not bend it.
+// Follows only the configured id unless asked for every marker. Thread-bound (one per camera thread).
+#pragma once
+
+#include <array>
+#include <opencv2/aruco.hpp>
+#include <vector>
+
+#include "core/config.hpp"
+#include "perception/camera_model.hpp"
+
+namespace followd::perception {
+
+struct MarkerDetection {
+  int id = -1;
+  std::array<cv::Point2f, 4> corners_px;  // OpenCV's order: top-left, top-right, bottom-right, bottom-left
+  Eigen::Vector3d t_cam = Eigen::Vector3d::Zero();  // marker centre in the optical frame
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  double reprojection_px = 0;
+};
+
+/// Parses "DICT_6X6_250" and the like.
+[[nodiscard]] Result<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_by_name(const std::string& name);
+
+class ArucoDetector {
+ public:
+  /// `any_id`: report every marker, not only config.marker_id.
+  ArucoDetector(const ArucoConfig& config, const CameraModel& camera, bool any_id = false);
+  /// Detects in an 8-bit grey frame; `roi` (if not empty) is searched first.
+  int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out);
+  bool used_roi() const { return used_roi_; }
+
+ private:
+  int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out);
+  ArucoConfig config_;
+  const CameraModel& camera_;
+  bool any_id_;
+  cv::Ptr<cv::aruco::Dictionary> dictionary_;
+  cv::Ptr<cv::aruco::DetectorParameters> params_;
+  std::vector<std::vector<cv::Point2f>> corners_, rejected_;
+  std::vector<int> ids_;
+  bool used_roi_ = false;
+};
+
+}  // namespace followd::perception

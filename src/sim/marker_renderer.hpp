@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// Renders a grey scene with an ArUco marker (OpenCV's own drawing of it, with a white border) warped into place
+// through the camera model, by tracing every pixel's ray to the marker's plane. Reentrant.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "perception/camera_model.hpp"
+
+namespace followd::sim {
+
+struct MarkerScene {
+  int dictionary = 0;          // cv::aruco::PREDEFINED_DICTIONARY_NAME
+  int id = 0;
+  double length_m = 0.15;      // the black square's side
+  Eigen::Isometry3d marker_in_base = Eigen::Isometry3d::Identity();  // x right, y up, z out of the marker
+  double noise_sigma = 2.0;
+};
+
+void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out);
+
+}  // namespace followd::sim

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: Apache-2.0
+// ArUco through the fisheye: rendered markers at known poses, only the configured id followed, ROI first.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "perception/aruco_detector.hpp"
+#include "sim/ir_renderer.hpp"
+#include "sim/marker_renderer.hpp"
+
+namespace followd::perception {
+namespace {
+
+TEST(Aruco, FindsTheMarkerAcrossRangeAndBearing) {
+  Config config;
+  const CameraModel camera(simulated_fisheye(), config.front_camera);
+  ArucoDetector detector(config.aruco, camera);
+  cv::Mat frame;
+  std::vector<MarkerDetection> found;
+  double worst_bearing = 0, worst_range = 0;
+  for (double range : {0.8, 1.4, 2.0}) {
+    for (double bearing_deg : {-60.0, 0.0, 45.0}) {
+      const double b = bearing_deg * std::numbers::pi / 180;
+      sim::MarkerScene scene;
+      scene.id = static_cast<int>(config.aruco.marker_id);
+      scene.length_m = config.aruco.marker_length_m;
+      scene.marker_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), 0.6, 0.0);
+      sim::render_marker(camera, scene, frame);
+      ASSERT_EQ(detector.detect(frame, {}, found), 1) << range << " m, " << bearing_deg << "°";
+      const Eigen::Vector3d est = camera.base_from_camera() * found[0].t_cam;
+      const Eigen::Vector3d truth = scene.marker_in_base.translation();
+      const double eb = std::abs(std::remainder(std::atan2(est.y(), est.x()) - b, 2 * M_PI));
+      const double er = std::abs(est.head<2>().norm() - truth.head<2>().norm()) / truth.head<2>().norm();
+      worst_bearing = std::max(worst_bearing, eb);
+      worst_range = std::max(worst_range, er);
+      EXPECT_LT(eb, 0.03);
+      // The marker spans 40 px at 1 m on this lens: range comes from a few pixels, its bound grows with range.
+      EXPECT_LT(er, 0.04 + 0.04 * range) << range << " m, " << bearing_deg << "° est " << est.transpose() << " truth " << truth.transpose();
+    }
+  }
+  std::printf("[ aruco sweep ] 0.8-2.0 m, -60..45°: worst bearing error %.4f rad, worst range error %.1f %%\n",
+              worst_bearing, 100 * worst_range);
+}
+
+TEST(Aruco, AnotherMarkerIsNeverTheTarget) {
+  Config config;
+  const CameraModel camera(simulated_fisheye(), config.front_camera);
+  ArucoDetector target_only(config.aruco, camera);
+  ArucoDetector any(config.aruco, camera, true);
+  sim::MarkerScene scene;
+  scene.id = static_cast<int>(config.aruco.marker_id) + 1;
+  scene.marker_in_base = sim::beacon_facing(1.5, 0.0, 0.6, 0.0);
+  cv::Mat frame;
+  sim::render_marker(camera, scene, frame);
+  std::vector<MarkerDetection> found;
+  EXPECT_EQ(target_only.detect(frame, {}, found), 0);
+  ASSERT_EQ(any.detect(frame, {}, found), 1);
+  EXPECT_EQ(found[0].id, scene.id);
+}
+
+TEST(Aruco, DictionaryNames) {
+  EXPECT_TRUE(dictionary_by_name("DICT_6X6_250"));
+  EXPECT_FALSE(dictionary_by_name("DICT_9X9_1"));
+}
+
+}  // namespace
+}  // namespace followd::perception
