@@ -52,6 +52,10 @@ imu:
   mode: "imu"
   # axis remap placement preset (one of: P0 P1 P2 P3 P4 P5 P6 P7)
   placement: "P1"
+  # raw AXIS_MAP_CONFIG for a mounting no preset covers; -1 = the placement's [-1, 63]
+  axis_map_config: -1
+  # raw AXIS_MAP_SIGN; -1 = the placement's [-1, 7]
+  axis_map_sign: -1
   # read rate [1, 200] Hz
   rate_hz: 100.0
   # failed reads in a row before re-initialising [1, 1000]
@@ -273,9 +277,9 @@ follower:
   # share of the person's own speed added to the range PID [0, 1.5]; reloaded by SIGHUP
   velocity_feedforward: 1.0
   # no observation for this long: coast on the prediction, no speeding up [0.02, 5] s; reloaded by SIGHUP
-  target_timeout_s: 0.15
+  target_timeout_s: 0.12
   # no observation for this long: the person is lost, slow to a stop and search [0.02, 5] s; reloaded by SIGHUP
-  coast_s: 0.45
+  coast_s: 0.12
 
 safety:
   # lidar obstacle closer than this: no forward motion [0.05, 5] m; reloaded by SIGHUP

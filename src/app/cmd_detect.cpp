@@ -74,7 +74,8 @@ int cmd_detect(const Args& args) {
     std::fprintf(stderr, "followd detect: no images given\n");
     return kExitUsage;
   }
-  const ConfigLoader loader = common.config_given ? load_from_args(common) : load_config("", common.overrides, true);
+  const ConfigLoader loader =
+      common.config_given ? load_from_args(common) : load_config("", common.overrides, true);
   if (!report_config_errors(loader)) return kExitConfig;
   const Config& config = loader.config();
   perception::Intrinsics k = perception::simulated_fisheye();
@@ -93,7 +94,8 @@ int cmd_detect(const Args& args) {
   std::vector<perception::BeaconDetection> beacons;
   std::vector<perception::MarkerDetection> markers;
   int failures = 0;
-  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);  // unreadable images get a JSON line instead
+  cv::utils::logging::setLogLevel(
+      cv::utils::logging::LOG_LEVEL_ERROR);  // unreadable images get a JSON line instead
   for (const std::string& path : images) {
     cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
     if (gray.empty()) {
@@ -115,7 +117,8 @@ int cmd_detect(const Args& args) {
     } else {
       aruco.detect(gray, {}, markers);
     }
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     o << "{\"image\": \"" << json_escape(path) << "\", \"time_ms\": " << ms << ", \"detections\": [";
     bool first = true;
     auto emit = [&](const Eigen::Vector3d& t, double reproj, const auto& points, int id) {
@@ -123,7 +126,8 @@ int cmd_detect(const Args& args) {
       vec3(o, t);
       o << ", \"range_m\": " << t.norm() << ", \"bearing_rad\": " << std::atan2(-t.x(), t.z())
         << ", \"reprojection_px\": " << reproj << ", \"points_px\": [";
-      for (std::size_t i = 0; i < points.size(); ++i) o << (i ? ", " : "") << "[" << points[i].x << ", " << points[i].y << "]";
+      for (std::size_t i = 0; i < points.size(); ++i)
+        o << (i ? ", " : "") << "[" << points[i].x << ", " << points[i].y << "]";
       o << "]";
       if (id >= 0) o << ", \"marker_id\": " << id;
       o << "}";

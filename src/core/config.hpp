@@ -54,6 +54,8 @@ struct ImuConfig {
   std::int64_t address = 0x28;
   std::string mode = "imu";
   std::string placement = "P1";
+  std::int64_t axis_map_config = -1;  // raw AXIS_MAP_CONFIG / AXIS_MAP_SIGN; -1 = from the placement
+  std::int64_t axis_map_sign = -1;
   double rate_hz = 100.0;
   std::int64_t max_failures = 5;
 };
@@ -129,8 +131,8 @@ struct FollowerConfig {
   double search_max_angle_rad = 3.5;
   double search_yaw_rate_radps = 0.8;
   double velocity_feedforward = 1.0;
-  double target_timeout_s = 0.15;
-  double coast_s = 0.45;
+  double target_timeout_s = 0.12;
+  double coast_s = 0.12;
 };
 
 struct SafetyConfig {

@@ -207,6 +207,13 @@ std::vector<KeySpec> build_schema() {
       "imu.placement", {"P0", "P1", "P2", "P3", "P4", "P5", "P6", "P7"}, "axis remap placement preset",
       [](Config & c) -> auto& { return c.imu.placement; });
   b.add(
+      "imu.axis_map_config", "", -1, 0x3F,
+      "raw AXIS_MAP_CONFIG for a mounting no preset covers; -1 = the placement's",
+      [](Config & c) -> auto& { return c.imu.axis_map_config; });
+  b.add(
+      "imu.axis_map_sign", "", -1, 0x07, "raw AXIS_MAP_SIGN; -1 = the placement's",
+      [](Config & c) -> auto& { return c.imu.axis_map_sign; });
+  b.add(
       "imu.rate_hz", "Hz", 1, 200, "read rate", [](Config & c) -> auto& { return c.imu.rate_hz; });
   b.add(
       "imu.max_failures", "", 1, 1000, "failed reads in a row before re-initialising",

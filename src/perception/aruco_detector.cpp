@@ -10,16 +10,23 @@ namespace followd::perception {
 
 Result<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_by_name(const std::string& name) {
   using D = cv::aruco::PREDEFINED_DICTIONARY_NAME;
-  static const std::map<std::string, D> kNames = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},       {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},     {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},       {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},     {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},       {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},     {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},       {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},     {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
+  static const std::map<std::string, D> kNames = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+                                                  {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+                                                  {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+                                                  {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+                                                  {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+                                                  {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+                                                  {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+                                                  {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+                                                  {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+                                                  {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+                                                  {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+                                                  {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+                                                  {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
+                                                  {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+                                                  {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
+                                                  {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+                                                  {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
   const auto it = kNames.find(name);
   if (it == kNames.end()) return make_error(Errc::kConfig, "unknown ArUco dictionary '" + name + "'");
   return it->second;
@@ -87,7 +94,8 @@ int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::vec
     for (std::size_t c = 0; c < 4; ++c) {
       const Eigen::Vector3d p = d.rotation * Eigen::Vector3d(object[c].x, object[c].y, 0) + d.t_cam;
       Eigen::Vector2d px;
-      if (camera_.project(p, px)) sq += (px - Eigen::Vector2d(d.corners_px[c].x, d.corners_px[c].y)).squaredNorm();
+      if (camera_.project(p, px))
+        sq += (px - Eigen::Vector2d(d.corners_px[c].x, d.corners_px[c].y)).squaredNorm();
     }
     d.reprojection_px = std::sqrt(sq / 4);
     out.push_back(d);

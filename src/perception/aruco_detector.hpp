@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The ArUco detector: OpenCV's contrib cv::aruco with the configured dictionary; the pose of each marker from its
-// corners undistorted through the camera model (IPPE for squares), so the fisheye's edges do not bend it.
+// The ArUco detector: OpenCV's contrib cv::aruco with the configured dictionary; the pose of each marker from
+// its corners undistorted through the camera model (IPPE for squares), so the fisheye's edges do not bend it.
 // Follows only the configured id unless asked for every marker. Thread-bound (one per camera thread).
 #pragma once
 

@@ -34,8 +34,10 @@ void render_marker(const perception::CameraModel& camera, const MarkerScene& sce
           if (std::abs(local.x()) <= half + border && std::abs(local.y()) <= half + border) {
             v = 235.0;  // the white sheet
             if (std::abs(local.x()) < half && std::abs(local.y()) < half) {
-              const int mx = std::clamp(static_cast<int>((local.x() + half) / scene.length_m * kMarkerPx), 0, kMarkerPx - 1);
-              const int my = std::clamp(static_cast<int>((half - local.y()) / scene.length_m * kMarkerPx), 0, kMarkerPx - 1);
+              const int mx = std::clamp(static_cast<int>((local.x() + half) / scene.length_m * kMarkerPx), 0,
+                                        kMarkerPx - 1);
+              const int my = std::clamp(static_cast<int>((half - local.y()) / scene.length_m * kMarkerPx), 0,
+                                        kMarkerPx - 1);
               v = marker.at<std::uint8_t>(my, mx) > 127 ? 235.0 : 20.0;
             }
           }

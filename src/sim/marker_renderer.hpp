@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Renders a grey scene with an ArUco marker (OpenCV's own drawing of it, with a white border) warped into place
-// through the camera model, by tracing every pixel's ray to the marker's plane. Reentrant.
+// Renders a grey scene with an ArUco marker (OpenCV's own drawing of it, with a white border) warped into
+// place through the camera model, by tracing every pixel's ray to the marker's plane. Reentrant.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -11,9 +11,9 @@
 namespace followd::sim {
 
 struct MarkerScene {
-  int dictionary = 0;          // cv::aruco::PREDEFINED_DICTIONARY_NAME
+  int dictionary = 0;  // cv::aruco::PREDEFINED_DICTIONARY_NAME
   int id = 0;
-  double length_m = 0.15;      // the black square's side
+  double length_m = 0.15;                                            // the black square's side
   Eigen::Isometry3d marker_in_base = Eigen::Isometry3d::Identity();  // x right, y up, z out of the marker
   double noise_sigma = 2.0;
 };

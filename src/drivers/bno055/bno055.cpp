@@ -187,10 +187,13 @@ TimeNs Bno055::configure(TimeNs now) {
       st = write(kUnitSel, kUnitSelValue);
       break;
     case 5:
-      st = write(kAxisMapConfig, placement[0]);
+      st = write(kAxisMapConfig, config_.axis_map_config >= 0
+                                     ? static_cast<std::uint8_t>(config_.axis_map_config)
+                                     : placement[0]);
       break;
     case 6:
-      st = write(kAxisMapSign, placement[1]);
+      st = write(kAxisMapSign, config_.axis_map_sign >= 0 ? static_cast<std::uint8_t>(config_.axis_map_sign)
+                                                          : placement[1]);
       break;
     case 7: {
       restore_.reset();

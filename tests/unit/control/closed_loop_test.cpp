@@ -259,10 +259,9 @@ TEST(ClosedLoop, StandsStillWhenThePersonVanishes) {
   ASSERT_GE(m.stop_after_vanish_s, 0) << "never stopped";
   std::printf("stopped %.2f s after the person vanished, %.2f s after the detection went stale\n",
               m.stop_after_vanish_s, m.stop_after_stale_s);
-  // A gap up to follower.coast_s is bridged on the prediction (a dropped frame, a person behind a pillar);
-  // once the detection is stale (safety.detection_timeout_s) the robot is still within 0.5 s.
-  EXPECT_LE(m.stop_after_stale_s, 0.5);
-  EXPECT_LE(m.stop_after_vanish_s, 1.0);
+  // By default no gap is bridged on the prediction (follower.coast_s = follower.target_timeout_s): the robot
+  // stops on its own, about when the safety supervisor's detection timeout would make it.
+  EXPECT_LE(m.stop_after_vanish_s, 0.5);
   EXPECT_FALSE(m.exceeded_limit);
 }
 

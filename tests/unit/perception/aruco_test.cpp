@@ -36,12 +36,15 @@ TEST(Aruco, FindsTheMarkerAcrossRangeAndBearing) {
       worst_bearing = std::max(worst_bearing, eb);
       worst_range = std::max(worst_range, er);
       EXPECT_LT(eb, 0.03);
-      // The marker spans 40 px at 1 m on this lens: range comes from a few pixels, its bound grows with range.
-      EXPECT_LT(er, 0.04 + 0.04 * range) << range << " m, " << bearing_deg << "° est " << est.transpose() << " truth " << truth.transpose();
+      // The marker spans 40 px at 1 m on this lens: range comes from a few pixels, its bound grows with
+      // range.
+      EXPECT_LT(er, 0.04 + 0.04 * range)
+          << range << " m, " << bearing_deg << "° est " << est.transpose() << " truth " << truth.transpose();
     }
   }
-  std::printf("[ aruco sweep ] 0.8-2.0 m, -60..45°: worst bearing error %.4f rad, worst range error %.1f %%\n",
-              worst_bearing, 100 * worst_range);
+  std::printf(
+      "[ aruco sweep ] 0.8-2.0 m, -60..45°: worst bearing error %.4f rad, worst range error %.1f %%\n",
+      worst_bearing, 100 * worst_range);
 }
 
 TEST(Aruco, AnotherMarkerIsNeverTheTarget) {
