@@ -32,6 +32,7 @@ followd_layer(drivers
 
 followd_layer(perception
   SOURCES perception/camera_model.cpp perception/beacon_pose.cpp perception/ir_detector.cpp perception/aruco_detector.cpp
+          perception/fisheye_mapping.cpp perception/observation_builder.cpp
   DEPS followd_core ${OpenCV_LIBS})
 target_include_directories(followd_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

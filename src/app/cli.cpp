@@ -60,9 +60,16 @@ const Command kCommands[] = {
      "  simulated lens is used; without --marker-id every marker is reported.\n"},
     {"calibrate", cmd_calibrate, "calibrate a sensor and save its profile",
      "followd calibrate imu [--config FILE] [--state-dir DIR] [--timeout S]\n"
+     "followd calibrate fisheye [--board 9x6] [--square-m 0.025] [--output camera_info.yaml] IMAGE...\n"
+     "followd calibrate fit-mapping SAMPLES.csv\n"
      "  Shows the BNO055's calibration status per sensor until it is fully calibrated, then saves the\n"
      "  calibration profile to DIR/bno055-calibration.bin (default DIR: state_dir, /var/lib/followd);\n"
-     "  the daemon restores it at every start.\n"},
+     "  the daemon restores it at every start.\n"
+     "  fisheye: calibrates the intrinsics from checkerboard images with cv::fisheye (a line per image) and\n"
+     "  writes a ROS camera_info YAML with the reprojection RMS.\n"
+     "  fit-mapping: fits the paper's quadratic fisheye-to-Euclidean map from rows of measured_bearing_rad,\n"
+     "  measured_range_m, true_bearing_rad, true_range_m; prints the coefficients and residual RMS and "
+     "max.\n"},
     {"kobuki-sim", cmd_kobuki_sim, "run the Kobuki simulator on a pseudo-terminal",
      "followd kobuki-sim --link PATH [--rate-hz HZ]\n"
      "  Creates a pseudo-terminal that speaks the Kobuki protocol, links PATH to it, prints PATH and runs\n"

@@ -6,11 +6,18 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
 #include "app/signals.hpp"
+#include "core/atomic_file.hpp"
 #include "drivers/bno055/bno055.hpp"
+#include "perception/camera_model.hpp"
+#include "perception/fisheye_mapping.hpp"
 #include "sim/i2c_sim.hpp"
 
 namespace followd::app {
@@ -108,14 +115,144 @@ int calibrate_imu(const Args& args) {
   return kExitFailure;
 }
 
+int fit_mapping(const Args& args) {
+  if (args.rest.size() != 2) {
+    std::fprintf(stderr, "followd calibrate fit-mapping: expected one SAMPLES.csv\n");
+    return kExitUsage;
+  }
+  auto samples = perception::read_mapping_samples(args.rest[1]);
+  if (!samples) {
+    std::fprintf(stderr, "followd calibrate fit-mapping: %s\n", samples.error().message.c_str());
+    return kExitDataErr;
+  }
+  auto fit = perception::fit_mapping(*samples);
+  if (!fit) {
+    std::fprintf(stderr, "followd calibrate fit-mapping: %s\n", fit.error().message.c_str());
+    return kExitDataErr;
+  }
+  const perception::QuadraticMap& m = fit->map;
+  std::printf("%zu samples\n", fit->samples);
+  std::printf("bearing: residual RMS %.4f rad, max %.4f rad\nrange:   residual RMS %.4f m, max %.4f m\n",
+              fit->bearing_rms_rad, fit->bearing_max_rad, fit->range_rms_m, fit->range_max_m);
+  std::printf(
+      "# for cameras.<front|rear> in the configuration:\nmapping:\n  enabled: true\n"
+      "  bearing: [%.9g, %.9g, %.9g]\n  range: [%.9g, %.9g, %.9g]\n",
+      m.bearing[0], m.bearing[1], m.bearing[2], m.range[0], m.range[1], m.range[2]);
+  return kExitOk;
+}
+
+int calibrate_fisheye(const Args& args) {
+  int cols = 9, rows = 6;
+  double square_m = 0.025;
+  std::string output = "camera_info.yaml", name = "fisheye";
+  std::vector<std::string> images;
+  for (std::size_t i = 1; i < args.rest.size(); ++i) {
+    const std::string& w = args.rest[i];
+    const bool v = i + 1 < args.rest.size();
+    if (w == "--board" && v) {
+      if (std::sscanf(args.rest[++i].c_str(), "%dx%d", &cols, &rows) != 2 || cols < 3 || rows < 3) {
+        std::fprintf(stderr,
+                     "followd calibrate fisheye: --board expects COLSxROWS inner corners, e.g. 9x6\n");
+        return kExitUsage;
+      }
+    } else if (w == "--square-m" && v) {
+      square_m = std::strtod(args.rest[++i].c_str(), nullptr);
+      if (!(square_m > 0)) {
+        std::fprintf(stderr, "followd calibrate fisheye: --square-m must be positive\n");
+        return kExitUsage;
+      }
+    } else if (w == "--output" && v) {
+      output = args.rest[++i];
+    } else if (w == "--name" && v) {
+      name = args.rest[++i];
+    } else if (w.starts_with("--")) {
+      std::fprintf(stderr, "followd calibrate fisheye: unknown option '%s'\n", w.c_str());
+      return kExitUsage;
+    } else {
+      images.push_back(w);
+    }
+  }
+  if (images.empty()) {
+    std::fprintf(stderr, "followd calibrate fisheye: no images given\n");
+    return kExitUsage;
+  }
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  std::vector<cv::Point3d> board;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) board.emplace_back(c * square_m, r * square_m, 0.0);
+  }
+  std::vector<std::vector<cv::Point3d>> object_points;
+  std::vector<std::vector<cv::Point2d>> image_points;
+  cv::Size size;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const cv::Mat gray = cv::imread(images[i], cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      std::printf("[%zu/%zu] %s: cannot read the image, skipped\n", i + 1, images.size(), images[i].c_str());
+      continue;
+    }
+    if (size.width == 0) size = gray.size();
+    if (gray.size() != size) {
+      std::printf("[%zu/%zu] %s: %dx%d, not %dx%d like the first image, skipped\n", i + 1, images.size(),
+                  images[i].c_str(), gray.cols, gray.rows, size.width, size.height);
+      continue;
+    }
+    std::vector<cv::Point2f> corners;
+    if (!cv::findChessboardCorners(gray, {cols, rows}, corners,
+                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+      std::printf("[%zu/%zu] %s: no %dx%d board found, skipped\n", i + 1, images.size(), images[i].c_str(),
+                  cols, rows);
+      continue;
+    }
+    cv::cornerSubPix(gray, corners, {5, 5}, {-1, -1},
+                     {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01});
+    object_points.push_back(board);
+    image_points.emplace_back(corners.begin(), corners.end());
+    std::printf("[%zu/%zu] %s: board found\n", i + 1, images.size(), images[i].c_str());
+    std::fflush(stdout);
+  }
+  if (image_points.size() < 3) {
+    std::fprintf(stderr, "followd calibrate fisheye: boards found in %zu images; at least 3 are needed\n",
+                 image_points.size());
+    return kExitDataErr;
+  }
+  cv::Matx33d k;
+  cv::Vec4d d;
+  std::vector<cv::Vec3d> rvecs, tvecs;
+  double rms = 0;
+  try {
+    rms = cv::fisheye::calibrate(object_points, image_points, size, k, d, rvecs, tvecs,
+                                 cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW,
+                                 {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-9});
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "followd calibrate fisheye: the calibration failed: %s\n", e.what());
+    return kExitDataErr;
+  }
+  perception::Intrinsics intr;
+  intr.width = size.width, intr.height = size.height;
+  intr.fx = k(0, 0), intr.fy = k(1, 1), intr.cx = k(0, 2), intr.cy = k(1, 2);
+  intr.model = perception::Distortion::kEquidistant;
+  for (int i = 0; i < 4; ++i) intr.d[static_cast<std::size_t>(i)] = d[i];
+  if (auto st = write_file_atomically(output, perception::camera_info_yaml(intr, name, rms)); !st) {
+    std::fprintf(stderr, "followd calibrate fisheye: %s\n", st.error().message.c_str());
+    return kExitIoErr;
+  }
+  std::printf(
+      "%zu images used, reprojection RMS %.3f px\nfx %.2f fy %.2f cx %.2f cy %.2f, k1..k4 %.5f %.5f %.5f "
+      "%.5f\n"
+      "written to %s\n",
+      image_points.size(), rms, intr.fx, intr.fy, intr.cx, intr.cy, d[0], d[1], d[2], d[3], output.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int cmd_calibrate(const Args& args) {
-  if (args.rest.empty() || args.rest[0] != "imu") {
-    std::fprintf(stderr, "followd calibrate: expected a target: imu\n");
-    return kExitUsage;
-  }
-  return calibrate_imu(args);
+  const std::string what = args.rest.empty() ? "" : args.rest[0];
+  if (what == "imu") return calibrate_imu(args);
+  if (what == "fit-mapping") return fit_mapping(args);
+  if (what == "fisheye") return calibrate_fisheye(args);
+  std::fprintf(stderr, "followd calibrate: expected imu, fisheye or fit-mapping\n");
+  return kExitUsage;
 }
 
 }  // namespace followd::app

@@ -6,46 +6,51 @@
 
 namespace followd::sim {
 
-void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out) {
+void render_texture(const perception::CameraModel& camera, const cv::Mat& texture, double width_m,
+                    double height_m, const Eigen::Isometry3d& pose_in_base, double background,
+                    double noise_sigma, cv::Mat& out) {
   const perception::Intrinsics& k = camera.intrinsics();
-  cv::Mat marker;
-  constexpr int kMarkerPx = 240;
-  cv::aruco::drawMarker(cv::aruco::getPredefinedDictionary(scene.dictionary), scene.id, kMarkerPx, marker, 1);
-  // The printed sheet: the marker with a white border of a quarter of its side.
-  const double border = 0.25 * scene.length_m;
-  const Eigen::Isometry3d cam_from_marker = camera.base_from_camera().inverse() * scene.marker_in_base;
-  const Eigen::Vector3d normal = cam_from_marker.linear().col(2);
-  const Eigen::Vector3d origin = cam_from_marker.translation();
+  const Eigen::Isometry3d cam_from_plane = camera.base_from_camera().inverse() * pose_in_base;
+  const Eigen::Isometry3d plane_from_cam = cam_from_plane.inverse();
+  const Eigen::Vector3d normal = cam_from_plane.linear().col(2);
+  const Eigen::Vector3d origin = cam_from_plane.translation();
   out.create(k.height, k.width, CV_8UC1);
   cv::Mat noise(k.height, k.width, CV_32FC1);
-  cv::randn(noise, 0.0, scene.noise_sigma);
+  cv::randn(noise, 0.0, noise_sigma);
   for (int y = 0; y < k.height; ++y) {
     std::uint8_t* row = out.ptr<std::uint8_t>(y);
     const float* n = noise.ptr<float>(y);
     for (int x = 0; x < k.width; ++x) {
-      double v = 150.0;  // a grey room
-      const Eigen::Vector3d ray = camera.unproject({x + 0.5, y + 0.5});
+      double v = background;
+      const Eigen::Vector3d ray = camera.unproject({x, y});
       const double denom = ray.dot(normal);
       if (std::abs(denom) > 1e-9) {
         const double s = origin.dot(normal) / denom;
         if (s > 0) {
-          const Eigen::Vector3d local = cam_from_marker.inverse() * (ray * s);
-          const double half = scene.length_m / 2;
-          if (std::abs(local.x()) <= half + border && std::abs(local.y()) <= half + border) {
-            v = 235.0;  // the white sheet
-            if (std::abs(local.x()) < half && std::abs(local.y()) < half) {
-              const int mx = std::clamp(static_cast<int>((local.x() + half) / scene.length_m * kMarkerPx), 0,
-                                        kMarkerPx - 1);
-              const int my = std::clamp(static_cast<int>((half - local.y()) / scene.length_m * kMarkerPx), 0,
-                                        kMarkerPx - 1);
-              v = marker.at<std::uint8_t>(my, mx) > 127 ? 235.0 : 20.0;
-            }
+          const Eigen::Vector3d local = plane_from_cam * (ray * s);
+          const double u = (local.x() / width_m + 0.5) * texture.cols,
+                       w = (0.5 - local.y() / height_m) * texture.rows;
+          if (u >= 0 && w >= 0 && u < texture.cols && w < texture.rows) {
+            v = texture.at<std::uint8_t>(static_cast<int>(w), static_cast<int>(u));
           }
         }
       }
       row[x] = cv::saturate_cast<std::uint8_t>(v + n[x]);
     }
   }
+}
+
+void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out) {
+  // The printed sheet: the marker (OpenCV's drawing, black on white) with a white border a quarter of its
+  // side.
+  constexpr int kMarkerPx = 240, kBorderPx = kMarkerPx / 4;
+  cv::Mat marker;
+  cv::aruco::drawMarker(cv::aruco::getPredefinedDictionary(scene.dictionary), scene.id, kMarkerPx, marker, 1);
+  cv::Mat sheet(kMarkerPx + 2 * kBorderPx, kMarkerPx + 2 * kBorderPx, CV_8UC1, cv::Scalar(235));
+  cv::Mat dark = marker * (215.0 / 255.0) + 20.0;  // black ink is not perfectly black
+  dark.copyTo(sheet(cv::Rect(kBorderPx, kBorderPx, kMarkerPx, kMarkerPx)));
+  const double side = scene.length_m * 1.5;
+  render_texture(camera, sheet, side, side, scene.marker_in_base, 150.0, scene.noise_sigma, out);
 }
 
 }  // namespace followd::sim

@@ -20,4 +20,10 @@ struct MarkerScene {
 
 void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out);
 
+/// A flat texture of `width_m` × `height_m` (centred on its pose, x right, y up) seen through the camera over
+/// a uniform `background`, with sensor noise.
+void render_texture(const perception::CameraModel& camera, const cv::Mat& texture, double width_m,
+                    double height_m, const Eigen::Isometry3d& pose_in_base, double background,
+                    double noise_sigma, cv::Mat& out);
+
 }  // namespace followd::sim

@@ -14,6 +14,7 @@
 #include "perception/camera_model.hpp"
 #include "run_process.hpp"
 #include "sim/ir_renderer.hpp"
+#include "sim/marker_renderer.hpp"
 
 namespace followd::test {
 namespace {
@@ -162,6 +163,71 @@ TEST(Cli, DetectPrintsOneJsonObjectPerImage) {
   EXPECT_NE(r.out.find("missing.png\", \"error\": \"cannot read the image\""), std::string::npos) << r.out;
   EXPECT_EQ(run_followd({"detect", "--detector", "laser", image}).exit_code, 64);
   fs::remove_all(dir);
+}
+
+TEST(Cli, CalibrateFisheyeFromRenderedCheckerboards) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-fisheye-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // A 10x7-square board (9x6 inner corners) of 4 cm squares with a white margin, through the simulated lens.
+  constexpr int kSq = 40;
+  cv::Mat board(9 * kSq, 12 * kSq, CV_8UC1, cv::Scalar(235));
+  for (int r = 0; r < 7; ++r) {
+    for (int c = 0; c < 10; ++c) {
+      if ((r + c) % 2 == 0) board(cv::Rect((c + 1) * kSq, (r + 1) * kSq, kSq, kSq)).setTo(25);
+    }
+  }
+  const perception::CameraModel camera(perception::simulated_fisheye(), CameraConfig{});
+  std::vector<std::string> args = {"calibrate",  "fisheye", "--board",  "9x6",
+                                   "--square-m", "0.04",    "--output", (dir / "camera_info.yaml").string()};
+  int n = 0;
+  for (double yaw : {-0.3, 0.0, 0.3}) {
+    for (double pitch : {-0.25, 0.25}) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = (Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) *  // face the camera...
+                       Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                       Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
+                       Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()))
+                          .toRotationMatrix();
+      pose.translation() = Eigen::Vector3d(0.45, 0.25 * yaw, 0.2 * pitch);
+      cv::Mat frame;
+      sim::render_texture(camera, board, 0.48, 0.36, pose, 120.0, 1.0, frame);
+      const std::string path = (dir / ("board" + std::to_string(n++) + ".png")).string();
+      ASSERT_TRUE(cv::imwrite(path, frame));
+      args.push_back(path);
+    }
+  }
+  args.push_back((dir / "missing.png").string());
+  const ProcessResult r = run_followd(args, 120);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("missing.png: cannot read the image, skipped"), std::string::npos) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(r.out, m, std::regex(R"(reprojection RMS ([0-9.]+) px\nfx ([0-9.]+) fy ([0-9.]+))")))
+      << r.out;
+  EXPECT_LT(std::stod(m[1]), 1.0);
+  EXPECT_NEAR(std::stod(m[2]), camera.intrinsics().fx, 0.03 * camera.intrinsics().fx) << r.out;
+  EXPECT_TRUE(perception::load_camera_info((dir / "camera_info.yaml").string()));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, FitMappingPrintsTheCoefficients) {
+  const fs::path file = fs::temp_directory_path() / ("followd-fit-" + std::to_string(::getpid()) + ".csv");
+  {
+    std::ofstream out(file);
+    out << "measured_bearing_rad,measured_range_m,true_bearing_rad,true_range_m\n";
+    for (double b = -1; b <= 1; b += 0.25)
+      out << b << "," << 1 + b << "," << 1.1 * b << "," << 1.2 + b << "\n";
+  }
+  const ProcessResult r = run_followd({"calibrate", "fit-mapping", file.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(bearing: \[(\S+), (\S+), (\S+)\])"))) << r.out;
+  EXPECT_NEAR(std::stod(m[1]), 0.0, 1e-9);
+  EXPECT_NEAR(std::stod(m[2]), 1.1, 1e-9);
+  EXPECT_NEAR(std::stod(m[3]), 0.0, 1e-9);
+  EXPECT_EQ(run_followd({"calibrate", "fit-mapping", "/nonexistent.csv"}).exit_code, 65);
+  fs::remove(file);
 }
 
 }  // namespace
