@@ -3,6 +3,7 @@
 #include "perception/beacon_pose.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -76,8 +77,13 @@ PoseSolution NewtonPoseSolver::solve(const std::array<Eigen::Vector3d, 3>& rays,
       j.block<1, 3>(row, 3) = b1[i].transpose() * du;
       j.block<1, 3>(row + 1, 3) = b2[i].transpose() * du;
     }
-    // The pseudoinverse keeps the step defined where J is rank-deficient (an edge-on beacon).
-    const Vec6 step = -j.completeOrthogonalDecomposition().solve(f);
+    // J⁺ f: for a well-conditioned square J that is J⁻¹ f (an LU solve); where J is near rank-deficient (an
+    // edge-on beacon) the pseudoinverse keeps the step defined.
+    const Eigen::PartialPivLU<Mat6> lu(j);
+    const double pivot = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+    const double scale = lu.matrixLU().diagonal().cwiseAbs().maxCoeff();
+    const Vec6 step =
+        pivot > 1e-9 * scale ? Vec6(-lu.solve(f)) : Vec6(-j.completeOrthogonalDecomposition().solve(f));
     if (!step.allFinite()) return s;
     const Eigen::Vector3d w = step.head<3>();
     const double angle = w.norm();

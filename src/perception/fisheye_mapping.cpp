@@ -11,7 +11,8 @@ namespace followd::perception {
 namespace {
 
 /// Fits y = c0 + c1 x + c2 x²; the residuals' RMS and maximum.
-bool fit(const std::vector<double>& x, const std::vector<double>& y, std::array<double, 3>& c, double& rms, double& max) {
+bool fit(const std::vector<double>& x, const std::vector<double>& y, std::array<double, 3>& c, double& rms,
+         double& max) {
   const auto n = static_cast<Eigen::Index>(x.size());
   Eigen::MatrixXd a(n, 3);
   Eigen::VectorXd b(n);
@@ -41,7 +42,8 @@ Result<std::vector<MappingSample>> read_mapping_samples(const std::string& path)
   while (std::getline(in, line)) {
     ++number;
     if (line.empty() || line[0] == '#') continue;
-    if (number == 1 && line.find_first_of("abcdefghijklmnopqrstuvwxyz") != std::string::npos) continue;  // header
+    if (number == 1 && line.find_first_of("abcdefghijklmnopqrstuvwxyz") != std::string::npos)
+      continue;  // header
     std::stringstream ss(line);
     std::string cell;
     std::array<double, 4> v{};
@@ -51,15 +53,18 @@ Result<std::vector<MappingSample>> read_mapping_samples(const std::string& path)
       const double d = std::strtod(cell.c_str(), &end);
       if (end == cell.c_str() || !std::isfinite(d)) {
         return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(number) + ": column " +
-                                                      std::to_string(k + 1) + " is not a number: '" + cell + "'");
+                                                      std::to_string(k + 1) + " is not a number: '" + cell +
+                                                      "'");
       }
       if (k < 4) v[static_cast<std::size_t>(k)] = d;
       ++k;
     }
     if (k != 4) {
-      return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(number) + ": expected 4 columns "
-                                                    "(measured_bearing_rad, measured_range_m, true_bearing_rad, true_range_m), got " +
-                                                    std::to_string(k));
+      return make_error(Errc::kInvalidArgument,
+                        path + ":" + std::to_string(number) +
+                            ": expected 4 columns "
+                            "(measured_bearing_rad, measured_range_m, true_bearing_rad, true_range_m), got " +
+                            std::to_string(k));
     }
     out.push_back({v[0], v[1], v[2], v[3]});
   }
@@ -67,7 +72,9 @@ Result<std::vector<MappingSample>> read_mapping_samples(const std::string& path)
 }
 
 Result<MappingFit> fit_mapping(const std::vector<MappingSample>& samples) {
-  if (samples.size() < 3) return make_error(Errc::kInvalidArgument, "at least 3 samples are needed, got " + std::to_string(samples.size()));
+  if (samples.size() < 3)
+    return make_error(Errc::kInvalidArgument,
+                      "at least 3 samples are needed, got " + std::to_string(samples.size()));
   std::vector<double> mb, tb, mr, tr;
   for (const MappingSample& s : samples) {
     mb.push_back(s.measured_bearing_rad);

@@ -29,8 +29,8 @@ struct MappingFit {
   std::size_t samples = 0;
 };
 
-/// Reads "measured_bearing_rad,measured_range_m,true_bearing_rad,true_range_m" rows (a header line is allowed);
-/// errors name the file and line.
+/// Reads "measured_bearing_rad,measured_range_m,true_bearing_rad,true_range_m" rows (a header line is
+/// allowed); errors name the file and line.
 [[nodiscard]] Result<std::vector<MappingSample>> read_mapping_samples(const std::string& path);
 /// Least squares; needs at least 3 samples spread over their range.
 [[nodiscard]] Result<MappingFit> fit_mapping(const std::vector<MappingSample>& samples);

@@ -26,7 +26,8 @@ Eigen::Vector2d ObservationBuilder::to_base(const Eigen::Vector3d& p_cam) const 
   return {mr * std::cos(mb), mr * std::sin(mb)};
 }
 
-bool ObservationBuilder::from_beacon(const BeaconDetection& d, TimeNs stamp_ns, TargetObservation& out) const {
+bool ObservationBuilder::from_beacon(const BeaconDetection& d, TimeNs stamp_ns,
+                                     TargetObservation& out) const {
   if (d.pose_count == 0) return false;
   out = {};
   out.stamp_ns = stamp_ns;
@@ -42,7 +43,8 @@ bool ObservationBuilder::from_beacon(const BeaconDetection& d, TimeNs stamp_ns, 
   return true;
 }
 
-bool ObservationBuilder::from_marker(const MarkerDetection& d, TimeNs stamp_ns, TargetObservation& out) const {
+bool ObservationBuilder::from_marker(const MarkerDetection& d, TimeNs stamp_ns,
+                                     TargetObservation& out) const {
   out = {};
   out.stamp_ns = stamp_ns;
   out.camera = id_;

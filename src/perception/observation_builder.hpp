@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Turns detections into the tracker's observations: candidate positions in the base frame, through the camera's
-// quadratic fisheye map when it is configured. Reentrant.
+// Turns detections into the tracker's observations: candidate positions in the base frame, through the
+// camera's quadratic fisheye map when it is configured. Reentrant.
 #pragma once
 
 #include <vector>
@@ -19,7 +19,8 @@ class ObservationBuilder {
   /// The best beacon detection as one observation with every pose solution as a candidate.
   bool from_beacon(const BeaconDetection& d, TimeNs stamp_ns, TargetObservation& out) const;
   bool from_marker(const MarkerDetection& d, TimeNs stamp_ns, TargetObservation& out) const;
-  /// A point in the optical frame → (x, y) in the base frame, with the mapping applied to its bearing and range.
+  /// A point in the optical frame → (x, y) in the base frame, with the mapping applied to its bearing and
+  /// range.
   Eigen::Vector2d to_base(const Eigen::Vector3d& p_cam) const;
 
  private:

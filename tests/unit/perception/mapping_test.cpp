@@ -41,10 +41,12 @@ TEST(FisheyeMapping, RefusesTooFewOrDegenerateSamples) {
 
 TEST(FisheyeMapping, SamplesFileErrorsNameTheLine) {
   const std::string path = "/tmp/followd-mapping-" + std::to_string(::getpid()) + ".csv";
-  std::ofstream(path) << "measured_bearing_rad,measured_range_m,true_bearing_rad,true_range_m\n0.1,1,0.1,1\n0.2,x,0.2,2\n";
+  std::ofstream(path)
+      << "measured_bearing_rad,measured_range_m,true_bearing_rad,true_range_m\n0.1,1,0.1,1\n0.2,x,0.2,2\n";
   auto bad = read_mapping_samples(path);
   ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find(path + ":3: column 2 is not a number"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find(path + ":3: column 2 is not a number"), std::string::npos)
+      << bad.error().message;
   std::ofstream(path) << "0.1,1,0.1\n";
   bad = read_mapping_samples(path);
   ASSERT_FALSE(bad);
