@@ -12,6 +12,8 @@ state_dir: "/var/lib/followd"
 status_file: ""
 # which target the person wears: IR beacon or ArUco marker (one of: ir aruco)
 detector: "ir"
+# simulated cameras: detections from ground truth, or rendered frames through emulated V4L2 devices, the real capture and the IR detector (one of: synthetic rendered)
+sim_cameras: "synthetic"
 
 control:
   # fixed control loop rate [5, 500] Hz

@@ -22,13 +22,15 @@ followd_layer(core
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 followd_layer(hal
-  SOURCES hal/serial_link.cpp hal/i2c_bus.cpp
+  SOURCES hal/serial_link.cpp hal/i2c_bus.cpp hal/video_device.cpp
   DEPS followd_core PkgConfig::LIBSERIAL i2c)
 
 followd_layer(drivers
   SOURCES drivers/kobuki/protocol.cpp drivers/kobuki/parser.cpp drivers/kobuki/diff_drive.cpp
           drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp drivers/bno055/bno055.cpp drivers/lidarlite/lidarlite.cpp
-  DEPS followd_hal)
+          drivers/v4l2/capture.cpp
+  DEPS followd_hal ${OpenCV_LIBS})
+target_include_directories(followd_drivers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 followd_layer(perception
   SOURCES perception/camera_model.cpp perception/beacon_pose.cpp perception/ir_detector.cpp perception/aruco_detector.cpp
@@ -45,12 +47,12 @@ followd_layer(control
   DEPS followd_core)
 
 followd_layer(runtime
-  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp
-  DEPS followd_drivers followd_tracking followd_control)
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/camera_thread.cpp
+  DEPS followd_drivers followd_tracking followd_control followd_perception)
 
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/i2c_sim.cpp
-          sim/ir_renderer.cpp sim/marker_renderer.cpp
+          sim/ir_renderer.cpp sim/marker_renderer.cpp sim/emulated_v4l2.cpp
   DEPS followd_runtime followd_perception)
 
 followd_layer(app

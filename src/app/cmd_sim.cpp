@@ -100,11 +100,11 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
 }
 
 std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s,
-                        const std::string& picture) {
+                        const std::string& picture, const std::string& cameras) {
   std::ostringstream o;
   o.precision(4);
   o << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"duration_s\": " << duration_s
-    << ",\n  \"mode\": \"realtime\",\n  \"detections\": \"simulated from ground truth (no rendering yet)\""
+    << ",\n  \"mode\": \"realtime\",\n  \"cameras\": \"" << cameras << "\""
     << ",\n  \"distance_error_rms_m\": " << r.distance_error_rms_m
     << ",\n  \"min_distance_m\": " << r.min_distance_m << ",\n  \"tracked_fraction\": " << r.tracked_fraction
     << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s << ",\n  \"collisions\": " << r.collisions
@@ -259,10 +259,11 @@ int cmd_sim(const Args& args) {
     return rc;
   }
   const sim::Trajectory& world = *daemon.world();
-  std::fprintf(stderr,
-               "followd sim: scenario '%s' (%s), %.0f s in real time; detections are simulated from ground "
-               "truth\n",
-               scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s);
+  std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in real time; %s\n", scenario->name.c_str(),
+               scenario->description.c_str(), scenario->duration_s,
+               config.sim_cameras == "rendered"
+                   ? "rendered frames through emulated V4L2 cameras and the IR detector"
+                   : "detections simulated from ground truth");
   std::vector<Sample> samples;
   samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
   double next_progress = 1.0;
@@ -309,7 +310,9 @@ int cmd_sim(const Args& args) {
   std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
                 scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
   draw(samples, config.follower.standoff_m, title, picture);
-  if (auto st = write_file_atomically(json_path, report_json(r, *scenario, ran_s, picture)); !st) {
+  if (auto st =
+          write_file_atomically(json_path, report_json(r, *scenario, ran_s, picture, config.sim_cameras));
+      !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;
   }

@@ -13,6 +13,7 @@
 
 namespace followd::app {
 namespace {
+constexpr double kChestHeightM = 1.1;  // where the simulated person wears the beacon
 constexpr TimeNs kSampleNs = 50 * kNsPerMs;
 constexpr TimeNs kStatusPeriodNs = kNsPerSecond;
 constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
@@ -34,13 +35,6 @@ kobuki::Pose2d Daemon::truth() const {
 int Daemon::start() {
   stopped_ = false;
   (void)log_sink().set_levels(config_.log_level);
-  for (const auto* cam : {&config_.front_camera, &config_.rear_camera}) {
-    if (cam->device.is_path()) {
-      std::fprintf(stderr, "followd: %s: V4L2 capture is not part of this build yet; use sim or disabled\n",
-                   cam == &config_.front_camera ? "cameras.front.device" : "cameras.rear.device");
-      return kExitUnavailable;
-    }
-  }
   const bool any_sim_camera = config_.front_camera.device.is_sim() || config_.rear_camera.device.is_sim();
   if (any_sim_camera || config_.kobuki.device.is_sim()) {
     auto scenario =
@@ -88,22 +82,14 @@ int Daemon::start() {
   if (imu_) loop_->attach_imu(&imu_->snapshot());
   if (lidar_) loop_->attach_lidar(&lidar_->snapshot());
   loop_->start();
-  sim::SyntheticCameraOptions cam;
-  cam.seed = options_.seed;
-  auto truth_fn = [this] { return truth(); };
-  if (config_.front_camera.device.is_sim()) {
-    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kFront, config_.front_camera, *world_,
-                                                              truth_fn, t0_ns_, *loop_, cam));
-  }
-  if (config_.rear_camera.device.is_sim()) {
-    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(CameraId::kRear, config_.rear_camera, *world_,
-                                                              truth_fn, t0_ns_, *loop_, cam));
-  }
+  if (const int rc = start_cameras(); rc != kExitOk) return rc;
   for (auto& c : cameras_) c->start();
-  last_frames_.assign(cameras_.size(), 0);
+  for (auto& c : camera_threads_) c->start();
+  last_frames_.assign(cameras_.size() + camera_threads_.size(), 0);
   if (auto st = notifier_.notify("READY=1\nSTATUS=" + status_line()); !st)
     log_.warn("%s", st.error().message.c_str());
-  log_.info("running: control loop at %.0f Hz, %zu camera(s)", config_.control.rate_hz, cameras_.size());
+  log_.info("running: control loop at %.0f Hz, %zu camera(s)", config_.control.rate_hz,
+            cameras_.size() + camera_threads_.size());
   return kExitOk;
 }
 
@@ -125,10 +111,16 @@ bool Daemon::heartbeats_fresh() {
   const std::uint64_t wakeups = driver_->wakeups();
   fresh &= wakeups != last_kobuki_wakeups_;
   last_kobuki_wakeups_ = wakeups;
-  for (std::size_t i = 0; i < cameras_.size(); ++i) {
-    const std::uint64_t f = cameras_[i]->frames();
-    fresh &= f != last_frames_[i];
-    last_frames_[i] = f;
+  std::size_t k = 0;
+  for (const auto& c : cameras_) {
+    const std::uint64_t f = c->frames();
+    fresh &= f != last_frames_[k];
+    last_frames_[k++] = f;
+  }
+  for (const auto& c : camera_threads_) {
+    const std::uint64_t f = c->frames();
+    fresh &= f != last_frames_[k];
+    last_frames_[k++] = f;
   }
   return fresh;
 }
@@ -150,7 +142,9 @@ void Daemon::write_status(TimeNs now) {
     << kobuki::link_state_name(base.link) << "\", \"battery_v\": " << base.battery_v
     << ", \"packets\": " << base.packets << ", \"checksum_errors\": " << base.checksum_errors
     << ", \"reconnects\": " << base.reconnects << "}, \"cameras\": [";
-  for (std::size_t i = 0; i < cameras_.size(); ++i) o << (i ? ", " : "") << cameras_[i]->frames();
+  bool first_camera = true;
+  for (const auto& c : cameras_) o << (first_camera ? "" : ", ") << c->frames(), first_camera = false;
+  for (const auto& c : camera_threads_) o << (first_camera ? "" : ", ") << c->frames(), first_camera = false;
   o << "], \"loop\": {\"ticks\": " << stats.ticks << ", \"missed_periods\": " << stats.missed_periods
     << ", \"max_tick_ms\": " << static_cast<double>(stats.max_tick_ns) / 1e6
     << ", \"observations\": " << stats.observations
@@ -179,6 +173,69 @@ Daemon::Bus* Daemon::bus_for(const DeviceChoice& device, int& rc) {
   }
   bus.thread = std::make_unique<runtime::I2cBusThread>(device.is_sim() ? "followd-i2c-sim" : "followd-i2c");
   return &bus;
+}
+
+int Daemon::start_cameras() {
+  const bool rendered = config_.sim_cameras == "rendered";
+  auto truth_fn = [this] { return truth(); };
+  for (const CameraId id : {CameraId::kFront, CameraId::kRear}) {
+    const CameraConfig& cam = id == CameraId::kFront ? config_.front_camera : config_.rear_camera;
+    const char* key = id == CameraId::kFront ? "cameras.front" : "cameras.rear";
+    if (cam.device.is_disabled()) continue;
+    perception::Intrinsics intrinsics = perception::simulated_fisheye();
+    if (!cam.camera_info.empty()) {
+      auto loaded = perception::load_camera_info(cam.camera_info);
+      if (!loaded) {
+        std::fprintf(stderr, "followd: %s.camera_info: %s\n", key, loaded.error().message.c_str());
+        return kExitConfig;
+      }
+      intrinsics = *loaded;
+    } else if (cam.device.is_path()) {
+      std::fprintf(
+          stderr, "followd: %s.camera_info: a real camera needs its intrinsics (followd calibrate fisheye)\n",
+          key);
+      return kExitConfig;
+    }
+    if (cam.device.is_path()) {
+      camera_threads_.push_back(std::make_unique<runtime::CameraThread>(
+          id, config_, cam, intrinsics, hal::linux_video(), cam.device.value, *loop_));
+    } else if (rendered) {
+      // The simulated camera as an emulated V4L2 device showing rendered frames: the real capture and
+      // detection.
+      if (!emulated_) emulated_ = std::make_unique<sim::EmulatedV4l2>();
+      const std::string path = std::string("/emulated/") + (id == CameraId::kFront ? "front" : "rear");
+      auto model = std::make_shared<perception::CameraModel>(intrinsics, cam);
+      auto ir = std::make_shared<sim::IrRenderer>(
+          *model, perception::BeaconGeometry{config_.beacon.width_m, config_.beacon.height_m},
+          options_.seed + static_cast<std::uint32_t>(id));
+      sim::EmulatedCameraOptions o;
+      o.width = intrinsics.width;
+      o.height = intrinsics.height;
+      o.fps = cam.fps_hz;
+      emulated_->add_device(path, o, [this, model, ir, truth_fn](TimeNs stamp, cv::Mat& gray) {
+        const double t = ns_to_s(stamp - t0_ns_);
+        const kobuki::Pose2d r = truth_fn();
+        const sim::Trajectory::Sample p = world_->at(t);
+        const double dx = p.x_m - r.x_m, dy = p.y_m - r.y_m;
+        const double bx = std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy;
+        const double by = -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy;
+        sim::IrScene scene;
+        scene.beacon_in_base = sim::beacon_facing(bx, by, kChestHeightM, 0.0);
+        scene.beacon_visible = world_->visible(t);
+        scene.floor_reflections = true;
+        ir->render(scene, gray);
+      });
+      camera_threads_.push_back(
+          std::make_unique<runtime::CameraThread>(id, config_, cam, intrinsics, *emulated_, path, *loop_));
+      renderers_.push_back(model);
+    } else {
+      sim::SyntheticCameraOptions o;
+      o.seed = options_.seed;
+      cameras_.push_back(
+          std::make_unique<sim::SyntheticCamera>(id, cam, *world_, truth_fn, t0_ns_, *loop_, o));
+    }
+  }
+  return kExitOk;
 }
 
 int Daemon::start_i2c() {
@@ -284,6 +341,7 @@ void Daemon::stop() {
   stopped_ = true;
   (void)notifier_.notify("STOPPING=1");
   for (auto& c : cameras_) c->stop();
+  for (auto& c : camera_threads_) c->stop();
   if (loop_) loop_->stop();
   for (auto& [name, bus] : buses_) {
     if (bus.thread) bus.thread->stop();

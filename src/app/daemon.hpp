@@ -15,10 +15,13 @@
 #include "core/config.hpp"
 #include "core/log.hpp"
 #include "drivers/kobuki/driver.hpp"
+#include "runtime/camera_thread.hpp"
 #include "runtime/control_loop.hpp"
 #include "runtime/i2c_thread.hpp"
 #include "runtime/sd_notify.hpp"
+#include "sim/emulated_v4l2.hpp"
 #include "sim/i2c_sim.hpp"
+#include "sim/ir_renderer.hpp"
 #include "sim/kobuki_sim.hpp"
 #include "sim/scenario.hpp"
 #include "sim/synthetic_camera.hpp"
@@ -81,6 +84,10 @@ class Daemon {
   std::unique_ptr<bno055::Bno055> imu_;
   std::unique_ptr<lidarlite::LidarLite> lidar_;
   int start_i2c();
+  int start_cameras();
+  std::unique_ptr<sim::EmulatedV4l2> emulated_;
+  std::vector<std::unique_ptr<runtime::CameraThread>> camera_threads_;
+  std::vector<std::shared_ptr<perception::CameraModel>> renderers_;
   Bus* bus_for(const DeviceChoice& device, int& rc);
   TimeNs t0_ns_ = 0;
   bool stopped_ = true;

@@ -160,6 +160,7 @@ struct Config {
   std::string state_dir = "/var/lib/followd";
   std::string status_file;
   std::string detector = "ir";
+  std::string sim_cameras = "synthetic";
   ControlConfig control;
   KobukiConfig kobuki;
   ImuConfig imu;

@@ -151,6 +151,12 @@ std::vector<KeySpec> build_schema() {
   b.choice(
       "detector", {"ir", "aruco"}, "which target the person wears: IR beacon or ArUco marker",
       [](Config & c) -> auto& { return c.detector; });
+  b.choice(
+      "sim_cameras", {"synthetic", "rendered"},
+      "simulated cameras: detections from ground truth, or rendered frames through emulated V4L2 devices, "
+      "the real "
+      "capture and the IR detector",
+      [](Config & c) -> auto& { return c.sim_cameras; });
 
   b.add(
       "control.rate_hz", "Hz", 5, 500, "fixed control loop rate",

@@ -34,6 +34,9 @@ Result<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_by_name(const std::stri
 
 ArucoDetector::ArucoDetector(const ArucoConfig& config, const CameraModel& camera, bool any_id)
     : config_(config), camera_(camera), any_id_(any_id) {
+  // Detection runs in its camera's thread; OpenCV's own worker pool would compete with the other camera and
+  // the control loop on a four-core board, and makes the per-frame cost unpredictable.
+  cv::setNumThreads(0);
   auto dict = dictionary_by_name(config.dictionary);
   dictionary_ = cv::aruco::getPredefinedDictionary(dict ? *dict : cv::aruco::DICT_4X4_50);
   params_ = cv::aruco::DetectorParameters::create();

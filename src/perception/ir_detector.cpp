@@ -30,6 +30,7 @@ IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel
       camera_(camera),
       solver_({config.width_m, config.height_m}, config.newton_tolerance,
               static_cast<int>(config.newton_max_iterations)) {
+  cv::setNumThreads(0);  // detection runs in its camera's thread, without OpenCV's worker pool
   blobs_.reserve(256);
   triangles_.reserve(1024);
   polygon_.reserve(64);

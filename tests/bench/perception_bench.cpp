@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The beacon pose solver against OpenCV's P3P solvers on the same 10 000 random poses with 0.5 px noise, and the
-// per-frame cost of both detectors at 640x480, full frame and tracked (region of interest).
+// The beacon pose solver against OpenCV's P3P solvers on the same 10 000 random poses with 0.5 px noise, and
+// the per-frame cost of both detectors at 640x480, full frame and tracked (region of interest).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -75,7 +75,8 @@ void BM_PoseNewtonWarm(benchmark::State& state) {
   const NewtonPoseSolver solver(kGeometry, 1e-10, 30);
   std::vector<double> errors;
   // The tracked pose one frame earlier: a few degrees and centimetres off.
-  const Eigen::Matrix3d nudge = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d nudge =
+      Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   for (auto _ : state) {
     errors.clear();
     for (const Case& c : cases()) {
@@ -95,7 +96,8 @@ void BM_PoseNewtonCold(benchmark::State& state) {
     for (const Case& c : cases()) {
       const int n = solver.solve_cold(c.rays, sols);
       double best = 1e9;
-      for (int i = 0; i < n; ++i) best = std::min(best, (sols[static_cast<std::size_t>(i)].translation - c.t).norm());
+      for (int i = 0; i < n; ++i)
+        best = std::min(best, (sols[static_cast<std::size_t>(i)].translation - c.t).norm());
       errors.push_back(best);  // the solution a tracker's prior would pick
     }
   }
@@ -104,8 +106,8 @@ void BM_PoseNewtonCold(benchmark::State& state) {
 
 void opencv_p3p(benchmark::State& state, int flags) {
   const auto leds = kGeometry.leds();
-  const std::vector<cv::Point3d> object = {{leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0},
-                                           {leds[2].x(), leds[2].y(), 0}};
+  const std::vector<cv::Point3d> object = {
+      {leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0}, {leds[2].x(), leds[2].y(), 0}};
   const cv::Mat k = cv::Mat::eye(3, 3, CV_64F);
   std::vector<double> errors;
   std::vector<cv::Mat> rvecs, tvecs;
@@ -118,7 +120,8 @@ void opencv_p3p(benchmark::State& state, int flags) {
       double best = 1e9;
       for (int i = 0; i < n; ++i) {
         const cv::Mat& t = tvecs[static_cast<std::size_t>(i)];
-        best = std::min(best, (Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)) - c.t).norm());
+        best =
+            std::min(best, (Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)) - c.t).norm());
       }
       errors.push_back(best);
     }
@@ -126,13 +129,17 @@ void opencv_p3p(benchmark::State& state, int flags) {
   report(state, errors);
 }
 
-void BM_PoseOpenCvAp3p(benchmark::State& state) { opencv_p3p(state, cv::SOLVEPNP_AP3P); }
-void BM_PoseOpenCvP3p(benchmark::State& state) { opencv_p3p(state, cv::SOLVEPNP_P3P); }
+void BM_PoseOpenCvAp3p(benchmark::State& state) {
+  opencv_p3p(state, cv::SOLVEPNP_AP3P);
+}
+void BM_PoseOpenCvP3p(benchmark::State& state) {
+  opencv_p3p(state, cv::SOLVEPNP_P3P);
+}
 
 void BM_PoseOpenCvSqpnp(benchmark::State& state) {
   const auto leds = kGeometry.leds();
-  const std::vector<cv::Point3d> object = {{leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0},
-                                           {leds[2].x(), leds[2].y(), 0}};
+  const std::vector<cv::Point3d> object = {
+      {leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0}, {leds[2].x(), leds[2].y(), 0}};
   const cv::Mat k = cv::Mat::eye(3, 3, CV_64F);
   std::vector<double> errors;
   std::vector<cv::Point2d> image(3);
@@ -142,7 +149,8 @@ void BM_PoseOpenCvSqpnp(benchmark::State& state) {
     for (const Case& c : cases()) {
       for (std::size_t i = 0; i < 3; ++i) image[i] = c.normalised[i];
       if (cv::solvePnP(object, image, k, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP)) {
-        errors.push_back((Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)) - c.t).norm());
+        errors.push_back(
+            (Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)) - c.t).norm());
       }
     }
   }
@@ -151,8 +159,8 @@ void BM_PoseOpenCvSqpnp(benchmark::State& state) {
 
 void BM_PoseOpenCvIterativeWarm(benchmark::State& state) {
   const auto leds = kGeometry.leds();
-  const std::vector<cv::Point3d> object = {{leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0},
-                                           {leds[2].x(), leds[2].y(), 0}};
+  const std::vector<cv::Point3d> object = {
+      {leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0}, {leds[2].x(), leds[2].y(), 0}};
   const cv::Mat k = cv::Mat::eye(3, 3, CV_64F);
   std::vector<double> errors;
   std::vector<cv::Point2d> image(3);
@@ -160,14 +168,16 @@ void BM_PoseOpenCvIterativeWarm(benchmark::State& state) {
     errors.clear();
     for (const Case& c : cases()) {
       for (std::size_t i = 0; i < 3; ++i) image[i] = c.normalised[i];
-      cv::Mat r(3, 3, CV_64F), rvec, tvec = (cv::Mat_<double>(3, 1) << c.t.x() + 0.03, c.t.y() - 0.02, c.t.z() + 0.04);
+      cv::Mat r(3, 3, CV_64F), rvec,
+          tvec = (cv::Mat_<double>(3, 1) << c.t.x() + 0.03, c.t.y() - 0.02, c.t.z() + 0.04);
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) r.at<double>(i, j) = c.r(i, j);
       }
       cv::Rodrigues(r, rvec);
       try {
         if (cv::solvePnP(object, image, k, cv::noArray(), rvec, tvec, true, cv::SOLVEPNP_ITERATIVE)) {
-          errors.push_back((Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)) - c.t).norm());
+          errors.push_back(
+              (Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)) - c.t).norm());
         }
       } catch (const cv::Exception&) {
         state.SkipWithError("SOLVEPNP_ITERATIVE refuses 3 points");
@@ -209,7 +219,8 @@ struct Frames {
     std::vector<MarkerDetection> found;
     full.detect(marker, {}, found);
     if (!found.empty()) {
-      const cv::Rect box = cv::boundingRect(std::vector<cv::Point2f>(found[0].corners_px.begin(), found[0].corners_px.end()));
+      const cv::Rect box =
+          cv::boundingRect(std::vector<cv::Point2f>(found[0].corners_px.begin(), found[0].corners_px.end()));
       marker_roi = cv::Rect(box.x - 30, box.y - 30, box.width + 60, box.height + 60);
     }
   }

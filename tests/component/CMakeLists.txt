@@ -3,3 +3,4 @@ followd_test(component_kobuki_test
   SOURCES kobuki_driver_test.cpp
   LIBS followd_sim LABELS "component;concurrency")
 followd_test(component_i2c_test SOURCES i2c_drivers_test.cpp LIBS followd_sim LABELS component)
+followd_test(component_v4l2_test SOURCES v4l2_capture_test.cpp LIBS followd_sim LABELS "component;concurrency")

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: Apache-2.0
+// V4L2 mmap streaming capture: QUERYCAP checks, format negotiation that re-reads what the driver set (MJPEG, YUYV
+// or GREY), a small buffer count so frames are fresh, controls from the config, buffer timestamps, and frames
+// handed out as 8-bit grey (MJPEG decoded straight to grey, the Y plane of YUYV). When several frames wait, the
+// newest wins and the others are counted as skipped. Thread-bound (the camera's thread).
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/result.hpp"
+#include "core/time.hpp"
+#include "hal/video_device.hpp"
+
+namespace followd::v4l2 {
+
+struct Frame {
+  TimeNs stamp_ns = 0;       // the buffer's monotonic timestamp
+  std::uint32_t sequence = 0;
+  cv::Mat gray;              // valid until the next call of next()
+};
+
+struct CaptureStats {
+  std::uint64_t frames = 0, skipped = 0, corrupt = 0, timeouts = 0;
+  int width = 0, height = 0, buffers = 0;
+  std::uint32_t fourcc = 0;
+};
+
+class V4l2Capture {
+ public:
+  V4l2Capture(hal::VideoDevice& video, std::string path, const CameraConfig& config);
+  ~V4l2Capture();
+  V4l2Capture(const V4l2Capture&) = delete;
+  V4l2Capture& operator=(const V4l2Capture&) = delete;
+
+  /// Opens, negotiates, maps the buffers and starts streaming.
+  [[nodiscard]] Status open();
+  void close();
+  bool is_open() const { return fd_ >= 0; }
+  /// Waits up to `timeout_ms` for a frame. kTimeout: nothing came; kNoDevice: unplugged (close and reopen).
+  [[nodiscard]] Result<Frame*> next(int timeout_ms);
+  const CaptureStats& stats() const { return stats_; }
+
+ private:
+  Error fail(const char* what);
+  bool decode(const std::uint8_t* data, std::size_t size);
+  hal::VideoDevice& video_;
+  std::string path_;
+  CameraConfig config_;
+  int fd_ = -1;
+  struct Buffer {
+    void* start = nullptr;
+    std::size_t length = 0;
+  };
+  std::vector<Buffer> buffers_;
+  std::uint32_t bytesperline_ = 0;
+  Frame frame_;
+  std::vector<std::uint8_t> jpeg_;
+  CaptureStats stats_;
+};
+
+std::uint32_t fourcc_for(const std::string& pixel_format);
+
+}  // namespace followd::v4l2

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: Apache-2.0
+// One camera's thread: capture (reopening with backoff after an unplug, reporting a stalled camera), detection on
+// the frame just captured, and the observation pushed to the control loop's queue. Frames never queue up behind
+// a slow detector: the capture hands out the newest and counts the rest as skipped.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/log.hpp"
+#include "drivers/v4l2/capture.hpp"
+#include "perception/aruco_detector.hpp"
+#include "perception/camera_model.hpp"
+#include "perception/ir_detector.hpp"
+#include "perception/observation_builder.hpp"
+#include "runtime/control_loop.hpp"
+
+namespace followd::runtime {
+
+struct CameraThreadStats {
+  std::uint64_t frames = 0, detections = 0, skipped = 0, corrupt = 0, stalls = 0, reopens = 0;
+};
+
+class CameraThread {
+ public:
+  CameraThread(CameraId id, const Config& config, const CameraConfig& camera, const perception::Intrinsics& intrinsics,
+               hal::VideoDevice& video, std::string path, ControlLoop& loop);
+  ~CameraThread();
+  void start();
+  void stop();
+  std::uint64_t frames() const { return frames_.load(std::memory_order_relaxed); }
+  CameraThreadStats stats() const { return stats_.load(); }
+
+ private:
+  void run();
+  CameraId id_;
+  Config config_;
+  CameraConfig camera_config_;
+  perception::CameraModel camera_;
+  v4l2::V4l2Capture capture_;
+  std::string path_;
+  ControlLoop& loop_;
+  perception::IrBeaconDetector ir_;
+  perception::ArucoDetector aruco_;
+  perception::ObservationBuilder builder_;
+  Logger log_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> frames_{0};
+  Mailbox<CameraThreadStats> stats_;
+  std::thread thread_;
+};
+
+}  // namespace followd::runtime

@@ -1,0 +1,206 @@
+// SPDX-License-Identifier: Apache-2.0
+// The real V4L2 capture against the emulated device: negotiation, buffers, formats, timestamps, the newest frame
+// winning, unplugging and corrupt MJPEG; and the camera thread from rendered frames to the detection queue.
+#include <gtest/gtest.h>
+#include <linux/videodev2.h>
+
+#include <chrono>
+#include <thread>
+
+#include "drivers/v4l2/capture.hpp"
+#include "runtime/camera_thread.hpp"
+#include "sim/emulated_v4l2.hpp"
+#include "sim/ir_renderer.hpp"
+
+namespace followd {
+namespace {
+
+/// A test pattern that changes with time: each frame's first pixel holds its frame count.
+void pattern(TimeNs stamp, cv::Mat& gray) {
+  for (int y = 0; y < gray.rows; ++y) {
+    for (int x = 0; x < gray.cols; ++x) gray.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x / 40 + y / 40) % 2 ? 200 : 40);
+  }
+  (void)stamp;
+}
+
+CameraConfig camera(const std::string& format, std::int64_t buffers = 2) {
+  CameraConfig c;
+  c.pixel_format = format;
+  c.buffers = buffers;
+  return c;
+}
+
+TEST(V4l2Capture, NegotiatesAndReReadsWhatTheDriverSet) {
+  sim::EmulatedV4l2 video;
+  sim::EmulatedCameraOptions o;
+  o.formats = {V4L2_PIX_FMT_MJPEG};
+  o.max_buffers = 3;
+  video.add_device("/dev/video0", o, pattern);
+  CameraConfig c = camera("yuyv", 8);
+  c.width_px = 1280;
+  c.height_px = 720;
+  v4l2::V4l2Capture cap(video, "/dev/video0", c);
+  ASSERT_TRUE(cap.open());
+  EXPECT_EQ(cap.stats().fourcc, V4L2_PIX_FMT_MJPEG);
+  EXPECT_EQ(cap.stats().width, 640);
+  EXPECT_EQ(cap.stats().height, 480);
+  EXPECT_EQ(cap.stats().buffers, 3) << "fewer buffers than asked";
+}
+
+TEST(V4l2Capture, EveryFormatDecodesToGreyWithMonotonicTimestamps) {
+  for (const char* format : {"grey", "yuyv", "mjpeg"}) {
+    sim::EmulatedV4l2 video;
+    video.add_device("/dev/video0", {}, pattern);
+    v4l2::V4l2Capture cap(video, "/dev/video0", camera(format));
+    ASSERT_TRUE(cap.open()) << format;
+    TimeNs last = 0;
+    std::uint32_t last_seq = 0;
+    for (int i = 0; i < 5; ++i) {
+      auto f = cap.next(1000);
+      ASSERT_TRUE(f) << format << ": " << f.error().message;
+      const cv::Mat& g = (*f)->gray;
+      ASSERT_EQ(g.type(), CV_8UC1);
+      EXPECT_NEAR(g.at<std::uint8_t>(10, 10), 40, 6) << format;
+      EXPECT_NEAR(g.at<std::uint8_t>(10, 50), 200, 6) << format;
+      EXPECT_GT((*f)->stamp_ns, last);
+      EXPECT_GT((*f)->sequence, last_seq);
+      EXPECT_LE((*f)->stamp_ns, monotonic_now_ns());
+      last = (*f)->stamp_ns;
+      last_seq = (*f)->sequence;
+    }
+  }
+}
+
+TEST(V4l2Capture, TheNewestFrameWinsAndSkippedFramesAreCounted) {
+  sim::EmulatedV4l2 video;
+  video.add_device("/dev/video0", {}, pattern);
+  v4l2::V4l2Capture cap(video, "/dev/video0", camera("grey", 4));
+  ASSERT_TRUE(cap.open());
+  ASSERT_TRUE(cap.next(1000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // a slow detector: frames pile up
+  // Every buffer filled meanwhile: the newest of them is handed out, the older ones are given back at once...
+  auto f = cap.next(1000);
+  ASSERT_TRUE(f);
+  EXPECT_GE(cap.stats().skipped, 2u);
+  // ...so the next frame is fresh again instead of three frames behind.
+  f = cap.next(1000);
+  ASSERT_TRUE(f);
+  EXPECT_LT(monotonic_now_ns() - (*f)->stamp_ns, 70 * kNsPerMs);
+}
+
+TEST(V4l2Capture, UnplugMidStreamIsNoDeviceAndReopenWorks) {
+  sim::EmulatedV4l2 video;
+  video.add_device("/dev/video0", {}, pattern);
+  v4l2::V4l2Capture cap(video, "/dev/video0", camera("mjpeg"));
+  ASSERT_TRUE(cap.open());
+  ASSERT_TRUE(cap.next(1000));
+  video.unplug("/dev/video0");
+  auto f = cap.next(1000);
+  ASSERT_FALSE(f);
+  EXPECT_EQ(f.error().code, Errc::kNoDevice);
+  EXPECT_FALSE(cap.is_open());
+  EXPECT_FALSE(cap.open());
+  video.replug("/dev/video0");
+  ASSERT_TRUE(cap.open());
+  EXPECT_TRUE(cap.next(1000));
+}
+
+TEST(V4l2Capture, CorruptMjpegIsDroppedAndCounted) {
+  sim::EmulatedV4l2 video;
+  video.add_device("/dev/video0", {}, pattern);
+  v4l2::V4l2Capture cap(video, "/dev/video0", camera("mjpeg"));
+  ASSERT_TRUE(cap.open());
+  video.corrupt("/dev/video0", 2);
+  int corrupt = 0, good = 0;
+  for (int i = 0; i < 6; ++i) {
+    auto f = cap.next(1000);
+    if (!f) {
+      EXPECT_EQ(f.error().code, Errc::kProtocol);
+      ++corrupt;
+    } else {
+      ++good;
+    }
+  }
+  EXPECT_EQ(corrupt, 2);
+  EXPECT_EQ(good, 4);
+  EXPECT_EQ(cap.stats().corrupt, 2u);
+}
+
+TEST(EmulatedV4l2, FollowsTheIoctlProtocol) {
+  sim::EmulatedV4l2 video;
+  video.add_device("/dev/video0", {}, pattern);
+  const int fd = video.open("/dev/video0", 0);
+  ASSERT_GE(fd, 0);
+  EXPECT_LT(video.open("/dev/video0", 0), 0) << "busy";
+  v4l2_requestbuffers req{};
+  req.count = 2;
+  req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  req.memory = V4L2_MEMORY_MMAP;
+  ASSERT_EQ(video.ioctl(fd, VIDIOC_REQBUFS, &req), 0);
+  v4l2_buffer buf{};
+  buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  buf.memory = V4L2_MEMORY_MMAP;
+  buf.index = 0;
+  ASSERT_EQ(video.ioctl(fd, VIDIOC_QBUF, &buf), 0);
+  EXPECT_EQ(video.ioctl(fd, VIDIOC_QBUF, &buf), -1) << "a queued buffer belongs to the driver";
+  EXPECT_EQ(errno, EINVAL);
+  EXPECT_EQ(video.ioctl(fd, VIDIOC_DQBUF, &buf), -1) << "not streaming";
+  v4l2_format fmt{};
+  fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  EXPECT_EQ(video.ioctl(fd, VIDIOC_S_FMT, &fmt), -1) << "buffers are allocated";
+  EXPECT_EQ(errno, EBUSY);
+  v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  ASSERT_EQ(video.ioctl(fd, VIDIOC_STREAMON, &type), 0);
+  buf = {};
+  buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  buf.memory = V4L2_MEMORY_MMAP;
+  int r = video.ioctl(fd, VIDIOC_DQBUF, &buf);
+  if (r < 0) {
+    EXPECT_EQ(errno, EAGAIN);
+  }
+  EXPECT_EQ(video.ioctl(fd, 0xdeadbeef, &buf), -1);
+  EXPECT_EQ(errno, ENOTTY);
+  EXPECT_EQ(video.close(fd), 0);
+  EXPECT_LT(video.open("/dev/video9", 0), 0);
+  EXPECT_EQ(errno, ENOENT);
+}
+
+TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
+  Config config;
+  sim::EmulatedV4l2 video;
+  const perception::CameraModel model(perception::simulated_fisheye(), config.front_camera);
+  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
+  std::mutex render_mutex;
+  video.add_device("/emulated/front", {}, [&](TimeNs, cv::Mat& gray) {
+    std::lock_guard lock(render_mutex);
+    sim::IrScene scene;
+    scene.beacon_in_base = sim::beacon_facing(2.0, 0.3, 1.1, 0.0);
+    renderer.render(scene, gray);
+  });
+  kobuki::KobukiDriver base(config.kobuki, "/nonexistent", hal::make_libserial_link());  // never started
+  runtime::ControlLoop loop(config, base);
+  CameraConfig cam = config.front_camera;
+  cam.stall_timeout_s = 0.3;
+  runtime::CameraThread thread(CameraId::kFront, config, cam, perception::simulated_fisheye(), video, "/emulated/front", loop);
+  thread.start();
+  auto wait_for = [&](auto pred) {
+    for (int i = 0; i < 300 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return pred();
+  };
+  ASSERT_TRUE(wait_for([&] { return thread.stats().detections >= 5; }));
+  TargetObservation obs;
+  ASSERT_TRUE(loop.detections().pop(obs));
+  EXPECT_EQ(obs.camera, CameraId::kFront);
+  EXPECT_NEAR(obs.candidates[0].x_m, 2.0, 0.15);
+  EXPECT_NEAR(obs.candidates[0].y_m, 0.3, 0.05);
+  video.unplug("/emulated/front");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto before = thread.stats().frames;
+  video.replug("/emulated/front");
+  EXPECT_TRUE(wait_for([&] { return thread.stats().frames > before + 3; }));
+  EXPECT_GE(thread.stats().reopens, 1u);
+  thread.stop();
+}
+
+}  // namespace
+}  // namespace followd
