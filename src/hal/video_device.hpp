@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The V4L2 seam: the handful of system calls a capture uses (open, close, ioctl, mmap, munmap, poll). The Linux
-// implementation calls the kernel; the emulated device answers the same calls with the V4L2 ioctl protocol.
-// Errors are reported the POSIX way: -1 (or MAP_FAILED) and errno.
+// The V4L2 seam: the handful of system calls a capture uses (open, close, ioctl, mmap, munmap, poll). The
+// Linux implementation calls the kernel; the emulated device answers the same calls with the V4L2 ioctl
+// protocol. Errors are reported the POSIX way: -1 (or MAP_FAILED) and errno.
 #pragma once
 
 #include <poll.h>

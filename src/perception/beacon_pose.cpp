@@ -33,6 +33,7 @@ constexpr double kStartTiltsRad[] = {0.6, 1.2};  // the starts around the facing
 constexpr double kSameRotationRad = 0.05;        // solutions closer than this and kSameTranslationM are one
 constexpr double kSameTranslationM = 0.01;
 constexpr double kMaxErrorRad = 0.02;  // a start that converges worse than this found no solution
+constexpr double kMaxRangeM = 50.0;    // no beacon is seen farther than this
 
 }  // namespace
 
@@ -89,6 +90,8 @@ PoseSolution NewtonPoseSolver::solve(const std::array<Eigen::Vector3d, 3>& rays,
     const double angle = w.norm();
     if (angle > 1e-15) s.rotation = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix() * s.rotation;
     s.translation += step.tail<3>();
+    // A start that runs off (behind the camera, or absurdly far) will not come back: stop wasting iterations.
+    if (s.translation.dot(rays[0]) <= 0 || s.translation.squaredNorm() > kMaxRangeM * kMaxRangeM) return s;
     if (step.norm() < tolerance_) {
       ++s.iterations;
       s.converged = true;

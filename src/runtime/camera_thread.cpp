@@ -14,8 +14,8 @@ constexpr TimeNs kMaxBackoffNs = 2 * kNsPerSecond;
 }  // namespace
 
 CameraThread::CameraThread(CameraId id, const Config& config, const CameraConfig& camera,
-                           const perception::Intrinsics& intrinsics, hal::VideoDevice& video, std::string path,
-                           ControlLoop& loop)
+                           const perception::Intrinsics& intrinsics, hal::VideoDevice& video,
+                           std::string path, ControlLoop& loop)
     : id_(id),
       config_(config),
       camera_config_(camera),
@@ -28,7 +28,9 @@ CameraThread::CameraThread(CameraId id, const Config& config, const CameraConfig
       builder_(camera_, camera, id),
       log_(id == CameraId::kFront ? "camera-front" : "camera-rear") {}
 
-CameraThread::~CameraThread() { stop(); }
+CameraThread::~CameraThread() {
+  stop();
+}
 
 void CameraThread::start() {
   if (running_.exchange(true)) return;
@@ -57,7 +59,8 @@ void CameraThread::run() {
       if (auto st = capture_.open(); !st) {
         log_.warn("%s; retrying", st.error().message.c_str());
         const TimeNs until = monotonic_now_ns() + backoff;
-        while (running_.load() && monotonic_now_ns() < until) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        while (running_.load() && monotonic_now_ns() < until)
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
         backoff = std::min(backoff * 2, kMaxBackoffNs);
         continue;
       }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// One camera's thread: capture (reopening with backoff after an unplug, reporting a stalled camera), detection on
-// the frame just captured, and the observation pushed to the control loop's queue. Frames never queue up behind
-// a slow detector: the capture hands out the newest and counts the rest as skipped.
+// One camera's thread: capture (reopening with backoff after an unplug, reporting a stalled camera),
+// detection on the frame just captured, and the observation pushed to the control loop's queue. Frames never
+// queue up behind a slow detector: the capture hands out the newest and counts the rest as skipped.
 #pragma once
 
 #include <atomic>
@@ -27,8 +27,9 @@ struct CameraThreadStats {
 
 class CameraThread {
  public:
-  CameraThread(CameraId id, const Config& config, const CameraConfig& camera, const perception::Intrinsics& intrinsics,
-               hal::VideoDevice& video, std::string path, ControlLoop& loop);
+  CameraThread(CameraId id, const Config& config, const CameraConfig& camera,
+               const perception::Intrinsics& intrinsics, hal::VideoDevice& video, std::string path,
+               ControlLoop& loop);
   ~CameraThread();
   void start();
   void stop();

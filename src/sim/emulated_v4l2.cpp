@@ -109,7 +109,9 @@ void* EmulatedV4l2::mmap(std::size_t length, int /*prot*/, int /*flags*/, int fd
   return d->buffers[index].data();
 }
 
-int EmulatedV4l2::munmap(void* /*addr*/, std::size_t /*length*/) { return 0; }
+int EmulatedV4l2::munmap(void* /*addr*/, std::size_t /*length*/) {
+  return 0;
+}
 
 void EmulatedV4l2::produce(Device& d, TimeNs now) {
   if (!d.streaming) return;
@@ -146,7 +148,9 @@ void EmulatedV4l2::produce(Device& d, TimeNs now) {
       }
       used = d.sizeimage;
     } else {
-      for (int y = 0; y < d.height; ++y) std::memcpy(buf.data() + static_cast<std::size_t>(y) * d.bytesperline, d.render.ptr(y), static_cast<std::size_t>(d.width));
+      for (int y = 0; y < d.height; ++y)
+        std::memcpy(buf.data() + static_cast<std::size_t>(y) * d.bytesperline, d.render.ptr(y),
+                    static_cast<std::size_t>(d.width));
       used = d.sizeimage;
     }
     d.used[i] = used;
@@ -185,15 +189,17 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
         if (d.streaming || !d.buffers.empty()) return fail(EBUSY);
         const auto& fm = d.options.formats;
         // Like a real driver: adjust what it cannot do instead of failing.
-        d.fourcc = std::find(fm.begin(), fm.end(), f->fmt.pix.pixelformat) != fm.end() ? f->fmt.pix.pixelformat : fm.front();
+        d.fourcc = std::find(fm.begin(), fm.end(), f->fmt.pix.pixelformat) != fm.end()
+                       ? f->fmt.pix.pixelformat
+                       : fm.front();
       }
       f->fmt.pix.width = static_cast<std::uint32_t>(d.width);
       f->fmt.pix.height = static_cast<std::uint32_t>(d.height);
       f->fmt.pix.pixelformat = d.fourcc;
       f->fmt.pix.field = V4L2_FIELD_NONE;
-      d.bytesperline = d.fourcc == V4L2_PIX_FMT_YUYV ? 2 * static_cast<std::uint32_t>(d.width)
+      d.bytesperline = d.fourcc == V4L2_PIX_FMT_YUYV   ? 2 * static_cast<std::uint32_t>(d.width)
                        : d.fourcc == V4L2_PIX_FMT_GREY ? static_cast<std::uint32_t>(d.width)
-                                                        : 0;
+                                                       : 0;
       d.sizeimage = d.fourcc == V4L2_PIX_FMT_MJPEG ? static_cast<std::uint32_t>(d.width * d.height)
                                                    : d.bytesperline * static_cast<std::uint32_t>(d.height);
       f->fmt.pix.bytesperline = d.bytesperline;
@@ -210,7 +216,8 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
     }
     case VIDIOC_S_CTRL: {
       auto* c = static_cast<v4l2_control*>(arg);
-      if (c->id == V4L2_CID_EXPOSURE_ABSOLUTE && c->value >= 1 && c->value <= 10000) return d.exposure = c->value, 0;
+      if (c->id == V4L2_CID_EXPOSURE_ABSOLUTE && c->value >= 1 && c->value <= 10000)
+        return d.exposure = c->value, 0;
       if (c->id == V4L2_CID_GAIN && c->value >= 0 && c->value <= 255) return d.gain = c->value, 0;
       return fail(EINVAL);
     }
@@ -230,7 +237,8 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
     case VIDIOC_QUERYBUF:
     case VIDIOC_QBUF: {
       auto* b = static_cast<v4l2_buffer*>(arg);
-      if (b->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || b->memory != V4L2_MEMORY_MMAP || b->index >= d.buffers.size()) {
+      if (b->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || b->memory != V4L2_MEMORY_MMAP ||
+          b->index >= d.buffers.size()) {
         return fail(EINVAL);
       }
       if (request == VIDIOC_QUERYBUF) {
@@ -269,7 +277,8 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
       d.done.clear();
       std::fill(d.state.begin(), d.state.end(), BufState::kUser);  // STREAMOFF returns every buffer
       return 0;
-    default: return fail(ENOTTY);
+    default:
+      return fail(ENOTTY);
   }
 }
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
-// An emulated V4L2 capture device behind the video seam: it answers the ioctl protocol the way a UVC camera does
-// (capability flags, S_FMT adjusting the request, REQBUFS granting fewer buffers, QBUF/DQBUF ownership, EAGAIN,
-// buffer flags and monotonic timestamps) and fills its buffers at the frame rate from a frame source (the
-// renderer), encoded as the negotiated format. Unplugging (ENODEV mid-stream) and corrupt MJPEG are injected.
-// Thread-safe.
+// An emulated V4L2 capture device behind the video seam: it answers the ioctl protocol the way a UVC camera
+// does (capability flags, S_FMT adjusting the request, REQBUFS granting fewer buffers, QBUF/DQBUF ownership,
+// EAGAIN, buffer flags and monotonic timestamps) and fills its buffers at the frame rate from a frame source
+// (the renderer), encoded as the negotiated format. Unplugging (ENODEV mid-stream) and corrupt MJPEG are
+// injected. Thread-safe.
 #pragma once
 
 #include <functional>

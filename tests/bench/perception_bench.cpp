@@ -266,3 +266,18 @@ BENCHMARK(BM_DetectArucoTracked)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace followd::perception
+
+namespace followd::perception {
+namespace {
+// Fixed iteration counts, for instruction counts under callgrind: (cost of 120 calls − cost of 20) / 100 is
+// the cost of one call without the one-time start-up.
+BENCHMARK(BM_DetectIrFullFrame)->Name("Callgrind_IrFull/20")->Iterations(20);
+BENCHMARK(BM_DetectIrFullFrame)->Name("Callgrind_IrFull/120")->Iterations(120);
+BENCHMARK(BM_DetectIrTracked)->Name("Callgrind_IrTracked/20")->Iterations(20);
+BENCHMARK(BM_DetectIrTracked)->Name("Callgrind_IrTracked/120")->Iterations(120);
+BENCHMARK(BM_DetectArucoFullFrame)->Name("Callgrind_ArucoFull/20")->Iterations(20);
+BENCHMARK(BM_DetectArucoFullFrame)->Name("Callgrind_ArucoFull/120")->Iterations(120);
+BENCHMARK(BM_DetectArucoTracked)->Name("Callgrind_ArucoTracked/20")->Iterations(20);
+BENCHMARK(BM_DetectArucoTracked)->Name("Callgrind_ArucoTracked/120")->Iterations(120);
+}  // namespace
+}  // namespace followd::perception

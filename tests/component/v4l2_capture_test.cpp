@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The real V4L2 capture against the emulated device: negotiation, buffers, formats, timestamps, the newest frame
-// winning, unplugging and corrupt MJPEG; and the camera thread from rendered frames to the detection queue.
+// The real V4L2 capture against the emulated device: negotiation, buffers, formats, timestamps, the newest
+// frame winning, unplugging and corrupt MJPEG; and the camera thread from rendered frames to the detection
+// queue.
 #include <gtest/gtest.h>
 #include <linux/videodev2.h>
 
@@ -18,7 +19,8 @@ namespace {
 /// A test pattern that changes with time: each frame's first pixel holds its frame count.
 void pattern(TimeNs stamp, cv::Mat& gray) {
   for (int y = 0; y < gray.rows; ++y) {
-    for (int x = 0; x < gray.cols; ++x) gray.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x / 40 + y / 40) % 2 ? 200 : 40);
+    for (int x = 0; x < gray.cols; ++x)
+      gray.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x / 40 + y / 40) % 2 ? 200 : 40);
   }
   (void)stamp;
 }
@@ -181,7 +183,8 @@ TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
   runtime::ControlLoop loop(config, base);
   CameraConfig cam = config.front_camera;
   cam.stall_timeout_s = 0.3;
-  runtime::CameraThread thread(CameraId::kFront, config, cam, perception::simulated_fisheye(), video, "/emulated/front", loop);
+  runtime::CameraThread thread(CameraId::kFront, config, cam, perception::simulated_fisheye(), video,
+                               "/emulated/front", loop);
   thread.start();
   auto wait_for = [&](auto pred) {
     for (int i = 0; i < 300 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));

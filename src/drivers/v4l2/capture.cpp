@@ -21,7 +21,9 @@ std::uint32_t fourcc_for(const std::string& pixel_format) {
 V4l2Capture::V4l2Capture(hal::VideoDevice& video, std::string path, const CameraConfig& config)
     : video_(video), path_(std::move(path)), config_(config) {}
 
-V4l2Capture::~V4l2Capture() { close(); }
+V4l2Capture::~V4l2Capture() {
+  close();
+}
 
 Error V4l2Capture::fail(const char* what) {
   const int e = errno;
@@ -62,7 +64,8 @@ Status V4l2Capture::open() {
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   parm.parm.capture.timeperframe = {1, static_cast<std::uint32_t>(config_.fps_hz)};
   (void)video_.ioctl(fd_, VIDIOC_S_PARM, &parm);  // optional: not every driver sets the rate
-  for (const auto& [id, value] : {std::pair{V4L2_CID_EXPOSURE_ABSOLUTE, config_.exposure}, std::pair{V4L2_CID_GAIN, config_.gain}}) {
+  for (const auto& [id, value] :
+       {std::pair{V4L2_CID_EXPOSURE_ABSOLUTE, config_.exposure}, std::pair{V4L2_CID_GAIN, config_.gain}}) {
     if (value < 0) continue;
     v4l2_control ctrl{static_cast<std::uint32_t>(id), static_cast<std::int32_t>(value)};
     if (video_.ioctl(fd_, VIDIOC_S_CTRL, &ctrl) < 0) return fail("VIDIOC_S_CTRL (exposure or gain)");
@@ -84,7 +87,8 @@ Status V4l2Capture::open() {
     buf.memory = V4L2_MEMORY_MMAP;
     buf.index = i;
     if (video_.ioctl(fd_, VIDIOC_QUERYBUF, &buf) < 0) return fail("VIDIOC_QUERYBUF");
-    void* p = video_.mmap(buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, static_cast<off_t>(buf.m.offset));
+    void* p =
+        video_.mmap(buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, static_cast<off_t>(buf.m.offset));
     if (p == MAP_FAILED) return fail("mmap");
     buffers_[i] = {p, buf.length};
     if (video_.ioctl(fd_, VIDIOC_QBUF, &buf) < 0) return fail("VIDIOC_QBUF");
@@ -117,7 +121,9 @@ bool V4l2Capture::decode(const std::uint8_t* data, std::size_t size) {
     case V4L2_PIX_FMT_GREY: {
       const std::size_t stride = bytesperline_ ? bytesperline_ : static_cast<std::size_t>(w);
       if (size < stride * static_cast<std::size_t>(h - 1) + static_cast<std::size_t>(w)) return false;
-      for (int y = 0; y < h; ++y) std::memcpy(frame_.gray.ptr(y), data + stride * static_cast<std::size_t>(y), static_cast<std::size_t>(w));
+      for (int y = 0; y < h; ++y)
+        std::memcpy(frame_.gray.ptr(y), data + stride * static_cast<std::size_t>(y),
+                    static_cast<std::size_t>(w));
       return true;
     }
     case V4L2_PIX_FMT_YUYV: {
@@ -133,7 +139,8 @@ bool V4l2Capture::decode(const std::uint8_t* data, std::size_t size) {
     default: {
       // A UVC frame cut short has no end-of-image marker; libjpeg would still "decode" it into garbage.
       while (size > 2 && data[size - 1] == 0) --size;
-      if (size < 4 || data[0] != 0xFF || data[1] != 0xD8 || data[size - 2] != 0xFF || data[size - 1] != 0xD9) {
+      if (size < 4 || data[0] != 0xFF || data[1] != 0xD8 || data[size - 2] != 0xFF ||
+          data[size - 1] != 0xD9) {
         return false;
       }
       // MJPEG straight to grey; the decoder reuses the frame's buffer when the size matches.
@@ -192,7 +199,8 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
   if (video_.ioctl(fd_, VIDIOC_QBUF, &newest) < 0) return fail("VIDIOC_QBUF");
   if (!ok) {
     ++stats_.corrupt;
-    return make_error(Errc::kProtocol, path_ + ": a corrupt frame (" + std::to_string(used) + " bytes) was dropped");
+    return make_error(Errc::kProtocol,
+                      path_ + ": a corrupt frame (" + std::to_string(used) + " bytes) was dropped");
   }
   ++stats_.frames;
   return &frame_;

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// V4L2 mmap streaming capture: QUERYCAP checks, format negotiation that re-reads what the driver set (MJPEG, YUYV
-// or GREY), a small buffer count so frames are fresh, controls from the config, buffer timestamps, and frames
-// handed out as 8-bit grey (MJPEG decoded straight to grey, the Y plane of YUYV). When several frames wait, the
-// newest wins and the others are counted as skipped. Thread-bound (the camera's thread).
+// V4L2 mmap streaming capture: QUERYCAP checks, format negotiation that re-reads what the driver set (MJPEG,
+// YUYV or GREY), a small buffer count so frames are fresh, controls from the config, buffer timestamps, and
+// frames handed out as 8-bit grey (MJPEG decoded straight to grey, the Y plane of YUYV). When several frames
+// wait, the newest wins and the others are counted as skipped. Thread-bound (the camera's thread).
 #pragma once
 
 #include <cstdint>
@@ -18,9 +18,9 @@
 namespace followd::v4l2 {
 
 struct Frame {
-  TimeNs stamp_ns = 0;       // the buffer's monotonic timestamp
+  TimeNs stamp_ns = 0;  // the buffer's monotonic timestamp
   std::uint32_t sequence = 0;
-  cv::Mat gray;              // valid until the next call of next()
+  cv::Mat gray;  // valid until the next call of next()
 };
 
 struct CaptureStats {
