@@ -17,7 +17,7 @@ endif()
 configure_file(core/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
 
 followd_layer(core
-  SOURCES core/result.cpp core/log.cpp core/config.cpp core/config_schema.cpp core/atomic_file.cpp
+  SOURCES core/result.cpp core/log.cpp core/config.cpp core/config_schema.cpp core/atomic_file.cpp core/thread_cpu.cpp
   DEPS Eigen3::Eigen yaml-cpp Threads::Threads)
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 

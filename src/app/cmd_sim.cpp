@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +20,7 @@
 #include "app/signals.hpp"
 #include "core/atomic_file.hpp"
 #include "core/log.hpp"
+#include "core/thread_cpu.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/kobuki_sim.hpp"
 #include "sim/scenario.hpp"
@@ -46,6 +48,9 @@ struct Report {
   double stopped_after_gone_s = -1;
   double cpu_s = 0;
   double max_tick_ms = 0;
+  double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0, tick_p99_ms = 0;
+  double latency_p50_ms = 0, latency_p99_ms = 0;
+  std::string thread_cpu;  // JSON object: seconds of CPU per thread name
   std::int64_t missed_periods = 0;
   std::uint64_t ticks = 0, observations = 0, dropped_observations = 0;
 };
@@ -111,8 +116,11 @@ std::string report_json(const Report& r, const sim::Scenario& sc, double duratio
     << ",\n  \"time_lost_s\": " << r.time_lost_s
     << ",\n  \"stopped_after_gone_s\": " << r.stopped_after_gone_s << ",\n  \"cpu_s\": " << r.cpu_s
     << ",\n  \"cpu_fraction\": " << r.cpu_s / duration_s << ",\n  \"max_tick_ms\": " << r.max_tick_ms
-    << ",\n  \"missed_periods\": " << r.missed_periods << ",\n  \"ticks\": " << r.ticks
-    << ",\n  \"observations\": " << r.observations
+    << ",\n  \"jitter_p50_ms\": " << r.jitter_p50_ms << ",\n  \"jitter_p99_ms\": " << r.jitter_p99_ms
+    << ",\n  \"jitter_max_ms\": " << r.jitter_max_ms << ",\n  \"tick_p99_ms\": " << r.tick_p99_ms
+    << ",\n  \"latency_p50_ms\": " << r.latency_p50_ms << ",\n  \"latency_p99_ms\": " << r.latency_p99_ms
+    << ",\n  \"thread_cpu_s\": " << r.thread_cpu << ",\n  \"missed_periods\": " << r.missed_periods
+    << ",\n  \"ticks\": " << r.ticks << ",\n  \"observations\": " << r.observations
     << ",\n  \"dropped_observations\": " << r.dropped_observations << ",\n  \"picture\": \"" << picture
     << "\"\n}\n";
   return o.str();
@@ -290,6 +298,9 @@ int cmd_sim(const Args& args) {
     }
   });
   const runtime::LoopStats stats = daemon.loop().stats();
+  std::map<std::string, double>
+      per_thread;  // threads of one kind (e.g. the two camera threads) add up by name
+  for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
   const std::uint64_t dropped = daemon.loop().detections().dropped();
   daemon.stop();
 
@@ -299,7 +310,22 @@ int cmd_sim(const Args& args) {
   r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
             static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
   r.max_tick_ms = static_cast<double>(stats.max_tick_ns) / 1e6;
+  r.jitter_p50_ms = static_cast<double>(stats.jitter.percentile(0.5)) / 1e6;
+  r.jitter_p99_ms = static_cast<double>(stats.jitter.percentile(0.99)) / 1e6;
+  r.jitter_max_ms = static_cast<double>(stats.jitter.max()) / 1e6;
+  r.tick_p99_ms = static_cast<double>(stats.duration.percentile(0.99)) / 1e6;
+  r.latency_p50_ms = static_cast<double>(stats.latency.percentile(0.5)) / 1e6;
+  r.latency_p99_ms = static_cast<double>(stats.latency.percentile(0.99)) / 1e6;
   r.missed_periods = stats.missed_periods;
+  {
+    std::ostringstream t;
+    t << "{";
+    bool first = true;
+    for (const auto& [name, cpu] : per_thread)
+      t << (first ? "" : ", ") << "\"" << name << "\": " << cpu, first = false;
+    t << "}";
+    r.thread_cpu = t.str();
+  }
   r.ticks = stats.ticks;
   r.observations = stats.observations;
   r.dropped_observations = dropped;
@@ -327,7 +353,14 @@ int cmd_sim(const Args& args) {
   std::printf("  control loop         %llu ticks, %lld missed periods, max tick %.2f ms, CPU %.1f %%\n",
               static_cast<unsigned long long>(r.ticks), static_cast<long long>(r.missed_periods),
               r.max_tick_ms, 100 * r.cpu_s / std::max(ran_s, 1e-9));
-  std::printf("  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
+  std::printf("  tick period jitter   p50 %.3f ms, p99 %.3f ms, max %.3f ms; tick duration p99 %.3f ms\n",
+              r.jitter_p50_ms, r.jitter_p99_ms, r.jitter_max_ms, r.tick_p99_ms);
+  std::printf("  frame to command     p50 %.1f ms, p99 %.1f ms\n", r.latency_p50_ms, r.latency_p99_ms);
+  std::printf("  CPU per thread       ");
+  for (const auto& [name, cpu] : per_thread) {
+    if (cpu >= 0.01) std::printf("%s %.2f s  ", name.c_str(), cpu);
+  }
+  std::printf("\n  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
   return kExitOk;
 }
 

@@ -147,6 +147,12 @@ void Daemon::write_status(TimeNs now) {
   for (const auto& c : camera_threads_) o << (first_camera ? "" : ", ") << c->frames(), first_camera = false;
   o << "], \"loop\": {\"ticks\": " << stats.ticks << ", \"missed_periods\": " << stats.missed_periods
     << ", \"max_tick_ms\": " << static_cast<double>(stats.max_tick_ns) / 1e6
+    << ", \"jitter_p50_ms\": " << static_cast<double>(stats.jitter.percentile(0.5)) / 1e6
+    << ", \"jitter_p99_ms\": " << static_cast<double>(stats.jitter.percentile(0.99)) / 1e6
+    << ", \"jitter_max_ms\": " << static_cast<double>(stats.jitter.max()) / 1e6
+    << ", \"tick_p99_ms\": " << static_cast<double>(stats.duration.percentile(0.99)) / 1e6
+    << ", \"latency_p50_ms\": " << static_cast<double>(stats.latency.percentile(0.5)) / 1e6
+    << ", \"latency_p99_ms\": " << static_cast<double>(stats.latency.percentile(0.99)) / 1e6
     << ", \"observations\": " << stats.observations
     << ", \"dropped_observations\": " << loop_->detections().dropped() << "}}\n";
   if (auto st = write_file_atomically(config_.status_file, o.str()); !st) {

@@ -35,7 +35,7 @@ CameraThread::~CameraThread() {
 void CameraThread::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] {
-    pthread_setname_np(pthread_self(), id_ == CameraId::kFront ? "followd-cam-front" : "followd-cam-rear");
+    pthread_setname_np(pthread_self(), id_ == CameraId::kFront ? "followd-front" : "followd-rear");
     run();
   });
 }

@@ -124,7 +124,11 @@ void ControlLoop::run() {
 
     pipeline_.begin_tick(in);
     TargetObservation obs;
-    while (queue_.pop(obs)) pipeline_.observe(obs);
+    TimeNs newest_capture = 0;
+    while (queue_.pop(obs)) {
+      pipeline_.observe(obs);
+      newest_capture = std::max(newest_capture, obs.stamp_ns);
+    }
     const TickRecord& rec = pipeline_.end_tick(in);
     kobuki_.command(rec.command.v_mps, rec.command.w_radps, rec.seq);
     records_.store(rec);
@@ -132,7 +136,11 @@ void ControlLoop::run() {
     ++stats.ticks;
     stats.missed_periods = timer.missed_total();
     stats.observations += rec.observations;
-    stats.max_tick_ns = std::max(stats.max_tick_ns, monotonic_now_ns() - tick.now_ns);
+    const TimeNs handed = monotonic_now_ns();
+    stats.max_tick_ns = std::max(stats.max_tick_ns, handed - tick.now_ns);
+    stats.duration.add(handed - tick.now_ns);
+    if (stats.ticks > 1) stats.jitter.add(std::abs(tick.period_ns - timer.period_ns()));
+    if (newest_capture > 0) stats.latency.add(handed - newest_capture);
     stats_.store(stats);
   }
 }

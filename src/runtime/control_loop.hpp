@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/config.hpp"
+#include "core/histogram.hpp"
 #include "core/seqlock.hpp"
 #include "drivers/bno055/bno055.hpp"
 #include "drivers/kobuki/driver.hpp"
@@ -25,6 +26,9 @@ struct LoopStats {
   std::int64_t missed_periods = 0;
   std::uint64_t observations = 0;
   TimeNs max_tick_ns = 0;
+  DurationHistogram jitter;    // |measured period − nominal period|
+  DurationHistogram duration;  // from the tick's wake-up to the command handed to the driver
+  DurationHistogram latency;   // from the newest applied frame's capture to its command handed to the driver
 };
 
 /// Thread-safe API; the loop itself runs on its own thread ("followd-ctl").

@@ -37,7 +37,7 @@ Status KobukiSim::open() {
 void KobukiSim::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] {
-    pthread_setname_np(pthread_self(), "followd-kobukisim");
+    pthread_setname_np(pthread_self(), "followd-kobsim");
     while (running_.load()) {
       int fd = -1;
       TimeNs wait_ns = kFeedbackPeriodNs;

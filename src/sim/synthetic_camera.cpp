@@ -28,7 +28,7 @@ SyntheticCamera::~SyntheticCamera() {
 void SyntheticCamera::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] {
-    pthread_setname_np(pthread_self(), id_ == CameraId::kFront ? "followd-cam-front" : "followd-cam-rear");
+    pthread_setname_np(pthread_self(), id_ == CameraId::kFront ? "followd-front" : "followd-rear");
     run();
   });
 }

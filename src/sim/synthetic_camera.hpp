@@ -2,7 +2,7 @@
 // A simulated camera-and-detector that turns the world's ground truth into observations: the camera's field
 // of view and range, detection noise growing with range, dropped detections, processing latency, distractors.
 // It stands in for capture + detection until frames are rendered; it feeds the same queue the real
-// capture threads do. One thread per camera ("followd-cam-front", "followd-cam-rear").
+// capture threads do. One thread per camera ("followd-front", "followd-rear": Linux keeps 15 characters).
 #pragma once
 
 #include <atomic>
