@@ -294,6 +294,13 @@ int Daemon::start_i2c() {
   return kExitOk;
 }
 
+std::vector<std::uint64_t> Daemon::camera_frames() const {
+  std::vector<std::uint64_t> out;
+  for (const auto& c : cameras_) out.push_back(c->frames());
+  for (const auto& c : camera_threads_) out.push_back(c->frames());
+  return out;
+}
+
 void Daemon::reload() {
   (void)notifier_.notify("RELOADING=1\nMONOTONIC_USEC=" + std::to_string(monotonic_now_ns() / 1000));
   const ConfigLoader fresh = load_from_args(options_.common);

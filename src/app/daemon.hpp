@@ -57,6 +57,10 @@ class Daemon {
   kobuki::Pose2d truth() const;
   const sim::Trajectory* world() const { return world_.get(); }
   TimeNs started_ns() const { return t0_ns_; }
+  /// The emulated V4L2 devices of `sim_cameras: rendered` ("/emulated/front", "/emulated/rear"), or null.
+  sim::EmulatedV4l2* emulated_cameras() { return emulated_.get(); }
+  /// Frames captured so far by each camera thread (front first), for supervision and tests.
+  std::vector<std::uint64_t> camera_frames() const;
 
  private:
   void reload();
