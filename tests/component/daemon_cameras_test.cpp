@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "app/daemon.hpp"
@@ -35,7 +36,11 @@ TEST(DaemonCameras, AnUnpluggedCameraIsSurvivedAndPickedUpAgain) {
     return pred();
   };
   ASSERT_TRUE(wait_for([&] { return observations() > 20; }, 10.0)) << "the rendered beacon is detected";
-  ASSERT_TRUE(wait_for([&] { return daemon.loop().records().load().estimate.valid(); }, 5.0));
+  auto near_standoff = [&] {
+    const runtime::TickRecord r = daemon.loop().records().load();
+    return r.estimate.valid() && std::abs(r.estimate.range_m - config.follower.standoff_m) < 0.3;
+  };
+  ASSERT_TRUE(wait_for(near_standoff, 10.0)) << "it drives up to the standoff";
   ASSERT_NE(daemon.emulated_cameras(), nullptr);
 
   daemon.emulated_cameras()->unplug("/emulated/rear");
@@ -48,7 +53,7 @@ TEST(DaemonCameras, AnUnpluggedCameraIsSurvivedAndPickedUpAgain) {
   const runtime::TickRecord rec = daemon.loop().records().load();
   EXPECT_TRUE(rec.estimate.valid());
   EXPECT_EQ(rec.safety_reasons & control::kCameraLost, 0u);
-  EXPECT_NEAR(rec.estimate.range_m, config.follower.standoff_m, 0.3) << "it drove up to the standoff";
+  EXPECT_TRUE(near_standoff()) << "it holds the standoff on the front camera alone";
 
   daemon.emulated_cameras()->replug("/emulated/rear");
   EXPECT_TRUE(wait_for([&] { return daemon.camera_frames().at(1) > rear_frames + 5; }, 5.0))
