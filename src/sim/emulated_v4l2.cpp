@@ -57,6 +57,14 @@ std::uint64_t EmulatedV4l2::frames_dropped(const std::string& path) const {
   return it == devices_.end() ? 0 : it->second.dropped;
 }
 
+void EmulatedV4l2::set_format(Device& d) {
+  d.bytesperline = d.fourcc == V4L2_PIX_FMT_YUYV   ? 2 * static_cast<std::uint32_t>(d.width)
+                   : d.fourcc == V4L2_PIX_FMT_GREY ? static_cast<std::uint32_t>(d.width)
+                                                   : 0;
+  d.sizeimage = d.fourcc == V4L2_PIX_FMT_MJPEG ? static_cast<std::uint32_t>(d.width * d.height)
+                                               : d.bytesperline * static_cast<std::uint32_t>(d.height);
+}
+
 EmulatedV4l2::Device* EmulatedV4l2::by_fd(int fd) {
   const auto it = fds_.find(fd);
   if (it == fds_.end()) return nullptr;
@@ -74,6 +82,7 @@ int EmulatedV4l2::open(const char* path, int /*flags*/) {
   d.fourcc = d.options.formats.front();
   d.width = d.options.width;
   d.height = d.options.height;
+  set_format(d);  // a device has a format before anyone sets one
   d.buffers.clear();
   d.state.clear();
   d.done.clear();
@@ -134,7 +143,7 @@ void EmulatedV4l2::produce(Device& d, TimeNs now) {
     if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
       cv::imencode(".jpg", d.render, d.encoded, {cv::IMWRITE_JPEG_QUALITY, 90});
       used = static_cast<std::uint32_t>(std::min(d.encoded.size(), buf.size()));
-      std::memcpy(buf.data(), d.encoded.data(), used);
+      if (used > 0) std::memcpy(buf.data(), d.encoded.data(), used);
       if (d.corrupt > 0) {
         --d.corrupt;
         used /= 3;  // a truncated, broken JPEG
@@ -197,11 +206,7 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
       f->fmt.pix.height = static_cast<std::uint32_t>(d.height);
       f->fmt.pix.pixelformat = d.fourcc;
       f->fmt.pix.field = V4L2_FIELD_NONE;
-      d.bytesperline = d.fourcc == V4L2_PIX_FMT_YUYV   ? 2 * static_cast<std::uint32_t>(d.width)
-                       : d.fourcc == V4L2_PIX_FMT_GREY ? static_cast<std::uint32_t>(d.width)
-                                                       : 0;
-      d.sizeimage = d.fourcc == V4L2_PIX_FMT_MJPEG ? static_cast<std::uint32_t>(d.width * d.height)
-                                                   : d.bytesperline * static_cast<std::uint32_t>(d.height);
+      set_format(d);
       f->fmt.pix.bytesperline = d.bytesperline;
       f->fmt.pix.sizeimage = d.sizeimage;
       return 0;

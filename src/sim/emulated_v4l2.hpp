@@ -69,6 +69,7 @@ class EmulatedV4l2 final : public hal::VideoDevice {
     std::vector<std::uint8_t> encoded;
   };
   Device* by_fd(int fd);
+  static void set_format(Device& d);
   void produce(Device& d, TimeNs now);
   int handle(Device& d, unsigned long request, void* arg);
 
