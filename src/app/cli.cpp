@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <opencv2/core.hpp>
 #include <string_view>
 
 #include "core/log.hpp"
@@ -93,6 +94,9 @@ const Command* find_command(std::string_view name) {
 }  // namespace
 
 int run_main(int argc, char** argv) {
+  // followd's threads are its cameras, the control loop and the drivers; OpenCV's own worker pool would
+  // compete with them, so every OpenCV call runs on the thread that makes it.
+  cv::setNumThreads(0);
   Args args;
   std::vector<std::string> words(argv + 1, argv + argc);
   std::size_t i = 0;
