@@ -109,7 +109,9 @@ TEST(V4l2Capture, UnplugMidStreamIsNoDeviceAndReopenWorks) {
 
 TEST(V4l2Capture, CorruptMjpegIsDroppedAndCounted) {
   sim::EmulatedV4l2 video;
-  video.add_device("/dev/video0", {}, pattern);
+  sim::EmulatedCameraOptions slow;
+  slow.fps = 5;  // one frame at a time even under a sanitizer, so that none is skipped as stale
+  video.add_device("/dev/video0", slow, pattern);
   v4l2::V4l2Capture cap(video, "/dev/video0", camera("mjpeg"));
   ASSERT_TRUE(cap.open());
   video.corrupt("/dev/video0", 2);
