@@ -83,9 +83,15 @@ TEST(RateTimer, KeepsTheRateAndSkipsMissedPeriods) {
   t = timer.wait();
   EXPECT_GE(t.missed, 3);
   EXPECT_LE(t.missed, 5);
+  // Deadlines stay on the absolute grid: the tick after an overrun comes at the next grid point (sooner than
+  // a period, however late the overrun woke), then the rate is back, with no burst of catch-up ticks.
   const Tick next = timer.wait();
   EXPECT_EQ(next.missed, 0) << "no burst of catch-up ticks";
-  EXPECT_NEAR(ns_to_s(next.period_ns), 0.005, 0.004);
+  EXPECT_GT(next.period_ns, 0);
+  EXPECT_LE(ns_to_s(next.period_ns), 0.005 + 0.004);
+  const Tick after = timer.wait();
+  EXPECT_EQ(after.missed, 0);
+  EXPECT_NEAR(ns_to_s(after.period_ns), 0.005, 0.004);
 }
 
 class NotifyTest : public ::testing::TestWithParam<bool> {};
