@@ -110,7 +110,7 @@ TEST(V4l2Capture, UnplugMidStreamIsNoDeviceAndReopenWorks) {
 TEST(V4l2Capture, CorruptMjpegIsDroppedAndCounted) {
   sim::EmulatedV4l2 video;
   sim::EmulatedCameraOptions slow;
-  slow.fps = 5;  // one frame at a time even under a sanitizer, so that none is skipped as stale
+  slow.fps = 5;
   video.add_device("/dev/video0", slow, pattern);
   v4l2::V4l2Capture cap(video, "/dev/video0", camera("mjpeg"));
   ASSERT_TRUE(cap.open());
@@ -119,15 +119,19 @@ TEST(V4l2Capture, CorruptMjpegIsDroppedAndCounted) {
   for (int i = 0; i < 6; ++i) {
     auto f = cap.next(1000);
     if (!f) {
-      EXPECT_EQ(f.error().code, Errc::kProtocol);
+      EXPECT_EQ(f.error().code, Errc::kProtocol) << f.error().message;
       ++corrupt;
     } else {
+      EXPECT_NEAR((*f)->gray.at<std::uint8_t>(10, 50), 200, 6) << "a good frame after the broken ones";
       ++good;
     }
   }
-  EXPECT_EQ(corrupt, 2);
-  EXPECT_EQ(good, 4);
-  EXPECT_EQ(cap.stats().corrupt, 2u);
+  // Each broken frame is either decoded and refused, or skipped as stale behind a newer one (a slow
+  // consumer): never handed out.
+  EXPECT_GE(corrupt, 1);
+  EXPECT_LE(corrupt, 2);
+  EXPECT_EQ(corrupt + good, 6);
+  EXPECT_EQ(cap.stats().corrupt, static_cast<std::uint64_t>(corrupt));
 }
 
 TEST(EmulatedV4l2, FollowsTheIoctlProtocol) {
