@@ -233,7 +233,6 @@ int Daemon::start_cameras() {
       });
       camera_threads_.push_back(
           std::make_unique<runtime::CameraThread>(id, config_, cam, intrinsics, *emulated_, path, *loop_));
-      renderers_.push_back(model);
     } else {
       sim::SyntheticCameraOptions o;
       o.seed = options_.seed;

@@ -91,7 +91,6 @@ class Daemon {
   int start_cameras();
   std::unique_ptr<sim::EmulatedV4l2> emulated_;
   std::vector<std::unique_ptr<runtime::CameraThread>> camera_threads_;
-  std::vector<std::shared_ptr<perception::CameraModel>> renderers_;
   Bus* bus_for(const DeviceChoice& device, int& rc);
   TimeNs t0_ns_ = 0;
   bool stopped_ = true;

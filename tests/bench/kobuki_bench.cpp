@@ -89,7 +89,6 @@ void BM_DriverWakeups(benchmark::State& state) {
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     state.counters["wakeups_per_s"] = static_cast<double>(driver.wakeups() - w0) / s;
-    state.counters["packets_per_s"] = 50.0;
     driver.stop();
     base.stop();
   }

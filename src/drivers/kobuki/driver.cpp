@@ -118,7 +118,6 @@ void KobukiDriver::disconnect(const char* why, TimeNs now) {
   ++state_.reconnects;
   backoff_ns_ = kFirstBackoffNs;
   next_attempt_ns_ = now + backoff_ns_;
-  was_up_ = false;
   publish();
 }
 

@@ -94,7 +94,6 @@ class KobukiDriver {
   TimeNs last_packet_ns_ = 0, connected_ns_ = 0, next_attempt_ns_ = 0, backoff_ns_ = 0;
   TimeNs last_command_ns_ = 0, last_watchdog_zero_ns_ = 0;
   BaseControl last_sent_;
-  bool was_up_ = false;
 };
 
 }  // namespace followd::kobuki
