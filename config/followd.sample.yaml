@@ -15,6 +15,16 @@ detector: "ir"
 # simulated cameras: detections from ground truth, or rendered frames through emulated V4L2 devices, the real capture and the IR detector (one of: synthetic rendered)
 sim_cameras: "synthetic"
 
+telemetry:
+  # write the rotating telemetry log STATE_DIR/telemetry.jsonl (true/false)
+  enabled: true
+  # size at which the telemetry log rotates [0.01, 1024] MiB
+  max_file_mb: 8.0
+  # telemetry files kept, the newest included [1, 100]
+  files: 4
+  # one tick record per N control ticks (events are always written) [1, 1000]
+  every_ticks: 1
+
 control:
   # fixed control loop rate [5, 500] Hz
   rate_hz: 50.0

@@ -44,6 +44,7 @@ int cmd_run(const Args& args);
 int cmd_sim(const Args& args);
 int cmd_calibrate(const Args& args);
 int cmd_detect(const Args& args);
+int cmd_plot(const Args& args);
 void print_version();
 
 }  // namespace followd::app

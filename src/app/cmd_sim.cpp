@@ -18,6 +18,7 @@
 #include "app/config_load.hpp"
 #include "app/daemon.hpp"
 #include "app/signals.hpp"
+#include "app/trajectory_plot.hpp"
 #include "core/atomic_file.hpp"
 #include "core/log.hpp"
 #include "core/thread_cpu.hpp"
@@ -29,14 +30,7 @@
 namespace followd::app {
 namespace {
 
-struct Sample {
-  double t_s;
-  double person_x, person_y, robot_x, robot_y, robot_yaw;
-  double distance_m;
-  bool walking, visible, tracked;
-  control::FollowerState state;
-  double est_x, est_y;  // the tracked person in the world frame (if tracked)
-};
+using Sample = TrajectorySample;
 
 struct Report {
   double distance_error_rms_m = 0;
@@ -126,76 +120,6 @@ std::string report_json(const Report& r, const sim::Scenario& sc, double duratio
   return o.str();
 }
 
-void draw(const std::vector<Sample>& samples, double standoff_m, const std::string& title,
-          const std::string& path) {
-  constexpr int kW = 900, kMap = 700, kPlot = 200;
-  cv::Mat img(kMap + kPlot, kW, CV_8UC3, cv::Scalar(255, 255, 255));
-  double minx = 0, maxx = 1, miny = -1, maxy = 1;
-  for (const Sample& s : samples) {
-    minx = std::min({minx, s.person_x, s.robot_x});
-    maxx = std::max({maxx, s.person_x, s.robot_x});
-    miny = std::min({miny, s.person_y, s.robot_y});
-    maxy = std::max({maxy, s.person_y, s.robot_y});
-  }
-  const double margin = 1.0;
-  minx -= margin, maxx += margin, miny -= margin, maxy += margin;
-  const double scale = std::min((kW - 40) / (maxx - minx), (kMap - 60) / (maxy - miny));
-  auto px = [&](double x, double y) {  // world x right, y up on the picture
-    return cv::Point(static_cast<int>(20 + (x - minx) * scale),
-                     static_cast<int>(kMap - 20 - (y - miny) * scale));
-  };
-  for (double g = std::ceil(minx); g <= maxx; g += 1)
-    cv::line(img, px(g, miny), px(g, maxy), {235, 235, 235});
-  for (double g = std::ceil(miny); g <= maxy; g += 1)
-    cv::line(img, px(minx, g), px(maxx, g), {235, 235, 235});
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    const Sample& a = samples[i - 1];
-    const Sample& b = samples[i];
-    cv::line(img, px(a.person_x, a.person_y), px(b.person_x, b.person_y),
-             b.visible ? cv::Scalar(200, 120, 30) : cv::Scalar(220, 200, 170), 2, cv::LINE_AA);
-    const bool lost = b.state == control::FollowerState::kSearch || b.state == control::FollowerState::kLost;
-    cv::line(img, px(a.robot_x, a.robot_y), px(b.robot_x, b.robot_y),
-             lost ? cv::Scalar(0, 0, 230) : cv::Scalar(30, 140, 255), 2, cv::LINE_AA);
-  }
-  if (!samples.empty()) {
-    const Sample& last = samples.back();
-    cv::circle(img, px(last.person_x, last.person_y), static_cast<int>(standoff_m * scale), {180, 180, 180},
-               1, cv::LINE_AA);
-    cv::circle(img, px(last.person_x, last.person_y), 5, {200, 120, 30}, cv::FILLED);
-    const cv::Point r = px(last.robot_x, last.robot_y);
-    cv::circle(img, r, 6, {30, 140, 255}, cv::FILLED);
-    cv::line(img, r,
-             px(last.robot_x + 0.4 * std::cos(last.robot_yaw), last.robot_y + 0.4 * std::sin(last.robot_yaw)),
-             {30, 140, 255}, 2, cv::LINE_AA);
-  }
-  cv::putText(img, title, {20, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, "person (pale: hidden)", {20, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {200, 120, 30}, 1,
-              cv::LINE_AA);
-  cv::putText(img, "robot (red: searching or lost)", {220, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              {30, 140, 255}, 1, cv::LINE_AA);
-  // Distance over time.
-  const int top = kMap + 10, h = kPlot - 40;
-  const double tmax = samples.empty() ? 1 : samples.back().t_s;
-  const double dmax = 3.0;
-  auto pp = [&](double t, double d) {
-    return cv::Point(static_cast<int>(50 + t / tmax * (kW - 70)),
-                     static_cast<int>(top + h - std::min(d, dmax) / dmax * h));
-  };
-  cv::rectangle(img, pp(0, dmax), pp(tmax, 0), {200, 200, 200});
-  cv::line(img, pp(0, standoff_m), pp(tmax, standoff_m), {180, 180, 180}, 1);
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    cv::line(img, pp(samples[i - 1].t_s, samples[i - 1].distance_m),
-             pp(samples[i].t_s, samples[i].distance_m), {60, 60, 60}, 1, cv::LINE_AA);
-  }
-  cv::putText(img, "distance [m] over time [s]; grey line: standoff", {50, kMap + kPlot - 8},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  std::vector<unsigned char> png;
-  cv::imencode(".png", img, png);
-  if (auto st = write_file_atomically(path, {reinterpret_cast<const char*>(png.data()), png.size()}); !st) {
-    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
-  }
-}
-
 }  // namespace
 
 int cmd_sim(const Args& args) {
@@ -261,6 +185,9 @@ int cmd_sim(const Args& args) {
   options.common = common;
   options.world = *scenario;
   options.seed = seed;
+  const std::string telemetry_path = (std::filesystem::path(report_dir) / "telemetry.jsonl").string();
+  std::filesystem::remove(telemetry_path, ec);  // each run's report has its own log
+  options.telemetry_path = telemetry_path;
   Daemon daemon(config, options);
   if (const int rc = daemon.start(); rc != kExitOk) {
     daemon.stop();
@@ -335,7 +262,10 @@ int cmd_sim(const Args& args) {
   char title[256];
   std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
                 scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
-  draw(samples, config.follower.standoff_m, title, picture);
+  if (auto st = draw_trajectory(samples, config.follower.standoff_m, title, "person (pale: hidden)", picture);
+      !st) {
+    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+  }
   if (auto st =
           write_file_atomically(json_path, report_json(r, *scenario, ran_s, picture, config.sim_cameras));
       !st) {
@@ -361,6 +291,8 @@ int cmd_sim(const Args& args) {
     if (cpu >= 0.01) std::printf("%s %.2f s  ", name.c_str(), cpu);
   }
   std::printf("\n  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
+  if (config.telemetry.enabled)
+    std::printf("  telemetry %s (followd plot draws it)\n", telemetry_path.c_str());
   return kExitOk;
 }
 

@@ -79,6 +79,25 @@ int Daemon::start() {
   t0_ns_ = monotonic_now_ns();
   if (const int rc = start_i2c(); rc != kExitOk) return rc;
   loop_ = std::make_unique<runtime::ControlLoop>(config_, *driver_);
+  if (config_.telemetry.enabled) {
+    runtime::TelemetryOptions t;
+    t.path =
+        options_.telemetry_path.empty() ? config_.state_dir + "/telemetry.jsonl" : options_.telemetry_path;
+    t.max_bytes = static_cast<std::uint64_t>(config_.telemetry.max_file_mb * 1024 * 1024);
+    t.files = static_cast<std::uint32_t>(config_.telemetry.files);
+    t.every_ticks = static_cast<std::uint32_t>(config_.telemetry.every_ticks);
+    telemetry_ = std::make_unique<runtime::TelemetryLog>(t);
+    if (auto st = telemetry_->open(t0_ns_); !st) {
+      // The robot follows without it; the journal says why.
+      log_.warn("%s; running without telemetry", st.error().message.c_str());
+      telemetry_.reset();
+    } else {
+      telemetry_->start();
+      loop_->attach_telemetry(telemetry_.get());
+      log_.info("telemetry: %s (rotates at %.1f MiB, %lld files)", t.path.c_str(),
+                config_.telemetry.max_file_mb, static_cast<long long>(config_.telemetry.files));
+    }
+  }
   if (imu_) loop_->attach_imu(&imu_->snapshot());
   if (lidar_) loop_->attach_lidar(&lidar_->snapshot());
   loop_->start();
@@ -154,7 +173,14 @@ void Daemon::write_status(TimeNs now) {
     << ", \"latency_p50_ms\": " << static_cast<double>(stats.latency.percentile(0.5)) / 1e6
     << ", \"latency_p99_ms\": " << static_cast<double>(stats.latency.percentile(0.99)) / 1e6
     << ", \"observations\": " << stats.observations
-    << ", \"dropped_observations\": " << loop_->detections().dropped() << "}}\n";
+    << ", \"dropped_observations\": " << loop_->detections().dropped() << "}, \"telemetry\": ";
+  if (telemetry_) {
+    o << "{\"lines\": " << telemetry_->written_lines() << ", \"dropped\": " << telemetry_->dropped()
+      << ", \"rotations\": " << telemetry_->rotations() << "}";
+  } else {
+    o << "null";
+  }
+  o << "}\n";
   if (auto st = write_file_atomically(config_.status_file, o.str()); !st) {
     log_.warn("status file: %s", st.error().message.c_str());
   }
@@ -355,6 +381,7 @@ void Daemon::stop() {
   for (auto& c : cameras_) c->stop();
   for (auto& c : camera_threads_) c->stop();
   if (loop_) loop_->stop();
+  if (telemetry_) telemetry_->stop();
   for (auto& [name, bus] : buses_) {
     if (bus.thread) bus.thread->stop();
   }

@@ -34,6 +34,7 @@ struct DaemonOptions {
   std::string scenario = "patrol";     // the simulated world's scenario, when any device is simulated...
   std::optional<sim::Scenario> world;  // ...or this one, already loaded
   std::uint32_t seed = 1;
+  std::string telemetry_path;  // overrides STATE_DIR/telemetry.jsonl when not empty
 };
 
 /// Thread-bound: create, start, wait and stop it on one thread, with the termination signals blocked.
@@ -61,6 +62,8 @@ class Daemon {
   sim::EmulatedV4l2* emulated_cameras() { return emulated_.get(); }
   /// Frames captured so far by each camera thread (front first), for supervision and tests.
   std::vector<std::uint64_t> camera_frames() const;
+  /// The telemetry log, or null when disabled or not writable.
+  const runtime::TelemetryLog* telemetry() const { return telemetry_.get(); }
 
  private:
   void reload();
@@ -74,6 +77,7 @@ class Daemon {
   runtime::Notifier notifier_;
   std::unique_ptr<sim::KobukiSim> base_sim_;
   std::unique_ptr<kobuki::KobukiDriver> driver_;
+  std::unique_ptr<runtime::TelemetryLog> telemetry_;
   std::unique_ptr<runtime::ControlLoop> loop_;
   std::unique_ptr<sim::Trajectory> world_;
   std::vector<std::unique_ptr<sim::SyntheticCamera>> cameras_;

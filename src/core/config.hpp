@@ -153,6 +153,13 @@ struct ControlConfig {
   bool mlockall = false;
 };
 
+struct TelemetryConfig {
+  bool enabled = true;
+  double max_file_mb = 8.0;
+  std::int64_t files = 4;
+  std::int64_t every_ticks = 1;
+};
+
 struct Config {
   Config();
   std::int64_t version = 1;
@@ -172,6 +179,7 @@ struct Config {
   TrackerConfig tracker;
   FollowerConfig follower;
   SafetyConfig safety;
+  TelemetryConfig telemetry;
 };
 
 using ConfigValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;

@@ -159,6 +159,18 @@ std::vector<KeySpec> build_schema() {
       [](Config & c) -> auto& { return c.sim_cameras; });
 
   b.add(
+      "telemetry.enabled", "", 0, 0, "write the rotating telemetry log STATE_DIR/telemetry.jsonl",
+      [](Config & c) -> auto& { return c.telemetry.enabled; });
+  b.add(
+      "telemetry.max_file_mb", "MiB", 0.01, 1024, "size at which the telemetry log rotates",
+      [](Config & c) -> auto& { return c.telemetry.max_file_mb; });
+  b.add(
+      "telemetry.files", "", 1, 100, "telemetry files kept, the newest included",
+      [](Config & c) -> auto& { return c.telemetry.files; });
+  b.add(
+      "telemetry.every_ticks", "", 1, 1000, "one tick record per N control ticks (events are always written)",
+      [](Config & c) -> auto& { return c.telemetry.every_ticks; });
+  b.add(
       "control.rate_hz", "Hz", 5, 500, "fixed control loop rate",
       [](Config & c) -> auto& { return c.control.rate_hz; });
   b.add(

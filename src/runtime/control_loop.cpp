@@ -132,6 +132,7 @@ void ControlLoop::run() {
     const TickRecord& rec = pipeline_.end_tick(in);
     kobuki_.command(rec.command.v_mps, rec.command.w_radps, rec.seq);
     records_.store(rec);
+    if (telemetry_ != nullptr) telemetry_->push({rec, base.pose.x_m, base.pose.y_m, base.pose.yaw_rad});
 
     ++stats.ticks;
     stats.missed_periods = timer.missed_total();

@@ -16,6 +16,7 @@
 #include "runtime/bounded_queue.hpp"
 #include "runtime/follow_pipeline.hpp"
 #include "runtime/rate_timer.hpp"
+#include "runtime/telemetry.hpp"
 
 namespace followd::runtime {
 
@@ -46,6 +47,8 @@ class ControlLoop {
   /// The optional sensors' snapshots (before start(); absent = disabled).
   void attach_imu(const Mailbox<bno055::ImuSnapshot>* imu) { imu_ = imu; }
   void attach_lidar(const Mailbox<lidarlite::LidarSnapshot>* lidar) { lidar_ = lidar; }
+  /// The telemetry log each tick is pushed to (before start(); null = none).
+  void attach_telemetry(TelemetryLog* telemetry) { telemetry_ = telemetry; }
   const Mailbox<TickRecord>& records() const { return records_; }
   LoopStats stats() const { return stats_.load(); }
   /// Queues a reload of the tunable keys, applied between two ticks.
@@ -60,6 +63,7 @@ class ControlLoop {
   std::array<std::atomic<TimeNs>, 2> last_frame_ns_{};
   const Mailbox<bno055::ImuSnapshot>* imu_ = nullptr;
   const Mailbox<lidarlite::LidarSnapshot>* lidar_ = nullptr;
+  TelemetryLog* telemetry_ = nullptr;
   Mailbox<TickRecord> records_;
   Mailbox<LoopStats> stats_;
   std::atomic<bool> running_{false};

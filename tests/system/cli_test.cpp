@@ -232,3 +232,49 @@ TEST(Cli, FitMappingPrintsTheCoefficients) {
 
 }  // namespace
 }  // namespace followd::test
+
+namespace followd::test {
+namespace {
+
+TEST(Cli, PlotSkipsTornLinesAndRefusesAnEmptyLog) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-plot-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string log = "{\"t\":0.000,\"event\":\"start\",\"wall\":\"2026-01-01T00:00:00Z\"}\n";
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.02 * k, x = 0.01 * k;
+    char line[400];
+    std::snprintf(
+        line, sizeof line,
+        "{\"t\":%.3f,\"seq\":%d,\"state\":\"%s\",\"x\":%.4f,\"y\":0.0,\"yaw\":0.0,\"target\":%s,"
+        "\"v\":0.2,\"w\":0.0,\"v_wanted\":0.2,\"w_wanted\":0.0,\"safety\":\"none\",\"observations\":1}\n",
+        t, k, k < 80 ? "follow" : "search", x,
+        k < 80 ? "{\"x\":1.0,\"y\":0.0,\"range\":1.0,\"bearing\":0.0,\"sigma\":0.05,"
+                 "\"confidence\":0.9,\"camera\":\"front\"}"
+               : "null");
+    log += line;
+  }
+  log += "{\"t\":2.000,\"seq\":100,\"sta";  // torn by a power cut
+  const fs::path good = dir / "telemetry.jsonl";
+  std::ofstream(good) << log;
+  const ProcessResult r = run_followd({"plot", good.string(), "--output", (dir / "out.png").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("telemetry.jsonl:102: skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("100 ticks over 2.0 s in 1 run(s), 1 events, 1 lines skipped"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("person tracked in 80.0 % of the ticks, closest 1.00 m"), std::string::npos) << r.out;
+  const cv::Mat png = cv::imread((dir / "out.png").string());
+  EXPECT_FALSE(png.empty());
+
+  const fs::path empty = dir / "empty.jsonl";
+  std::ofstream(empty) << "not json at all\n";
+  const ProcessResult e = run_followd({"plot", empty.string()});
+  EXPECT_EQ(e.exit_code, 65) << e.err;
+  EXPECT_NE(e.err.find("no tick records in " + empty.string()), std::string::npos) << e.err;
+  EXPECT_EQ(run_followd({"plot", (dir / "missing.jsonl").string()}).exit_code, 66);
+  EXPECT_EQ(run_followd({"plot"}).exit_code, 64);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace followd::test

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -89,13 +90,15 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   const std::string link = "/tmp/followd-daemon-kobuki-" + tag;
   const std::string config = "/tmp/followd-daemon-" + tag + ".yaml";
   const std::string status = "/tmp/followd-daemon-status-" + tag + ".json";
+  const std::string state_dir = "/tmp/followd-daemon-state-" + tag;
   ::unlink(status.c_str());
+  std::filesystem::remove_all(state_dir);
   Background base({"kobuki-sim", "--link", link});
   ASSERT_EQ(base.first_line(10), link) << base.err();
 
   const std::string good = "version: 1\nkobuki:\n  device: \"" + link +
                            "\"\nimu:\n  device: disabled\nlidar:\n  device: disabled\nstatus_file: \"" +
-                           status + "\"\n";
+                           status + "\"\nstate_dir: \"" + state_dir + "\"\n";
   write(config, good);
   NotifyListener notify(GetParam());
   ASSERT_TRUE(notify.bound());
@@ -123,7 +126,7 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const std::string err = daemon.err();
   EXPECT_NE(err.find("configuration reloaded"), std::string::npos) << err;
-  EXPECT_NE(err.find("reload rejected: " + config + ":10:15: follower.standoff_m: value 9 is out of range"),
+  EXPECT_NE(err.find("reload rejected: " + config + ":11:15: follower.standoff_m: value 9 is out of range"),
             std::string::npos)
       << err;
   const std::string before = slurp(status);
@@ -136,8 +139,21 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   base.signal(SIGTERM);
   EXPECT_EQ(base.wait(10), 0);
   EXPECT_NE(base.out().find("last command: speed 0 mm/s radius 0 mm"), std::string::npos) << base.out();
+
+  // The telemetry log of the run: a start event, then one record per tick; `followd plot` draws it.
+  const std::string telemetry = state_dir + "/telemetry.jsonl";
+  const std::string log = slurp(telemetry);
+  EXPECT_EQ(log.rfind("{\"t\":0.000,\"event\":\"start\"", 0), 0u) << log.substr(0, 200);
+  EXPECT_TRUE(std::regex_search(log, std::regex(R"("seq":50,"state":")"))) << "fewer than 50 ticks logged";
+  EXPECT_EQ(log.back(), '\n');
+  const ProcessResult plot = run_followd({"plot", telemetry});
+  EXPECT_EQ(plot.exit_code, 0) << plot.err;
+  EXPECT_NE(plot.out.find("picture " + telemetry + ".png"), std::string::npos) << plot.out;
+  EXPECT_TRUE(std::filesystem::exists(telemetry + ".png"));
+  EXPECT_NE(st.find("\"telemetry\": {\"lines\": "), std::string::npos) << st;
   ::unlink(config.c_str());
   ::unlink(status.c_str());
+  std::filesystem::remove_all(state_dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(NotifySocket, DaemonTest, ::testing::Values(false, true),

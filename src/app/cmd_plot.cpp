@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: Apache-2.0
+// `followd plot`: the picture of a run on the robot, from its telemetry log.
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "app/trajectory_plot.hpp"
+#include "core/config.hpp"
+
+namespace followd::app {
+namespace {
+
+std::optional<control::FollowerState> state_from_name(const std::string& name) {
+  for (const auto s : {control::FollowerState::kIdle, control::FollowerState::kFollow,
+                       control::FollowerState::kHold, control::FollowerState::kSearch,
+                       control::FollowerState::kLost, control::FollowerState::kSafetyStop}) {
+    if (name == control::follower_state_name(s)) return s;
+  }
+  return std::nullopt;
+}
+
+double number(const YAML::Node& n) {
+  return n && !n.IsNull() ? n.as<double>() : std::nan("");
+}
+
+struct Parsed {
+  std::vector<TrajectorySample> samples;
+  std::size_t bad_lines = 0, events = 0, runs = 0;
+};
+
+// Reads one telemetry file; a line that is not a record (torn by a power cut, edited) is reported and
+// skipped.
+bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
+  std::ifstream in(path);
+  if (!in) {
+    std::fprintf(stderr, "followd plot: cannot read %s\n", path.c_str());
+    return false;
+  }
+  std::string line;
+  std::size_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    try {
+      const YAML::Node n = YAML::Load(line);
+      if (!n.IsMap() || !n["t"]) throw YAML::Exception(YAML::Mark::null_mark(), "not a telemetry record");
+      const double t = n["t"].as<double>();
+      if (n["event"]) {
+        ++out.events;
+        // A daemon restart counts time from zero again: the picture continues after the previous run.
+        if (n["event"].as<std::string>() == "start") {
+          ++out.runs;
+          if (!out.samples.empty()) t_offset = out.samples.back().t_s + 1.0;
+        }
+        continue;
+      }
+      const auto state = state_from_name(n["state"].as<std::string>());
+      if (!state) throw YAML::Exception(YAML::Mark::null_mark(), "unknown state");
+      TrajectorySample s;
+      s.t_s = t + t_offset;
+      s.robot_x = n["x"].as<double>();
+      s.robot_y = n["y"].as<double>();
+      s.robot_yaw = n["yaw"].as<double>();
+      s.state = *state;
+      const YAML::Node target = n["target"];
+      s.tracked = target && target.IsMap();
+      s.visible = s.tracked;
+      s.person_known = s.tracked;
+      s.distance_m = std::nan("");
+      if (s.tracked) {
+        const double x = number(target["x"]), y = number(target["y"]);
+        const double c = std::cos(s.robot_yaw), sn = std::sin(s.robot_yaw);
+        s.person_x = s.robot_x + c * x - sn * y;
+        s.person_y = s.robot_y + sn * x + c * y;
+        s.distance_m = number(target["range"]);
+        s.person_known = std::isfinite(s.person_x) && std::isfinite(s.person_y);
+      }
+      if (!std::isfinite(s.robot_x) || !std::isfinite(s.robot_y) || !std::isfinite(s.robot_yaw)) {
+        throw YAML::Exception(YAML::Mark::null_mark(), "non-finite robot pose");
+      }
+      out.samples.push_back(s);
+    } catch (const YAML::Exception& e) {
+      if (++out.bad_lines <= 5) {
+        std::fprintf(stderr, "followd plot: %s:%zu: skipped, not a telemetry record (%s)\n", path.c_str(),
+                     lineno, e.msg.c_str());
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+int cmd_plot(const Args& args) {
+  std::vector<std::string> files;
+  std::string output;
+  double standoff_m = Config{}.follower.standoff_m;
+  for (std::size_t i = 0; i < args.rest.size(); ++i) {
+    const std::string& w = args.rest[i];
+    const bool v = i + 1 < args.rest.size();
+    if (w == "--output" && v) {
+      output = args.rest[++i];
+    } else if (w == "--standoff-m" && v) {
+      char* end = nullptr;
+      standoff_m = std::strtod(args.rest[++i].c_str(), &end);
+      if (*end != '\0' || !(standoff_m > 0 && standoff_m < 10)) {
+        std::fprintf(stderr, "followd plot: --standoff-m expects metres in (0, 10), got '%s'\n",
+                     args.rest[i].c_str());
+        return kExitUsage;
+      }
+    } else if (w.rfind("--", 0) == 0) {
+      std::fprintf(stderr, "followd plot: unexpected option '%s'%s\n", w.c_str(), v ? "" : " (or its value)");
+      return kExitUsage;
+    } else {
+      files.push_back(w);
+    }
+  }
+  if (files.empty()) {
+    std::fprintf(stderr,
+                 "followd plot: give the telemetry file(s), oldest first, e.g. "
+                 "/var/lib/followd/telemetry.jsonl.1 /var/lib/followd/telemetry.jsonl\n");
+    return kExitUsage;
+  }
+  if (output.empty()) output = files.back() + ".png";
+  Parsed parsed;
+  double t_offset = 0;
+  for (const std::string& f : files) {
+    if (!read_telemetry(f, parsed, t_offset)) return kExitNoInput;
+  }
+  if (parsed.bad_lines > 5) {
+    std::fprintf(stderr, "followd plot: %zu lines skipped in all\n", parsed.bad_lines);
+  }
+  if (parsed.samples.empty()) {
+    std::fprintf(stderr, "followd plot: no tick records in %s\n", files.back().c_str());
+    return kExitDataErr;
+  }
+  std::map<std::string, double> per_state;
+  std::size_t tracked = 0;
+  double min_range = 1e9;
+  for (std::size_t i = 0; i < parsed.samples.size(); ++i) {
+    const TrajectorySample& s = parsed.samples[i];
+    if (i > 0) {
+      const double dt = s.t_s - parsed.samples[i - 1].t_s;
+      if (dt > 0 && dt < 1.0) per_state[control::follower_state_name(parsed.samples[i - 1].state)] += dt;
+    }
+    tracked += s.tracked ? 1 : 0;
+    if (std::isfinite(s.distance_m)) min_range = std::min(min_range, s.distance_m);
+  }
+  const double span = parsed.samples.back().t_s - parsed.samples.front().t_s;
+  const double tracked_fraction = static_cast<double>(tracked) / static_cast<double>(parsed.samples.size());
+  char title[256];
+  std::snprintf(title, sizeof title, "telemetry: %.1f s, person tracked %.1f %% of ticks, closest %.2f m",
+                span, 100 * tracked_fraction, min_range < 1e9 ? min_range : std::nan(""));
+  if (auto st =
+          draw_trajectory(parsed.samples, standoff_m, title, "person as tracked (odometry frame)", output);
+      !st) {
+    std::fprintf(stderr, "followd plot: %s\n", st.error().message.c_str());
+    return kExitIoErr;
+  }
+  std::printf("%zu ticks over %.1f s in %zu run(s), %zu events, %zu lines skipped\n", parsed.samples.size(),
+              span, parsed.runs, parsed.events, parsed.bad_lines);
+  std::printf("person tracked in %.1f %% of the ticks", 100 * tracked_fraction);
+  if (min_range < 1e9) std::printf(", closest %.2f m", min_range);
+  std::printf("\ntime per state:");
+  for (const auto& [name, s] : per_state) std::printf(" %s %.1f s", name.c_str(), s);
+  std::printf("\npicture %s\n", output.c_str());
+  return kExitOk;
+}
+
+}  // namespace followd::app

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: Apache-2.0
+// The top-view picture of a run: person and robot paths, the standoff circle, search/lost segments, and the
+// distance over time. Drawn from the simulation's ground truth (`followd sim`) or from the telemetry log of a
+// run on the robot (`followd plot`).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "control/follower.hpp"
+#include "core/result.hpp"
+
+namespace followd::app {
+
+struct TrajectorySample {
+  double t_s = 0;
+  double person_x = 0, person_y = 0;  // ground truth, or the tracked estimate in the odometry frame
+  double robot_x = 0, robot_y = 0, robot_yaw = 0;
+  double distance_m = 0;  // NaN: unknown at this sample (not drawn)
+  bool walking = false;
+  bool visible = false;      // person drawn strong when visible, pale when hidden
+  bool person_known = true;  // false: no person position at this sample (not drawn)
+  bool tracked = false;
+  control::FollowerState state = control::FollowerState::kIdle;
+};
+
+/// Writes a PNG (atomically); an error names the path.
+[[nodiscard]] Status draw_trajectory(const std::vector<TrajectorySample>& samples, double standoff_m,
+                                     const std::string& title, const std::string& person_label,
+                                     const std::string& path);
+
+}  // namespace followd::app

@@ -1,0 +1,268 @@
+// SPDX-License-Identifier: Apache-2.0
+// The rotating JSON-lines telemetry log.
+#include "runtime/telemetry.hpp"
+
+#include <fcntl.h>
+#include <pthread.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+namespace followd::runtime {
+namespace {
+constexpr auto kFlushPeriod = std::chrono::milliseconds(200);
+
+// JSON has no NaN or infinity: a non-finite value is written as null.
+void put(std::string& out, const char* key, double v, int precision = 4) {
+  char buf[64];
+  if (std::isfinite(v)) {
+    std::snprintf(buf, sizeof buf, "\"%s\":%.*f", key, precision, v);
+  } else {
+    std::snprintf(buf, sizeof buf, "\"%s\":null", key);
+  }
+  out += buf;
+}
+}  // namespace
+
+std::string telemetry_line(const TelemetryRecord& r, TimeNs t0_ns) {
+  const TickRecord& k = r.tick;
+  std::string o;
+  o.reserve(320);
+  o += '{';
+  put(o, "t", ns_to_s(k.now_ns - t0_ns), 3);
+  o += ",\"seq\":" + std::to_string(k.seq) + ",\"state\":\"";
+  o += control::follower_state_name(k.state);
+  o += "\",";
+  put(o, "x", r.robot_x_m);
+  o += ',';
+  put(o, "y", r.robot_y_m);
+  o += ',';
+  put(o, "yaw", r.robot_yaw_rad);
+  o += ",\"target\":";
+  if (k.estimate.valid()) {
+    o += '{';
+    put(o, "x", k.estimate.x_m);
+    o += ',';
+    put(o, "y", k.estimate.y_m);
+    o += ',';
+    put(o, "range", k.estimate.range_m);
+    o += ',';
+    put(o, "bearing", k.estimate.bearing_rad);
+    o += ',';
+    put(o, "sigma", k.estimate.position_sigma_m);
+    o += ',';
+    put(o, "confidence", k.estimate.confidence, 3);
+    o += ",\"camera\":\"";
+    o += k.estimate.last_camera == CameraId::kFront ? "front" : "rear";
+    o += "\"}";
+  } else {
+    o += "null";
+  }
+  o += ',';
+  put(o, "v", k.command.v_mps);
+  o += ',';
+  put(o, "w", k.command.w_radps);
+  o += ',';
+  put(o, "v_wanted", k.wanted.v_mps);
+  o += ',';
+  put(o, "w_wanted", k.wanted.w_radps);
+  o += ",\"safety\":\"";
+  o += control::safety_reason_text(k.safety_reasons);
+  o += "\",\"observations\":" + std::to_string(k.observations) + '}';
+  return o;
+}
+
+TelemetryLog::TelemetryLog(TelemetryOptions options) : options_(std::move(options)) {
+  if (options_.files == 0) options_.files = 1;
+  if (options_.every_ticks == 0) options_.every_ticks = 1;
+}
+
+TelemetryLog::~TelemetryLog() {
+  stop();
+  if (fd_ >= 0) ::close(fd_);
+}
+
+Status TelemetryLog::open(TimeNs t0_ns) {
+  t0_ns_ = t0_ns;
+  const std::filesystem::path path(options_.path);
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  fd_ = ::open(options_.path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    return Error{Errc::kIo, "telemetry log " + options_.path + ": " + std::strerror(errno)};
+  }
+  const off_t end = ::lseek(fd_, 0, SEEK_END);
+  size_ = end > 0 ? static_cast<std::uint64_t>(end) : 0;
+  char wall[64];
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::strftime(wall, sizeof wall, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  write_out(std::string("{\"t\":0.000,\"event\":\"start\",\"wall\":\"") + wall + "\"}\n");
+  return {};
+}
+
+void TelemetryLog::start() {
+  if (fd_ < 0 || running_.exchange(true)) return;
+  thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "followd-telem");
+    run();
+  });
+}
+
+void TelemetryLog::stop() {
+  if (running_.exchange(false)) {
+    { std::lock_guard lock(wake_mutex_); }
+    wake_.notify_all();
+    thread_.join();
+  }
+  if (fd_ >= 0) {
+    drain();
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+void TelemetryLog::push(const TelemetryRecord& r) {
+  const TickRecord& k = r.tick;
+  if (have_prev_ && (k.state != prev_state_ || k.safety_reasons != prev_reasons_)) {
+    Entry e;
+    e.record = r;
+    e.from_state = prev_state_;
+    e.from_reasons = prev_reasons_;
+    (void)queue_.push(e);
+  }
+  have_prev_ = true;
+  prev_state_ = k.state;
+  prev_reasons_ = k.safety_reasons;
+  if (ticks_seen_++ % options_.every_ticks != 0) return;
+  Entry e;
+  e.record = r;
+  e.is_tick = true;
+  (void)queue_.push(e);
+}
+
+void TelemetryLog::run() {
+  while (running_.load(std::memory_order_acquire)) {
+    {
+      std::unique_lock lock(wake_mutex_);
+      wake_.wait_for(lock, kFlushPeriod, [this] { return !running_.load(std::memory_order_acquire); });
+    }
+    drain();
+  }
+}
+
+void TelemetryLog::drain() {
+  std::string lines;
+  Entry e;
+  std::uint64_t n = 0;
+  while (queue_.pop(e)) {
+    if (e.is_tick) {
+      lines += telemetry_line(e.record, t0_ns_);
+    } else {
+      const TickRecord& k = e.record.tick;
+      char head[64];
+      std::snprintf(head, sizeof head, "{\"t\":%.3f,\"event\":", ns_to_s(k.now_ns - t0_ns_));
+      lines += head;
+      if (k.state != e.from_state) {
+        lines += "\"state\",\"from\":\"";
+        lines += control::follower_state_name(e.from_state);
+        lines += "\",\"to\":\"";
+        lines += control::follower_state_name(k.state);
+        lines += "\"";
+      } else {
+        lines += "\"safety\",\"from\":\"";
+        lines += control::safety_reason_text(e.from_reasons);
+        lines += "\",\"to\":\"";
+        lines += control::safety_reason_text(k.safety_reasons);
+        lines += "\"";
+      }
+      lines += '}';
+    }
+    lines += '\n';
+    ++n;
+    if (lines.size() >= 64 * 1024) {
+      write_out(lines);
+      lines.clear();
+    }
+  }
+  if (!lines.empty()) write_out(lines);
+  lines_.fetch_add(n, std::memory_order_relaxed);
+}
+
+void TelemetryLog::write_out(const std::string& lines) {
+  std::string_view rest(lines);
+  while (!rest.empty() && fd_ >= 0) {
+    // The longest run of whole lines that fits in the current file; a file never grows past its bound
+    // unless a single line is longer than the bound.
+    const std::uint64_t room = size_ < options_.max_bytes ? options_.max_bytes - size_ : 0;
+    std::size_t take = 0;
+    for (std::size_t nl = rest.find('\n'); nl != std::string_view::npos; nl = rest.find('\n', nl + 1)) {
+      if (nl + 1 > room) break;
+      take = nl + 1;
+    }
+    if (take == 0) {
+      if (size_ > 0) {
+        if (auto st = rotate(); !st) {
+          if (!write_failed_) log_.error("%s; telemetry stops", st.error().message.c_str());
+          write_failed_ = true;
+          return;
+        }
+        continue;
+      }
+      const std::size_t nl = rest.find('\n');
+      take = nl == std::string_view::npos ? rest.size() : nl + 1;
+    }
+    if (!write_all(rest.substr(0, take))) return;
+    rest.remove_prefix(take);
+  }
+}
+
+bool TelemetryLog::write_all(std::string_view bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (!write_failed_) {
+        log_.error("telemetry log %s: write failed (%s); telemetry stops", options_.path.c_str(),
+                   n < 0 ? std::strerror(errno) : "no progress");
+      }
+      write_failed_ = true;
+      ::close(fd_);
+      fd_ = -1;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  size_ += bytes.size();
+  return true;
+}
+
+Status TelemetryLog::rotate() {
+  ::close(fd_);
+  fd_ = -1;
+  const std::string& p = options_.path;
+  std::error_code ec;
+  std::filesystem::remove(p + "." + std::to_string(options_.files - 1), ec);
+  for (std::uint32_t k = options_.files - 1; k >= 2; --k) {
+    std::filesystem::rename(p + "." + std::to_string(k - 1), p + "." + std::to_string(k), ec);
+  }
+  if (options_.files > 1) {
+    std::filesystem::rename(p, p + ".1", ec);
+    if (ec) return Error{Errc::kIo, "telemetry log " + p + ": cannot rotate: " + ec.message()};
+  } else {
+    std::filesystem::remove(p, ec);
+  }
+  fd_ = ::open(p.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) return Error{Errc::kIo, "telemetry log " + p + ": " + std::strerror(errno)};
+  size_ = 0;
+  rotations_.fetch_add(1, std::memory_order_relaxed);
+  return {};
+}
+
+}  // namespace followd::runtime
