@@ -50,4 +50,14 @@ if(FOLLOWD_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# The install layout (`cmake --install BUILD --prefix /usr`, DESTDIR supported): the binary, the systemd unit,
+# the sysusers and udev files, and the config in /etc/followd, where an edited config is never replaced.
+include(GNUInstallDirs)
 install(TARGETS followd RUNTIME DESTINATION bin)
+install(FILES systemd/followd.sysusers DESTINATION lib/sysusers.d RENAME followd.conf)
+install(FILES systemd/60-followd.rules DESTINATION lib/udev/rules.d)
+install(FILES config/followd.sample.yaml config/sim.yaml README.md LICENSE DESTINATION share/doc/followd)
+install(DIRECTORY config/scenarios DESTINATION share/doc/followd)
+install(CODE "execute_process(COMMAND \${CMAKE_COMMAND} -DPREFIX=\${CMAKE_INSTALL_PREFIX}
+                              -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/scripts/install-system.cmake
+                              COMMAND_ERROR_IS_FATAL ANY)")

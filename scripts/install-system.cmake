@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: Apache-2.0
+# The install steps that depend on the prefix given at install time (`cmake --install BUILD --prefix P`):
+# the systemd unit names the installed binary and config, and /etc/followd/followd.yaml is installed without
+# ever replacing a file the user has edited (the new defaults then go beside it as followd.yaml.dist).
+# Run by `cmake --install` with -DPREFIX=<install prefix> -DSOURCE_DIR=<source tree>; DESTDIR is honoured.
+if(PREFIX STREQUAL "/usr")
+  set(confdir "/etc/followd")  # the FHS place for a /usr install, as GNUInstallDirs does
+else()
+  set(confdir "${PREFIX}/etc/followd")
+endif()
+set(root "$ENV{DESTDIR}")
+
+# The unit, with the paths of this install.
+set(BINDIR "${PREFIX}/bin")
+set(CONFDIR "${confdir}")
+set(unit "${root}${PREFIX}/lib/systemd/system/followd.service")
+configure_file("${SOURCE_DIR}/systemd/followd.service" "${unit}.tmp" @ONLY)
+file(RENAME "${unit}.tmp" "${unit}")
+message(STATUS "Installing: ${unit}")
+
+# The config.
+set(src "${SOURCE_DIR}/config/followd.yaml")
+set(dest "${root}${confdir}/followd.yaml")
+if(EXISTS "${dest}")
+  file(SHA256 "${dest}" installed)
+  file(SHA256 "${src}" shipped)
+  if(installed STREQUAL shipped)
+    message(STATUS "Up-to-date: ${dest}")
+  else()
+    file(COPY_FILE "${src}" "${dest}.dist.tmp")
+    file(RENAME "${dest}.dist.tmp" "${dest}.dist")
+    message(STATUS "Kept the edited ${dest}; the new defaults are in ${dest}.dist")
+  endif()
+else()
+  file(MAKE_DIRECTORY "${root}${confdir}")
+  file(COPY_FILE "${src}" "${dest}.tmp")
+  file(RENAME "${dest}.tmp" "${dest}")
+  message(STATUS "Installing: ${dest}")
+endif()
