@@ -2,9 +2,11 @@
 // ArUco through the fisheye: rendered markers at known poses, only the configured id followed, ROI first.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
 
 #include "perception/aruco_detector.hpp"
 #include "sim/ir_renderer.hpp"
@@ -61,6 +63,43 @@ TEST(Aruco, AnotherMarkerIsNeverTheTarget) {
   EXPECT_EQ(target_only.detect(frame, {}, found), 0);
   ASSERT_EQ(any.detect(frame, {}, found), 1);
   EXPECT_EQ(found[0].id, scene.id);
+}
+
+// OpenCV 4.6's ArUco3 mode at its default minSideLengthCanonicalImg (32) finds only three of the six markers
+// of OpenCV's own tutorial photo at 640x480. followd's defaults (ArUco3 off) and its ArUco3 setting keep all.
+TEST(Aruco, TheTutorialPhotoKeepsItsSmallMarkers) {
+  const cv::Mat photo = cv::imread(
+      std::string(FOLLOWD_SOURCE_DIR) + "/tests/data/aruco/singlemarkersoriginal.jpg", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(photo.empty());
+  ASSERT_EQ(photo.cols, 640);
+  const std::vector<int> all = {23, 40, 62, 98, 124, 203};
+  auto ids_found = [&](const ArucoConfig& aruco) {
+    Config config;
+    const CameraModel camera(simulated_fisheye(), config.front_camera);
+    ArucoDetector detector(aruco, camera, /*any_id=*/true);
+    std::vector<MarkerDetection> found;
+    detector.detect(photo, {}, found);
+    std::vector<int> ids;
+    for (const auto& m : found) ids.push_back(m.id);
+    std::sort(ids.begin(), ids.end());
+    return ids;
+  };
+  ArucoConfig defaults;  // every detector setting at its default; only the dictionary is the photo's
+  ASSERT_FALSE(defaults.aruco3) << "ArUco3 is off by default";
+  defaults.dictionary = "DICT_6X6_250";
+  EXPECT_EQ(ids_found(defaults), all);
+  ArucoConfig aruco3 = defaults;
+  aruco3.aruco3 = true;
+  EXPECT_EQ(ids_found(aruco3), all);
+
+  // What the setting guards against: OpenCV's own ArUco3 defaults on the same photo.
+  auto params = cv::aruco::DetectorParameters::create();
+  params->useAruco3Detection = true;
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(photo, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250), corners, ids,
+                           params);
+  EXPECT_LT(ids.size(), all.size()) << "OpenCV's ArUco3 defaults no longer lose markers here";
 }
 
 TEST(Aruco, DictionaryNames) {
