@@ -71,16 +71,18 @@ void report(benchmark::State& state, std::vector<double>& errors) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(cases().size()));
 }
 
+// The prior a tracker has one frame later: a few degrees and centimetres off the truth.
+const Eigen::Matrix3d kPriorNudge =
+    Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+const Eigen::Vector3d kPriorOffsetM(0.03, -0.02, 0.04);
+
 void BM_PoseNewtonWarm(benchmark::State& state) {
   const NewtonPoseSolver solver(kGeometry, 1e-10, 30);
   std::vector<double> errors;
-  // The tracked pose one frame earlier: a few degrees and centimetres off.
-  const Eigen::Matrix3d nudge =
-      Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   for (auto _ : state) {
     errors.clear();
     for (const Case& c : cases()) {
-      const PoseSolution s = solver.solve(c.rays, nudge * c.r, c.t + Eigen::Vector3d(0.03, -0.02, 0.04));
+      const PoseSolution s = solver.solve(c.rays, kPriorNudge * c.r, c.t + kPriorOffsetM);
       errors.push_back((s.translation - c.t).norm());
     }
   }
@@ -104,7 +106,9 @@ void BM_PoseNewtonCold(benchmark::State& state) {
   report(state, errors);
 }
 
-void opencv_p3p(benchmark::State& state, int flags) {
+// `by_prior`: of the up to four solutions keep the one nearest the prior, as a tracker must (it has no
+// truth); otherwise the one nearest the truth, the best any choice could do.
+void opencv_p3p(benchmark::State& state, int flags, bool by_prior = false) {
   const auto leds = kGeometry.leds();
   const std::vector<cv::Point3d> object = {
       {leds[0].x(), leds[0].y(), 0}, {leds[1].x(), leds[1].y(), 0}, {leds[2].x(), leds[2].y(), 0}};
@@ -117,11 +121,17 @@ void opencv_p3p(benchmark::State& state, int flags) {
     for (const Case& c : cases()) {
       for (std::size_t i = 0; i < 3; ++i) image[i] = c.normalised[i];
       const int n = cv::solveP3P(object, image, k, cv::noArray(), rvecs, tvecs, flags);
-      double best = 1e9;
+      double best = 1e9, nearest = 1e9;
+      const Eigen::Vector3d prior = c.t + kPriorOffsetM;
       for (int i = 0; i < n; ++i) {
         const cv::Mat& t = tvecs[static_cast<std::size_t>(i)];
-        best =
-            std::min(best, (Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)) - c.t).norm());
+        const Eigen::Vector3d ti(t.at<double>(0), t.at<double>(1), t.at<double>(2));
+        if (!by_prior) {
+          best = std::min(best, (ti - c.t).norm());
+        } else if ((ti - prior).norm() < nearest) {
+          nearest = (ti - prior).norm();
+          best = (ti - c.t).norm();
+        }
       }
       errors.push_back(best);
     }
@@ -131,6 +141,9 @@ void opencv_p3p(benchmark::State& state, int flags) {
 
 void BM_PoseOpenCvAp3p(benchmark::State& state) {
   opencv_p3p(state, cv::SOLVEPNP_AP3P);
+}
+void BM_PoseOpenCvAp3pNearestPrior(benchmark::State& state) {
+  opencv_p3p(state, cv::SOLVEPNP_AP3P, true);
 }
 void BM_PoseOpenCvP3p(benchmark::State& state) {
   opencv_p3p(state, cv::SOLVEPNP_P3P);
@@ -191,6 +204,7 @@ void BM_PoseOpenCvIterativeWarm(benchmark::State& state) {
 BENCHMARK(BM_PoseNewtonWarm)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PoseNewtonCold)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PoseOpenCvAp3p)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PoseOpenCvAp3pNearestPrior)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PoseOpenCvP3p)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PoseOpenCvSqpnp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PoseOpenCvIterativeWarm)->Unit(benchmark::kMillisecond);
