@@ -15,12 +15,6 @@ namespace {
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
 /// Two unit vectors across `ray`.
 void basis(const Eigen::Vector3d& ray, Eigen::Vector3d& b1, Eigen::Vector3d& b2) {
   const Eigen::Vector3d helper =
@@ -29,11 +23,34 @@ void basis(const Eigen::Vector3d& ray, Eigen::Vector3d& b1, Eigen::Vector3d& b2)
   b2 = ray.cross(b1);
 }
 
-constexpr double kStartTiltsRad[] = {0.6, 1.2};  // the starts around the facing pose
-constexpr double kSameRotationRad = 0.05;        // solutions closer than this and kSameTranslationM are one
+constexpr double kStartTiltsRad[] = {0.9};  // the starts around the facing pose
+constexpr double kSameRotationRad = 0.05;   // solutions closer than this and kSameTranslationM are one
 constexpr double kSameTranslationM = 0.01;
 constexpr double kMaxErrorRad = 0.02;  // a start that converges worse than this found no solution
 constexpr double kMaxRangeM = 50.0;    // no beacon is seen farther than this
+
+// The Newton step −J⁻¹ f of a well-conditioned square J by block elimination on its 3x3 blocks (closed-form
+// inverses; an order of magnitude cheaper than a 6x6 LU). Returns false when a block is near singular: the
+// caller then takes the pseudoinverse.
+bool solve_step(const Mat6& j, const Vec6& f, Vec6& step) {
+  const Eigen::Matrix3d a = j.block<3, 3>(0, 0), b = j.block<3, 3>(0, 3), c = j.block<3, 3>(3, 0),
+                        d = j.block<3, 3>(3, 3);
+  constexpr double kRelativeDet = 1e-9;
+  const double d_det = d.determinant();
+  const double d_scale = d.cwiseAbs().maxCoeff();
+  if (!(std::abs(d_det) > kRelativeDet * d_scale * d_scale * d_scale)) return false;
+  const Eigen::Matrix3d d_inv = d.inverse();
+  const Eigen::Matrix3d bd = b * d_inv;
+  const Eigen::Matrix3d schur = a - bd * c;
+  const double s_det = schur.determinant();
+  const double s_scale = std::max(schur.cwiseAbs().maxCoeff(), a.cwiseAbs().maxCoeff());
+  if (!(std::abs(s_det) > kRelativeDet * s_scale * s_scale * s_scale)) return false;
+  const Eigen::Vector3d x = schur.inverse() * (f.head<3>() - bd * f.tail<3>());
+  const Eigen::Vector3d y = d_inv * (f.tail<3>() - c * x);
+  step.head<3>() = -x;
+  step.tail<3>() = -y;
+  return true;
+}
 
 }  // namespace
 
@@ -68,23 +85,22 @@ PoseSolution NewtonPoseSolver::solve(const std::array<Eigen::Vector3d, 3>& rays,
       if (!(n > 1e-9)) return s;  // degenerate: the beacon at the camera
       const Eigen::Vector3d u = p / n;
       // d(u)/d(p) = (I − u uᵀ) / |p|; d(p)/d(t) = I; d(p)/d(δ) = −[R p_i]× for R ← exp([δ]×) R.
-      const Eigen::Matrix3d du = (Eigen::Matrix3d::Identity() - u * u.transpose()) / n;
-      const Eigen::Matrix3d dp_drot = -skew(rp);
+      // With v = d(u)/d(p)ᵀ b (the matrix is symmetric), a row is bᵀ d(u)/d(p) [·] = [(R p_i × v)ᵀ, vᵀ].
       const auto row = static_cast<Eigen::Index>(2 * i);
+      const Eigen::Vector3d v1 = (b1[i] - u * u.dot(b1[i])) / n;
+      const Eigen::Vector3d v2 = (b2[i] - u * u.dot(b2[i])) / n;
       f(row) = b1[i].dot(u);
       f(row + 1) = b2[i].dot(u);
-      j.block<1, 3>(row, 0) = b1[i].transpose() * du * dp_drot;
-      j.block<1, 3>(row + 1, 0) = b2[i].transpose() * du * dp_drot;
-      j.block<1, 3>(row, 3) = b1[i].transpose() * du;
-      j.block<1, 3>(row + 1, 3) = b2[i].transpose() * du;
+      j.block<1, 3>(row, 0) = rp.cross(v1).transpose();
+      j.block<1, 3>(row + 1, 0) = rp.cross(v2).transpose();
+      j.block<1, 3>(row, 3) = v1.transpose();
+      j.block<1, 3>(row + 1, 3) = v2.transpose();
     }
-    // J⁺ f: for a well-conditioned square J that is J⁻¹ f (an LU solve); where J is near rank-deficient (an
-    // edge-on beacon) the pseudoinverse keeps the step defined.
-    const Eigen::PartialPivLU<Mat6> lu(j);
-    const double pivot = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
-    const double scale = lu.matrixLU().diagonal().cwiseAbs().maxCoeff();
-    const Vec6 step =
-        pivot > 1e-9 * scale ? Vec6(-lu.solve(f)) : Vec6(-j.completeOrthogonalDecomposition().solve(f));
+    Vec6 step;
+    if (!solve_step(j, f, step)) {
+      // J⁺ f: where J is near rank-deficient (an edge-on beacon) the pseudoinverse keeps the step defined.
+      step = -j.completeOrthogonalDecomposition().solve(f);
+    }
     if (!step.allFinite()) return s;
     const Eigen::Vector3d w = step.head<3>();
     const double angle = w.norm();
@@ -111,6 +127,31 @@ PoseSolution NewtonPoseSolver::solve(const std::array<Eigen::Vector3d, 3>& rays,
   // Orthonormalise what accumulated rounding did to the rotation.
   s.rotation = Eigen::Quaterniond(s.rotation).normalized().toRotationMatrix();
   return s;
+}
+
+int NewtonPoseSolver::solve_tracked(const std::array<Eigen::Vector3d, 3>& rays, const Eigen::Matrix3d& r0,
+                                    const Eigen::Vector3d& t0,
+                                    std::array<PoseSolution, kMaxPoseSolutions>& out) const {
+  int n = 0;
+  const PoseSolution warm = solve(rays, r0, t0);
+  if (warm.converged && warm.error_rad <= kMaxErrorRad) out[static_cast<std::size_t>(n++)] = warm;
+  // The twin: the puck's normal reflected about the line of sight to it.
+  const Eigen::Matrix3d& r = n > 0 ? warm.rotation : r0;
+  const Eigen::Vector3d& t = n > 0 ? warm.translation : t0;
+  const Eigen::Vector3d sight = t.normalized();
+  const Eigen::Vector3d normal = r.col(2);
+  const Eigen::Vector3d mirrored = 2.0 * normal.dot(sight) * sight - normal;
+  const Eigen::Matrix3d turn = Eigen::Quaterniond::FromTwoVectors(normal, mirrored).toRotationMatrix();
+  const PoseSolution twin = solve(rays, turn * r, t);
+  if (twin.converged && twin.error_rad <= kMaxErrorRad) {
+    const bool same =
+        n > 0 && Eigen::AngleAxisd(warm.rotation.transpose() * twin.rotation).angle() < kSameRotationRad &&
+        (warm.translation - twin.translation).norm() < kSameTranslationM;
+    if (!same) out[static_cast<std::size_t>(n++)] = twin;
+  }
+  if (n == 2 && (out[1].translation - t0).norm() < (out[0].translation - t0).norm())
+    std::swap(out[0], out[1]);
+  return n;
 }
 
 int NewtonPoseSolver::solve_cold(const std::array<Eigen::Vector3d, 3>& rays,

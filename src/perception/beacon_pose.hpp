@@ -35,6 +35,11 @@ class NewtonPoseSolver {
   /// From one initial pose (warm start, e.g. the tracked pose). `rays`: unit rays of apex, left, right.
   PoseSolution solve(const std::array<Eigen::Vector3d, 3>& rays, const Eigen::Matrix3d& r0,
                      const Eigen::Vector3d& t0) const;
+  /// With a prior: the warm solve, and the solve from its mirror twin (the puck's plane reflected about the
+  /// line of sight, where three points of an isosceles triangle admit a second solution); returns how many
+  /// distinct converged solutions were written, the one nearest the prior's position first.
+  int solve_tracked(const std::array<Eigen::Vector3d, 3>& rays, const Eigen::Matrix3d& r0,
+                    const Eigen::Vector3d& t0, std::array<PoseSolution, kMaxPoseSolutions>& out) const;
   /// Without a prior: several starts; returns how many distinct solutions were written, best first.
   int solve_cold(const std::array<Eigen::Vector3d, 3>& rays,
                  std::array<PoseSolution, kMaxPoseSolutions>& out) const;

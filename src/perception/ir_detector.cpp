@@ -173,10 +173,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     for (std::size_t i = 0; i < 3; ++i) rays[i] = camera_.unproject({d.points_px[i].x, d.points_px[i].y});
     std::array<PoseSolution, kMaxPoseSolutions> poses;
     int count = 0;
-    if (have_prior_) {
-      const PoseSolution warm = solver_.solve(rays, prior_.rotation, prior_.translation);
-      if (warm.converged) poses[static_cast<std::size_t>(count++)] = warm;
-    }
+    // Tracking: the warm solve and its mirror twin, nearest the prior first; the tracker's prior decides.
+    if (have_prior_) count = solver_.solve_tracked(rays, prior_.rotation, prior_.translation, poses);
     if (count == 0) count = solver_.solve_cold(rays, poses);
     for (int i = 0; i < count; ++i) {
       const PoseSolution& p = poses[static_cast<std::size_t>(i)];

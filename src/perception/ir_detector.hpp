@@ -42,7 +42,8 @@ class IrBeaconDetector {
   void set_config(const BeaconConfig& config);
   /// Detects beacons in an 8-bit grey frame; `roi` (if not empty) is searched first. Results best first.
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out);
-  /// With a prior pose (the tracked beacon, optical frame): a warm-started solve of the best triangle.
+  /// With a prior pose (the tracked beacon, optical frame): warm-started solves (the prior's solution and its
+  /// mirror twin) instead of the cold starts.
   void set_prior(const PoseSolution* prior);
   const IrStats& stats() const { return stats_; }
   const std::vector<Blob>& blobs() const { return blobs_; }

@@ -6,11 +6,27 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace followd::runtime {
 namespace {
 constexpr TimeNs kFirstBackoffNs = 200 * kNsPerMs;
 constexpr TimeNs kMaxBackoffNs = 2 * kNsPerSecond;
+// A detection older than this no longer predicts where the target is: the next frame is searched whole.
+constexpr TimeNs kTrackWindowNs = 200 * kNsPerMs;
+
+// The window around the last detection's image points, widened by the configured margin.
+template <std::size_t N>
+cv::Rect tracking_window(const std::array<cv::Point2f, N>& points, double margin_px) {
+  float x0 = points[0].x, x1 = points[0].x, y0 = points[0].y, y1 = points[0].y;
+  for (const cv::Point2f& p : points) {
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  }
+  const auto m = static_cast<float>(margin_px);
+  return cv::Rect(
+      cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
+      cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1, static_cast<int>(std::ceil(y1 + m)) + 1));
+}
 }  // namespace
 
 CameraThread::CameraThread(CameraId id, const Config& config, const CameraConfig& camera,
@@ -54,6 +70,9 @@ void CameraThread::run() {
   const int timeout_ms = static_cast<int>(camera_config_.stall_timeout_s * 1000);
   const bool ir = config_.detector == "ir";
   bool was_open = false;
+  TimeNs last_found_ns = 0;
+  cv::Rect window;
+  perception::PoseSolution last_pose;
   while (running_.load(std::memory_order_acquire)) {
     if (!capture_.is_open()) {
       if (auto st = capture_.open(); !st) {
@@ -90,11 +109,27 @@ void CameraThread::run() {
     loop_.note_frame(id_, f.stamp_ns);
     TargetObservation obs;
     bool found = false;
+    // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
+    // and warm-start the beacon's pose from the last one.
+    const bool tracking = last_found_ns > 0 && f.stamp_ns - last_found_ns <= kTrackWindowNs;
     if (ir) {
-      found = ir_.detect(f.gray, {}, beacons) > 0 && builder_.from_beacon(beacons[0], f.stamp_ns, obs);
+      ir_.set_prior(tracking ? &last_pose : nullptr);
+      found = ir_.detect(f.gray, tracking ? window : cv::Rect(), beacons) > 0 &&
+              builder_.from_beacon(beacons[0], f.stamp_ns, obs);
+      if (found) {
+        if (ir_.stats().used_roi) ++stats.tracked;
+        window = tracking_window(beacons[0].points_px, config_.beacon.roi_margin_px);
+        last_pose = beacons[0].poses[0];
+      }
     } else {
-      found = aruco_.detect(f.gray, {}, markers) > 0 && builder_.from_marker(markers[0], f.stamp_ns, obs);
+      found = aruco_.detect(f.gray, tracking ? window : cv::Rect(), markers) > 0 &&
+              builder_.from_marker(markers[0], f.stamp_ns, obs);
+      if (found) {
+        if (aruco_.used_roi()) ++stats.tracked;
+        window = tracking_window(markers[0].corners_px, config_.aruco.roi_margin_px);
+      }
     }
+    if (found) last_found_ns = f.stamp_ns;
     if (found) {
       obs.frame_seq = f.sequence;
       (void)loop_.detections().push(obs);

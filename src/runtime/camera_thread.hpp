@@ -23,6 +23,7 @@ namespace followd::runtime {
 
 struct CameraThreadStats {
   std::uint64_t frames = 0, detections = 0, skipped = 0, corrupt = 0, stalls = 0, reopens = 0;
+  std::uint64_t tracked = 0;  // frames found inside the tracking window (warm-started for the beacon)
 };
 
 class CameraThread {

@@ -78,12 +78,14 @@ const Eigen::Vector3d kPriorOffsetM(0.03, -0.02, 0.04);
 
 void BM_PoseNewtonWarm(benchmark::State& state) {
   const NewtonPoseSolver solver(kGeometry, 1e-10, 30);
+  std::array<PoseSolution, kMaxPoseSolutions> sols;
   std::vector<double> errors;
   for (auto _ : state) {
     errors.clear();
     for (const Case& c : cases()) {
-      const PoseSolution s = solver.solve(c.rays, kPriorNudge * c.r, c.t + kPriorOffsetM);
-      errors.push_back((s.translation - c.t).norm());
+      // As the tracker does: of the warm solution and its mirror twin, the one nearest the prior.
+      const int n = solver.solve_tracked(c.rays, kPriorNudge * c.r, c.t + kPriorOffsetM, sols);
+      errors.push_back(n > 0 ? (sols[0].translation - c.t).norm() : 1e9);
     }
   }
   report(state, errors);
@@ -93,10 +95,13 @@ void BM_PoseNewtonCold(benchmark::State& state) {
   const NewtonPoseSolver solver(kGeometry, 1e-10, 30);
   std::vector<double> errors;
   std::array<PoseSolution, kMaxPoseSolutions> sols;
+  double found = 0;
   for (auto _ : state) {
     errors.clear();
+    found = 0;
     for (const Case& c : cases()) {
       const int n = solver.solve_cold(c.rays, sols);
+      found += n;
       double best = 1e9;
       for (int i = 0; i < n; ++i)
         best = std::min(best, (sols[static_cast<std::size_t>(i)].translation - c.t).norm());
@@ -104,6 +109,7 @@ void BM_PoseNewtonCold(benchmark::State& state) {
     }
   }
   report(state, errors);
+  state.counters["solutions"] = found / static_cast<double>(cases().size());  // distinct, per solve
 }
 
 // `by_prior`: of the up to four solutions keep the one nearest the prior, as a tracker must (it has no
@@ -256,6 +262,14 @@ void BM_DetectIrTracked(benchmark::State& state) {
   Frames& f = frames();
   IrBeaconDetector d(f.config.beacon, f.camera);
   std::vector<BeaconDetection> out;
+  // Tracking as the camera thread does it: the window around the last detection and its pose as the prior.
+  d.detect(f.ir, {}, out);
+  if (out.empty()) {
+    state.SkipWithError("the full-frame detector did not find the beacon");
+    return;
+  }
+  const PoseSolution prior = out[0].poses[0];
+  d.set_prior(&prior);
   for (auto _ : state) benchmark::DoNotOptimize(d.detect(f.ir, f.ir_roi, out));
   state.counters["found"] = static_cast<double>(out.size());
 }

@@ -199,5 +199,37 @@ TEST(PoseSolver, WarmStartConvergesInFewIterations) {
   EXPECT_LT(nearest, 1e-6) << "the cold starts find the true pose among the solutions";
 }
 
+// Tracking: the warm solve finds the solution the prior is near, its mirror twin is kept beside it, and the
+// order follows the prior, so that a prior near the twin brings the twin first.
+TEST(PoseSolver, TrackedSolveKeepsTheMirrorTwinAndFollowsThePrior) {
+  const BeaconGeometry g{0.2, 0.14};
+  const NewtonPoseSolver solver(g, 1e-10, 30);
+  const Eigen::Vector3d t(0.2, 0.1, 2.5);
+  const Eigen::Vector3d z = -t.normalized();
+  Eigen::Matrix3d facing;
+  facing.col(2) = z;
+  facing.col(1) = (Eigen::Vector3d(0, -1, 0) - z * z.dot(Eigen::Vector3d(0, -1, 0))).normalized();
+  facing.col(0) = facing.col(1).cross(z);
+  const Eigen::Matrix3d r = facing * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  std::array<Eigen::Vector3d, 3> rays;
+  const auto leds = g.leds();
+  for (std::size_t i = 0; i < 3; ++i) rays[i] = (r * leds[i] + t).normalized();
+  const Eigen::Matrix3d nudge = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  std::array<PoseSolution, kMaxPoseSolutions> out;
+  const int n = solver.solve_tracked(rays, nudge * r, t + Eigen::Vector3d(0.02, 0, 0.03), out);
+  ASSERT_EQ(n, 2) << "the warm solution and its twin";
+  EXPECT_LT((out[0].translation - t).norm(), 1e-6);
+  EXPECT_LT(Eigen::AngleAxisd(out[0].rotation.transpose() * r).angle(), 1e-6);
+  // The twin is the puck turned the other way: it fits the rays as well.
+  EXPECT_GT(Eigen::AngleAxisd(out[1].rotation.transpose() * r).angle(), 0.3);
+  EXPECT_LT(out[1].error_rad, 1e-7);  // acos of a dot product near 1 resolves about 1e-8 rad
+  // A prior near the twin: the same two solutions, the twin first.
+  const PoseSolution twin = out[1];
+  std::array<PoseSolution, kMaxPoseSolutions> again;
+  ASSERT_EQ(solver.solve_tracked(rays, twin.rotation, twin.translation, again), 2);
+  EXPECT_LT((again[0].translation - twin.translation).norm(), 1e-6);
+  EXPECT_LT((again[1].translation - t).norm(), 1e-6);
+}
+
 }  // namespace
 }  // namespace followd::perception
