@@ -56,7 +56,7 @@ followd_layer(sim
   DEPS followd_runtime followd_perception)
 
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp app/cmd_detect.cpp app/trajectory_plot.cpp app/cmd_plot.cpp
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp app/cmd_detect.cpp app/trajectory_plot.cpp app/cmd_plot.cpp app/lockstep.cpp
   DEPS followd_sim ${OpenCV_LIBS})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
 #include "app/daemon.hpp"
+#include "app/lockstep.hpp"
 #include "app/signals.hpp"
 #include "app/trajectory_plot.hpp"
 #include "core/atomic_file.hpp"
@@ -51,6 +53,22 @@ struct Report {
 
 constexpr double kCollisionM = 0.35;  // closer than this is a collision with the person
 constexpr double kSampleS = 0.05;
+
+Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
+                   const sim::Trajectory& world, const Config& config) {
+  const sim::Trajectory::Sample p = world.at(t);
+  Sample s{};
+  s.t_s = t;
+  s.person_x = p.x_m, s.person_y = p.y_m;
+  s.robot_x = robot.x_m, s.robot_y = robot.y_m, s.robot_yaw = robot.yaw_rad;
+  s.distance_m = std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
+  s.walking = p.walking;
+  s.visible = world.visible(t);
+  s.tracked = rec.estimate.valid() &&
+              ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
+  s.state = rec.state;
+  return s;
+}
 
 Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, double standoff_m) {
   Report r;
@@ -99,11 +117,13 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
 }
 
 std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s,
-                        const std::string& picture, const std::string& cameras) {
+                        const std::string& picture, const std::string& cameras, bool lockstep,
+                        double wall_s) {
   std::ostringstream o;
   o.precision(4);
-  o << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"duration_s\": " << duration_s
-    << ",\n  \"mode\": \"realtime\",\n  \"cameras\": \"" << cameras << "\""
+  o << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"duration_s\": " << duration_s << ",\n  \"mode\": \""
+    << (lockstep ? "lockstep" : "realtime") << "\",\n  \"wall_s\": " << wall_s << ",\n  \"cameras\": \""
+    << cameras << "\""
     << ",\n  \"distance_error_rms_m\": " << r.distance_error_rms_m
     << ",\n  \"min_distance_m\": " << r.min_distance_m << ",\n  \"tracked_fraction\": " << r.tracked_fraction
     << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s << ",\n  \"collisions\": " << r.collisions
@@ -126,6 +146,7 @@ int cmd_sim(const Args& args) {
   std::string scenario_name = "straight", report_dir = "followd-sim-report";
   double duration_s = -1;
   std::uint32_t seed = 1;
+  bool lockstep = false;
   for (std::size_t i = 0; i < args.rest.size(); ++i) {
     const std::string& w = args.rest[i];
     auto value = [&](const char* name) -> const std::string* {
@@ -152,6 +173,8 @@ int cmd_sim(const Args& args) {
       const auto* v = value("--report");
       if (!v) return kExitUsage;
       report_dir = *v;
+    } else if (w == "--lockstep") {
+      lockstep = true;
     } else if (w == "--seed") {
       const auto* v = value("--seed");
       if (!v) return kExitUsage;
@@ -167,6 +190,9 @@ int cmd_sim(const Args& args) {
   if (!report_config_errors(loader)) return kExitConfig;
   Config config = loader.config();
   if (config.tracker.seed == 0) config.tracker.seed = seed;
+  // The simulated robot keeps its state (the IMU's calibration profile) with its report, never in the real
+  // robot's state directory.
+  config.state_dir = report_dir;
   auto scenario = sim::find_scenario(scenario_name);
   if (!scenario) {
     std::fprintf(stderr, "followd sim: %s\n", scenario.error().message.c_str());
@@ -180,56 +206,75 @@ int cmd_sim(const Args& args) {
     return kExitIoErr;
   }
 
-  block_termination_signals();
-  DaemonOptions options;
-  options.common = common;
-  options.world = *scenario;
-  options.seed = seed;
   const std::string telemetry_path = (std::filesystem::path(report_dir) / "telemetry.jsonl").string();
   std::filesystem::remove(telemetry_path, ec);  // each run's report has its own log
-  options.telemetry_path = telemetry_path;
-  Daemon daemon(config, options);
-  if (const int rc = daemon.start(); rc != kExitOk) {
-    daemon.stop();
-    return rc;
-  }
-  const sim::Trajectory& world = *daemon.world();
-  std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in real time; %s\n", scenario->name.c_str(),
-               scenario->description.c_str(), scenario->duration_s,
-               config.sim_cameras == "rendered"
-                   ? "rendered frames through emulated V4L2 cameras and the IR detector"
-                   : "detections simulated from ground truth");
   std::vector<Sample> samples;
   samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
   double next_progress = 1.0;
-  const int stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
-    const kobuki::Pose2d robot = daemon.truth();
-    const sim::Trajectory::Sample p = world.at(t);
-    const runtime::TickRecord rec = daemon.loop().records().load();
-    Sample s{};
-    s.t_s = t;
-    s.person_x = p.x_m, s.person_y = p.y_m;
-    s.robot_x = robot.x_m, s.robot_y = robot.y_m, s.robot_yaw = robot.yaw_rad;
-    s.distance_m = std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
-    s.walking = p.walking;
-    s.visible = world.visible(t);
-    s.tracked = rec.estimate.valid() &&
-                ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
-    s.state = rec.state;
-    samples.push_back(s);
-    if (t >= next_progress) {
-      next_progress += 1.0;
-      std::fprintf(stderr, "t=%5.1f s  state=%-11s distance=%.2f m  %s\n", t,
-                   control::follower_state_name(rec.state), s.distance_m,
-                   s.tracked ? "tracked" : "not tracked");
-    }
-  });
-  const runtime::LoopStats stats = daemon.loop().stats();
+  auto progress = [&](const Sample& s) {
+    if (s.t_s < next_progress) return;
+    next_progress += 1.0;
+    std::fprintf(stderr, "t=%5.1f s  state=%-11s distance=%.2f m  %s\n", s.t_s,
+                 control::follower_state_name(s.state), s.distance_m, s.tracked ? "tracked" : "not tracked");
+  };
+  runtime::LoopStats stats;
   std::map<std::string, double>
       per_thread;  // threads of one kind (e.g. the two camera threads) add up by name
-  for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
-  const std::uint64_t dropped = daemon.loop().detections().dropped();
-  daemon.stop();
+  std::uint64_t dropped = 0;
+  int stop_signal = 0;
+  const auto wall_start = std::chrono::steady_clock::now();
+  if (lockstep) {
+    if (config.sim_cameras == "rendered") {
+      std::fprintf(
+          stderr,
+          "followd sim: --lockstep runs the synthetic cameras; sim_cameras: rendered needs real time\n");
+      return kExitUsage;
+    }
+    LockstepOptions lo;
+    lo.seed = seed;
+    if (config.telemetry.enabled) lo.telemetry_path = telemetry_path;
+    Lockstep sim(config, *scenario, lo);
+    if (auto st = sim.start(); !st) {
+      std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+      return kExitSoftware;
+    }
+    std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in lockstep on simulated time, seed %u\n",
+                 scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s, seed);
+    sim.run(scenario->duration_s, [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
+      samples.push_back(make_sample(t, robot, rec, sim.world(), config));
+      progress(samples.back());
+    });
+    stats = sim.loop().stats();
+    dropped = sim.loop().detections().dropped();
+    for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
+  } else {
+    block_termination_signals();
+    DaemonOptions options;
+    options.common = common;
+    options.world = *scenario;
+    options.seed = seed;
+    options.telemetry_path = telemetry_path;
+    Daemon daemon(config, options);
+    if (const int rc = daemon.start(); rc != kExitOk) {
+      daemon.stop();
+      return rc;
+    }
+    const sim::Trajectory& world = *daemon.world();
+    std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in real time; %s\n", scenario->name.c_str(),
+                 scenario->description.c_str(), scenario->duration_s,
+                 config.sim_cameras == "rendered"
+                     ? "rendered frames through emulated V4L2 cameras and the IR detector"
+                     : "detections simulated from ground truth");
+    stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
+      samples.push_back(make_sample(t, daemon.truth(), daemon.loop().records().load(), world, config));
+      progress(samples.back());
+    });
+    stats = daemon.loop().stats();
+    for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
+    dropped = daemon.loop().detections().dropped();
+    daemon.stop();
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   Report r = compute(samples, *scenario, config.follower.standoff_m);
   rusage ru{};
@@ -266,14 +311,18 @@ int cmd_sim(const Args& args) {
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }
-  if (auto st =
-          write_file_atomically(json_path, report_json(r, *scenario, ran_s, picture, config.sim_cameras));
+  if (auto st = write_file_atomically(
+          json_path, report_json(r, *scenario, ran_s, picture, config.sim_cameras, lockstep, wall_s));
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;
   }
-  std::printf("scenario %s, %.1f s%s\n", scenario->name.c_str(), ran_s,
+  std::printf("scenario %s, %.1f s%s%s\n", scenario->name.c_str(), ran_s, lockstep ? " in lockstep" : "",
               stop_signal ? " (stopped early)" : "");
+  if (lockstep) {
+    std::printf("  simulated time       %.1f s in %.2f s of wall time (%.0fx real time)\n", ran_s, wall_s,
+                ran_s / std::max(wall_s, 1e-9));
+  }
   std::printf("  distance error RMS   %.3f m (standoff %.2f m)\n", r.distance_error_rms_m,
               config.follower.standoff_m);
   std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);

@@ -151,4 +151,71 @@ std::unique_ptr<SerialLink> make_libserial_link() {
   return std::make_unique<LibSerialLink>();
 }
 
+namespace {
+
+/// A link over a stream descriptor that is already open (one end of a socketpair): bytes written by the peer
+/// are readable at once, so a single-threaded caller steps both sides deterministically.
+class FdLink final : public SerialLink {
+ public:
+  explicit FdLink(int fd) : fd_(fd), wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {}
+  ~FdLink() override {
+    close();
+    if (wake_fd_ >= 0) ::close(wake_fd_);
+  }
+  Status open(const std::string& device) override {
+    if (fd_ < 0) return make_error(Errc::kNoDevice, device + ": the link's descriptor is closed");
+    open_ = true;
+    return {};
+  }
+  void close() override {
+    open_ = false;
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  bool is_open() const override { return open_; }
+  Result<std::size_t> read_some(std::span<std::uint8_t> out, TimeNs timeout_ns) override {
+    pollfd fds[2] = {{open_ ? fd_ : -1, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+    const int ms = static_cast<int>((timeout_ns + kNsPerMs - 1) / kNsPerMs);
+    const int r = ::poll(fds, 2, ms);
+    if (r < 0 && errno != EINTR) return make_error(Errc::kIo, std::string("poll: ") + std::strerror(errno));
+    if (fds[1].revents & POLLIN) {
+      std::uint64_t count = 0;
+      (void)!::read(wake_fd_, &count, sizeof count);
+    }
+    if (!open_ || out.empty() || !(fds[0].revents & (POLLIN | POLLHUP))) return std::size_t{0};
+    const ssize_t n = ::read(fd_, out.data(), out.size());
+    if (n == 0) return make_error(Errc::kNoDevice, "the peer closed the link");
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EINTR) return std::size_t{0};
+      return make_error(Errc::kIo, std::string("read: ") + std::strerror(errno));
+    }
+    return static_cast<std::size_t>(n);
+  }
+  Status write_all(std::span<const std::uint8_t> data) override {
+    std::size_t done = 0;
+    while (done < data.size()) {
+      const ssize_t n = ::write(fd_, data.data() + done, data.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return make_error(Errc::kIo, std::string("write: ") + std::strerror(errno));
+      done += static_cast<std::size_t>(n);
+    }
+    return {};
+  }
+  void wake() override {
+    const std::uint64_t one = 1;
+    if (wake_fd_ >= 0) (void)!::write(wake_fd_, &one, sizeof one);
+  }
+
+ private:
+  int fd_ = -1;
+  int wake_fd_ = -1;
+  bool open_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<SerialLink> make_fd_link(int fd) {
+  return std::make_unique<FdLink>(fd);
+}
+
 }  // namespace followd::hal

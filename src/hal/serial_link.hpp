@@ -31,4 +31,8 @@ class SerialLink {
 /// LibSerial-backed link; the real port on the robot and the simulator's pseudo-terminal alike.
 std::unique_ptr<SerialLink> make_libserial_link();
 
+/// A link over an open stream descriptor it takes ownership of (a socketpair end), for the lockstep
+/// simulation, where the simulated base sits at the other end.
+std::unique_ptr<SerialLink> make_fd_link(int fd);
+
 }  // namespace followd::hal

@@ -15,8 +15,11 @@ constexpr TimeNs kLidarFreshNs = 100 * kNsPerMs;    // a lidar reading older tha
 constexpr TimeNs kImuStartupNs = 3 * kNsPerSecond;  // probe, reset (650 ms) and configure
 }  // namespace
 
-ControlLoop::ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki)
-    : config_(config), kobuki_(kobuki), pipeline_(config) {}
+ControlLoop::ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki, std::function<TimeNs()> clock)
+    : config_(config),
+      kobuki_(kobuki),
+      pipeline_(config),
+      clock_(clock ? std::move(clock) : std::function<TimeNs()>(monotonic_now_ns)) {}
 
 ControlLoop::~ControlLoop() {
   stop();
@@ -69,14 +72,27 @@ void ControlLoop::run() {
   }
 
   RateTimer timer(config_.control.rate_hz);
-  LoopStats stats;
-  std::int64_t overrun_run = 0;
+  begin(clock_());
+  while (running_.load(std::memory_order_acquire)) step(timer.wait());
+}
+
+void ControlLoop::begin(TimeNs start_ns) {
+  start_ns_ = start_ns;
+  local_stats_ = LoopStats{};
+  overrun_run_ = 0;
+  missed_total_ = 0;
+}
+
+void ControlLoop::step(const Tick& tick) {
+  LoopStats& stats = local_stats_;
+  std::int64_t& overrun_run = overrun_run_;
   const TimeNs link_timeout = s_to_ns(config_.kobuki.link_timeout_s);
   const TimeNs camera_timeout = s_to_ns(config_.safety.camera_timeout_s);
-  const TimeNs start_ns = monotonic_now_ns();
+  const TimeNs start_ns = start_ns_;
   const TimeNs imu_timeout = s_to_ns(config_.safety.imu_timeout_s);
-  while (running_.load(std::memory_order_acquire)) {
-    const Tick tick = timer.wait();
+  const TimeNs nominal_period_ns = static_cast<TimeNs>(1e9 / config_.control.rate_hz);
+  missed_total_ += tick.missed;
+  {
     if (reload_pending_.load(std::memory_order_acquire)) {
       std::unique_lock lock(reload_mutex_, std::try_to_lock);
       if (lock.owns_lock()) {
@@ -135,12 +151,12 @@ void ControlLoop::run() {
     if (telemetry_ != nullptr) telemetry_->push({rec, base.pose.x_m, base.pose.y_m, base.pose.yaw_rad});
 
     ++stats.ticks;
-    stats.missed_periods = timer.missed_total();
+    stats.missed_periods = missed_total_;
     stats.observations += rec.observations;
-    const TimeNs handed = monotonic_now_ns();
+    const TimeNs handed = clock_();
     stats.max_tick_ns = std::max(stats.max_tick_ns, handed - tick.now_ns);
     stats.duration.add(handed - tick.now_ns);
-    if (stats.ticks > 1) stats.jitter.add(std::abs(tick.period_ns - timer.period_ns()));
+    if (stats.ticks > 1) stats.jitter.add(std::abs(tick.period_ns - nominal_period_ns));
     if (newest_capture > 0) stats.latency.add(handed - newest_capture);
     stats_.store(stats);
   }

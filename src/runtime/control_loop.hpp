@@ -5,6 +5,7 @@
 
 #include <array>
 #include <atomic>
+#include <functional>
 #include <thread>
 
 #include "core/config.hpp"
@@ -35,11 +36,15 @@ struct LoopStats {
 /// Thread-safe API; the loop itself runs on its own thread ("followd-ctl").
 class ControlLoop {
  public:
-  ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki);
+  /// `clock`: the time the loop runs on (default CLOCK_MONOTONIC; the lockstep simulation's clock).
+  ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki, std::function<TimeNs()> clock = {});
   ~ControlLoop();
   void start();
   /// Stops the loop; the driver is left to the caller (its stop() sends zero).
   void stop();
+  /// Without the thread (lockstep): begin() once, then one step() per tick on the caller's clock.
+  void begin(TimeNs start_ns);
+  void step(const Tick& tick);
 
   DetectionQueue& detections() { return queue_; }
   /// Camera threads report each frame (detected or not), for camera health.
@@ -68,6 +73,11 @@ class ControlLoop {
   Mailbox<LoopStats> stats_;
   std::atomic<bool> running_{false};
   std::thread thread_;
+  std::function<TimeNs()> clock_;
+  // The loop's own state, owned by whoever steps it (its thread, or the lockstep caller).
+  TimeNs start_ns_ = 0;
+  LoopStats local_stats_;
+  std::int64_t overrun_run_ = 0, missed_total_ = 0;
   // A reload hands a whole Config over: the control thread takes it with try_lock only.
   std::mutex reload_mutex_;
   Config pending_config_;

@@ -53,6 +53,8 @@ class TelemetryLog {
   void stop();
   /// Lock-free; decimates ticks and records state and safety changes as events.
   void push(const TelemetryRecord& r);
+  /// Without the writer thread (lockstep): writes out what is queued, on the caller's thread.
+  void flush() { drain(); }
   std::uint64_t dropped() const { return queue_.dropped(); }
   std::uint64_t written_lines() const { return lines_.load(std::memory_order_relaxed); }
   std::uint64_t rotations() const { return rotations_.load(std::memory_order_relaxed); }

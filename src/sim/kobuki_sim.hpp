@@ -48,6 +48,9 @@ class KobukiSim {
   KobukiSim& operator=(const KobukiSim&) = delete;
 
   [[nodiscard]] Status open();
+  /// Instead of a pseudo-terminal, one end of a socketpair for a lockstep caller; `peer` is the base's end of
+  /// the cable (for hal::make_fd_link).
+  [[nodiscard]] Status open_lockstep(int& peer) { return pty_.open_socketpair(peer); }
   /// Runs the simulator in real time in its own thread.
   void start();
   void stop();

@@ -3,6 +3,7 @@
 #include "sim/pty.hpp"
 
 #include <fcntl.h>
+#include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -50,6 +51,19 @@ Status Pty::open(const std::string& link) {
     }
     link_ = link;
   }
+  return {};
+}
+
+Status Pty::open_socketpair(int& peer) {
+  close();
+  int sv[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
+    return make_error(Errc::kIo, std::string("socketpair: ") + std::strerror(errno));
+  // The simulator's side never blocks, as with the terminal's master.
+  ::fcntl(sv[0], F_SETFL, ::fcntl(sv[0], F_GETFL) | O_NONBLOCK);
+  master_ = sv[0];
+  peer = sv[1];
+  slave_path_ = "socketpair";
   return {};
 }
 

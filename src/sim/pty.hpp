@@ -18,6 +18,9 @@ class Pty {
 
   /// Opens a new pair; when `link` is not empty a symlink there points at the slave side.
   [[nodiscard]] Status open(const std::string& link = "");
+  /// Instead of a terminal, one end of a socketpair: bytes cross at once, for the lockstep simulation.
+  /// `peer` gets the other end (the caller owns it).
+  [[nodiscard]] Status open_socketpair(int& peer);
   void close();
   bool is_open() const { return master_ >= 0; }
   int master_fd() const { return master_; }

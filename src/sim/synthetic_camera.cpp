@@ -64,34 +64,38 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
 void SyntheticCamera::run() {
   const TimeNs period = static_cast<TimeNs>(1e9 / camera_.fps_hz);
   TimeNs next = monotonic_now_ns();
-  std::uniform_real_distribution<double> u(0, 1);
   std::uint64_t seq = 0;
   while (running_.load()) {
     next += period;
     const TimeNs now = monotonic_now_ns();
     if (next > now) std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
     const TimeNs stamp = monotonic_now_ns();
-    const double t = ns_to_s(stamp - t0_ns_);
-    const kobuki::Pose2d robot = truth_();
-    TargetObservation obs[4];
-    int n = 0;
-    const Trajectory::Sample p = world_.at(t);
-    if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
-        observe(p.x_m, p.y_m, robot, stamp, obs[n]))
-      ++n;
-    for (const auto& [dx, dy] : world_.scenario().distractors) {
-      if (n < 4 && observe(dx, dy, robot, stamp, obs[n])) ++n;
-    }
+    std::array<TargetObservation, kMaxFrameObservations> obs;
+    const int n = capture(stamp, seq, obs);
     // The detector's processing time: results leave the camera thread a little after the capture.
     std::this_thread::sleep_for(std::chrono::nanoseconds(options_.latency_ns));
-    for (int i = 0; i < n; ++i) {
-      obs[i].frame_seq = seq;
-      (void)loop_.detections().push(obs[i]);
-    }
+    for (int i = 0; i < n; ++i) (void)loop_.detections().push(obs[static_cast<std::size_t>(i)]);
     loop_.note_frame(id_, stamp);
     ++seq;
-    frames_.fetch_add(1);
   }
+}
+
+int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
+                             std::array<TargetObservation, kMaxFrameObservations>& obs) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const double t = ns_to_s(stamp - t0_ns_);
+  const kobuki::Pose2d robot = truth_();
+  int n = 0;
+  const Trajectory::Sample p = world_.at(t);
+  if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
+      observe(p.x_m, p.y_m, robot, stamp, obs[0]))
+    ++n;
+  for (const auto& [dx, dy] : world_.scenario().distractors) {
+    if (n < kMaxFrameObservations && observe(dx, dy, robot, stamp, obs[static_cast<std::size_t>(n)])) ++n;
+  }
+  for (int i = 0; i < n; ++i) obs[static_cast<std::size_t>(i)].frame_seq = seq;
+  frames_.fetch_add(1);
+  return n;
 }
 
 }  // namespace followd::sim

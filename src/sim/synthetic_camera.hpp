@@ -5,6 +5,7 @@
 // capture threads do. One thread per camera ("followd-front", "followd-rear": Linux keeps 15 characters).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <random>
@@ -37,6 +38,11 @@ class SyntheticCamera {
   void start();
   void stop();
   std::uint64_t frames() const { return frames_.load(); }
+  static constexpr int kMaxFrameObservations = 4;
+  /// Without the thread (lockstep): the observations of the frame captured at `stamp` (the person and any
+  /// distractors in view); the caller delivers them after the detector's latency.
+  int capture(TimeNs stamp, std::uint64_t seq, std::array<TargetObservation, kMaxFrameObservations>& obs);
+  TimeNs latency_ns() const { return options_.latency_ns; }
 
  private:
   void run();

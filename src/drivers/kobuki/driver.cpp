@@ -39,10 +39,11 @@ double battery_percent(double voltage_v, double capacity_v, double dangerous_v) 
 }
 
 KobukiDriver::KobukiDriver(const KobukiConfig& config, std::string device,
-                           std::unique_ptr<hal::SerialLink> link)
+                           std::unique_ptr<hal::SerialLink> link, std::function<TimeNs()> clock)
     : config_(config),
       device_(std::move(device)),
       link_(std::move(link)),
+      clock_(clock ? std::move(clock) : std::function<TimeNs()>(monotonic_now_ns)),
       odometry_(config.use_gyro_heading) {}
 
 KobukiDriver::~KobukiDriver() {
@@ -61,16 +62,20 @@ void KobukiDriver::stop() {
   if (!running_.exchange(false)) return;
   link_->wake();
   thread_.join();
-  // The thread has ended: this thread owns the link now. Leave the base standing.
+  close();
+}
+
+void KobukiDriver::close() {
+  // No thread runs the driver now: this thread owns the link. Leave the base standing.
   if (link_->is_open()) {
-    send_base_control({}, 0, monotonic_now_ns());
+    send_base_control({}, 0, clock_());
     link_->close();
   }
   publish();
 }
 
 void KobukiDriver::command(double v_mps, double w_radps, std::uint64_t seq) {
-  pending_.store({to_base_control(v_mps, w_radps), seq, monotonic_now_ns()});
+  pending_.store({to_base_control(v_mps, w_radps), seq, clock_()});
   link_->wake();
 }
 
@@ -185,60 +190,67 @@ void KobukiDriver::handle(const Feedback& fb, TimeNs now) {
 }
 
 void KobukiDriver::run() {
+  while (running_.load(std::memory_order_acquire)) service(kReadSliceNs);
+}
+
+void KobukiDriver::service(TimeNs read_timeout_ns) {
   std::uint8_t buf[512];
   const TimeNs link_timeout = s_to_ns(config_.link_timeout_s);
   const TimeNs command_timeout = s_to_ns(config_.command_timeout_s);
-  while (running_.load(std::memory_order_acquire)) {
-    TimeNs now = monotonic_now_ns();
-    if (!link_->is_open()) {
-      if (!connect(now)) {
-        // Sleep until the next attempt, waking early for stop().
-        (void)link_->read_some({buf, 0}, std::min<TimeNs>(next_attempt_ns_ - now, kReadSliceNs));
-        wakeups_.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-      publish();
+  TimeNs now = clock_();
+  if (!link_->is_open()) {
+    if (!connect(now)) {
+      // Sleep until the next attempt, waking early for stop().
+      (void)link_->read_some({buf, 0}, std::clamp<TimeNs>(next_attempt_ns_ - now, 0, read_timeout_ns));
+      wakeups_.fetch_add(1, std::memory_order_relaxed);
+      return;
     }
-    auto got = link_->read_some(buf, kReadSliceNs);
+    publish();
+  }
+  // Everything that has arrived, then the rest of one service round.
+  for (;;) {
+    auto got = link_->read_some(buf, read_timeout_ns);
     wakeups_.fetch_add(1, std::memory_order_relaxed);
-    now = monotonic_now_ns();
+    now = clock_();
     if (!got) {
       disconnect(got.error().message.c_str(), now);
-      continue;
+      return;
     }
     for (std::size_t off = 0; off < *got;) {
       off += parser_.feed({buf + off, *got - off});
       Feedback fb;
       while (parser_.poll(fb)) handle(fb, now);
     }
-    // Commands from the control loop.
-    if (pending_.version() != pending_seen_) {
-      pending_seen_ = pending_.version();
-      const PendingCommand c = pending_.load();
-      last_command_ns_ = c.stamp_ns;
-      if (state_.link == LinkState::kUp) send_base_control(c.control, c.seq, now);
-      publish();
-    }
-    // The base never runs on a stale command: without a fresh one, the driver itself sends zero.
-    if (state_.link == LinkState::kUp && now - last_command_ns_ > command_timeout &&
-        now - last_watchdog_zero_ns_ >= kReadSliceNs) {
-      if (!(last_sent_ == BaseControl{}))
-        log_.warn("no command for %.2f s: stopping the base", config_.command_timeout_s);
-      send_base_control({}, 0, now);
-      last_watchdog_zero_ns_ = now;
-      ++state_.watchdog_zeros;
-    }
-    // Link supervision.
-    if (now - last_packet_ns_ > link_timeout &&
-        (state_.link == LinkState::kUp || state_.link == LinkState::kHandshake)) {
-      if (state_.link == LinkState::kUp)
-        log_.warn("no valid packet for %.0f ms: link down", config_.link_timeout_s * 1000);
-      state_.link = state_.versions_known ? LinkState::kStale : LinkState::kHandshake;
-      publish();
-    }
-    if (!state_.versions_known && now - connected_ns_ > kHandshakeTimeoutNs) {
-      disconnect("the base did not answer the version request", now);
-    }
+    if (*got < sizeof buf) break;
+    read_timeout_ns = 0;
+  }
+  // Commands from the control loop.
+  if (pending_.version() != pending_seen_) {
+    pending_seen_ = pending_.version();
+    const PendingCommand c = pending_.load();
+    last_command_ns_ = c.stamp_ns;
+    if (state_.link == LinkState::kUp) send_base_control(c.control, c.seq, now);
+    publish();
+  }
+  // The base never runs on a stale command: without a fresh one, the driver itself sends zero.
+  if (state_.link == LinkState::kUp && now - last_command_ns_ > command_timeout &&
+      now - last_watchdog_zero_ns_ >= kReadSliceNs) {
+    if (!(last_sent_ == BaseControl{}))
+      log_.warn("no command for %.2f s: stopping the base", config_.command_timeout_s);
+    send_base_control({}, 0, now);
+    last_watchdog_zero_ns_ = now;
+    ++state_.watchdog_zeros;
+  }
+  // Link supervision.
+  if (now - last_packet_ns_ > link_timeout &&
+      (state_.link == LinkState::kUp || state_.link == LinkState::kHandshake)) {
+    if (state_.link == LinkState::kUp)
+      log_.warn("no valid packet for %.0f ms: link down", config_.link_timeout_s * 1000);
+    state_.link = state_.versions_known ? LinkState::kStale : LinkState::kHandshake;
+    publish();
+  }
+  if (!state_.versions_known && now - connected_ns_ > kHandshakeTimeoutNs) {
+    disconnect("the base did not answer the version request", now);
   }
 }
 

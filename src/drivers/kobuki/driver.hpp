@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -46,7 +47,9 @@ double battery_percent(double voltage_v, double capacity_v, double dangerous_v);
 
 class KobukiDriver {
  public:
-  KobukiDriver(const KobukiConfig& config, std::string device, std::unique_ptr<hal::SerialLink> link);
+  /// `clock`: the time the driver runs on (default CLOCK_MONOTONIC; the lockstep simulation's clock).
+  KobukiDriver(const KobukiConfig& config, std::string device, std::unique_ptr<hal::SerialLink> link,
+               std::function<TimeNs()> clock = {});
   ~KobukiDriver();
   KobukiDriver(const KobukiDriver&) = delete;
   KobukiDriver& operator=(const KobukiDriver&) = delete;
@@ -54,6 +57,11 @@ class KobukiDriver {
   void start();
   /// Sends zero velocity, waits for it to be written, and joins the thread.
   void stop();
+  /// Without the thread (lockstep): one round of the driver thread's loop, reading what has arrived (waiting
+  /// up to `read_timeout_ns`), sending the pending command and supervising the link.
+  void service(TimeNs read_timeout_ns);
+  /// Without the thread: sends zero velocity and closes the port.
+  void close();
 
   /// Thread-safe, never blocks: the command for this control tick. `seq` identifies the tick.
   void command(double v_mps, double w_radps, std::uint64_t seq = 0);
@@ -79,6 +87,7 @@ class KobukiDriver {
   KobukiConfig config_;
   std::string device_;
   std::unique_ptr<hal::SerialLink> link_;
+  std::function<TimeNs()> clock_;
   Logger log_{"kobuki"};
   std::thread thread_;
   std::atomic<bool> running_{false};
