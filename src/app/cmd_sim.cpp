@@ -42,6 +42,7 @@ struct Report {
   int collisions = 0;
   double time_lost_s = 0;
   double stopped_after_gone_s = -1;
+  double max_command_v_mps = 0, max_command_w_radps = 0;  // largest |v| and |ω| sent to the base
   double cpu_s = 0;
   double max_tick_ms = 0;
   double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0, tick_p99_ms = 0;
@@ -67,6 +68,8 @@ Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRec
   s.tracked = rec.estimate.valid() &&
               ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
   s.state = rec.state;
+  s.command_v_mps = rec.command.v_mps;
+  s.command_w_radps = rec.command.w_radps;
   return s;
 }
 
@@ -89,6 +92,8 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
     }
     if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost)
       r.time_lost_s += kSampleS;
+    r.max_command_v_mps = std::max(r.max_command_v_mps, std::abs(s.command_v_mps));
+    r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
   }
   r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
   r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
@@ -128,7 +133,9 @@ std::string report_json(const Report& r, const sim::Scenario& sc, double duratio
     << ",\n  \"min_distance_m\": " << r.min_distance_m << ",\n  \"tracked_fraction\": " << r.tracked_fraction
     << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s << ",\n  \"collisions\": " << r.collisions
     << ",\n  \"time_lost_s\": " << r.time_lost_s
-    << ",\n  \"stopped_after_gone_s\": " << r.stopped_after_gone_s << ",\n  \"cpu_s\": " << r.cpu_s
+    << ",\n  \"stopped_after_gone_s\": " << r.stopped_after_gone_s
+    << ",\n  \"max_command_v_mps\": " << r.max_command_v_mps
+    << ",\n  \"max_command_w_radps\": " << r.max_command_w_radps << ",\n  \"cpu_s\": " << r.cpu_s
     << ",\n  \"cpu_fraction\": " << r.cpu_s / duration_s << ",\n  \"max_tick_ms\": " << r.max_tick_ms
     << ",\n  \"jitter_p50_ms\": " << r.jitter_p50_ms << ",\n  \"jitter_p99_ms\": " << r.jitter_p99_ms
     << ",\n  \"jitter_max_ms\": " << r.jitter_max_ms << ",\n  \"tick_p99_ms\": " << r.tick_p99_ms

@@ -22,6 +22,7 @@ struct TrajectorySample {
   bool person_known = true;  // false: no person position at this sample (not drawn)
   bool tracked = false;
   control::FollowerState state = control::FollowerState::kIdle;
+  double command_v_mps = 0, command_w_radps = 0;  // what went to the base
 };
 
 /// Writes a PNG (atomically); an error names the path.

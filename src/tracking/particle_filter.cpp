@@ -12,6 +12,7 @@ namespace {
 constexpr double kLidarHalfWidthM = 0.15;     // half a torso: the target is in the beam when |y| below this
 constexpr double kLidarGateM = 0.5;           // a lidar range this far from the track is something else
 constexpr double kReacquireGateFactor = 2.0;  // a lost track re-locks at once within this many gates
+constexpr TimeNs kTentativeStaleNs = 300 * kNsPerMs;  // an acquiring track unseen this long gives way
 constexpr double kMinRangeSigmaM = 0.02;
 
 double wrap(double a) {
@@ -224,12 +225,14 @@ void TargetTracker::update(const TargetObservation& obs) {
       state_ = TrackState::kTentative;
       tentative_ = odom[0];
       tentative_hits_ = 1;
+      tentative_ns_ = obs.stamp_ns;
       break;
     }
     case TrackState::kTentative: {
       const std::size_t c = nearest(tentative_);
       if (distance(odom[c], tentative_) <= config_.gate_m) {
         tentative_ = odom[c];
+        tentative_ns_ = std::max(tentative_ns_, obs.stamp_ns);
         if (++tentative_hits_ >= config_.confirm_observations) {
           initialise(tentative_, 0.15);
           state_ = TrackState::kTracking;
@@ -238,8 +241,17 @@ void TargetTracker::update(const TargetObservation& obs) {
           normalise_and_resample();
         }
       } else {
-        tentative_ = odom[0];
-        tentative_hits_ = 1;
+        // Two sources in view while acquiring: the person to follow stands nearest the robot, so a farther
+        // one takes over only once the nearer has gone unseen. (Alternating observations of a person and a
+        // lamp must not let whichever shows twice in a row win.)
+        const Point robot{at.x_m, at.y_m};
+        const bool nearer = distance(odom[0], robot) < distance(tentative_, robot);
+        const bool stale = obs.stamp_ns - tentative_ns_ > kTentativeStaleNs;
+        if (nearer || stale) {
+          tentative_ = odom[0];
+          tentative_hits_ = 1;
+          tentative_ns_ = obs.stamp_ns;
+        }
       }
       break;
     }

@@ -101,6 +101,7 @@ class TargetTracker {
   TimeNs last_update_ns_ = 0;
   int tentative_hits_ = 0;
   Point tentative_{0, 0};
+  TimeNs tentative_ns_ = 0;  // the newest observation that supported the tentative track
   // An observation stream away from the track: it replaces the track only once confirmed while the track
   // itself goes unsupported, so a reflection or a second marker never captures it.
   Point challenger_{0, 0};

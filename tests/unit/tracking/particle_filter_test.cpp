@@ -158,6 +158,22 @@ TEST(Tracker, DistractorIsRejectedWhileThePersonIsSeen) {
   EXPECT_GT(t.estimate().rejected, 50u);
 }
 
+// Acquisition with a lamp in view: the person (near, in front) and the lamp are observed alternately, and
+// now and then a frame of the person is dropped. The lamp, seen twice in a row then, must not win.
+TEST(Tracker, AcquiresTheNearerSourceWhenTwoAlternate) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  for (int frame = 0; frame < 60; ++frame) {
+    now += kTick;
+    t.predict(now, {});
+    if (frame % 7 != 3) t.update(obs_at(now, 1.1, 0.0));  // the person; every 7th frame dropped
+    t.update(obs_at(now, 4.0, -1.5));                     // the lamp
+  }
+  ASSERT_TRUE(t.estimate().valid());
+  EXPECT_NEAR(t.estimate().x_m, 1.1, 0.1);
+  EXPECT_NEAR(t.estimate().y_m, 0.0, 0.1);
+}
+
 TEST(Tracker, UnsupportedTrackIsReplacedByAConfirmedNewTarget) {
   TargetTracker t(test_config());
   TimeNs now = kNsPerSecond;
