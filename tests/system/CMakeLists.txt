@@ -12,3 +12,6 @@ set_tests_properties(system_unit_file system_deploy PROPERTIES LABELS system SKI
 # Both install the build tree; they must not run at the same time as each other's staging.
 set_tests_properties(system_deploy PROPERTIES RESOURCE_LOCK followd_install)
 set_tests_properties(system_unit_file PROPERTIES RESOURCE_LOCK followd_install)
+
+followd_test(system_scenarios_test SOURCES scenarios_test.cpp run_process.cpp LIBS followd_core LABELS "system;scenario")
+add_dependencies(system_scenarios_test followd)

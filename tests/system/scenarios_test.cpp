@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: Apache-2.0
+// The follow-quality scenarios in lockstep, each against the bars it must meet: distance error RMS while the
+// person walks in view, closest approach, collisions, tracked fraction, reacquisition after an occlusion,
+// standing still once the person is gone, and the limits. Also: lockstep is deterministic for a seed.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "core/config.hpp"
+#include "run_process.hpp"
+
+namespace followd::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Bars {
+  double rms_m = 0.20;  // distance error RMS vs standoff while walking
+  double min_distance_factor = 0.6;
+  double tracked = 0.97;     // of the samples where the person is in view
+  double reacquire_s = 1.0;  // after an occlusion ends
+  double stop_after_gone_s = 0.5;
+};
+
+// Bars not met yet, each an open problem: asserting them strictly keeps this list honest, since a bar that
+// starts passing fails here until it is taken off the list.
+//  - occlusion: the robot stops during a 1.5 s occlusion (coast_s and the stale-detection stop are short by
+//    design) and then needs seconds at its speed limit to close the gap again.
+//  - gone: the simulated base decelerates at 1.5 m/s², so from 0.6 m/s it stands still about 0.55 s after
+//    the person vanishes.
+const std::set<std::pair<std::string, std::string>> kKnownGaps = {{"occlusion", "rms"},
+                                                                  {"gone", "stop_after_gone"}};
+
+YAML::Node run_lockstep(const std::string& scenario, const std::string& tag, std::uint32_t seed = 1) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("followd-scenario-" + tag + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const ProcessResult r = run_followd(
+      {"sim", "--lockstep", "--scenario", scenario, "--seed", std::to_string(seed), "--report", dir.string()},
+      300.0);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "report.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  YAML::Node report = YAML::Load(ss.str());
+  report["_out"] = r.out;
+  fs::remove_all(dir);
+  return report;
+}
+
+void check(const std::string& scenario, const std::string& bar, bool met, const std::string& what) {
+  if (kKnownGaps.count({scenario, bar})) {
+    EXPECT_FALSE(met) << scenario << ": the known gap '" << bar << "' is closed (" << what
+                      << "): take it off kKnownGaps";
+  } else {
+    EXPECT_TRUE(met) << scenario << ": " << bar << ": " << what;
+  }
+}
+
+class Scenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Scenario, MeetsItsBarsInLockstep) {
+  const std::string name = GetParam();
+  const YAML::Node r = run_lockstep(name, name);
+  ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
+  EXPECT_EQ(r["mode"].as<std::string>(), "lockstep");
+  const Config defaults;
+  const Bars bars;
+  const double standoff = defaults.follower.standoff_m;
+  const double rms = r["distance_error_rms_m"].as<double>();
+  const double min_distance = r["min_distance_m"].as<double>();
+  const double tracked = r["tracked_fraction"].as<double>();
+  std::printf(
+      "%-12s rms %.3f m, min %.2f m, tracked %.3f, reacquire %.2f s, lost %.1f s, stop after gone "
+      "%.2f s, collisions %d, wall %.2f s\n",
+      name.c_str(), rms, min_distance, tracked, r["max_reacquire_s"].as<double>(),
+      r["time_lost_s"].as<double>(), r["stopped_after_gone_s"].as<double>(), r["collisions"].as<int>(),
+      r["wall_s"].as<double>());
+  // Never a limit exceeded, never a collision, in every scenario.
+  EXPECT_LE(r["max_command_v_mps"].as<double>(), defaults.follower.max_speed_mps + 1e-6);
+  EXPECT_LE(r["max_command_w_radps"].as<double>(), defaults.follower.max_yaw_rate_radps + 1e-6);
+  EXPECT_EQ(r["collisions"].as<int>(), 0);
+  check(name, "min_distance", min_distance >= bars.min_distance_factor * standoff,
+        "closest " + std::to_string(min_distance) + " m");
+  if (name == "too-fast") {
+    // The person outpaces the base: it follows at its limit, reports the person lost, and searches.
+    EXPECT_NEAR(r["max_command_v_mps"].as<double>(), defaults.follower.max_speed_mps, 1e-6);
+    EXPECT_GT(r["time_lost_s"].as<double>(), 1.0);
+    return;
+  }
+  check(name, "rms", rms <= bars.rms_m, "RMS " + std::to_string(rms) + " m");
+  check(name, "tracked", tracked >= bars.tracked, "tracked " + std::to_string(tracked));
+  if (name == "occlusion") {
+    check(name, "reacquire", r["max_reacquire_s"].as<double>() <= bars.reacquire_s,
+          "reacquired after " + std::to_string(r["max_reacquire_s"].as<double>()) + " s");
+  }
+  if (name == "gone") {
+    const double stop = r["stopped_after_gone_s"].as<double>();
+    check(name, "stop_after_gone", stop >= 0 && stop <= bars.stop_after_gone_s,
+          "stood still after " + std::to_string(stop) + " s");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Lockstep, Scenario,
+                         ::testing::Values("straight", "zigzag", "stop-and-go", "walk-around", "occlusion",
+                                           "distractor", "gone", "too-fast"),
+                         [](const auto& p) {
+                           std::string n = p.param;
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
+
+TEST(Lockstep, IsDeterministicForASeed) {
+  auto strip = [](YAML::Node r) {
+    std::ostringstream o;
+    for (const auto& kv : r) {
+      const std::string k = kv.first.as<std::string>();
+      // Wall-clock and CPU figures and where the picture went differ from run to run; nothing else may.
+      if (k == "wall_s" || k == "cpu_s" || k == "cpu_fraction" || k == "thread_cpu_s" || k == "picture" ||
+          k == "_out")
+        continue;
+      o << k << "=" << YAML::Dump(kv.second) << "\n";
+    }
+    return o.str();
+  };
+  const std::string a = strip(run_lockstep("zigzag", "det-a", 7));
+  const std::string b = strip(run_lockstep("zigzag", "det-b", 7));
+  EXPECT_EQ(a, b);
+  const std::string c = strip(run_lockstep("zigzag", "det-c", 8));
+  EXPECT_NE(a, c) << "another seed gives another run";
+}
+
+}  // namespace
+}  // namespace followd::test
