@@ -52,8 +52,12 @@ followd_layer(runtime
 
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/i2c_sim.cpp
-          sim/ir_renderer.cpp sim/marker_renderer.cpp sim/emulated_v4l2.cpp
+          sim/ir_renderer.cpp sim/marker_renderer.cpp sim/emulated_v4l2.cpp sim/camera_scene.cpp
   DEPS followd_runtime followd_perception)
+
+# The renderers' per-pixel loops are test infrastructure that debug and sanitizer builds run thousands of
+# times (rendered lockstep scenarios): they are optimised in every build type.
+set_source_files_properties(sim/ir_renderer.cpp sim/marker_renderer.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 
 followd_layer(app
   SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp app/cmd_detect.cpp app/trajectory_plot.cpp app/cmd_plot.cpp app/lockstep.cpp

@@ -231,12 +231,6 @@ int cmd_sim(const Args& args) {
   int stop_signal = 0;
   const auto wall_start = std::chrono::steady_clock::now();
   if (lockstep) {
-    if (config.sim_cameras == "rendered") {
-      std::fprintf(
-          stderr,
-          "followd sim: --lockstep runs the synthetic cameras; sim_cameras: rendered needs real time\n");
-      return kExitUsage;
-    }
     LockstepOptions lo;
     lo.seed = seed;
     if (config.telemetry.enabled) lo.telemetry_path = telemetry_path;
@@ -245,8 +239,11 @@ int cmd_sim(const Args& args) {
       std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
       return kExitSoftware;
     }
-    std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in lockstep on simulated time, seed %u\n",
-                 scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s, seed);
+    std::fprintf(stderr,
+                 "followd sim: scenario '%s' (%s), %.0f s in lockstep on simulated time, seed %u; %s\n",
+                 scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s, seed,
+                 config.sim_cameras == "rendered" ? "rendered frames through the detectors"
+                                                  : "detections simulated from ground truth");
     sim.run(scenario->duration_s, [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
       samples.push_back(make_sample(t, robot, rec, sim.world(), config));
       progress(samples.back());

@@ -13,7 +13,6 @@
 
 namespace followd::app {
 namespace {
-constexpr double kChestHeightM = 1.1;  // where the simulated person wears the beacon
 constexpr TimeNs kSampleNs = 50 * kNsPerMs;
 constexpr TimeNs kStatusPeriodNs = kNsPerSecond;
 constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
@@ -236,26 +235,14 @@ int Daemon::start_cameras() {
       // detection.
       if (!emulated_) emulated_ = std::make_unique<sim::EmulatedV4l2>();
       const std::string path = std::string("/emulated/") + (id == CameraId::kFront ? "front" : "rear");
-      auto model = std::make_shared<perception::CameraModel>(intrinsics, cam);
-      auto ir = std::make_shared<sim::IrRenderer>(
-          *model, perception::BeaconGeometry{config_.beacon.width_m, config_.beacon.height_m},
-          options_.seed + static_cast<std::uint32_t>(id));
+      auto scene = std::make_shared<sim::CameraScene>(config_, cam, intrinsics, *world_,
+                                                      options_.seed + static_cast<std::uint32_t>(id));
       sim::EmulatedCameraOptions o;
       o.width = intrinsics.width;
       o.height = intrinsics.height;
       o.fps = cam.fps_hz;
-      emulated_->add_device(path, o, [this, model, ir, truth_fn](TimeNs stamp, cv::Mat& gray) {
-        const double t = ns_to_s(stamp - t0_ns_);
-        const kobuki::Pose2d r = truth_fn();
-        const sim::Trajectory::Sample p = world_->at(t);
-        const double dx = p.x_m - r.x_m, dy = p.y_m - r.y_m;
-        const double bx = std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy;
-        const double by = -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy;
-        sim::IrScene scene;
-        scene.beacon_in_base = sim::beacon_facing(bx, by, kChestHeightM, 0.0);
-        scene.beacon_visible = world_->visible(t);
-        scene.floor_reflections = true;
-        ir->render(scene, gray);
+      emulated_->add_device(path, o, [this, scene, truth_fn](TimeNs stamp, cv::Mat& gray) {
+        scene->render(ns_to_s(stamp - t0_ns_), truth_fn(), gray);
       });
       camera_threads_.push_back(
           std::make_unique<runtime::CameraThread>(id, config_, cam, intrinsics, *emulated_, path, *loop_));

@@ -19,6 +19,7 @@
 #include "runtime/control_loop.hpp"
 #include "runtime/i2c_thread.hpp"
 #include "runtime/sd_notify.hpp"
+#include "sim/camera_scene.hpp"
 #include "sim/emulated_v4l2.hpp"
 #include "sim/i2c_sim.hpp"
 #include "sim/ir_renderer.hpp"

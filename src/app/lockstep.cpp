@@ -16,6 +16,7 @@ constexpr TimeNs kSampleNs = 50 * kNsPerMs;
 constexpr TimeNs kTelemetryFlushNs = 200 * kNsPerMs;
 constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
 constexpr double kWallM = 8.0, kLidarHalfWidthM = 0.2;  // what the lidar sees without the person
+constexpr TimeNs kDetectorLatencyNs = 12 * kNsPerMs;    // capture to detection, as measured in real time
 }  // namespace
 
 Lockstep::Lockstep(Config config, const sim::Scenario& scenario, LockstepOptions options)
@@ -76,9 +77,22 @@ Status Lockstep::start() {
                         std::string(id == CameraId::kFront ? "cameras.front" : "cameras.rear") +
                             ".device: the lockstep simulation runs simulated cameras only");
     }
-    sim::SyntheticCameraOptions co;
-    co.seed = options_.seed + static_cast<std::uint32_t>(id);
-    cameras_.push_back(std::make_unique<sim::SyntheticCamera>(id, cam, world_, truth, t0_ns_, *loop_, co));
+    if (config_.sim_cameras == "rendered") {
+      perception::Intrinsics intrinsics = perception::simulated_fisheye();
+      if (!cam.camera_info.empty()) {
+        auto loaded = perception::load_camera_info(cam.camera_info);
+        if (!loaded) return loaded.error();
+        intrinsics = *loaded;
+      }
+      scenes_.push_back(std::make_unique<sim::CameraScene>(config_, cam, intrinsics, world_,
+                                                           options_.seed + static_cast<std::uint32_t>(id)));
+      pipelines_.push_back(std::make_unique<runtime::CameraThread>(id, config_, cam, intrinsics,
+                                                                   hal::linux_video(), "lockstep", *loop_));
+    } else {
+      sim::SyntheticCameraOptions co;
+      co.seed = options_.seed + static_cast<std::uint32_t>(id);
+      cameras_.push_back(std::make_unique<sim::SyntheticCamera>(id, cam, world_, truth, t0_ns_, *loop_, co));
+    }
     camera_ids_.push_back(id);
     camera_fps_.push_back(cam.fps_hz);
   }
@@ -120,9 +134,16 @@ void Lockstep::run(double duration_s, const SampleFn& each_sample) {
     std::array<TargetObservation, sim::SyntheticCamera::kMaxFrameObservations> obs;
   };
   std::deque<Delivery> deliveries;
+  struct RenderedFrame {
+    TimeNs due_ns, stamp_ns;
+    std::size_t camera;
+    std::uint64_t seq;
+    cv::Mat gray;
+  };
+  std::deque<RenderedFrame> frames;
   std::vector<TimeNs> next_frame;
-  std::vector<std::uint64_t> frame_seq(cameras_.size(), 0);
-  for (std::size_t c = 0; c < cameras_.size(); ++c) {
+  std::vector<std::uint64_t> frame_seq(camera_ids_.size(), 0);
+  for (std::size_t c = 0; c < camera_ids_.size(); ++c) {
     // The two cameras run unsynchronised: the second starts half a frame later.
     next_frame.push_back(now_ns_ + static_cast<TimeNs>(static_cast<double>(c) * 0.5e9 / camera_fps_[c]));
   }
@@ -133,15 +154,27 @@ void Lockstep::run(double duration_s, const SampleFn& each_sample) {
     driver_->service(0);
     if (imu_ && now_ns_ >= imu_due) imu_due = imu_->step(now_ns_);
     if (lidar_ && now_ns_ >= lidar_due) lidar_due = lidar_->step(now_ns_);
-    for (std::size_t c = 0; c < cameras_.size(); ++c) {
+    for (std::size_t c = 0; c < camera_ids_.size(); ++c) {
       if (now_ns_ < next_frame[c]) continue;
       next_frame[c] += static_cast<TimeNs>(1e9 / camera_fps_[c]);
+      if (!scenes_.empty()) {
+        // The frame shows the world at its capture; the detector has it after its processing time.
+        RenderedFrame f{now_ns_ + kDetectorLatencyNs, now_ns_, c, frame_seq[c]++, {}};
+        scenes_[c]->render(ns_to_s(now_ns_ - t0_ns_), base_->truth().pose, f.gray);
+        frames.push_back(std::move(f));
+        continue;
+      }
       Delivery d{};
       d.stamp_ns = now_ns_;
       d.due_ns = now_ns_ + cameras_[c]->latency_ns();
       d.camera = camera_ids_[c];
       d.count = cameras_[c]->capture(now_ns_, frame_seq[c]++, d.obs);
       deliveries.push_back(d);
+    }
+    while (!frames.empty() && frames.front().due_ns <= now_ns_) {
+      const RenderedFrame& f = frames.front();
+      (void)pipelines_[f.camera]->process(f.gray, f.stamp_ns, f.seq);
+      frames.pop_front();
     }
     while (!deliveries.empty() && deliveries.front().due_ns <= now_ns_) {
       const Delivery& d = deliveries.front();

@@ -2,8 +2,10 @@
 // The lockstep simulation: the daemon's components stepped in one thread on simulated time, deterministic for
 // a seed and as fast as the machine allows. The simulated Kobuki and the real Kobuki driver speak the real
 // byte protocol over a socketpair (bytes cross at once, so no step waits on the kernel); the BNO055 and
-// LIDAR-Lite drivers run against their register models; the cameras are the synthetic ones; the control loop
-// runs its ordinary tick. Only the threads and the clock differ from real time.
+// LIDAR-Lite drivers run against their register models; the control loop
+// runs its ordinary tick. The cameras are the synthetic ones, or (sim_cameras: rendered) rendered frames
+// handed to the capture threads' own frame processing (detector, tracking window, queue) without V4L2. Only
+// the threads and the clock differ from real time.
 #pragma once
 
 #include <functional>
@@ -15,8 +17,10 @@
 #include "drivers/bno055/bno055.hpp"
 #include "drivers/kobuki/driver.hpp"
 #include "drivers/lidarlite/lidarlite.hpp"
+#include "runtime/camera_thread.hpp"
 #include "runtime/control_loop.hpp"
 #include "runtime/telemetry.hpp"
+#include "sim/camera_scene.hpp"
 #include "sim/i2c_sim.hpp"
 #include "sim/kobuki_sim.hpp"
 #include "sim/scenario.hpp"
@@ -57,6 +61,10 @@ class Lockstep {
   std::unique_ptr<bno055::Bno055> imu_;
   std::unique_ptr<lidarlite::LidarLite> lidar_;
   std::vector<std::unique_ptr<sim::SyntheticCamera>> cameras_;
+  // sim_cameras: rendered: each camera's scene and its capture thread's frame processing (detection,
+  // tracking window, queue), stepped without the thread.
+  std::vector<std::unique_ptr<sim::CameraScene>> scenes_;
+  std::vector<std::unique_ptr<runtime::CameraThread>> pipelines_;
   std::vector<CameraId> camera_ids_;
   std::vector<double> camera_fps_;
 };

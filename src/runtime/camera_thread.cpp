@@ -64,15 +64,9 @@ void CameraThread::stop() {
 
 void CameraThread::run() {
   TimeNs backoff = kFirstBackoffNs;
-  CameraThreadStats stats;
-  std::vector<perception::BeaconDetection> beacons;
-  std::vector<perception::MarkerDetection> markers;
+  CameraThreadStats& stats = stats_local_;
   const int timeout_ms = static_cast<int>(camera_config_.stall_timeout_s * 1000);
-  const bool ir = config_.detector == "ir";
   bool was_open = false;
-  TimeNs last_found_ns = 0;
-  cv::Rect window;
-  perception::PoseSolution last_pose;
   while (running_.load(std::memory_order_acquire)) {
     if (!capture_.is_open()) {
       if (auto st = capture_.open(); !st) {
@@ -106,40 +100,46 @@ void CameraThread::run() {
       continue;
     }
     const v4l2::Frame& f = **frame;
-    loop_.note_frame(id_, f.stamp_ns);
-    TargetObservation obs;
-    bool found = false;
-    // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
-    // and warm-start the beacon's pose from the last one.
-    const bool tracking = last_found_ns > 0 && f.stamp_ns - last_found_ns <= kTrackWindowNs;
-    if (ir) {
-      ir_.set_prior(tracking ? &last_pose : nullptr);
-      found = ir_.detect(f.gray, tracking ? window : cv::Rect(), beacons) > 0 &&
-              builder_.from_beacon(beacons[0], f.stamp_ns, obs);
-      if (found) {
-        if (ir_.stats().used_roi) ++stats.tracked;
-        window = tracking_window(beacons[0].points_px, config_.beacon.roi_margin_px);
-        last_pose = beacons[0].poses[0];
-      }
-    } else {
-      found = aruco_.detect(f.gray, tracking ? window : cv::Rect(), markers) > 0 &&
-              builder_.from_marker(markers[0], f.stamp_ns, obs);
-      if (found) {
-        if (aruco_.used_roi()) ++stats.tracked;
-        window = tracking_window(markers[0].corners_px, config_.aruco.roi_margin_px);
-      }
-    }
-    if (found) last_found_ns = f.stamp_ns;
-    if (found) {
-      obs.frame_seq = f.sequence;
-      (void)loop_.detections().push(obs);
-      ++stats.detections;
-    }
-    ++stats.frames;
-    stats.skipped = capture_.stats().skipped;
-    frames_.fetch_add(1, std::memory_order_relaxed);
-    stats_.store(stats);
+    stats_local_.skipped = capture_.stats().skipped;
+    process(f.gray, f.stamp_ns, f.sequence);
   }
+}
+
+bool CameraThread::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence) {
+  CameraThreadStats& stats = stats_local_;
+  loop_.note_frame(id_, stamp_ns);
+  TargetObservation obs;
+  bool found = false;
+  // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
+  // and warm-start the beacon's pose from the last one.
+  const bool tracking = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
+  if (config_.detector == "ir") {
+    ir_.set_prior(tracking ? &last_pose_ : nullptr);
+    found = ir_.detect(gray, tracking ? window_ : cv::Rect(), beacons_) > 0 &&
+            builder_.from_beacon(beacons_[0], stamp_ns, obs);
+    if (found) {
+      if (ir_.stats().used_roi) ++stats.tracked;
+      window_ = tracking_window(beacons_[0].points_px, config_.beacon.roi_margin_px);
+      last_pose_ = beacons_[0].poses[0];
+    }
+  } else {
+    found = aruco_.detect(gray, tracking ? window_ : cv::Rect(), markers_) > 0 &&
+            builder_.from_marker(markers_[0], stamp_ns, obs);
+    if (found) {
+      if (aruco_.used_roi()) ++stats.tracked;
+      window_ = tracking_window(markers_[0].corners_px, config_.aruco.roi_margin_px);
+    }
+  }
+  if (found) {
+    last_found_ns_ = stamp_ns;
+    obs.frame_seq = sequence;
+    (void)loop_.detections().push(obs);
+    ++stats.detections;
+  }
+  ++stats.frames;
+  frames_.fetch_add(1, std::memory_order_relaxed);
+  stats_.store(stats);
+  return found;
 }
 
 }  // namespace followd::runtime

@@ -34,6 +34,10 @@ class CameraThread {
   ~CameraThread();
   void start();
   void stop();
+  /// One captured frame through detection into the control loop's queue, with the tracking window and the
+  /// pose prior; the thread calls it for every frame, the lockstep simulation without the thread. Returns
+  /// whether the target was found.
+  bool process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence);
   std::uint64_t frames() const { return frames_.load(std::memory_order_relaxed); }
   CameraThreadStats stats() const { return stats_.load(); }
 
@@ -53,6 +57,13 @@ class CameraThread {
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> frames_{0};
   Mailbox<CameraThreadStats> stats_;
+  // Owned by whoever runs the camera (its thread, or the lockstep caller).
+  CameraThreadStats stats_local_;
+  std::vector<perception::BeaconDetection> beacons_;
+  std::vector<perception::MarkerDetection> markers_;
+  TimeNs last_found_ns_ = 0;
+  cv::Rect window_;
+  perception::PoseSolution last_pose_;
   std::thread thread_;
 };
 

@@ -8,7 +8,7 @@ namespace followd::sim {
 
 void render_texture(const perception::CameraModel& camera, const cv::Mat& texture, double width_m,
                     double height_m, const Eigen::Isometry3d& pose_in_base, double background,
-                    double noise_sigma, cv::Mat& out) {
+                    double noise_sigma, cv::Mat& out, const std::vector<Eigen::Vector3f>* rays) {
   const perception::Intrinsics& k = camera.intrinsics();
   const Eigen::Isometry3d cam_from_plane = camera.base_from_camera().inverse() * pose_in_base;
   const Eigen::Isometry3d plane_from_cam = cam_from_plane.inverse();
@@ -22,7 +22,9 @@ void render_texture(const perception::CameraModel& camera, const cv::Mat& textur
     const float* n = noise.ptr<float>(y);
     for (int x = 0; x < k.width; ++x) {
       double v = background;
-      const Eigen::Vector3d ray = camera.unproject({x, y});
+      const Eigen::Vector3d ray =
+          rays != nullptr ? Eigen::Vector3d((*rays)[static_cast<std::size_t>(y * k.width + x)].cast<double>())
+                          : camera.unproject({x, y});
       const double denom = ray.dot(normal);
       if (std::abs(denom) > 1e-9) {
         const double s = origin.dot(normal) / denom;
@@ -40,7 +42,19 @@ void render_texture(const perception::CameraModel& camera, const cv::Mat& textur
   }
 }
 
-void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out) {
+std::vector<Eigen::Vector3f> pixel_rays(const perception::CameraModel& camera) {
+  const perception::Intrinsics& k = camera.intrinsics();
+  std::vector<Eigen::Vector3f> rays(static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height));
+  for (int y = 0; y < k.height; ++y) {
+    for (int x = 0; x < k.width; ++x) {
+      rays[static_cast<std::size_t>(y * k.width + x)] = camera.unproject({x, y}).cast<float>();
+    }
+  }
+  return rays;
+}
+
+void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out,
+                   const std::vector<Eigen::Vector3f>* rays) {
   // The printed sheet: the marker (OpenCV's drawing, black on white) with a white border a quarter of its
   // side.
   constexpr int kMarkerPx = 240, kBorderPx = kMarkerPx / 4;
@@ -50,7 +64,7 @@ void render_marker(const perception::CameraModel& camera, const MarkerScene& sce
   cv::Mat dark = marker * (215.0 / 255.0) + 20.0;  // black ink is not perfectly black
   dark.copyTo(sheet(cv::Rect(kBorderPx, kBorderPx, kMarkerPx, kMarkerPx)));
   const double side = scene.length_m * 1.5;
-  render_texture(camera, sheet, side, side, scene.marker_in_base, 150.0, scene.noise_sigma, out);
+  render_texture(camera, sheet, side, side, scene.marker_in_base, 150.0, scene.noise_sigma, out, rays);
 }
 
 }  // namespace followd::sim

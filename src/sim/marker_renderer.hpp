@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/camera_model.hpp"
 
@@ -18,12 +19,18 @@ struct MarkerScene {
   double noise_sigma = 2.0;
 };
 
-void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out);
+/// The unit ray of every pixel of `camera`, row by row: unprojecting through the fisheye is the costly part
+/// of rendering, and it never changes for a camera.
+std::vector<Eigen::Vector3f> pixel_rays(const perception::CameraModel& camera);
+
+/// `rays`: pixel_rays(camera), to render many frames of one camera quickly (null: computed per pixel).
+void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out,
+                   const std::vector<Eigen::Vector3f>* rays = nullptr);
 
 /// A flat texture of `width_m` × `height_m` (centred on its pose, x right, y up) seen through the camera over
 /// a uniform `background`, with sensor noise.
 void render_texture(const perception::CameraModel& camera, const cv::Mat& texture, double width_m,
                     double height_m, const Eigen::Isometry3d& pose_in_base, double background,
-                    double noise_sigma, cv::Mat& out);
+                    double noise_sigma, cv::Mat& out, const std::vector<Eigen::Vector3f>* rays = nullptr);
 
 }  // namespace followd::sim

@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "core/config.hpp"
 #include "run_process.hpp"
@@ -33,16 +35,31 @@ struct Bars {
 //    design) and then needs seconds at its speed limit to close the gap again.
 //  - gone: the simulated base decelerates at 1.5 m/s², so from 0.6 m/s it stands still about 0.55 s after
 //    the person vanishes.
-const std::set<std::pair<std::string, std::string>> kKnownGaps = {{"occlusion", "rms"},
-                                                                  {"gone", "stop_after_gone"}};
+//  - ArUco, gone: the marker's range is noisier than the beacon's (a few pixels of side at 2 m), and the
+//    person walks away fast before vanishing: RMS 0.23 m.
+// Keys: variant ("synthetic", "ir", "aruco"), scenario, bar.
+const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
+    {"synthetic", "occlusion", "rms"}, {"ir", "occlusion", "rms"},
+    {"aruco", "occlusion", "rms"},     {"synthetic", "gone", "stop_after_gone"},
+    {"ir", "gone", "stop_after_gone"}, {"aruco", "gone", "stop_after_gone"},
+    {"aruco", "gone", "rms"}};
 
-YAML::Node run_lockstep(const std::string& scenario, const std::string& tag, std::uint32_t seed = 1) {
+struct Variant {
+  std::string scenario;
+  std::string cameras;  // synthetic: detections from ground truth; ir / aruco: rendered frames, that detector
+};
+
+YAML::Node run_lockstep(const std::string& scenario, const std::string& tag, std::uint32_t seed = 1,
+                        const std::string& cameras = "synthetic") {
   const fs::path dir =
       fs::temp_directory_path() / ("followd-scenario-" + tag + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const ProcessResult r = run_followd(
-      {"sim", "--lockstep", "--scenario", scenario, "--seed", std::to_string(seed), "--report", dir.string()},
-      300.0);
+  std::vector<std::string> args = {"sim",    "--lockstep",         "--scenario", scenario,
+                                   "--seed", std::to_string(seed), "--report",   dir.string()};
+  if (cameras != "synthetic") {
+    args.insert(args.end(), {"--set", "sim_cameras=rendered", "--set", "detector=" + cameras});
+  }
+  const ProcessResult r = run_followd(args, 280.0);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   std::ifstream in(dir / "report.json");
   std::stringstream ss;
@@ -53,8 +70,9 @@ YAML::Node run_lockstep(const std::string& scenario, const std::string& tag, std
   return report;
 }
 
-void check(const std::string& scenario, const std::string& bar, bool met, const std::string& what) {
-  if (kKnownGaps.count({scenario, bar})) {
+void check(const Variant& v, const std::string& bar, bool met, const std::string& what) {
+  const std::string& scenario = v.scenario;
+  if (kKnownGaps.count({v.cameras, scenario, bar})) {
     EXPECT_FALSE(met) << scenario << ": the known gap '" << bar << "' is closed (" << what
                       << "): take it off kKnownGaps";
   } else {
@@ -62,11 +80,12 @@ void check(const std::string& scenario, const std::string& bar, bool met, const 
   }
 }
 
-class Scenario : public ::testing::TestWithParam<std::string> {};
+class Scenario : public ::testing::TestWithParam<Variant> {};
 
 TEST_P(Scenario, MeetsItsBarsInLockstep) {
-  const std::string name = GetParam();
-  const YAML::Node r = run_lockstep(name, name);
+  const Variant& v = GetParam();
+  const std::string& name = v.scenario;
+  const YAML::Node r = run_lockstep(name, v.cameras + "-" + name, 1, v.cameras);
   ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
   EXPECT_EQ(r["mode"].as<std::string>(), "lockstep");
   const Config defaults;
@@ -76,16 +95,16 @@ TEST_P(Scenario, MeetsItsBarsInLockstep) {
   const double min_distance = r["min_distance_m"].as<double>();
   const double tracked = r["tracked_fraction"].as<double>();
   std::printf(
-      "%-12s rms %.3f m, min %.2f m, tracked %.3f, reacquire %.2f s, lost %.1f s, stop after gone "
+      "%-9s %-12s rms %.3f m, min %.2f m, tracked %.3f, reacquire %.2f s, lost %.1f s, stop after gone "
       "%.2f s, collisions %d, wall %.2f s\n",
-      name.c_str(), rms, min_distance, tracked, r["max_reacquire_s"].as<double>(),
+      v.cameras.c_str(), name.c_str(), rms, min_distance, tracked, r["max_reacquire_s"].as<double>(),
       r["time_lost_s"].as<double>(), r["stopped_after_gone_s"].as<double>(), r["collisions"].as<int>(),
       r["wall_s"].as<double>());
   // Never a limit exceeded, never a collision, in every scenario.
   EXPECT_LE(r["max_command_v_mps"].as<double>(), defaults.follower.max_speed_mps + 1e-6);
   EXPECT_LE(r["max_command_w_radps"].as<double>(), defaults.follower.max_yaw_rate_radps + 1e-6);
   EXPECT_EQ(r["collisions"].as<int>(), 0);
-  check(name, "min_distance", min_distance >= bars.min_distance_factor * standoff,
+  check(v, "min_distance", min_distance >= bars.min_distance_factor * standoff,
         "closest " + std::to_string(min_distance) + " m");
   if (name == "too-fast") {
     // The person outpaces the base: it follows at its limit, reports the person lost, and searches.
@@ -93,27 +112,38 @@ TEST_P(Scenario, MeetsItsBarsInLockstep) {
     EXPECT_GT(r["time_lost_s"].as<double>(), 1.0);
     return;
   }
-  check(name, "rms", rms <= bars.rms_m, "RMS " + std::to_string(rms) + " m");
-  check(name, "tracked", tracked >= bars.tracked, "tracked " + std::to_string(tracked));
+  check(v, "rms", rms <= bars.rms_m, "RMS " + std::to_string(rms) + " m");
+  check(v, "tracked", tracked >= bars.tracked, "tracked " + std::to_string(tracked));
   if (name == "occlusion") {
-    check(name, "reacquire", r["max_reacquire_s"].as<double>() <= bars.reacquire_s,
+    check(v, "reacquire", r["max_reacquire_s"].as<double>() <= bars.reacquire_s,
           "reacquired after " + std::to_string(r["max_reacquire_s"].as<double>()) + " s");
   }
   if (name == "gone") {
     const double stop = r["stopped_after_gone_s"].as<double>();
-    check(name, "stop_after_gone", stop >= 0 && stop <= bars.stop_after_gone_s,
+    check(v, "stop_after_gone", stop >= 0 && stop <= bars.stop_after_gone_s,
           "stood still after " + std::to_string(stop) + " s");
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Lockstep, Scenario,
-                         ::testing::Values("straight", "zigzag", "stop-and-go", "walk-around", "occlusion",
-                                           "distractor", "gone", "too-fast"),
-                         [](const auto& p) {
-                           std::string n = p.param;
-                           for (char& c : n) c = c == '-' ? '_' : c;
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Lockstep, Scenario,
+    ::testing::Values(Variant{"straight", "synthetic"}, Variant{"zigzag", "synthetic"},
+                      Variant{"stop-and-go", "synthetic"}, Variant{"walk-around", "synthetic"},
+                      Variant{"occlusion", "synthetic"}, Variant{"distractor", "synthetic"},
+                      Variant{"gone", "synthetic"}, Variant{"too-fast", "synthetic"},
+                      // Rendered frames through the IR detector and the pose solver...
+                      Variant{"straight", "ir"}, Variant{"zigzag", "ir"}, Variant{"stop-and-go", "ir"},
+                      Variant{"walk-around", "ir"}, Variant{"occlusion", "ir"}, Variant{"distractor", "ir"},
+                      Variant{"gone", "ir"},
+                      // ...and through the ArUco detector (its distractor would be a second marker).
+                      Variant{"straight", "aruco"}, Variant{"zigzag", "aruco"},
+                      Variant{"stop-and-go", "aruco"}, Variant{"walk-around", "aruco"},
+                      Variant{"occlusion", "aruco"}, Variant{"gone", "aruco"}),
+    [](const auto& p) {
+      std::string n = p.param.cameras + "_" + p.param.scenario;
+      for (char& c : n) c = c == '-' ? '_' : c;
+      return n;
+    });
 
 TEST(Lockstep, IsDeterministicForASeed) {
   auto strip = [](YAML::Node r) {

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: Apache-2.0
+// The rendered view of one simulated camera.
+#include "sim/camera_scene.hpp"
+
+#include <cmath>
+
+#include "perception/aruco_detector.hpp"
+
+namespace followd::sim {
+namespace {
+// World point → base frame of the robot at `r`.
+Eigen::Vector2d to_base(double x, double y, const kobuki::Pose2d& r) {
+  const double dx = x - r.x_m, dy = y - r.y_m;
+  return {std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy,
+          -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy};
+}
+constexpr double kHiddenLengthM = 1e-6;  // a marker this small renders to nothing
+}  // namespace
+
+CameraScene::CameraScene(const Config& config, const CameraConfig& camera,
+                         const perception::Intrinsics& intrinsics, const Trajectory& world,
+                         std::uint32_t seed)
+    : model_(intrinsics, camera),
+      world_(world),
+      aruco_(config.detector == "aruco"),
+      aruco_config_(config.aruco),
+      ir_(model_, perception::BeaconGeometry{config.beacon.width_m, config.beacon.height_m}, seed) {
+  if (auto d = perception::dictionary_by_name(config.aruco.dictionary)) dictionary_ = static_cast<int>(*d);
+}
+
+void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray) {
+  const Trajectory::Sample p = world_.at(t_s);
+  const Eigen::Vector2d b = to_base(p.x_m, p.y_m, robot);
+  const bool visible = world_.visible(t_s);
+  if (aruco_) {
+    MarkerScene scene;
+    scene.dictionary = dictionary_;
+    scene.id = static_cast<int>(aruco_config_.marker_id);
+    scene.length_m = visible ? aruco_config_.marker_length_m : kHiddenLengthM;
+    scene.marker_in_base = beacon_facing(b.x(), b.y(), kChestHeightM, 0.0);
+    if (rays_.empty()) rays_ = pixel_rays(model_);
+    render_marker(model_, scene, gray, &rays_);
+    return;
+  }
+  IrScene scene;
+  scene.beacon_in_base = beacon_facing(b.x(), b.y(), kChestHeightM, 0.0);
+  scene.beacon_visible = visible;
+  scene.floor_reflections = true;
+  for (const auto& [dx, dy] : world_.scenario().distractors) {
+    const Eigen::Vector2d d = to_base(dx, dy, robot);
+    scene.point_sources.emplace_back(d.x(), d.y(), kChestHeightM);
+  }
+  ir_.render(scene, gray);
+}
+
+}  // namespace followd::sim

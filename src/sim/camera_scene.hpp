@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: Apache-2.0
+// What one simulated camera shows of the world: the person's IR beacon (with floor reflections, and the
+// scenario's distractors as second IR sources) or ArUco marker, worn on the chest and rendered through the
+// camera's own model. Shared by the emulated V4L2 cameras (real time) and the lockstep simulation.
+// Thread-bound.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "core/config.hpp"
+#include "drivers/kobuki/odometry.hpp"
+#include "perception/camera_model.hpp"
+#include "sim/ir_renderer.hpp"
+#include "sim/marker_renderer.hpp"
+#include "sim/scenario.hpp"
+
+namespace followd::sim {
+
+constexpr double kChestHeightM = 1.1;  // where the simulated person wears the beacon or the marker
+
+class CameraScene {
+ public:
+  CameraScene(const Config& config, const CameraConfig& camera, const perception::Intrinsics& intrinsics,
+              const Trajectory& world, std::uint32_t seed);
+  /// Renders the frame at world time `t_s` with the robot at `robot` (world frame) into `gray`.
+  void render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray);
+  const perception::CameraModel& model() const { return model_; }
+
+ private:
+  perception::CameraModel model_;
+  const Trajectory& world_;
+  bool aruco_;
+  ArucoConfig aruco_config_;
+  int dictionary_ = 0;
+  IrRenderer ir_;
+  std::vector<Eigen::Vector3f> rays_;  // for the marker, computed on first use
+};
+
+}  // namespace followd::sim
