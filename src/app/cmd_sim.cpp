@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -185,7 +186,15 @@ int cmd_sim(const Args& args) {
     } else if (w == "--seed") {
       const auto* v = value("--seed");
       if (!v) return kExitUsage;
-      seed = static_cast<std::uint32_t>(std::strtoul(v->c_str(), nullptr, 10));
+      char* end = nullptr;
+      errno = 0;
+      const unsigned long n = std::strtoul(v->c_str(), &end, 10);
+      if (v->empty() || *end != '\0' || errno != 0 || n > 0xffffffffUL || (*v)[0] == '-') {
+        std::fprintf(stderr, "followd sim: --seed expects a number in [0, 4294967295], got '%s'\n",
+                     v->c_str());
+        return kExitUsage;
+      }
+      seed = static_cast<std::uint32_t>(n);
     } else {
       std::fprintf(stderr, "followd sim: unexpected argument '%s'\n", w.c_str());
       return kExitUsage;

@@ -83,6 +83,12 @@ TEST(Cli, UsageErrors) {
   EXPECT_EQ(bad_set.exit_code, 78);
   EXPECT_NE(bad_set.err.find("--set:1:21: follower.standoff_m: value 9 is out of range"), std::string::npos)
       << bad_set.err;
+  const ProcessResult bad_seed = run_followd({"sim", "--lockstep", "--seed", "12x"});
+  EXPECT_EQ(bad_seed.exit_code, 64);
+  EXPECT_NE(bad_seed.err.find("--seed expects a number in [0, 4294967295], got '12x'"), std::string::npos)
+      << bad_seed.err;
+  EXPECT_EQ(run_followd({"sim", "--lockstep", "--duration", "-3"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"sim", "--lockstep", "--scenario", "no-such-walk"}).exit_code, 66);
 }
 
 TEST(Cli, HelpAndVersion) {
