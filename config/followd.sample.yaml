@@ -234,6 +234,8 @@ tracker:
   lost_after_s: 1.0
   # position uncertainty above which the track is lost [0.05, 10] m; reloaded by SIGHUP
   max_position_sigma_m: 1.0
+  # while the forward lidar sees the person at the predicted range, the track holds this long without a camera observation (an occluded beacon); 0 = cameras only [0, 10] s; reloaded by SIGHUP
+  lidar_hold_s: 2.0
   # observations farther than this from the track are candidates [0.05, 10] m; reloaded by SIGHUP
   gate_m: 1.0
   # consistent observations needed to start or move a track [1, 100]; reloaded by SIGHUP

@@ -360,6 +360,11 @@ std::vector<KeySpec> build_schema() {
       "tracker.max_position_sigma_m", "m", 0.05, 10, "position uncertainty above which the track is lost",
       [](Config & c) -> auto& { return c.tracker.max_position_sigma_m; });
   b.add(
+      "tracker.lidar_hold_s", "s", 0, 10,
+      "while the forward lidar sees the person at the predicted range, the track holds this long without a "
+      "camera observation (an occluded beacon); 0 = cameras only",
+      [](Config & c) -> auto& { return c.tracker.lidar_hold_s; });
+  b.add(
       "tracker.gate_m", "m", 0.05, 10, "observations farther than this from the track are candidates",
       [](Config & c) -> auto& { return c.tracker.gate_m; });
   b.add(

@@ -32,7 +32,7 @@ void FollowPipeline::observe(const TargetObservation& obs) {
 const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   if (in.lidar_valid) tracker_.update_lidar(in.lidar_stamp_ns, in.lidar_range_m);
   const tracking::TrackEstimate est = tracker_.estimate();
-  const double age_s = ns_to_s(in.now_ns - est.last_update_ns);
+  const double age_s = ns_to_s(in.now_ns - est.supported_ns);
   const control::FollowerOutput f = follower_.update(
       {est.valid(), age_s, est.range_m, est.bearing_rad, est.vx_mps, est.vy_mps}, in.dt_s, stopping_);
   if (f.changed) {
@@ -40,7 +40,7 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   }
   control::SafetyInputs s = in.safety;
   s.now_ns = in.now_ns;
-  s.last_detection_ns = est.last_update_ns;
+  s.last_detection_ns = est.supported_ns;
   s.searching = f.state == control::FollowerState::kSearch;
   const control::SafetyOutput out = safety_.apply(f.command, s, in.dt_s);
   // The follower gives up its state only for a real stop, not for a stale detection, which it handles itself.

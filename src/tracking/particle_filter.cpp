@@ -12,6 +12,8 @@ namespace {
 constexpr double kLidarHalfWidthM = 0.15;     // half a torso: the target is in the beam when |y| below this
 constexpr double kLidarGateM = 0.5;           // a lidar range this far from the track is something else
 constexpr double kReacquireGateFactor = 2.0;  // a lost track re-locks at once within this many gates
+constexpr double kTorsoHalfWidthM = 0.2;      // the narrow beam hits the person anywhere across the torso
+constexpr double kLidarAcrossSigmaM = 0.1;    // how sharply that bounds the person sideways
 constexpr TimeNs kTentativeStaleNs = 300 * kNsPerMs;  // an acquiring track unseen this long gives way
 constexpr double kMinRangeSigmaM = 0.02;
 
@@ -81,6 +83,7 @@ void TargetTracker::set_config(const TrackerConfig& config) {
 void TargetTracker::reset() {
   state_ = TrackState::kNone;
   tentative_hits_ = challenger_hits_ = 0;
+  lidar_support_ns_ = 0;
   estimate_ = {};
 }
 
@@ -90,6 +93,7 @@ TargetTracker::Point TargetTracker::to_odom(const TargetCandidate& c, const Robo
 }
 
 void TargetTracker::initialise(const Point& at, double spread_m) {
+  lidar_support_ns_ = 0;
   const auto spread = static_cast<float>(spread_m);
   for (Particle& p : particles_) {
     p = {static_cast<float>(at.x) + spread * normal_(rng_), static_cast<float>(at.y) + spread * normal_(rng_),
@@ -118,7 +122,7 @@ void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
     }
   }
   if (state_ == TrackState::kTracking) {
-    const double age = ns_to_s(now_ns_ - last_update_ns_);
+    const double age = ns_to_s(now_ns_ - std::max(last_update_ns_, lidar_support_ns_));
     refresh_estimate();
     if (age > config_.lost_after_s || estimate_.position_sigma_m > config_.max_position_sigma_m) {
       state_ = TrackState::kLost;
@@ -299,6 +303,10 @@ void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   if (state_ != TrackState::kTracking || !std::isfinite(range_m) || range_m <= 0) return;
   if (std::abs(estimate_.y_m) > kLidarHalfWidthM || estimate_.x_m <= 0) return;  // not in the beam
   if (std::abs(estimate_.range_m - range_m) > kLidarGateM) return;               // something else is closer
+  // The person, still there where the track predicts, with the beacon hidden: the track holds a while.
+  if (ns_to_s(stamp_ns - last_update_ns_) <= config_.lidar_hold_s) {
+    lidar_support_ns_ = std::max(lidar_support_ns_, stamp_ns);
+  }
   const RobotPose at = poses_.at(stamp_ns);
   const double cs = std::cos(at.yaw_rad), sn = std::sin(at.yaw_rad);
   double total = 0;
@@ -306,7 +314,10 @@ void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {
     const Particle& p = particles_[i];
     const double along = cs * (p.x - at.x_m) + sn * (p.y - at.y_m);  // range along the beam
     const double e = (along - range_m) / config_.lidar_sigma_m;
-    weights_[i] *= std::exp(-0.5 * e * e) + 1e-300;
+    // The return comes from the person only if they stand in the beam: that bounds them sideways too.
+    const double across = -sn * (p.x - at.x_m) + cs * (p.y - at.y_m);
+    const double outside = std::max(0.0, std::abs(across) - kTorsoHalfWidthM) / kLidarAcrossSigmaM;
+    weights_[i] *= std::exp(-0.5 * (e * e + outside * outside)) + 1e-300;
     total += weights_[i];
   }
   if (!(total > 0) || !std::isfinite(total)) {
@@ -322,6 +333,7 @@ void TargetTracker::refresh_estimate() {
   e.state = state_;
   e.stamp_ns = now_ns_;
   e.last_update_ns = last_update_ns_;
+  e.supported_ns = std::max(last_update_ns_, lidar_support_ns_);
   if (state_ != TrackState::kTracking && state_ != TrackState::kLost) {
     e.confidence = 0;
     return;

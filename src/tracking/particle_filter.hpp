@@ -49,7 +49,10 @@ struct TrackEstimate {
   bool valid() const { return state == TrackState::kTracking; }
   TimeNs stamp_ns = 0;        // the time the estimate is for
   TimeNs last_update_ns = 0;  // capture time of the newest observation that supported the track
-  double x_m = 0, y_m = 0;    // in the base frame at stamp_ns
+  // The newest support of any kind: a camera observation, or the forward lidar seeing the person at the
+  // predicted range within tracker.lidar_hold_s of the last camera observation.
+  TimeNs supported_ns = 0;
+  double x_m = 0, y_m = 0;  // in the base frame at stamp_ns
   double range_m = 0, bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // target velocity over ground, expressed in the base frame
   double position_sigma_m = 0;    // sqrt of the largest eigenvalue of the position covariance
@@ -101,7 +104,8 @@ class TargetTracker {
   TimeNs last_update_ns_ = 0;
   int tentative_hits_ = 0;
   Point tentative_{0, 0};
-  TimeNs tentative_ns_ = 0;  // the newest observation that supported the tentative track
+  TimeNs tentative_ns_ = 0;
+  TimeNs lidar_support_ns_ = 0;  // the newest observation that supported the tentative track
   // An observation stream away from the track: it replaces the track only once confirmed while the track
   // itself goes unsupported, so a reflection or a second marker never captures it.
   Point challenger_{0, 0};

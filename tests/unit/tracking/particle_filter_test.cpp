@@ -201,6 +201,35 @@ TEST(Tracker, LostAfterStalenessAndRelocksNearby) {
   EXPECT_TRUE(t.estimate().valid());
 }
 
+// An occluded beacon: while the forward lidar sees the person at the predicted range, the track holds
+// (tracker.lidar_hold_s) and stays with the walking person; a return from something else (a wall behind
+// where the person was) does not hold it.
+TEST(Tracker, TheLidarHoldsAnOccludedTrackOnlyWhileItSeesThePerson) {
+  for (const bool person_in_beam : {true, false}) {
+    TargetTracker t(test_config());
+    TimeNs now = kNsPerSecond;
+    auto walker = [](double ts) { return std::pair{1.0 + 0.5 * (ts - 1.0), 0.0}; };
+    run(t, now, 2.0, walker);
+    ASSERT_TRUE(t.estimate().valid());
+    for (int i = 0; i < static_cast<int>(1.5 / 0.02); ++i) {  // 1.5 s without a camera observation
+      now += kTick;
+      t.predict(now, {});
+      const double x = walker(ns_to_s(now)).first;
+      t.update_lidar(now, person_in_beam ? x : 8.0);
+    }
+    const TrackEstimate e = t.estimate();
+    if (person_in_beam) {
+      ASSERT_TRUE(e.valid()) << "the lidar saw the person all along";
+      EXPECT_NEAR(e.x_m, walker(ns_to_s(now)).first, 0.15);
+      EXPECT_NEAR(e.y_m, 0.0, 0.2);
+      EXPECT_LT(ns_to_s(now - e.supported_ns), 0.05);
+      EXPECT_GT(ns_to_s(now - e.last_update_ns), 1.4) << "no camera observation counts as one";
+    } else {
+      EXPECT_FALSE(e.valid()) << "a wall behind the person's place does not hold the track";
+    }
+  }
+}
+
 TEST(Tracker, RearCameraObservationAndLidar) {
   TargetTracker t(test_config());
   TimeNs now = kNsPerSecond;
