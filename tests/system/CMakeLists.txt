@@ -13,5 +13,16 @@ set_tests_properties(system_unit_file system_deploy PROPERTIES LABELS system SKI
 set_tests_properties(system_deploy PROPERTIES RESOURCE_LOCK followd_install)
 set_tests_properties(system_unit_file PROPERTIES RESOURCE_LOCK followd_install)
 
-followd_test(system_scenarios_test SOURCES scenarios_test.cpp run_process.cpp LIBS followd_core LABELS "system;scenario")
+# The scenario suite. The rendered variants (frames through the detectors, single-threaded) carry the label
+# "rendered": the sanitizer runs leave them out (minutes each under ASan/TSan; the threaded camera path is
+# covered there by the component tests).
+add_executable(system_scenarios_test scenarios_test.cpp run_process.cpp)
+target_compile_options(system_scenarios_test PRIVATE ${FOLLOWD_WARNINGS})
+target_link_libraries(system_scenarios_test PRIVATE followd_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(system_scenarios_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                         FOLLOWD_BINARY="$<TARGET_FILE:followd>")
 add_dependencies(system_scenarios_test followd)
+gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "-*/ir_*:*/aruco_*" PROPERTIES LABELS scenario)
+gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "*/ir_*:*/aruco_*" PROPERTIES LABELS rendered)

@@ -86,6 +86,10 @@ void check(const Variant& v, const std::string& bar, bool met, const std::string
   }
 }
 
+void PrintTo(const Variant& v, std::ostream* os) {
+  *os << v.cameras << " " << v.scenario;
+}
+
 class Scenario : public ::testing::TestWithParam<Variant> {};
 
 TEST_P(Scenario, MeetsItsBarsInLockstep) {
