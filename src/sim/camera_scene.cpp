@@ -50,6 +50,10 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
     const Eigen::Vector2d d = to_base(dx, dy, robot);
     scene.point_sources.emplace_back(d.x(), d.y(), kChestHeightM);
   }
+  for (const Lamp& lamp : world_.scenario().lamps) {
+    const Eigen::Vector2d l = to_base(lamp.x_m, lamp.y_m, robot);
+    scene.lamps.emplace_back(l.x(), l.y(), lamp.height_m);
+  }
   ir_.render(scene, gray);
 }
 

@@ -79,7 +79,7 @@ Result<Scenario> load_scenario(const std::string& path) {
   if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
   r.check_keys(root, "",
                {"version", "name", "description", "duration_s", "target", "person", "occlusions", "gone_at_s",
-                "distractors", "loop"});
+                "distractors", "lamps", "loop"});
   Scenario s;
   if (!root["version"] || root["version"].as<std::string>() != "1") r.fail(root, "version", "must be 1");
   s.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
@@ -121,6 +121,13 @@ Result<Scenario> load_scenario(const std::string& path) {
   for (const auto& d : root["distractors"]) {
     r.check_keys(d, "distractors.", {"at"});
     s.distractors.push_back(r.point(d, "at"));
+  }
+  for (const auto& l : root["lamps"]) {
+    r.check_keys(l, "lamps.", {"at", "height_m"});
+    Lamp lamp;
+    std::tie(lamp.x_m, lamp.y_m) = r.point(l, "at");
+    lamp.height_m = r.number(l, "height_m", 2.0, 0, 20);
+    s.lamps.push_back(lamp);
   }
   if (s.loop) {
     const PathStep* last = nullptr;

@@ -19,6 +19,11 @@ struct Interval {
   double from_s = 0, to_s = 0;
 };
 
+/// A bright lamp in the infrared (a ceiling light, a window): no beacon, but a large bright blob.
+struct Lamp {
+  double x_m = 0, y_m = 0, height_m = 2.0;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -30,6 +35,7 @@ struct Scenario {
   double gone_at_s = -1;             // from then on the person is gone for good
   bool loop = false;                 // walk the path again and again (it must end where it starts)
   std::vector<std::pair<double, double>> distractors;  // second sources standing in the world
+  std::vector<Lamp> lamps;                             // seen by the rendered IR cameras
 };
 
 /// Loads a scenario from a YAML file; errors name FILE:LINE:COLUMN and the key.

@@ -141,10 +141,11 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"stop-and-go", "synthetic"}, Variant{"walk-around", "synthetic"},
                       Variant{"occlusion", "synthetic"}, Variant{"distractor", "synthetic"},
                       Variant{"gone", "synthetic"}, Variant{"too-fast", "synthetic"},
+                      Variant{"reflections", "synthetic"},
                       // Rendered frames through the IR detector and the pose solver...
                       Variant{"straight", "ir"}, Variant{"zigzag", "ir"}, Variant{"stop-and-go", "ir"},
                       Variant{"walk-around", "ir"}, Variant{"occlusion", "ir"}, Variant{"distractor", "ir"},
-                      Variant{"gone", "ir"},
+                      Variant{"gone", "ir"}, Variant{"reflections", "ir"},
                       // ...and through the ArUco detector (its distractor would be a second marker).
                       Variant{"straight", "aruco"}, Variant{"zigzag", "aruco"},
                       Variant{"stop-and-go", "aruco"}, Variant{"walk-around", "aruco"},
