@@ -50,13 +50,23 @@ struct Variant {
   std::string cameras;  // synthetic: detections from ground truth; ir / aruco: rendered frames, that detector
 };
 
+YAML::Node run_sim(const std::string& scenario, const std::string& tag, std::uint32_t seed,
+                   const std::string& cameras, bool lockstep, double duration_s);
+
 YAML::Node run_lockstep(const std::string& scenario, const std::string& tag, std::uint32_t seed = 1,
                         const std::string& cameras = "synthetic") {
+  return run_sim(scenario, tag, seed, cameras, true, -1);
+}
+
+YAML::Node run_sim(const std::string& scenario, const std::string& tag, std::uint32_t seed,
+                   const std::string& cameras, bool lockstep, double duration_s) {
   const fs::path dir =
       fs::temp_directory_path() / ("followd-scenario-" + tag + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  std::vector<std::string> args = {"sim",    "--lockstep",         "--scenario", scenario,
-                                   "--seed", std::to_string(seed), "--report",   dir.string()};
+  std::vector<std::string> args = {"sim",      "--scenario", scenario, "--seed", std::to_string(seed),
+                                   "--report", dir.string()};
+  if (lockstep) args.push_back("--lockstep");
+  if (duration_s > 0) args.insert(args.end(), {"--duration", std::to_string(duration_s)});
   if (cameras != "synthetic") {
     args.insert(args.end(), {"--set", "sim_cameras=rendered", "--set", "detector=" + cameras});
   }
@@ -174,6 +184,26 @@ TEST(Lockstep, IsDeterministicForASeed) {
   EXPECT_EQ(a, b);
   const std::string c = strip(run_lockstep("zigzag", "det-c", 8));
   EXPECT_NE(a, c) << "another seed gives another run";
+}
+
+// One short scenario in real time, every thread as on the robot: it meets the same bars, and its figures are
+// printed beside lockstep's (real time adds scheduling noise, so the comparison is reported, not asserted).
+TEST(Realtime, AShortScenarioMeetsTheBarsAsInLockstep) {
+  constexpr double kSeconds = 12;
+  const YAML::Node rt = run_sim("zigzag", "rt", 1, "synthetic", false, kSeconds);
+  const YAML::Node ls = run_sim("zigzag", "rt-ls", 1, "synthetic", true, kSeconds);
+  ASSERT_TRUE(rt["mode"] && ls["mode"]);
+  EXPECT_EQ(rt["mode"].as<std::string>(), "realtime");
+  const Config defaults;
+  const Bars bars;
+  for (const char* key : {"distance_error_rms_m", "min_distance_m", "tracked_fraction"}) {
+    const double a = rt[key].as<double>(), b = ls[key].as<double>();
+    std::printf("%-22s real time %.3f, lockstep %.3f (ratio %.2f)\n", key, a, b, b != 0 ? a / b : 0.0);
+  }
+  EXPECT_LE(rt["distance_error_rms_m"].as<double>(), bars.rms_m);
+  EXPECT_GE(rt["min_distance_m"].as<double>(), bars.min_distance_factor * defaults.follower.standoff_m);
+  EXPECT_GE(rt["tracked_fraction"].as<double>(), bars.tracked);
+  EXPECT_EQ(rt["collisions"].as<int>(), 0);
 }
 
 }  // namespace
