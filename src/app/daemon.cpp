@@ -283,17 +283,10 @@ int Daemon::start_i2c() {
         "remain)");
   } else if (Bus* bus = bus_for(config_.lidar.device, rc)) {
     if (bus->sim) {
-      // The beam sees the person when they stand in front of it, else a wall 8 m away.
       auto model = std::make_shared<sim::LidarLiteModel>([this] {
-        constexpr double kWallM = 8.0, kHalfWidthM = 0.2;
-        if (!world_) return kWallM;
-        const double t = ns_to_s(monotonic_now_ns() - t0_ns_);
-        const kobuki::Pose2d r = truth();
-        const sim::Trajectory::Sample p = world_->at(t);
-        const double dx = p.x_m - r.x_m, dy = p.y_m - r.y_m;
-        const double ahead = std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy;
-        const double side = -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy;
-        return ahead > 0 && std::abs(side) < kHalfWidthM && !world_->gone(t) ? ahead : kWallM;
+        constexpr double kNoWorldM = 8.0;
+        if (!world_) return kNoWorldM;
+        return sim::forward_lidar_range_m(*world_, ns_to_s(monotonic_now_ns() - t0_ns_), truth());
       });
       bus->sim->attach(static_cast<std::uint8_t>(config_.lidar.address), model);
     }

@@ -15,8 +15,7 @@ constexpr TimeNs kStartNs = 1000 * kNsPerSecond;  // simulated time starts here 
 constexpr TimeNs kSampleNs = 50 * kNsPerMs;
 constexpr TimeNs kTelemetryFlushNs = 200 * kNsPerMs;
 constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
-constexpr double kWallM = 8.0, kLidarHalfWidthM = 0.2;  // what the lidar sees without the person
-constexpr TimeNs kDetectorLatencyNs = 12 * kNsPerMs;    // capture to detection, as measured in real time
+constexpr TimeNs kDetectorLatencyNs = 12 * kNsPerMs;  // capture to detection, as measured in real time
 }  // namespace
 
 Lockstep::Lockstep(Config config, const sim::Scenario& scenario, LockstepOptions options)
@@ -53,19 +52,13 @@ Status Lockstep::start() {
     loop_->attach_imu(&imu_->snapshot());
   }
   if (!config_.lidar.device.is_disabled()) {
-    bus_->attach(static_cast<std::uint8_t>(config_.lidar.address),
-                 std::make_shared<sim::LidarLiteModel>(
-                     [this] {
-                       const double t = ns_to_s(now() - t0_ns_);
-                       const kobuki::Pose2d r = base_->truth().pose;
-                       const sim::Trajectory::Sample p = world_.at(t);
-                       const double dx = p.x_m - r.x_m, dy = p.y_m - r.y_m;
-                       const double ahead = std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy;
-                       const double side = -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy;
-                       return ahead > 0 && std::abs(side) < kLidarHalfWidthM && !world_.gone(t) ? ahead
-                                                                                                : kWallM;
-                     },
-                     options_.seed));
+    bus_->attach(static_cast<std::uint8_t>(config_.lidar.address), std::make_shared<sim::LidarLiteModel>(
+                                                                       [this] {
+                                                                         return sim::forward_lidar_range_m(
+                                                                             world_, ns_to_s(now() - t0_ns_),
+                                                                             base_->truth().pose);
+                                                                       },
+                                                                       options_.seed));
     lidar_ = std::make_unique<lidarlite::LidarLite>(*bus_, config_.lidar);
     loop_->attach_lidar(&lidar_->snapshot());
   }

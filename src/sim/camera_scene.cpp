@@ -17,6 +17,13 @@ Eigen::Vector2d to_base(double x, double y, const kobuki::Pose2d& r) {
 constexpr double kHiddenLengthM = 1e-6;  // a marker this small renders to nothing
 }  // namespace
 
+double forward_lidar_range_m(const Trajectory& world, double t_s, const kobuki::Pose2d& robot) {
+  constexpr double kWallM = 8.0, kTorsoHalfWidthM = 0.2;
+  const Trajectory::Sample p = world.at(t_s);
+  const Eigen::Vector2d b = to_base(p.x_m, p.y_m, robot);
+  return b.x() > 0 && std::abs(b.y()) < kTorsoHalfWidthM && !world.gone(t_s) ? b.x() : kWallM;
+}
+
 CameraScene::CameraScene(const Config& config, const CameraConfig& camera,
                          const perception::Intrinsics& intrinsics, const Trajectory& world,
                          std::uint32_t seed)

@@ -18,6 +18,10 @@ namespace followd::sim {
 
 constexpr double kChestHeightM = 1.1;  // where the simulated person wears the beacon or the marker
 
+/// What the forward lidar's narrow beam hits at world time `t_s` with the robot at `robot`: the person when
+/// they stand in it (within a torso's half-width), else a wall 8 m away.
+double forward_lidar_range_m(const Trajectory& world, double t_s, const kobuki::Pose2d& robot);
+
 class CameraScene {
  public:
   CameraScene(const Config& config, const CameraConfig& camera, const perception::Intrinsics& intrinsics,
