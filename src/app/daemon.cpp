@@ -79,12 +79,9 @@ int Daemon::start() {
   if (const int rc = start_i2c(); rc != kExitOk) return rc;
   loop_ = std::make_unique<runtime::ControlLoop>(config_, *driver_);
   if (config_.telemetry.enabled) {
-    runtime::TelemetryOptions t;
-    t.path =
-        options_.telemetry_path.empty() ? config_.state_dir + "/telemetry.jsonl" : options_.telemetry_path;
-    t.max_bytes = static_cast<std::uint64_t>(config_.telemetry.max_file_mb * 1024 * 1024);
-    t.files = static_cast<std::uint32_t>(config_.telemetry.files);
-    t.every_ticks = static_cast<std::uint32_t>(config_.telemetry.every_ticks);
+    const runtime::TelemetryOptions t = runtime::telemetry_options(
+        config_.telemetry,
+        options_.telemetry_path.empty() ? config_.state_dir + "/telemetry.jsonl" : options_.telemetry_path);
     telemetry_ = std::make_unique<runtime::TelemetryLog>(t);
     if (auto st = telemetry_->open(t0_ns_); !st) {
       // The robot follows without it; the journal says why.

@@ -15,7 +15,9 @@ constexpr TimeNs kStartNs = 1000 * kNsPerSecond;  // simulated time starts here 
 constexpr TimeNs kSampleNs = 50 * kNsPerMs;
 constexpr TimeNs kTelemetryFlushNs = 200 * kNsPerMs;
 constexpr TimeNs kBaseWaitNs = 5 * kNsPerSecond;
-constexpr TimeNs kDetectorLatencyNs = 12 * kNsPerMs;  // capture to detection, as measured in real time
+// Capture to detection result: an assumed processing time (real time measured frame → command p50 16 ms,
+// which includes up to a control period of waiting).
+constexpr TimeNs kDetectorLatencyNs = 12 * kNsPerMs;
 }  // namespace
 
 Lockstep::Lockstep(Config config, const sim::Scenario& scenario, LockstepOptions options)
@@ -90,12 +92,8 @@ Status Lockstep::start() {
     camera_fps_.push_back(cam.fps_hz);
   }
   if (!options_.telemetry_path.empty()) {
-    runtime::TelemetryOptions t;
-    t.path = options_.telemetry_path;
-    t.max_bytes = static_cast<std::uint64_t>(config_.telemetry.max_file_mb * 1024 * 1024);
-    t.files = static_cast<std::uint32_t>(config_.telemetry.files);
-    t.every_ticks = static_cast<std::uint32_t>(config_.telemetry.every_ticks);
-    telemetry_ = std::make_unique<runtime::TelemetryLog>(t);
+    telemetry_ = std::make_unique<runtime::TelemetryLog>(
+        runtime::telemetry_options(config_.telemetry, options_.telemetry_path));
     if (auto st = telemetry_->open(t0_ns_); !st) return st;
     loop_->attach_telemetry(telemetry_.get());
   }

@@ -84,82 +84,77 @@ void ControlLoop::begin(TimeNs start_ns) {
 }
 
 void ControlLoop::step(const Tick& tick) {
-  LoopStats& stats = local_stats_;
-  std::int64_t& overrun_run = overrun_run_;
   const TimeNs link_timeout = s_to_ns(config_.kobuki.link_timeout_s);
   const TimeNs camera_timeout = s_to_ns(config_.safety.camera_timeout_s);
-  const TimeNs start_ns = start_ns_;
   const TimeNs imu_timeout = s_to_ns(config_.safety.imu_timeout_s);
   const TimeNs nominal_period_ns = static_cast<TimeNs>(1e9 / config_.control.rate_hz);
   missed_total_ += tick.missed;
-  {
-    if (reload_pending_.load(std::memory_order_acquire)) {
-      std::unique_lock lock(reload_mutex_, std::try_to_lock);
-      if (lock.owns_lock()) {
-        pipeline_.reconfigure(pending_config_);
-        reload_pending_.store(false, std::memory_order_release);
-      }
+  if (reload_pending_.load(std::memory_order_acquire)) {
+    std::unique_lock lock(reload_mutex_, std::try_to_lock);
+    if (lock.owns_lock()) {
+      pipeline_.reconfigure(pending_config_);
+      reload_pending_.store(false, std::memory_order_release);
     }
-    overrun_run = tick.missed > 0 ? overrun_run + tick.missed : 0;
-    const kobuki::KobukiSnapshot base = kobuki_.latest();
-    TickInputs in;
-    in.now_ns = tick.now_ns;
-    in.dt_s = ns_to_s(tick.period_ns);
-    in.robot = {base.pose.x_m, base.pose.y_m, base.pose.yaw_rad};
-    control::SafetyInputs& s = in.safety;
-    s.base_link_up = base.link == kobuki::LinkState::kUp && tick.now_ns - base.stamp_ns <= link_timeout;
-    s.bumper = base.bumper;
-    s.cliff = base.cliff;
-    s.wheel_drop = base.wheel_drop;
-    s.battery_dangerous = base.battery == kobuki::BatteryLevel::kDangerous;
-    s.overrun_periods = overrun_run;
-    TimeNs newest_frame = 0;
-    for (const auto& f : last_frame_ns_)
-      newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
-    // Cameras get a grace period at start-up to deliver their first frame.
-    s.camera_healthy = tick.now_ns - std::max(newest_frame, start_ns) <= camera_timeout;
-    if (lidar_ != nullptr) {
-      const lidarlite::LidarSnapshot lidar = lidar_->load();
-      s.lidar_enabled = true;
-      s.lidar_valid = lidar.valid && tick.now_ns - lidar.stamp_ns <= kLidarFreshNs;
-      s.lidar_range_m = lidar.range_m;
-      in.lidar_valid = s.lidar_valid;
-      in.lidar_range_m = lidar.range_m;
-      in.lidar_stamp_ns = lidar.stamp_ns;
-    }
-    if (imu_ != nullptr) {
-      const bno055::ImuSnapshot imu = imu_->load();
-      // The heading comes from the base's gyro, so a lost BNO055 stops the robot only when the config says
-      // the IMU is required. Start-up grace: the chip boots and configures for about a second.
-      s.imu_enabled = config_.safety.require_imu;
-      const bool starting = tick.now_ns < start_ns + kImuStartupNs;
-      const bool fresh = tick.now_ns - imu.stamp_ns <= imu_timeout;
-      const bool working = imu.health == bno055::Health::kOk || imu.health == bno055::Health::kDegraded;
-      s.imu_healthy = starting || (working && fresh);
-    }
-
-    pipeline_.begin_tick(in);
-    TargetObservation obs;
-    TimeNs newest_capture = 0;
-    while (queue_.pop(obs)) {
-      pipeline_.observe(obs);
-      newest_capture = std::max(newest_capture, obs.stamp_ns);
-    }
-    const TickRecord& rec = pipeline_.end_tick(in);
-    kobuki_.command(rec.command.v_mps, rec.command.w_radps, rec.seq);
-    records_.store(rec);
-    if (telemetry_ != nullptr) telemetry_->push({rec, base.pose.x_m, base.pose.y_m, base.pose.yaw_rad});
-
-    ++stats.ticks;
-    stats.missed_periods = missed_total_;
-    stats.observations += rec.observations;
-    const TimeNs handed = clock_();
-    stats.max_tick_ns = std::max(stats.max_tick_ns, handed - tick.now_ns);
-    stats.duration.add(handed - tick.now_ns);
-    if (stats.ticks > 1) stats.jitter.add(std::abs(tick.period_ns - nominal_period_ns));
-    if (newest_capture > 0) stats.latency.add(handed - newest_capture);
-    stats_.store(stats);
   }
+  overrun_run_ = tick.missed > 0 ? overrun_run_ + tick.missed : 0;
+  const kobuki::KobukiSnapshot base = kobuki_.latest();
+  TickInputs in;
+  in.now_ns = tick.now_ns;
+  in.dt_s = ns_to_s(tick.period_ns);
+  in.robot = {base.pose.x_m, base.pose.y_m, base.pose.yaw_rad};
+  control::SafetyInputs& s = in.safety;
+  s.base_link_up = base.link == kobuki::LinkState::kUp && tick.now_ns - base.stamp_ns <= link_timeout;
+  s.bumper = base.bumper;
+  s.cliff = base.cliff;
+  s.wheel_drop = base.wheel_drop;
+  s.battery_dangerous = base.battery == kobuki::BatteryLevel::kDangerous;
+  s.overrun_periods = overrun_run_;
+  TimeNs newest_frame = 0;
+  for (const auto& f : last_frame_ns_)
+    newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
+  // Cameras get a grace period at start-up to deliver their first frame.
+  s.camera_healthy = tick.now_ns - std::max(newest_frame, start_ns_) <= camera_timeout;
+  if (lidar_ != nullptr) {
+    const lidarlite::LidarSnapshot lidar = lidar_->load();
+    s.lidar_enabled = true;
+    s.lidar_valid = lidar.valid && tick.now_ns - lidar.stamp_ns <= kLidarFreshNs;
+    s.lidar_range_m = lidar.range_m;
+    in.lidar_valid = s.lidar_valid;
+    in.lidar_range_m = lidar.range_m;
+    in.lidar_stamp_ns = lidar.stamp_ns;
+  }
+  if (imu_ != nullptr) {
+    const bno055::ImuSnapshot imu = imu_->load();
+    // The heading comes from the base's gyro, so a lost BNO055 stops the robot only when the config says
+    // the IMU is required. Start-up grace: the chip boots and configures for about a second.
+    s.imu_enabled = config_.safety.require_imu;
+    const bool starting = tick.now_ns < start_ns_ + kImuStartupNs;
+    const bool fresh = tick.now_ns - imu.stamp_ns <= imu_timeout;
+    const bool working = imu.health == bno055::Health::kOk || imu.health == bno055::Health::kDegraded;
+    s.imu_healthy = starting || (working && fresh);
+  }
+
+  pipeline_.begin_tick(in);
+  TargetObservation obs;
+  TimeNs newest_capture = 0;
+  while (queue_.pop(obs)) {
+    pipeline_.observe(obs);
+    newest_capture = std::max(newest_capture, obs.stamp_ns);
+  }
+  const TickRecord& rec = pipeline_.end_tick(in);
+  kobuki_.command(rec.command.v_mps, rec.command.w_radps, rec.seq);
+  records_.store(rec);
+  if (telemetry_ != nullptr) telemetry_->push({rec, base.pose.x_m, base.pose.y_m, base.pose.yaw_rad});
+
+  ++local_stats_.ticks;
+  local_stats_.missed_periods = missed_total_;
+  local_stats_.observations += rec.observations;
+  const TimeNs handed = clock_();
+  local_stats_.max_tick_ns = std::max(local_stats_.max_tick_ns, handed - tick.now_ns);
+  local_stats_.duration.add(handed - tick.now_ns);
+  if (local_stats_.ticks > 1) local_stats_.jitter.add(std::abs(tick.period_ns - nominal_period_ns));
+  if (newest_capture > 0) local_stats_.latency.add(handed - newest_capture);
+  stats_.store(local_stats_);
 }
 
 }  // namespace followd::runtime

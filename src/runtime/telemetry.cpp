@@ -17,7 +17,9 @@ namespace {
 constexpr auto kFlushPeriod = std::chrono::milliseconds(200);
 
 // JSON has no NaN or infinity: a non-finite value is written as null.
+// Appends `"key":value` to an object being written, after a comma unless it is the object's first member.
 void put(std::string& out, const char* key, double v, int precision = 4) {
+  if (!out.empty() && out.back() != '{') out += ',';
   char buf[64];
   if (std::isfinite(v)) {
     std::snprintf(buf, sizeof buf, "\"%s\":%.*f", key, precision, v);
@@ -36,25 +38,18 @@ std::string telemetry_line(const TelemetryRecord& r, TimeNs t0_ns) {
   put(o, "t", ns_to_s(k.now_ns - t0_ns), 3);
   o += ",\"seq\":" + std::to_string(k.seq) + ",\"state\":\"";
   o += control::follower_state_name(k.state);
-  o += "\",";
+  o += '"';
   put(o, "x", r.robot_x_m);
-  o += ',';
   put(o, "y", r.robot_y_m);
-  o += ',';
   put(o, "yaw", r.robot_yaw_rad);
   o += ",\"target\":";
   if (k.estimate.valid()) {
     o += '{';
     put(o, "x", k.estimate.x_m);
-    o += ',';
     put(o, "y", k.estimate.y_m);
-    o += ',';
     put(o, "range", k.estimate.range_m);
-    o += ',';
     put(o, "bearing", k.estimate.bearing_rad);
-    o += ',';
     put(o, "sigma", k.estimate.position_sigma_m);
-    o += ',';
     put(o, "confidence", k.estimate.confidence, 3);
     o += ",\"camera\":\"";
     o += k.estimate.last_camera == CameraId::kFront ? "front" : "rear";
@@ -62,18 +57,23 @@ std::string telemetry_line(const TelemetryRecord& r, TimeNs t0_ns) {
   } else {
     o += "null";
   }
-  o += ',';
   put(o, "v", k.command.v_mps);
-  o += ',';
   put(o, "w", k.command.w_radps);
-  o += ',';
   put(o, "v_wanted", k.wanted.v_mps);
-  o += ',';
   put(o, "w_wanted", k.wanted.w_radps);
   o += ",\"safety\":\"";
   o += control::safety_reason_text(k.safety_reasons);
   o += "\",\"observations\":" + std::to_string(k.observations) + '}';
   return o;
+}
+
+TelemetryOptions telemetry_options(const TelemetryConfig& config, std::string path) {
+  TelemetryOptions t;
+  t.path = std::move(path);
+  t.max_bytes = static_cast<std::uint64_t>(config.max_file_mb * 1024 * 1024);
+  t.files = static_cast<std::uint32_t>(config.files);
+  t.every_ticks = static_cast<std::uint32_t>(config.every_ticks);
+  return t;
 }
 
 TelemetryLog::TelemetryLog(TelemetryOptions options) : options_(std::move(options)) {

@@ -41,6 +41,9 @@ struct TelemetryOptions {
   std::uint32_t every_ticks = 1;                 // 1 = every tick
 };
 
+/// The options of the configured log at `path`.
+TelemetryOptions telemetry_options(const TelemetryConfig& config, std::string path);
+
 /// push() is for one producer (the control thread); open/start/stop belong to the owner.
 class TelemetryLog {
  public:
