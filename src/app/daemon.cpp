@@ -34,7 +34,7 @@ kobuki::Pose2d Daemon::truth() const {
 int Daemon::start() {
   stopped_ = false;
   (void)log_sink().set_levels(config_.log_level);
-  const bool any_sim_camera = config_.front_camera.device.is_sim() || config_.rear_camera.device.is_sim();
+  const bool any_sim_camera = config_.camera(CameraId::kFront).device.is_sim() || config_.camera(CameraId::kRear).device.is_sim();
   if (any_sim_camera || config_.kobuki.device.is_sim()) {
     auto scenario =
         options_.world ? Result<sim::Scenario>(*options_.world) : sim::find_scenario(options_.scenario);
@@ -221,10 +221,10 @@ Daemon::Bus* Daemon::bus_for(const DeviceChoice& device, int& rc) {
 }
 
 int Daemon::start_cameras() {
-  const bool rendered = config_.sim_cameras == "rendered";
+  const bool rendered = config_.sim_cameras == SimCameras::kRendered;
   auto truth_fn = [this] { return truth(); };
   for (const CameraId id : {CameraId::kFront, CameraId::kRear}) {
-    const CameraConfig& cam = id == CameraId::kFront ? config_.front_camera : config_.rear_camera;
+    const CameraConfig& cam = id == CameraId::kFront ? config_.camera(CameraId::kFront) : config_.camera(CameraId::kRear);
     const char* key = id == CameraId::kFront ? "cameras.front" : "cameras.rear";
     if (cam.device.is_disabled()) continue;
     perception::Intrinsics intrinsics = perception::simulated_fisheye();

@@ -65,14 +65,14 @@ Status Lockstep::start() {
     loop_->attach_lidar(&lidar_->snapshot());
   }
   for (const CameraId id : {CameraId::kFront, CameraId::kRear}) {
-    const CameraConfig& cam = id == CameraId::kFront ? config_.front_camera : config_.rear_camera;
+    const CameraConfig& cam = id == CameraId::kFront ? config_.camera(CameraId::kFront) : config_.camera(CameraId::kRear);
     if (cam.device.is_disabled()) continue;
     if (!cam.device.is_sim()) {
       return make_error(Errc::kInvalidArgument,
                         std::string(id == CameraId::kFront ? "cameras.front" : "cameras.rear") +
                             ".device: the lockstep simulation runs simulated cameras only");
     }
-    if (config_.sim_cameras == "rendered") {
+    if (config_.sim_cameras == SimCameras::kRendered) {
       perception::Intrinsics intrinsics = perception::simulated_fisheye();
       if (!cam.camera_info.empty()) {
         auto loaded = perception::load_camera_info(cam.camera_info);

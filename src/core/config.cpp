@@ -430,15 +430,15 @@ void ConfigLoader::finish() {
   if (!(k.battery_dangerous_v < k.battery_low_v && k.battery_low_v < k.battery_capacity_v)) {
     error_at_key("kobuki.battery_low_v", "battery levels must satisfy dangerous < low < capacity");
   }
-  for (const auto& [name, cam] :
-       {std::pair{"front", &config_.front_camera}, std::pair{"rear", &config_.rear_camera}}) {
+  for (const CameraId id : kCameraIds) {
+    const CameraConfig* cam = &config_.camera(id);
     if (cam->mapping_enabled && (cam->mapping_bearing.size() != 3 || cam->mapping_range.size() != 3)) {
       error_at_key(
-          std::string("cameras.") + name + ".mapping.enabled",
+          std::string("cameras.") + camera_key_name(id) + ".mapping.enabled",
           "the mapping is enabled but mapping.bearing and mapping.range do not both have 3 coefficients");
     }
   }
-  if (config_.front_camera.device.is_disabled() && config_.rear_camera.device.is_disabled()) {
+  if (config_.camera(CameraId::kFront).device.is_disabled() && config_.camera(CameraId::kRear).device.is_disabled()) {
     error_at_key("cameras.rear.device", "both cameras are disabled: the robot could never see the person");
   }
   if (f.coast_s < f.target_timeout_s) {

@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include "core/observation.hpp"
+
 namespace followd {
 
 /// Which implementation stands behind a device seam: a Linux device path, the simulated device, or none.
@@ -19,6 +21,31 @@ struct DeviceChoice {
   bool is_disabled() const { return value == "disabled"; }
   bool is_path() const { return !value.empty() && value.front() == '/'; }
 };
+
+/// What the person wears, and so which detector the cameras run.
+enum class Detector : std::uint8_t { kIr, kAruco };
+/// How simulated cameras see the world: detections from ground truth, or rendered frames.
+enum class SimCameras : std::uint8_t { kSynthetic, kRendered };
+/// The paper's two pixel tests on the puck between the LEDs.
+enum class PixelTest : std::uint8_t { kBelow, kAbove };
+/// ArUco dictionaries, in the order (and with the values) of OpenCV's PREDEFINED_DICTIONARY_NAME.
+enum class ArucoDictionary : std::uint8_t {
+  k4x4_50, k4x4_100, k4x4_250, k4x4_1000, k5x5_50, k5x5_100, k5x5_250, k5x5_1000,
+  k6x6_50, k6x6_100, k6x6_250, k6x6_1000, k7x7_50, k7x7_100, k7x7_250, k7x7_1000, kOriginal
+};
+
+/// The names a config file uses for each choice, indexed by the enum's value.
+const std::vector<std::string>& detector_names();
+const std::vector<std::string>& sim_cameras_names();
+const std::vector<std::string>& pixel_test_names();
+const std::vector<std::string>& aruco_dictionary_names();
+const char* detector_name(Detector d);
+const char* sim_cameras_name(SimCameras c);
+const char* aruco_dictionary_name(ArucoDictionary d);
+/// Both cameras, front first.
+inline constexpr std::array<CameraId, 2> kCameraIds = {CameraId::kFront, CameraId::kRear};
+/// "front" or "rear", as the config's keys name them.
+const char* camera_key_name(CameraId id);
 
 struct CameraConfig {
   DeviceChoice device;
@@ -79,7 +106,7 @@ struct BeaconConfig {
   double max_blob_radius_px = 12.0;
   double max_side_px = 200.0;
   double min_side_px = 3.0;
-  std::string pixel_test = "below";
+  PixelTest pixel_test = PixelTest::kBelow;
   std::int64_t side_midpoint_threshold = 120;
   std::int64_t centre_threshold = 120;
   double max_reprojection_px = 2.0;
@@ -90,7 +117,7 @@ struct BeaconConfig {
 };
 
 struct ArucoConfig {
-  std::string dictionary = "DICT_4X4_50";
+  ArucoDictionary dictionary = ArucoDictionary::k4x4_50;
   std::int64_t marker_id = 7;
   double marker_length_m = 0.20;
   bool aruco3 = false;
@@ -169,14 +196,15 @@ struct Config {
   std::string log_level = "*=info";
   std::string state_dir = "/var/lib/followd";
   std::string status_file;
-  std::string detector = "ir";
-  std::string sim_cameras = "synthetic";
+  Detector detector = Detector::kIr;
+  SimCameras sim_cameras = SimCameras::kSynthetic;
   ControlConfig control;
   KobukiConfig kobuki;
   ImuConfig imu;
   LidarConfig lidar;
-  CameraConfig front_camera;
-  CameraConfig rear_camera;
+  std::array<CameraConfig, 2> cameras;  // indexed by CameraId
+  CameraConfig& camera(CameraId id) { return cameras[static_cast<std::size_t>(id)]; }
+  const CameraConfig& camera(CameraId id) const { return cameras[static_cast<std::size_t>(id)]; }
   BeaconConfig beacon;
   ArucoConfig aruco;
   TrackerConfig tracker;

@@ -71,6 +71,29 @@ struct Builder {
     k.choices = std::move(choices);
     return k;
   }
+  /// A choice stored as an enum: `names[i]` is the enum's value i.
+  template <class Ref>
+  KeySpec& choice_enum(std::string path, const std::vector<std::string>& names, std::string doc, Ref ref) {
+    using E = std::remove_reference_t<decltype(ref(std::declval<Config&>()))>;
+    KeySpec spec;
+    spec.path = std::move(path);
+    spec.kind = ValueKind::kString;
+    spec.doc = std::move(doc);
+    spec.choices = names;
+    spec.tunable = tunable;
+    spec.set = [ref, names](Config& c, const ConfigValue& v) {
+      const auto& name = std::get<std::string>(v);
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        if (names[i] == name) ref(c) = static_cast<E>(i);
+      }
+    };
+    spec.get = [ref, names](const Config& c) -> ConfigValue {
+      return names[static_cast<std::size_t>(ref(const_cast<Config&>(c)))];
+    };
+    spec.default_value = spec.get(Config{});
+    keys.push_back(std::move(spec));
+    return keys.back();
+  }
   template <class Ref>
   KeySpec& text(std::string path, std::string doc, Ref ref) {
     return add(std::move(path), "", 0, 0, std::move(doc), ref);
@@ -93,11 +116,11 @@ std::string path_check(const std::string& v) {
   return "expected an absolute path, got '" + v + "'";
 }
 
-void add_camera(Builder& b, const std::string& name, CameraConfig Config::*cam) {
-  const std::string p = "cameras." + name + ".";
-  auto ref = [cam](auto member) {
-    return [ cam, member ](Config & c) -> auto& {
-      return (c.*cam).*member;
+void add_camera(Builder& b, CameraId id) {
+  const std::string p = std::string("cameras.") + camera_key_name(id) + ".";
+  auto ref = [id](auto member) {
+    return [ id, member ](Config & c) -> auto& {
+      return c.camera(id).*member;
     };
   };
   b.device(p + "device", true, "V4L2 capture device (/dev/videoN or /dev/v4l/by-path/...), sim or disabled",
@@ -152,11 +175,11 @@ std::vector<KeySpec> build_schema() {
        "status_file", "JSON status updated once a second; empty = none",
        [](Config & c) -> auto& { return c.status_file; })
       .check = path_check;
-  b.choice(
-      "detector", {"ir", "aruco"}, "which target the person wears: IR beacon or ArUco marker",
+  b.choice_enum(
+      "detector", detector_names(), "which target the person wears: IR beacon or ArUco marker",
       [](Config & c) -> auto& { return c.detector; });
-  b.choice(
-      "sim_cameras", {"synthetic", "rendered"},
+  b.choice_enum(
+      "sim_cameras", sim_cameras_names(),
       "simulated cameras: detections from ground truth, or rendered frames through emulated V4L2 devices, "
       "the real "
       "capture and the IR detector",
@@ -262,8 +285,7 @@ std::vector<KeySpec> build_schema() {
       "lidar.max_failures", "", 1, 1000, "failed readings in a row before re-initialising",
       [](Config & c) -> auto& { return c.lidar.max_failures; });
 
-  add_camera(b, "front", &Config::front_camera);
-  add_camera(b, "rear", &Config::rear_camera);
+  for (const CameraId id : kCameraIds) add_camera(b, id);
 
   b.tunable = true;
   b.add(
@@ -287,8 +309,8 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "beacon.min_side_px", "px", 0, 100, "shortest triangle side",
       [](Config & c) -> auto& { return c.beacon.min_side_px; });
-  b.choice(
-      "beacon.pixel_test", {"below", "above"},
+  b.choice_enum(
+      "beacon.pixel_test", pixel_test_names(),
       "the paper's two pixel tests: the puck between the LEDs is dark (below) or, literally, above the "
       "thresholds",
       [](Config & c) -> auto& { return c.beacon.pixel_test; });
@@ -316,11 +338,8 @@ std::vector<KeySpec> build_schema() {
       [](Config & c) -> auto& { return c.beacon.roi_margin_px; });
 
   b.tunable = false;
-  b.choice(
-      "aruco.dictionary",
-      {"DICT_4X4_50", "DICT_4X4_100", "DICT_4X4_250", "DICT_4X4_1000", "DICT_5X5_50", "DICT_5X5_100",
-       "DICT_5X5_250", "DICT_5X5_1000", "DICT_6X6_50", "DICT_6X6_100", "DICT_6X6_250", "DICT_6X6_1000",
-       "DICT_7X7_50", "DICT_7X7_100", "DICT_7X7_250", "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL"},
+  b.choice_enum(
+      "aruco.dictionary", aruco_dictionary_names(),
       "ArUco dictionary of the person's marker", [](Config & c) -> auto& { return c.aruco.dictionary; });
   b.add(
       "aruco.marker_id", "", 0, 1023, "id of the person's marker; other markers are ignored",
@@ -493,17 +512,51 @@ std::vector<KeySpec> build_schema() {
 
 }  // namespace
 
+const std::vector<std::string>& detector_names() {
+  static const std::vector<std::string> names = {"ir", "aruco"};
+  return names;
+}
+const std::vector<std::string>& sim_cameras_names() {
+  static const std::vector<std::string> names = {"synthetic", "rendered"};
+  return names;
+}
+const std::vector<std::string>& pixel_test_names() {
+  static const std::vector<std::string> names = {"below", "above"};
+  return names;
+}
+const std::vector<std::string>& aruco_dictionary_names() {
+  static const std::vector<std::string> names = {
+      "DICT_4X4_50", "DICT_4X4_100", "DICT_4X4_250", "DICT_4X4_1000", "DICT_5X5_50", "DICT_5X5_100",
+      "DICT_5X5_250", "DICT_5X5_1000", "DICT_6X6_50", "DICT_6X6_100", "DICT_6X6_250", "DICT_6X6_1000",
+      "DICT_7X7_50", "DICT_7X7_100", "DICT_7X7_250", "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL"};
+  return names;
+}
+const char* detector_name(Detector d) {
+  return detector_names()[static_cast<std::size_t>(d)].c_str();
+}
+const char* sim_cameras_name(SimCameras c) {
+  return sim_cameras_names()[static_cast<std::size_t>(c)].c_str();
+}
+const char* aruco_dictionary_name(ArucoDictionary d) {
+  return aruco_dictionary_names()[static_cast<std::size_t>(d)].c_str();
+}
+const char* camera_key_name(CameraId id) {
+  return id == CameraId::kFront ? "front" : "rear";
+}
+
 Config::Config() {
   kobuki.device.value = "sim";
   imu.device.value = "sim";
   lidar.device.value = "sim";
-  front_camera.device.value = "sim";
-  rear_camera.device.value = "sim";
-  front_camera.x_m = 0.10;
-  front_camera.z_m = 0.45;
-  rear_camera.x_m = 0.06;
-  rear_camera.z_m = 0.45;
-  rear_camera.yaw_rad = std::numbers::pi;
+  CameraConfig& front = camera(CameraId::kFront);
+  CameraConfig& rear = camera(CameraId::kRear);
+  front.device.value = "sim";
+  rear.device.value = "sim";
+  front.x_m = 0.10;
+  front.z_m = 0.45;
+  rear.x_m = 0.06;
+  rear.z_m = 0.45;
+  rear.yaw_rad = std::numbers::pi;
 }
 
 const std::vector<KeySpec>& config_schema() {

@@ -3,42 +3,29 @@
 #include "perception/aruco_detector.hpp"
 
 #include <Eigen/Geometry>
-#include <map>
 #include <opencv2/calib3d.hpp>
 
 namespace followd::perception {
 
-Result<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_by_name(const std::string& name) {
-  using D = cv::aruco::PREDEFINED_DICTIONARY_NAME;
-  static const std::map<std::string, D> kNames = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
-                                                  {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-                                                  {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
-                                                  {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-                                                  {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
-                                                  {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-                                                  {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
-                                                  {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-                                                  {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
-                                                  {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-                                                  {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
-                                                  {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-                                                  {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
-                                                  {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-                                                  {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
-                                                  {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-                                                  {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
-  const auto it = kNames.find(name);
-  if (it == kNames.end()) return make_error(Errc::kConfig, "unknown ArUco dictionary '" + name + "'");
-  return it->second;
+cv::aruco::PREDEFINED_DICTIONARY_NAME to_opencv(ArucoDictionary d) {
+  static_assert(static_cast<int>(ArucoDictionary::k4x4_50) == cv::aruco::DICT_4X4_50);
+  static_assert(static_cast<int>(ArucoDictionary::k6x6_250) == cv::aruco::DICT_6X6_250);
+  static_assert(static_cast<int>(ArucoDictionary::k7x7_1000) == cv::aruco::DICT_7X7_1000);
+  static_assert(static_cast<int>(ArucoDictionary::kOriginal) == cv::aruco::DICT_ARUCO_ORIGINAL);
+  return static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(d);
 }
 
 ArucoDetector::ArucoDetector(const ArucoConfig& config, const CameraModel& camera, bool any_id)
-    : config_(config), camera_(camera), any_id_(any_id) {
+    : camera_(camera), any_id_(any_id) {
   // Detection runs in its camera's thread; OpenCV's own worker pool would compete with the other camera and
   // the control loop on a four-core board, and makes the per-frame cost unpredictable.
   cv::setNumThreads(0);
-  auto dict = dictionary_by_name(config.dictionary);
-  dictionary_ = cv::aruco::getPredefinedDictionary(dict ? *dict : cv::aruco::DICT_4X4_50);
+  set_config(config);
+}
+
+void ArucoDetector::set_config(const ArucoConfig& config) {
+  config_ = config;
+  dictionary_ = cv::aruco::getPredefinedDictionary(to_opencv(config.dictionary));
   params_ = cv::aruco::DetectorParameters::create();
   params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
   if (config.aruco3) {

@@ -21,8 +21,8 @@ struct MarkerDetection {
   double reprojection_px = 0;
 };
 
-/// Parses "DICT_6X6_250" and the like.
-[[nodiscard]] Result<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_by_name(const std::string& name);
+/// OpenCV's dictionary of the config's choice.
+cv::aruco::PREDEFINED_DICTIONARY_NAME to_opencv(ArucoDictionary d);
 
 class ArucoDetector {
  public:
@@ -32,6 +32,9 @@ class ArucoDetector {
   /// Detects in an 8-bit grey frame; `roi` (if not empty) is searched first.
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out);
   bool used_roi() const { return used_roi_; }
+  /// Takes a reloaded config (allocates: dictionary and parameters are rebuilt, between frames only).
+  void set_config(const ArucoConfig& config);
+  const ArucoConfig& config() const { return config_; }
 
  private:
   int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out);

@@ -51,7 +51,7 @@ bool IrBeaconDetector::pixel_test(const cv::Mat& gray, cv::Point2f p, std::int64
   const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, gray.cols - 1);
   const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, gray.rows - 1);
   const int v = gray.at<std::uint8_t>(y, x);
-  return config_.pixel_test == "below" ? v <= threshold : v >= threshold;
+  return config_.pixel_test == PixelTest::kBelow ? v <= threshold : v >= threshold;
 }
 
 cv::Point2f IrBeaconDetector::refine(const cv::Mat& gray, cv::Point2f centre, float radius) const {

@@ -125,7 +125,7 @@ bool CameraThread::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t s
   }
   if (idle) {
     ++stats.idle;
-  } else if (config_.detector == "ir") {
+  } else if (config_.detector == Detector::kIr) {
     ir_.set_prior(tracking ? &last_pose_ : nullptr);
     found = ir_.detect(gray, tracking ? window_ : cv::Rect(), beacons_) > 0 &&
             builder_.from_beacon(beacons_[0], stamp_ns, obs);

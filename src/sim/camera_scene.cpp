@@ -32,10 +32,11 @@ CameraScene::CameraScene(const Config& config, const CameraConfig& camera,
                          std::uint32_t seed)
     : model_(intrinsics, camera),
       world_(world),
-      aruco_(config.detector == "aruco"),
+      aruco_(config.detector == Detector::kAruco),
+      shows_target_(world.scenario().wears(config.detector)),
       aruco_config_(config.aruco),
       ir_(model_, perception::BeaconGeometry{config.beacon.width_m, config.beacon.height_m}, seed) {
-  if (auto d = perception::dictionary_by_name(config.aruco.dictionary)) dictionary_ = static_cast<int>(*d);
+  dictionary_ = perception::to_opencv(config.aruco.dictionary);
   if (aruco_) {
     const int ids = cv::aruco::getPredefinedDictionary(dictionary_)->bytesList.rows;
     distractor_id_ = ids > 1 ? static_cast<int>((config.aruco.marker_id + 1) % ids) : 0;
@@ -46,7 +47,7 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
   const Trajectory::Sample p = world_.at(t_s);
   const Eigen::Vector2d b = to_base(p.x_m, p.y_m, robot);
   // An IR camera sees the beacon, a grey one the marker: each only when the person wears it.
-  const bool visible = world_.visible(t_s) && world_.scenario().wears(aruco_ ? "aruco" : "ir");
+  const bool visible = world_.visible(t_s) && shows_target_;
   // The scenario's distractors (chest high) and lamps, in the base frame: both kinds of frame show them.
   std::vector<Eigen::Vector3d> distractors, lamps;
   for (const auto& [dx, dy] : world_.scenario().distractors) {

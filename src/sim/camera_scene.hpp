@@ -34,6 +34,7 @@ class CameraScene {
   perception::CameraModel model_;
   const Trajectory& world_;
   bool aruco_;
+  bool shows_target_;  // the person wears what this camera looks for
   ArucoConfig aruco_config_;
   int dictionary_ = 0;
   int distractor_id_ = 0;  // the id a distractor's marker wears: the next after the person's

@@ -171,12 +171,12 @@ Result<Scenario> find_scenario(const std::string& name_or_path) {
                         "' (looked in config/scenarios and /usr/share/followd/scenarios)");
 }
 
-Status check_detector(const Scenario& s, const std::string& detector) {
+Status check_detector(const Scenario& s, Detector detector) {
   if (s.wears(detector)) return {};
   return make_error(Errc::kInvalidArgument, "scenario '" + s.name + "': the person wears " +
                                                 (s.target == "ir" ? "an IR beacon" : "an ArUco marker") +
                                                 " only (target: " + s.target + ") and the detector is " +
-                                                detector + ": nothing to follow (set detector: " + s.target +
+                                                detector_name(detector) + ": nothing to follow (set detector: " + s.target +
                                                 ", or the scenario's target: both)");
 }
 

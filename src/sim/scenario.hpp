@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config.hpp"
 #include "core/result.hpp"
 
 namespace followd::sim {
@@ -29,7 +30,7 @@ struct Scenario {
   std::string description;
   double duration_s = 30;
   std::string target = "both";  // what the person wears: ir (the beacon), aruco (the marker) or both
-  bool wears(const std::string& detector) const { return target == "both" || target == detector; }
+  bool wears(Detector detector) const { return target == "both" || target == detector_name(detector); }
   double start_x_m = 1.1, start_y_m = 0;
   std::vector<PathStep> path;
   std::vector<Interval> occlusions;  // the target is hidden from every camera
@@ -46,7 +47,7 @@ struct Scenario {
 [[nodiscard]] Result<Scenario> find_scenario(const std::string& name_or_path);
 
 /// An error naming the mismatch when the person does not wear what `detector` (ir, aruco) looks for.
-[[nodiscard]] Status check_detector(const Scenario& s, const std::string& detector);
+[[nodiscard]] Status check_detector(const Scenario& s, Detector detector);
 
 /// The person's motion sampled once; positions at any time by interpolation. Immutable: thread-safe.
 class Trajectory {

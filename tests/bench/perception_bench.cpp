@@ -218,7 +218,7 @@ BENCHMARK(BM_PoseOpenCvIterativeWarm)->Unit(benchmark::kMillisecond);
 // Per-frame cost of the detectors on rendered 640x480 frames.
 struct Frames {
   Config config;
-  CameraModel camera{simulated_fisheye(), config.front_camera};
+  CameraModel camera{simulated_fisheye(), config.camera(CameraId::kFront)};
   cv::Mat ir, marker;
   cv::Rect ir_roi, marker_roi;
   Frames() {

@@ -14,7 +14,7 @@ namespace {
 
 TEST(DaemonCameras, AnUnpluggedCameraIsSurvivedAndPickedUpAgain) {
   Config config;
-  config.sim_cameras = "rendered";
+  config.sim_cameras = SimCameras::kRendered;
   config.imu.device.value = "disabled";
   config.lidar.device.value = "disabled";
   config.state_dir = "/tmp";

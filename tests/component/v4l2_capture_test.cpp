@@ -177,7 +177,7 @@ TEST(EmulatedV4l2, FollowsTheIoctlProtocol) {
 TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
   Config config;
   sim::EmulatedV4l2 video;
-  const perception::CameraModel model(perception::simulated_fisheye(), config.front_camera);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
   sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
   std::mutex render_mutex;
   video.add_device("/emulated/front", {}, [&](TimeNs, cv::Mat& gray) {
@@ -188,7 +188,7 @@ TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
   });
   kobuki::KobukiDriver base(config.kobuki, "/nonexistent", hal::make_libserial_link());  // never started
   runtime::ControlLoop loop(config, base);
-  CameraConfig cam = config.front_camera;
+  CameraConfig cam = config.camera(CameraId::kFront);
   cam.stall_timeout_s = 0.3;
   runtime::CameraThread thread(CameraId::kFront, config, cam, perception::simulated_fisheye(), video,
                                "/emulated/front", loop);
@@ -217,7 +217,7 @@ TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
 TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
   for (const std::int64_t every : {std::int64_t{3}, std::int64_t{1}}) {
     Config config;
-    config.rear_camera.idle_detect_every = every;
+    config.camera(CameraId::kRear).idle_detect_every = every;
     TimeNs now = kNsPerSecond;
     kobuki::KobukiDriver base(config.kobuki, "/nonexistent", hal::make_libserial_link());  // never started
     runtime::ControlLoop loop(config, base, [&] { return now; });
@@ -235,9 +235,9 @@ TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
     ASSERT_TRUE(loop.records().load().estimate.valid());
     ASSERT_EQ(loop.records().load().estimate.last_camera, CameraId::kFront);
     sim::EmulatedV4l2 video;  // not opened: frames go straight to process()
-    runtime::CameraThread rear(CameraId::kRear, config, config.rear_camera, perception::simulated_fisheye(),
+    runtime::CameraThread rear(CameraId::kRear, config, config.camera(CameraId::kRear), perception::simulated_fisheye(),
                                video, "/emulated/rear", loop);
-    const perception::CameraModel model(perception::simulated_fisheye(), config.rear_camera);
+    const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kRear));
     sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
     sim::IrScene scene;
     scene.beacon_in_base = sim::beacon_facing(-2.0, 0.5, 1.1, 0.0);  // coming round behind

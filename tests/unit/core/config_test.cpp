@@ -154,9 +154,9 @@ TEST(ConfigOverrides, TypedValues) {
   const Config& c = loader.config();
   EXPECT_EQ(c.imu.address, 0x29);
   EXPECT_TRUE(c.control.mlockall);
-  EXPECT_EQ(c.detector, "aruco");
-  ASSERT_EQ(c.front_camera.mapping_bearing.size(), 3u);
-  EXPECT_DOUBLE_EQ(c.front_camera.mapping_bearing[1], 1.1);
+  EXPECT_EQ(c.detector, Detector::kAruco);
+  ASSERT_EQ(c.camera(CameraId::kFront).mapping_bearing.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.camera(CameraId::kFront).mapping_bearing[1], 1.1);
   EXPECT_TRUE(c.kobuki.device.is_path());
   EXPECT_TRUE(c.lidar.device.is_disabled());
 }

@@ -18,7 +18,7 @@ namespace {
 
 TEST(Aruco, FindsTheMarkerAcrossRangeAndBearing) {
   Config config;
-  const CameraModel camera(simulated_fisheye(), config.front_camera);
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
   ArucoDetector detector(config.aruco, camera);
   cv::Mat frame;
   std::vector<MarkerDetection> found;
@@ -53,7 +53,7 @@ TEST(Aruco, FindsTheMarkerAcrossRangeAndBearing) {
 // The front camera with a detector that follows the configured id and one that reports every marker.
 struct TwoDetectors {
   Config config;
-  const CameraModel camera{simulated_fisheye(), config.front_camera};
+  const CameraModel camera{simulated_fisheye(), config.camera(CameraId::kFront)};
   ArucoDetector target_only{config.aruco, camera};
   ArucoDetector any{config.aruco, camera, true};
 };
@@ -101,8 +101,8 @@ TEST(Aruco, TheDistractorScenarioShowsASecondMarker) {
   ASSERT_TRUE(scenario.ok()) << scenario.error().message;
   const sim::Trajectory world(*scenario);
   Config config;
-  config.detector = "aruco";
-  sim::CameraScene front(config, config.front_camera, simulated_fisheye(), world, 1);
+  config.detector = Detector::kAruco;
+  sim::CameraScene front(config, config.camera(CameraId::kFront), simulated_fisheye(), world, 1);
   ArucoDetector target_only(config.aruco, front.model());
   ArucoDetector any(config.aruco, front.model(), true);
   const double t = 8.0;  // the person walks past the first distractor, the robot a metre behind
@@ -123,15 +123,15 @@ TEST(Aruco, APersonWithoutAMarkerShowsNone) {
   auto scenario = sim::load_scenario(std::string(FOLLOWD_SOURCE_DIR) + "/config/scenarios/straight.yaml");
   ASSERT_TRUE(scenario.ok()) << scenario.error().message;
   Config config;
-  config.detector = "aruco";
-  const CameraModel camera(simulated_fisheye(), config.front_camera);  // the detector keeps a reference
+  config.detector = Detector::kAruco;
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));  // the detector keeps a reference
   ArucoDetector any(config.aruco, camera, true);
   std::vector<MarkerDetection> found;
   cv::Mat frame;
   for (const char* target : {"both", "ir"}) {
     scenario->target = target;
     const sim::Trajectory world(*scenario);
-    sim::CameraScene front(config, config.front_camera, simulated_fisheye(), world, 1);
+    sim::CameraScene front(config, config.camera(CameraId::kFront), simulated_fisheye(), world, 1);
     front.render(1.0, {0.0, 0.0, 0.0}, frame);
     EXPECT_EQ(any.detect(frame, {}, found), std::string(target) == "both" ? 1 : 0) << target;
   }
@@ -141,7 +141,7 @@ TEST(Aruco, APersonWithoutAMarkerShowsNone) {
 // is hidden by it.
 TEST(Aruco, LampGlareBesideTheMarkerAndBehindIt) {
   Config config;
-  const CameraModel camera(simulated_fisheye(), config.front_camera);
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
   ArucoDetector detector(config.aruco, camera);
   sim::MarkerScene scene;
   scene.id = static_cast<int>(config.aruco.marker_id);
@@ -173,7 +173,7 @@ TEST(Aruco, TheTutorialPhotoKeepsItsSmallMarkers) {
   const std::vector<int> all = {23, 40, 62, 98, 124, 203};
   auto ids_found = [&](const ArucoConfig& aruco) {
     Config config;
-    const CameraModel camera(simulated_fisheye(), config.front_camera);
+    const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
     ArucoDetector detector(aruco, camera, /*any_id=*/true);
     std::vector<MarkerDetection> found;
     detector.detect(photo, {}, found);
@@ -184,7 +184,7 @@ TEST(Aruco, TheTutorialPhotoKeepsItsSmallMarkers) {
   };
   ArucoConfig defaults;  // every detector setting at its default; only the dictionary is the photo's
   ASSERT_FALSE(defaults.aruco3) << "ArUco3 is off by default";
-  defaults.dictionary = "DICT_6X6_250";
+  defaults.dictionary = ArucoDictionary::k6x6_250;
   EXPECT_EQ(ids_found(defaults), all);
   ArucoConfig aruco3 = defaults;
   aruco3.aruco3 = true;
@@ -200,9 +200,13 @@ TEST(Aruco, TheTutorialPhotoKeepsItsSmallMarkers) {
   EXPECT_LT(ids.size(), all.size()) << "OpenCV's ArUco3 defaults no longer lose markers here";
 }
 
-TEST(Aruco, DictionaryNames) {
-  EXPECT_TRUE(dictionary_by_name("DICT_6X6_250"));
-  EXPECT_FALSE(dictionary_by_name("DICT_9X9_1"));
+TEST(Aruco, DictionaryChoicesAreOpenCvsDictionaries) {
+  ASSERT_EQ(aruco_dictionary_names().size(), 17u);
+  EXPECT_STREQ(aruco_dictionary_name(ArucoDictionary::k6x6_250), "DICT_6X6_250");
+  const auto ours = cv::aruco::getPredefinedDictionary(to_opencv(ArucoDictionary::k6x6_250));
+  const auto theirs = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
+  EXPECT_EQ(ours->markerSize, theirs->markerSize);
+  EXPECT_EQ(cv::norm(ours->bytesList, theirs->bytesList, cv::NORM_INF), 0);
 }
 
 }  // namespace

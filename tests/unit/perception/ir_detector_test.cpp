@@ -20,7 +20,7 @@ constexpr double kChestM = 1.1;  // the beacon's height above the floor
 
 struct Rig {
   Config config;
-  CameraModel camera{simulated_fisheye(), config.front_camera};
+  CameraModel camera{simulated_fisheye(), config.camera(CameraId::kFront)};
   BeaconGeometry geometry{config.beacon.width_m, config.beacon.height_m};
   sim::IrRenderer renderer{camera, geometry, 7};
   IrBeaconDetector detector{config.beacon, camera};
