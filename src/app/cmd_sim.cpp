@@ -264,7 +264,7 @@ int cmd_sim(const Args& args) {
                  "followd sim: scenario '%s' (%s), %.0f s in lockstep on simulated time, seed %u; %s\n",
                  scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s, seed,
                  config.sim_cameras == SimCameras::kRendered ? "rendered frames through the detectors"
-                                                  : "detections simulated from ground truth");
+                                                             : "detections simulated from ground truth");
     sim.run(scenario->duration_s, [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
       samples.push_back(make_sample(t, robot, rec, sim.world(), config));
       progress(samples.back());
@@ -337,7 +337,8 @@ int cmd_sim(const Args& args) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }
   if (auto st = write_file_atomically(
-          json_path, report_json(r, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras), lockstep, wall_s));
+          json_path,
+          report_json(r, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras), lockstep, wall_s));
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;

@@ -34,7 +34,8 @@ kobuki::Pose2d Daemon::truth() const {
 int Daemon::start() {
   stopped_ = false;
   (void)log_sink().set_levels(config_.log_level);
-  const bool any_sim_camera = config_.camera(CameraId::kFront).device.is_sim() || config_.camera(CameraId::kRear).device.is_sim();
+  const bool any_sim_camera =
+      config_.camera(CameraId::kFront).device.is_sim() || config_.camera(CameraId::kRear).device.is_sim();
   if (any_sim_camera || config_.kobuki.device.is_sim()) {
     auto scenario =
         options_.world ? Result<sim::Scenario>(*options_.world) : sim::find_scenario(options_.scenario);
@@ -224,7 +225,8 @@ int Daemon::start_cameras() {
   const bool rendered = config_.sim_cameras == SimCameras::kRendered;
   auto truth_fn = [this] { return truth(); };
   for (const CameraId id : {CameraId::kFront, CameraId::kRear}) {
-    const CameraConfig& cam = id == CameraId::kFront ? config_.camera(CameraId::kFront) : config_.camera(CameraId::kRear);
+    const CameraConfig& cam =
+        id == CameraId::kFront ? config_.camera(CameraId::kFront) : config_.camera(CameraId::kRear);
     const char* key = id == CameraId::kFront ? "cameras.front" : "cameras.rear";
     if (cam.device.is_disabled()) continue;
     perception::Intrinsics intrinsics = perception::simulated_fisheye();

@@ -65,7 +65,8 @@ Status Lockstep::start() {
     loop_->attach_lidar(&lidar_->snapshot());
   }
   for (const CameraId id : {CameraId::kFront, CameraId::kRear}) {
-    const CameraConfig& cam = id == CameraId::kFront ? config_.camera(CameraId::kFront) : config_.camera(CameraId::kRear);
+    const CameraConfig& cam =
+        id == CameraId::kFront ? config_.camera(CameraId::kFront) : config_.camera(CameraId::kRear);
     if (cam.device.is_disabled()) continue;
     if (!cam.device.is_sim()) {
       return make_error(Errc::kInvalidArgument,

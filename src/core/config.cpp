@@ -438,7 +438,8 @@ void ConfigLoader::finish() {
           "the mapping is enabled but mapping.bearing and mapping.range do not both have 3 coefficients");
     }
   }
-  if (config_.camera(CameraId::kFront).device.is_disabled() && config_.camera(CameraId::kRear).device.is_disabled()) {
+  if (config_.camera(CameraId::kFront).device.is_disabled() &&
+      config_.camera(CameraId::kRear).device.is_disabled()) {
     error_at_key("cameras.rear.device", "both cameras are disabled: the robot could never see the person");
   }
   if (f.coast_s < f.target_timeout_s) {

@@ -30,8 +30,23 @@ enum class SimCameras : std::uint8_t { kSynthetic, kRendered };
 enum class PixelTest : std::uint8_t { kBelow, kAbove };
 /// ArUco dictionaries, in the order (and with the values) of OpenCV's PREDEFINED_DICTIONARY_NAME.
 enum class ArucoDictionary : std::uint8_t {
-  k4x4_50, k4x4_100, k4x4_250, k4x4_1000, k5x5_50, k5x5_100, k5x5_250, k5x5_1000,
-  k6x6_50, k6x6_100, k6x6_250, k6x6_1000, k7x7_50, k7x7_100, k7x7_250, k7x7_1000, kOriginal
+  k4x4_50,
+  k4x4_100,
+  k4x4_250,
+  k4x4_1000,
+  k5x5_50,
+  k5x5_100,
+  k5x5_250,
+  k5x5_1000,
+  k6x6_50,
+  k6x6_100,
+  k6x6_250,
+  k6x6_1000,
+  k7x7_50,
+  k7x7_100,
+  k7x7_250,
+  k7x7_1000,
+  kOriginal
 };
 
 /// The names a config file uses for each choice, indexed by the enum's value.

@@ -339,8 +339,8 @@ std::vector<KeySpec> build_schema() {
 
   b.tunable = false;
   b.choice_enum(
-      "aruco.dictionary", aruco_dictionary_names(),
-      "ArUco dictionary of the person's marker", [](Config & c) -> auto& { return c.aruco.dictionary; });
+      "aruco.dictionary", aruco_dictionary_names(), "ArUco dictionary of the person's marker",
+      [](Config & c) -> auto& { return c.aruco.dictionary; });
   b.add(
       "aruco.marker_id", "", 0, 1023, "id of the person's marker; other markers are ignored",
       [](Config & c) -> auto& { return c.aruco.marker_id; });
@@ -526,9 +526,9 @@ const std::vector<std::string>& pixel_test_names() {
 }
 const std::vector<std::string>& aruco_dictionary_names() {
   static const std::vector<std::string> names = {
-      "DICT_4X4_50", "DICT_4X4_100", "DICT_4X4_250", "DICT_4X4_1000", "DICT_5X5_50", "DICT_5X5_100",
-      "DICT_5X5_250", "DICT_5X5_1000", "DICT_6X6_50", "DICT_6X6_100", "DICT_6X6_250", "DICT_6X6_1000",
-      "DICT_7X7_50", "DICT_7X7_100", "DICT_7X7_250", "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL"};
+      "DICT_4X4_50",  "DICT_4X4_100",  "DICT_4X4_250", "DICT_4X4_1000", "DICT_5X5_50",        "DICT_5X5_100",
+      "DICT_5X5_250", "DICT_5X5_1000", "DICT_6X6_50",  "DICT_6X6_100",  "DICT_6X6_250",       "DICT_6X6_1000",
+      "DICT_7X7_50",  "DICT_7X7_100",  "DICT_7X7_250", "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL"};
   return names;
 }
 const char* detector_name(Detector d) {

@@ -176,7 +176,8 @@ Status check_detector(const Scenario& s, Detector detector) {
   return make_error(Errc::kInvalidArgument, "scenario '" + s.name + "': the person wears " +
                                                 (s.target == "ir" ? "an IR beacon" : "an ArUco marker") +
                                                 " only (target: " + s.target + ") and the detector is " +
-                                                detector_name(detector) + ": nothing to follow (set detector: " + s.target +
+                                                detector_name(detector) +
+                                                ": nothing to follow (set detector: " + s.target +
                                                 ", or the scenario's target: both)");
 }
 

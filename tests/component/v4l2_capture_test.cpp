@@ -235,8 +235,8 @@ TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
     ASSERT_TRUE(loop.records().load().estimate.valid());
     ASSERT_EQ(loop.records().load().estimate.last_camera, CameraId::kFront);
     sim::EmulatedV4l2 video;  // not opened: frames go straight to process()
-    runtime::CameraThread rear(CameraId::kRear, config, config.camera(CameraId::kRear), perception::simulated_fisheye(),
-                               video, "/emulated/rear", loop);
+    runtime::CameraThread rear(CameraId::kRear, config, config.camera(CameraId::kRear),
+                               perception::simulated_fisheye(), video, "/emulated/rear", loop);
     const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kRear));
     sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
     sim::IrScene scene;

@@ -124,7 +124,8 @@ TEST(Aruco, APersonWithoutAMarkerShowsNone) {
   ASSERT_TRUE(scenario.ok()) << scenario.error().message;
   Config config;
   config.detector = Detector::kAruco;
-  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));  // the detector keeps a reference
+  const CameraModel camera(simulated_fisheye(),
+                           config.camera(CameraId::kFront));  // the detector keeps a reference
   ArucoDetector any(config.aruco, camera, true);
   std::vector<MarkerDetection> found;
   cv::Mat frame;
