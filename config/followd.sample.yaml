@@ -2,9 +2,10 @@
 # followd configuration: every key with its doc, unit, range and default.
 # Layering: built-in defaults < this file < FILE.d/*.yaml (name order) < --set key.path=value.
 # Device keys take a device path, 'sim' (the simulated device) or 'disabled' (optional sensors).
+# Keys marked 'reloaded by SIGHUP' take effect on systemctl reload followd; the others at a restart.
 # configuration format version [1, 1]
 version: 1
-# log levels per component, e.g. kobuki=debug,*=info
+# log levels per component, e.g. kobuki=debug,*=info; reloaded by SIGHUP
 log_level: "*=info"
 # calibration profiles and telemetry
 state_dir: "/var/lib/followd"
@@ -208,15 +209,15 @@ beacon:
   roi_margin_px: 40.0
 
 aruco:
-  # ArUco dictionary of the person's marker (one of: DICT_4X4_50 DICT_4X4_100 DICT_4X4_250 DICT_4X4_1000 DICT_5X5_50 DICT_5X5_100 DICT_5X5_250 DICT_5X5_1000 DICT_6X6_50 DICT_6X6_100 DICT_6X6_250 DICT_6X6_1000 DICT_7X7_50 DICT_7X7_100 DICT_7X7_250 DICT_7X7_1000 DICT_ARUCO_ORIGINAL)
+  # ArUco dictionary of the person's marker (one of: DICT_4X4_50 DICT_4X4_100 DICT_4X4_250 DICT_4X4_1000 DICT_5X5_50 DICT_5X5_100 DICT_5X5_250 DICT_5X5_1000 DICT_6X6_50 DICT_6X6_100 DICT_6X6_250 DICT_6X6_1000 DICT_7X7_50 DICT_7X7_100 DICT_7X7_250 DICT_7X7_1000 DICT_ARUCO_ORIGINAL); reloaded by SIGHUP
   dictionary: "DICT_4X4_50"
-  # id of the person's marker; other markers are ignored [0, 1023]
+  # id of the person's marker; other markers are ignored [0, 1023]; reloaded by SIGHUP
   marker_id: 7
-  # side of the marker's black square [0.01, 2] m
+  # side of the marker's black square [0.01, 2] m; reloaded by SIGHUP
   marker_length_m: 0.2
-  # ArUco3 detection (faster, loses small markers) (true/false)
+  # ArUco3 detection (faster, loses small markers) (true/false); reloaded by SIGHUP
   aruco3: false
-  # margin of the tracking window around the predicted marker [0, 1000] px
+  # margin of the tracking window around the predicted marker [0, 1000] px; reloaded by SIGHUP
   roi_margin_px: 60.0
 
 tracker:

@@ -17,7 +17,7 @@ endif()
 configure_file(core/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
 
 followd_layer(core
-  SOURCES core/result.cpp core/log.cpp core/config.cpp core/config_schema.cpp core/atomic_file.cpp core/thread_cpu.cpp
+  SOURCES core/result.cpp core/json.cpp core/log.cpp core/config.cpp core/config_schema.cpp core/atomic_file.cpp core/thread_cpu.cpp
   DEPS Eigen3::Eigen yaml-cpp Threads::Threads)
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
@@ -47,11 +47,11 @@ followd_layer(control
   DEPS followd_core)
 
 followd_layer(runtime
-  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/camera_thread.cpp runtime/telemetry.cpp
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/frame_processor.cpp runtime/camera_thread.cpp runtime/log_queue.cpp runtime/devices.cpp runtime/robot.cpp runtime/telemetry.cpp
   DEPS followd_drivers followd_tracking followd_control followd_perception)
 
 followd_layer(sim
-  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/i2c_sim.cpp
+  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/rendered_camera.cpp sim/simulated_devices.cpp sim/i2c_sim.cpp
           sim/ir_renderer.cpp sim/marker_renderer.cpp sim/sensor_noise.cpp sim/emulated_v4l2.cpp
           sim/camera_scene.cpp
   DEPS followd_runtime followd_perception)

@@ -58,7 +58,9 @@ int cmd_print_config(const Args& args) {
     std::printf(
         "# followd configuration: every key with its doc, unit, range and default.\n"
         "# Layering: built-in defaults < this file < FILE.d/*.yaml (name order) < --set key.path=value.\n"
-        "# Device keys take a device path, 'sim' (the simulated device) or 'disabled' (optional sensors).\n");
+        "# Device keys take a device path, 'sim' (the simulated device) or 'disabled' (optional sensors).\n"
+        "# Keys marked 'reloaded by SIGHUP' take effect on systemctl reload followd; the others at a "
+        "restart.\n");
   }
   std::fputs(config_to_yaml(loader.config(), annotated).c_str(), stdout);
   return kExitOk;

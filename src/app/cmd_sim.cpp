@@ -254,7 +254,7 @@ int cmd_sim(const Args& args) {
   if (lockstep) {
     LockstepOptions lo;
     lo.seed = seed;
-    if (config.telemetry.enabled) lo.telemetry_path = telemetry_path;
+    lo.telemetry_path = telemetry_path;
     Lockstep sim(config, *scenario, lo);
     if (auto st = sim.start(); !st) {
       std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());

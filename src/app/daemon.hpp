@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
-// The App that owns everything: it builds each device from the config (real or simulated), starts the threads
-// in order (devices → control loop → cameras → ready), supervises them (sd_notify status and watchdog, status
-// file, telemetry), reloads on SIGHUP and stops on SIGTERM/SIGINT with zero velocity written to the base.
+// The daemon: the robot's assembly (runtime/robot.hpp) run on threads and the wall clock. It picks the device
+// factory (the simulated world when any device is `sim`), starts the parts in order (base → buses → control
+// loop → cameras → ready), supervises them (sd_notify status and watchdog, status file, the control loop's
+// log lines), reloads on SIGHUP and stops on SIGTERM/SIGINT with zero velocity written to the base.
 #pragma once
 
 #include <functional>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,18 +14,10 @@
 #include "app/cli.hpp"
 #include "core/config.hpp"
 #include "core/log.hpp"
-#include "drivers/kobuki/driver.hpp"
-#include "runtime/camera_thread.hpp"
-#include "runtime/control_loop.hpp"
-#include "runtime/i2c_thread.hpp"
+#include "runtime/robot.hpp"
 #include "runtime/sd_notify.hpp"
-#include "sim/camera_scene.hpp"
-#include "sim/emulated_v4l2.hpp"
-#include "sim/i2c_sim.hpp"
-#include "sim/ir_renderer.hpp"
-#include "sim/kobuki_sim.hpp"
 #include "sim/scenario.hpp"
-#include "sim/synthetic_camera.hpp"
+#include "sim/simulated_devices.hpp"
 
 namespace followd::app {
 
@@ -37,6 +29,12 @@ struct DaemonOptions {
   std::uint32_t seed = 1;
   std::string telemetry_path;  // overrides STATE_DIR/telemetry.jsonl when not empty
 };
+
+/// The sysexits code for an error met while building the robot.
+int exit_code_for(const Error& e);
+
+/// Whether any device of `config` is simulated (then the robot runs in a simulated world).
+bool uses_simulated_world(const Config& config);
 
 /// Thread-bound: create, start, wait and stop it on one thread, with the termination signals blocked.
 class Daemon {
@@ -53,55 +51,33 @@ class Daemon {
   void stop();
 
   const Config& config() const { return config_; }
-  runtime::ControlLoop& loop() { return *loop_; }
-  kobuki::KobukiDriver& kobuki() { return *driver_; }
+  runtime::Robot& robot() { return *robot_; }
+  runtime::ControlLoop& loop() { return robot_->loop(); }
+  kobuki::KobukiDriver& kobuki() { return robot_->kobuki(); }
   /// The robot's true pose in the simulated world (from the simulated base, else the real base's odometry).
   kobuki::Pose2d truth() const;
-  const sim::Trajectory* world() const { return world_.get(); }
-  TimeNs started_ns() const { return t0_ns_; }
+  const sim::Trajectory* world() const { return world_ ? &world_->world() : nullptr; }
+  TimeNs started_ns() const { return robot_ ? robot_->t0_ns() : 0; }
   /// The emulated V4L2 devices of `sim_cameras: rendered` ("/emulated/front", "/emulated/rear"), or null.
-  sim::EmulatedV4l2* emulated_cameras() { return emulated_.get(); }
-  /// Frames captured so far by each camera thread (front first), for supervision and tests.
+  sim::EmulatedV4l2* emulated_cameras() { return world_ ? world_->emulated_cameras() : nullptr; }
+  /// Frames captured so far by each camera (front first), for supervision and tests.
   std::vector<std::uint64_t> camera_frames() const;
   /// The telemetry log, or null when disabled or not writable.
-  const runtime::TelemetryLog* telemetry() const { return telemetry_.get(); }
+  const runtime::TelemetryLog* telemetry() const { return robot_ ? robot_->telemetry() : nullptr; }
 
  private:
   void reload();
   void write_status(TimeNs now);
-  bool heartbeats_fresh();
   std::string status_line() const;
 
   Config config_;
   DaemonOptions options_;
   Logger log_{"daemon"};
   runtime::Notifier notifier_;
-  std::unique_ptr<sim::KobukiSim> base_sim_;
-  std::unique_ptr<kobuki::KobukiDriver> driver_;
-  std::unique_ptr<runtime::TelemetryLog> telemetry_;
-  std::unique_ptr<runtime::ControlLoop> loop_;
-  std::unique_ptr<sim::Trajectory> world_;
-  std::vector<std::unique_ptr<sim::SyntheticCamera>> cameras_;
-  // The I2C sensors: one bus (real or simulated) per device name, each run by its own thread.
-  struct Bus {
-    std::unique_ptr<hal::I2cBus> real;
-    std::unique_ptr<sim::SimI2cBus> sim;
-    std::unique_ptr<runtime::I2cBusThread> thread;
-    hal::I2cBus& bus() { return real ? *real : static_cast<hal::I2cBus&>(*sim); }
-  };
-  std::map<std::string, Bus> buses_;
-  std::unique_ptr<bno055::Bno055> imu_;
-  std::unique_ptr<lidarlite::LidarLite> lidar_;
-  int start_i2c();
-  int start_cameras();
-  std::unique_ptr<sim::EmulatedV4l2> emulated_;
-  std::vector<std::unique_ptr<runtime::CameraThread>> camera_threads_;
-  Bus* bus_for(const DeviceChoice& device, int& rc);
-  TimeNs t0_ns_ = 0;
+  std::unique_ptr<runtime::DeviceFactory> devices_;
+  sim::SimulatedDevices* world_ = nullptr;  // devices_, when the world is simulated
+  std::unique_ptr<runtime::Robot> robot_;
   bool stopped_ = true;
-  // Heartbeats seen at the previous watchdog check.
-  std::uint64_t last_ticks_ = 0, last_kobuki_wakeups_ = 0;
-  std::vector<std::uint64_t> last_frames_;
 };
 
 }  // namespace followd::app

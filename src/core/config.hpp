@@ -304,4 +304,19 @@ std::string config_to_yaml(const Config& config, bool annotated);
 /// Copies the keys marked tunable from `from` into `to` (SIGHUP reload).
 void apply_tunables(const Config& from, Config& to);
 
+/// The sections a reload changes while the robot runs, as one trivially copyable snapshot: published whole
+/// on each accepted reload, taken by the control loop every tick and by each camera before each frame.
+struct Tunables {
+  std::uint64_t revision = 0;  // 0: the config the robot started with; one more per accepted reload
+  TrackerConfig tracker;
+  FollowerConfig follower;
+  SafetyConfig safety;
+  BeaconConfig beacon;
+  ArucoConfig aruco;
+};
+Tunables tunables_of(const Config& config, std::uint64_t revision = 0);
+
+/// The keys that differ between the running config and a reloaded one and take effect only at a restart.
+std::vector<std::string> restart_keys_changed(const Config& running, const Config& fresh);
+
 }  // namespace followd

@@ -166,8 +166,9 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "version", "", 1, 1, "configuration format version", [](Config & c) -> auto& { return c.version; });
   b.text(
-      "log_level", "log levels per component, e.g. kobuki=debug,*=info",
-      [](Config & c) -> auto& { return c.log_level; });
+       "log_level", "log levels per component, e.g. kobuki=debug,*=info",
+       [](Config & c) -> auto& { return c.log_level; })
+      .tunable = true;
   b.text(
        "state_dir", "calibration profiles and telemetry", [](Config & c) -> auto& { return c.state_dir; })
       .check = path_check;
@@ -337,7 +338,6 @@ std::vector<KeySpec> build_schema() {
       "beacon.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted beacon",
       [](Config & c) -> auto& { return c.beacon.roi_margin_px; });
 
-  b.tunable = false;
   b.choice_enum(
       "aruco.dictionary", aruco_dictionary_names(), "ArUco dictionary of the person's marker",
       [](Config & c) -> auto& { return c.aruco.dictionary; });
@@ -354,6 +354,7 @@ std::vector<KeySpec> build_schema() {
       "aruco.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted marker",
       [](Config & c) -> auto& { return c.aruco.roi_margin_px; });
 
+  b.tunable = false;
   b.add(
       "tracker.particles", "", 16, 100000, "particle count",
       [](Config & c) -> auto& { return c.tracker.particles; });
@@ -575,6 +576,19 @@ void apply_tunables(const Config& from, Config& to) {
   for (const KeySpec& k : config_schema()) {
     if (k.tunable) k.set(to, k.get(from));
   }
+}
+
+Tunables tunables_of(const Config& config, std::uint64_t revision) {
+  static_assert(std::is_trivially_copyable_v<Tunables>, "tunables go through a mailbox");
+  return {revision, config.tracker, config.follower, config.safety, config.beacon, config.aruco};
+}
+
+std::vector<std::string> restart_keys_changed(const Config& running, const Config& fresh) {
+  std::vector<std::string> changed;
+  for (const KeySpec& k : config_schema()) {
+    if (!k.tunable && k.get(running) != k.get(fresh)) changed.push_back(k.path);
+  }
+  return changed;
 }
 
 }  // namespace followd

@@ -16,10 +16,13 @@ constexpr TimeNs kImuStartupNs = 3 * kNsPerSecond;  // probe, reset (650 ms) and
 }  // namespace
 
 ControlLoop::ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki, std::function<TimeNs()> clock)
-    : config_(config),
+    : control_(config.control),
+      link_timeout_ns_(s_to_ns(config.kobuki.link_timeout_s)),
       kobuki_(kobuki),
       pipeline_(config),
-      clock_(clock ? std::move(clock) : std::function<TimeNs()>(monotonic_now_ns)) {}
+      clock_(clock ? std::move(clock) : std::function<TimeNs()>(monotonic_now_ns)) {
+  tunables_.store(tunables_of(config));
+}
 
 ControlLoop::~ControlLoop() {
   stop();
@@ -42,36 +45,30 @@ void ControlLoop::note_frame(CameraId camera, TimeNs stamp_ns) {
   last_frame_ns_[static_cast<std::size_t>(camera)].store(stamp_ns, std::memory_order_relaxed);
 }
 
-void ControlLoop::reload(const Config& config) {
-  std::lock_guard lock(reload_mutex_);
-  pending_config_ = config;
-  reload_pending_.store(true, std::memory_order_release);
-}
-
 void ControlLoop::run() {
   Logger log("control");
-  if (config_.control.realtime_priority > 0) {
+  if (control_.realtime_priority > 0) {
     sched_param sp{};
-    sp.sched_priority = static_cast<int>(config_.control.realtime_priority);
+    sp.sched_priority = static_cast<int>(control_.realtime_priority);
     if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0) {
       log.warn("SCHED_FIFO priority %d not granted (%s): running with normal scheduling", sp.sched_priority,
                std::strerror(e));
     }
   }
-  if (config_.control.cpu >= 0) {
+  if (control_.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
-    CPU_SET(static_cast<std::size_t>(config_.control.cpu), &set);
+    CPU_SET(static_cast<std::size_t>(control_.cpu), &set);
     if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0) {
-      log.warn("cannot pin the control thread to CPU %lld (%s)", static_cast<long long>(config_.control.cpu),
+      log.warn("cannot pin the control thread to CPU %lld (%s)", static_cast<long long>(control_.cpu),
                std::strerror(e));
     }
   }
-  if (config_.control.mlockall && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+  if (control_.mlockall && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     log.warn("mlockall failed (%s): memory may be paged", std::strerror(errno));
   }
 
-  RateTimer timer(config_.control.rate_hz);
+  RateTimer timer(control_.rate_hz);
   begin(clock_());
   while (running_.load(std::memory_order_acquire)) step(timer.wait());
 }
@@ -84,18 +81,18 @@ void ControlLoop::begin(TimeNs start_ns) {
 }
 
 void ControlLoop::step(const Tick& tick) {
-  const TimeNs link_timeout = s_to_ns(config_.kobuki.link_timeout_s);
-  const TimeNs camera_timeout = s_to_ns(config_.safety.camera_timeout_s);
-  const TimeNs imu_timeout = s_to_ns(config_.safety.imu_timeout_s);
-  const TimeNs nominal_period_ns = static_cast<TimeNs>(1e9 / config_.control.rate_hz);
-  missed_total_ += tick.missed;
-  if (reload_pending_.load(std::memory_order_acquire)) {
-    std::unique_lock lock(reload_mutex_, std::try_to_lock);
-    if (lock.owns_lock()) {
-      pipeline_.reconfigure(pending_config_);
-      reload_pending_.store(false, std::memory_order_release);
-    }
+  // The tunables as published: a reload takes effect on the tick after it.
+  tick_tunables_ = tunables_.load();
+  const Tunables& tun = tick_tunables_;
+  if (tun.revision != applied_revision_.load(std::memory_order_relaxed)) {
+    pipeline_.reconfigure(tun);
+    applied_revision_.store(tun.revision, std::memory_order_relaxed);
   }
+  const TimeNs link_timeout = link_timeout_ns_;
+  const TimeNs camera_timeout = s_to_ns(tun.safety.camera_timeout_s);
+  const TimeNs imu_timeout = s_to_ns(tun.safety.imu_timeout_s);
+  const TimeNs nominal_period_ns = static_cast<TimeNs>(1e9 / control_.rate_hz);
+  missed_total_ += tick.missed;
   overrun_run_ = tick.missed > 0 ? overrun_run_ + tick.missed : 0;
   const kobuki::KobukiSnapshot base = kobuki_.latest();
   TickInputs in;
@@ -127,7 +124,7 @@ void ControlLoop::step(const Tick& tick) {
     const bno055::ImuSnapshot imu = imu_->load();
     // The heading comes from the base's gyro, so a lost BNO055 stops the robot only when the config says
     // the IMU is required. Start-up grace: the chip boots and configures for about a second.
-    s.imu_enabled = config_.safety.require_imu;
+    s.imu_enabled = tun.safety.require_imu;
     const bool starting = tick.now_ns < start_ns_ + kImuStartupNs;
     const bool fresh = tick.now_ns - imu.stamp_ns <= imu_timeout;
     const bool working = imu.health == bno055::Health::kOk || imu.health == bno055::Health::kDegraded;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The control thread: at a fixed rate it drains the detection queue, runs the follow pipeline on the latest
-// device snapshots and hands the command to the Kobuki driver. It only ever tries to take shared data.
+// The control thread: at a fixed rate it takes the published tunables, drains the detection queue, runs the
+// follow pipeline on the latest device snapshots and hands the command to the Kobuki driver. It never takes a
+// lock, never allocates and never writes a file: its log lines go through a queue another thread drains.
 #pragma once
 
 #include <array>
@@ -56,12 +57,21 @@ class ControlLoop {
   void attach_telemetry(TelemetryLog* telemetry) { telemetry_ = telemetry; }
   const Mailbox<TickRecord>& records() const { return records_; }
   LoopStats stats() const { return stats_.load(); }
-  /// Queues a reload of the tunable keys, applied between two ticks.
-  void reload(const Config& config);
+  /// Publishes a reloaded config's tunables: the next tick runs with them, and each camera's next frame.
+  /// One thread publishes (the one that reloads).
+  void publish(const Tunables& tunables) { tunables_.store(tunables); }
+  const Mailbox<Tunables>& tunables() const { return tunables_; }
+  /// The revision of the tunables the loop last ticked with.
+  std::uint64_t applied_revision() const { return applied_revision_.load(std::memory_order_relaxed); }
+  /// Writes the loop's queued log lines (state and safety changes) to the log sink; the thread that may
+  /// block calls it (the daemon's supervisor, the lockstep runner).
+  std::size_t drain_log() { return pipeline_.log_queue().drain(); }
+  std::uint64_t dropped_log_lines() { return pipeline_.log_queue().dropped(); }
 
  private:
   void run();
-  Config config_;
+  ControlConfig control_;   // restart-only: the rate and the real-time set-up
+  TimeNs link_timeout_ns_;  // restart-only: kobuki.link_timeout_s
   kobuki::KobukiDriver& kobuki_;
   FollowPipeline pipeline_;
   DetectionQueue queue_;
@@ -78,10 +88,9 @@ class ControlLoop {
   TimeNs start_ns_ = 0;
   LoopStats local_stats_;
   std::int64_t overrun_run_ = 0, missed_total_ = 0;
-  // A reload hands a whole Config over: the control thread takes it with try_lock only.
-  std::mutex reload_mutex_;
-  Config pending_config_;
-  std::atomic<bool> reload_pending_{false};
+  Mailbox<Tunables> tunables_;
+  Tunables tick_tunables_;  // this tick's copy, owned by whoever steps the loop
+  std::atomic<std::uint64_t> applied_revision_{0};
 };
 
 }  // namespace followd::runtime

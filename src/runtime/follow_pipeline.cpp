@@ -7,16 +7,12 @@
 namespace followd::runtime {
 
 FollowPipeline::FollowPipeline(const Config& config)
-    : config_(config),
-      tracker_(config.tracker),
-      follower_(config.follower),
-      safety_(config.safety, config.follower) {}
+    : tracker_(config.tracker), follower_(config.follower), safety_(config.safety, config.follower) {}
 
-void FollowPipeline::reconfigure(const Config& config) {
-  apply_tunables(config, config_);
-  tracker_.set_config(config_.tracker);
-  follower_.set_config(config_.follower);
-  safety_.set_config(config_.safety, config_.follower);
+void FollowPipeline::reconfigure(const Tunables& tunables) {
+  tracker_.set_config(tunables.tracker);
+  follower_.set_config(tunables.follower);
+  safety_.set_config(tunables.safety, tunables.follower);
 }
 
 void FollowPipeline::begin_tick(const TickInputs& in) {
@@ -36,7 +32,8 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   const control::FollowerOutput f = follower_.update(
       {est.valid(), age_s, est.range_m, est.bearing_rad, est.vx_mps, est.vy_mps}, in.dt_s, stopping_);
   if (f.changed) {
-    log_.info("%s: %s", control::follower_state_name(f.state), f.reason);
+    (void)log_.push(LogLevel::kInfo, "control", in.now_ns, "%s: %s", control::follower_state_name(f.state),
+                    f.reason);
   }
   control::SafetyInputs s = in.safety;
   s.now_ns = in.now_ns;
@@ -48,9 +45,12 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   stopping_ = control::SafetyOutput{out.command, stop_reasons}.stopping();
   if (out.reasons != last_reasons_) {
     const std::uint32_t added = out.reasons & ~last_reasons_;
-    if (added != 0) log_.warn("safety: %s", control::safety_reason_text(added));
+    if (added != 0)
+      (void)log_.push(LogLevel::kWarn, "control", in.now_ns, "safety: %s",
+                      control::safety_reason_text(added));
     if ((last_reasons_ & ~out.reasons) != 0)
-      log_.info("safety cleared: %s", control::safety_reason_text(last_reasons_ & ~out.reasons));
+      (void)log_.push(LogLevel::kInfo, "control", in.now_ns, "safety cleared: %s",
+                      control::safety_reason_text(last_reasons_ & ~out.reasons));
     last_reasons_ = out.reasons;
   }
   record_.now_ns = in.now_ns;

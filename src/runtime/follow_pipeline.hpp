@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// One control tick's logic: observations → tracker → follower → safety → command, with transitions logged.
-// The same code runs in the daemon's control thread, the simulation and the tests. Thread-bound; no
-// allocation.
+// One control tick's logic: observations → tracker → follower → safety → command, with transitions logged
+// through a lock-free queue. The same code runs in the daemon's control thread, the simulation and the tests.
+// Thread-bound; no allocation and no lock.
 #pragma once
 
 #include <cstdint>
@@ -9,8 +9,8 @@
 #include "control/follower.hpp"
 #include "control/safety.hpp"
 #include "core/config.hpp"
-#include "core/log.hpp"
 #include "core/observation.hpp"
+#include "runtime/log_queue.hpp"
 #include "tracking/particle_filter.hpp"
 
 namespace followd::runtime {
@@ -41,23 +41,24 @@ struct TickRecord {
 class FollowPipeline {
  public:
   explicit FollowPipeline(const Config& config);
-  /// Applies the tunable parts of a reloaded config.
-  void reconfigure(const Config& config);
+  /// Applies a reloaded config's tunables (tracker, follower, safety).
+  void reconfigure(const Tunables& tunables);
   void begin_tick(const TickInputs& in);
   void observe(const TargetObservation& obs);
   /// Finishes the tick: follower and safety. Call after begin_tick and the observations.
   const TickRecord& end_tick(const TickInputs& in);
   const TickRecord& last() const { return record_; }
+  /// The state and safety changes, for a thread that may block to write them out.
+  LogQueue& log_queue() { return log_; }
 
  private:
-  Config config_;
   tracking::TargetTracker tracker_;
   control::Follower follower_;
   control::SafetySupervisor safety_;
   std::uint32_t last_reasons_ = 0;
   bool stopping_ = false;
   TickRecord record_;
-  Logger log_{"control"};
+  LogQueue log_;
 };
 
 }  // namespace followd::runtime

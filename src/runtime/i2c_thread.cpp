@@ -26,6 +26,12 @@ void I2cBusThread::stop() {
   thread_.join();
 }
 
+void I2cBusThread::service(TimeNs now_ns) {
+  for (Device& d : steps_) {
+    if (d.due_ns <= now_ns) d.due_ns = d.step(now_ns);
+  }
+}
+
 void I2cBusThread::run() {
   while (running_.load(std::memory_order_acquire)) {
     TimeNs now = monotonic_now_ns();

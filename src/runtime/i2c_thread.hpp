@@ -22,6 +22,8 @@ class I2cBusThread {
   void add(Step step) { steps_.push_back({std::move(step), 0}); }
   void start();
   void stop();
+  /// Without the thread (lockstep): runs the steps due at `now_ns` on the caller's clock.
+  void service(TimeNs now_ns);
   std::uint64_t cycles() const { return cycles_.load(std::memory_order_relaxed); }
 
  private:

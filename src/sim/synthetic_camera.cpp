@@ -4,6 +4,7 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -11,7 +12,7 @@ namespace followd::sim {
 
 SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world,
                                  TruthFn truth, TimeNs t0_ns, runtime::ControlLoop& loop,
-                                 SyntheticCameraOptions options)
+                                 SyntheticCameraOptions options, std::function<TimeNs()> clock)
     : id_(id),
       camera_(camera),
       world_(world),
@@ -19,7 +20,10 @@ SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const 
       t0_ns_(t0_ns),
       loop_(loop),
       options_(options),
-      rng_(options.seed + static_cast<std::uint32_t>(id)) {}
+      clock_(clock ? std::move(clock) : std::function<TimeNs()>(monotonic_now_ns)),
+      rng_(options.seed),
+      period_ns_(static_cast<TimeNs>(1e9 / camera.fps_hz)),
+      next_frame_ns_(options.first_frame_ns) {}
 
 SyntheticCamera::~SyntheticCamera() {
   stop();
@@ -28,7 +32,7 @@ SyntheticCamera::~SyntheticCamera() {
 void SyntheticCamera::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] {
-    pthread_setname_np(pthread_self(), id_ == CameraId::kFront ? "followd-front" : "followd-rear");
+    pthread_setname_np(pthread_self(), runtime::camera_thread_name(id_));
     run();
   });
 }
@@ -36,6 +40,43 @@ void SyntheticCamera::start() {
 void SyntheticCamera::stop() {
   if (!running_.exchange(false)) return;
   thread_.join();
+}
+
+runtime::CameraStats SyntheticCamera::stats() const {
+  runtime::CameraStats s;
+  s.frames = frames();
+  s.detections = detections_.load(std::memory_order_relaxed);
+  return s;
+}
+
+void SyntheticCamera::run() {
+  while (running_.load()) {
+    const TimeNs now = clock_();
+    service(now);
+    TimeNs next = next_frame_ns_;
+    if (!deliveries_.empty()) next = std::min(next, deliveries_.front().due_ns);
+    if (next > now) std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
+  }
+}
+
+void SyntheticCamera::service(TimeNs now_ns) {
+  if (now_ns >= next_frame_ns_) {
+    // The frame shows the world at its capture; the detector has it after its processing time.
+    Delivery d;
+    d.stamp_ns = now_ns;
+    d.due_ns = now_ns + options_.latency_ns;
+    d.count = capture(now_ns, seq_++, d.obs);
+    deliveries_.push_back(d);
+    // A late thread does not capture a burst of frames to catch up.
+    while (next_frame_ns_ <= now_ns) next_frame_ns_ += period_ns_;
+  }
+  while (!deliveries_.empty() && deliveries_.front().due_ns <= now_ns) {
+    const Delivery& d = deliveries_.front();
+    for (int i = 0; i < d.count; ++i) (void)loop_.detections().push(d.obs[static_cast<std::size_t>(i)]);
+    loop_.note_frame(id_, d.stamp_ns);
+    detections_.fetch_add(d.count > 0 ? 1 : 0, std::memory_order_relaxed);
+    deliveries_.pop_front();
+  }
 }
 
 bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot, TimeNs stamp,
@@ -59,25 +100,6 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
   out.candidates[0] = {static_cast<float>(camera_.x_m + r * std::cos(b)),
                        static_cast<float>(camera_.y_m + r * std::sin(b)), 0.3f};
   return true;
-}
-
-void SyntheticCamera::run() {
-  const TimeNs period = static_cast<TimeNs>(1e9 / camera_.fps_hz);
-  TimeNs next = monotonic_now_ns();
-  std::uint64_t seq = 0;
-  while (running_.load()) {
-    next += period;
-    const TimeNs now = monotonic_now_ns();
-    if (next > now) std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
-    const TimeNs stamp = monotonic_now_ns();
-    std::array<TargetObservation, kMaxFrameObservations> obs;
-    const int n = capture(stamp, seq, obs);
-    // The detector's processing time: results leave the camera thread a little after the capture.
-    std::this_thread::sleep_for(std::chrono::nanoseconds(options_.latency_ns));
-    for (int i = 0; i < n; ++i) (void)loop_.detections().push(obs[static_cast<std::size_t>(i)]);
-    loop_.note_frame(id_, stamp);
-    ++seq;
-  }
 }
 
 int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,

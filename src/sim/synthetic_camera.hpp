@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // A simulated camera-and-detector that turns the world's ground truth into observations: the camera's field
 // of view and range, detection noise growing with range, dropped detections, processing latency, distractors.
-// It stands in for capture + detection until frames are rendered; it feeds the same queue the real
-// capture threads do. One thread per camera ("followd-front", "followd-rear": Linux keeps 15 characters).
+// It stands in for capture + detection (sim_cameras: synthetic) and feeds the same queue the real cameras do:
+// each frame's observations leave the camera its latency after the capture. One object, run on its own thread
+// in real time or stepped by the lockstep simulation.
 #pragma once
 
 #include <array>
 #include <atomic>
+#include <deque>
 #include <functional>
 #include <random>
 #include <thread>
@@ -14,6 +16,7 @@
 #include "core/config.hpp"
 #include "core/observation.hpp"
 #include "drivers/kobuki/odometry.hpp"
+#include "runtime/camera_unit.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/scenario.hpp"
 
@@ -27,25 +30,35 @@ struct SyntheticCameraOptions {
   double drop_probability = 0.03;
   TimeNs latency_ns = 30 * kNsPerMs;
   std::uint32_t seed = 1;
+  TimeNs first_frame_ns = 0;  // the capture time of the first frame
 };
 
-class SyntheticCamera {
+class SyntheticCamera final : public runtime::CameraUnit {
  public:
   using TruthFn = std::function<kobuki::Pose2d()>;  // the robot's true pose in the world
+  /// `clock`: the time its thread runs on (CLOCK_MONOTONIC in real time).
   SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world, TruthFn truth,
-                  TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options = {});
-  ~SyntheticCamera();
-  void start();
-  void stop();
-  std::uint64_t frames() const { return frames_.load(); }
-  CameraId id() const { return id_; }
+                  TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options = {},
+                  std::function<TimeNs()> clock = {});
+  ~SyntheticCamera() override;
+  CameraId id() const override { return id_; }
+  void start() override;
+  void stop() override;
+  /// Captures the frame due at `now_ns` and delivers the observations whose latency has passed.
+  void service(TimeNs now_ns) override;
+  std::uint64_t frames() const override { return frames_.load(std::memory_order_relaxed); }
+  runtime::CameraStats stats() const override;
   static constexpr int kMaxFrameObservations = 4;
-  /// Without the thread (lockstep): the observations of the frame captured at `stamp` (the person and any
-  /// distractors in view); the caller delivers them after the detector's latency.
+  /// The observations of the frame captured at `stamp` (the person and any distractors in view).
   int capture(TimeNs stamp, std::uint64_t seq, std::array<TargetObservation, kMaxFrameObservations>& obs);
   TimeNs latency_ns() const { return options_.latency_ns; }
 
  private:
+  struct Delivery {
+    TimeNs due_ns = 0, stamp_ns = 0;
+    int count = 0;
+    std::array<TargetObservation, kMaxFrameObservations> obs;
+  };
   void run();
   bool observe(double x_world, double y_world, const kobuki::Pose2d& robot, TimeNs stamp,
                TargetObservation& out);
@@ -56,9 +69,14 @@ class SyntheticCamera {
   TimeNs t0_ns_;
   runtime::ControlLoop& loop_;
   SyntheticCameraOptions options_;
+  std::function<TimeNs()> clock_;
   std::mt19937 rng_;
+  // Owned by whoever runs the camera (its thread, or the lockstep caller).
+  TimeNs period_ns_, next_frame_ns_;
+  std::uint64_t seq_ = 0;
+  std::deque<Delivery> deliveries_;
   std::atomic<bool> running_{false};
-  std::atomic<std::uint64_t> frames_{0};
+  std::atomic<std::uint64_t> frames_{0}, detections_{0};
   std::thread thread_;
 };
 

@@ -188,9 +188,8 @@ TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
   });
   kobuki::KobukiDriver base(config.kobuki, "/nonexistent", hal::make_libserial_link());  // never started
   runtime::ControlLoop loop(config, base);
-  CameraConfig cam = config.camera(CameraId::kFront);
-  cam.stall_timeout_s = 0.3;
-  runtime::CameraThread thread(CameraId::kFront, config, cam, perception::simulated_fisheye(), video,
+  config.camera(CameraId::kFront).stall_timeout_s = 0.3;
+  runtime::CameraThread thread(CameraId::kFront, config, perception::simulated_fisheye(), video,
                                "/emulated/front", loop);
   thread.start();
   auto wait_for = [&](auto pred) {
@@ -234,9 +233,7 @@ TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
     }
     ASSERT_TRUE(loop.records().load().estimate.valid());
     ASSERT_EQ(loop.records().load().estimate.last_camera, CameraId::kFront);
-    sim::EmulatedV4l2 video;  // not opened: frames go straight to process()
-    runtime::CameraThread rear(CameraId::kRear, config, config.camera(CameraId::kRear),
-                               perception::simulated_fisheye(), video, "/emulated/rear", loop);
+    runtime::FrameProcessor rear(CameraId::kRear, config, perception::simulated_fisheye(), loop);
     const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kRear));
     sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
     sim::IrScene scene;

@@ -37,11 +37,12 @@ struct Bars {
 //    at zero after 0.3 s, the base still rolling for 0.2-0.3 s more.
 // Keys: variant ("synthetic", "ir", "aruco"), scenario, bar.
 const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
-    {"synthetic", "gone", "stop_after_gone"}, {"ir", "gone", "stop_after_gone"}};
+    {"ir", "gone", "stop_after_gone"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
+//  - gone, synthetic: 0.40 s for seed 1, 0.55 s for seeds 2 and 3.
 const std::set<std::tuple<std::string, std::string, std::string>> kMarginal = {
-    {"aruco", "gone", "stop_after_gone"}};
+    {"aruco", "gone", "stop_after_gone"}, {"synthetic", "gone", "stop_after_gone"}};
 
 struct Variant {
   std::string scenario;

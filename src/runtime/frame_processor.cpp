@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: Apache-2.0
+// A camera's frame processing.
+#include "runtime/frame_processor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace followd::runtime {
+namespace {
+// A detection older than this no longer predicts where the target is: the next frame is searched whole.
+constexpr TimeNs kTrackWindowNs = 200 * kNsPerMs;
+
+// The window around the last detection's image points, widened by the configured margin.
+template <std::size_t N>
+cv::Rect tracking_window(const std::array<cv::Point2f, N>& points, double margin_px) {
+  float x0 = points[0].x, x1 = points[0].x, y0 = points[0].y, y1 = points[0].y;
+  for (const cv::Point2f& p : points) {
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  }
+  const auto m = static_cast<float>(margin_px);
+  return cv::Rect(
+      cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
+      cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1, static_cast<int>(std::ceil(y1 + m)) + 1));
+}
+
+bool same_aruco(const ArucoConfig& a, const ArucoConfig& b) {
+  return a.dictionary == b.dictionary && a.marker_id == b.marker_id &&
+         a.marker_length_m == b.marker_length_m && a.aruco3 == b.aruco3;
+}
+}  // namespace
+
+FrameProcessor::FrameProcessor(CameraId id, const Config& config, const perception::Intrinsics& intrinsics,
+                               ControlLoop& loop)
+    : id_(id),
+      detector_(config.detector),
+      idle_detect_every_(config.camera(id).idle_detect_every),
+      camera_(intrinsics, config.camera(id)),
+      loop_(loop),
+      ir_(config.beacon, camera_),
+      aruco_(config.aruco, camera_),
+      builder_(camera_, config.camera(id), id) {
+  take_tunables();
+}
+
+void FrameProcessor::take_tunables() {
+  const Mailbox<Tunables>& mailbox = loop_.tunables();
+  const std::uint64_t version = mailbox.version();
+  if (version == tunables_seen_) return;
+  tunables_seen_ = version;
+  const Tunables t = mailbox.load();
+  revision_ = t.revision;
+  if (detector_ == Detector::kIr) {
+    ir_.set_config(t.beacon);
+    roi_margin_px_ = t.beacon.roi_margin_px;
+  } else {
+    // A new dictionary or marker rebuilds OpenCV's detector (it allocates; only on a reload).
+    if (!same_aruco(aruco_.config(), t.aruco)) aruco_.set_config(t.aruco);
+    roi_margin_px_ = t.aruco.roi_margin_px;
+  }
+}
+
+bool FrameProcessor::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence) {
+  take_tunables();
+  loop_.note_frame(id_, stamp_ns);
+  TargetObservation obs;
+  bool found = false;
+  // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
+  // and warm-start the beacon's pose from the last one.
+  const bool tracking = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
+  // Idle: the person is tracked through the other camera and this one has not seen them lately. It looks at
+  // one frame in cameras.*.idle_detect_every, enough to notice them coming round.
+  bool idle = false;
+  if (!tracking && idle_detect_every_ > 1) {
+    const tracking::TrackEstimate est = loop_.records().load().estimate;
+    const bool elsewhere =
+        est.valid() && est.last_camera != id_ && stamp_ns - est.last_update_ns <= kTrackWindowNs;
+    idle = elsewhere && idle_frames_++ % static_cast<std::uint64_t>(idle_detect_every_) != 0;
+    if (!elsewhere) idle_frames_ = 0;
+  }
+  if (idle) {
+    ++stats_.idle;
+  } else if (detector_ == Detector::kIr) {
+    ir_.set_prior(tracking ? &last_pose_ : nullptr);
+    found = ir_.detect(gray, tracking ? window_ : cv::Rect(), beacons_) > 0 &&
+            builder_.from_beacon(beacons_[0], stamp_ns, obs);
+    if (found) {
+      if (ir_.stats().used_roi) ++stats_.tracked;
+      window_ = tracking_window(beacons_[0].points_px, roi_margin_px_);
+      last_pose_ = beacons_[0].poses[0];
+    }
+  } else {
+    found = aruco_.detect(gray, tracking ? window_ : cv::Rect(), markers_) > 0 &&
+            builder_.from_marker(markers_[0], stamp_ns, obs);
+    if (found) {
+      if (aruco_.used_roi()) ++stats_.tracked;
+      window_ = tracking_window(markers_[0].corners_px, roi_margin_px_);
+    }
+  }
+  if (found) {
+    last_found_ns_ = stamp_ns;
+    obs.frame_seq = sequence;
+    (void)loop_.detections().push(obs);
+    ++stats_.detections;
+  }
+  ++stats_.frames;
+  return found;
+}
+
+}  // namespace followd::runtime

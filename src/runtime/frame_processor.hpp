@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: Apache-2.0
+// One camera's frame processing: the configured detector on a grey frame (inside the tracking window around
+// the last detection first, the beacon's pose warm-started from the last one), the idle-camera rule, and the
+// observation pushed to the control loop's queue. It takes the published tunables before each frame, so a
+// reload reaches the detector on the next frame. The camera thread calls it for every captured frame, the
+// lockstep simulation for every rendered one. Thread-bound.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/seqlock.hpp"
+#include "perception/aruco_detector.hpp"
+#include "perception/camera_model.hpp"
+#include "perception/ir_detector.hpp"
+#include "perception/observation_builder.hpp"
+#include "runtime/control_loop.hpp"
+
+namespace followd::runtime {
+
+struct CameraStats {
+  std::uint64_t frames = 0, detections = 0, skipped = 0, corrupt = 0, stalls = 0, reopens = 0;
+  std::uint64_t tracked = 0;  // frames found inside the tracking window (warm-started for the beacon)
+  std::uint64_t idle = 0;     // frames not searched while the other camera had the person
+};
+
+class FrameProcessor {
+ public:
+  FrameProcessor(CameraId id, const Config& config, const perception::Intrinsics& intrinsics,
+                 ControlLoop& loop);
+  FrameProcessor(const FrameProcessor&) = delete;
+  FrameProcessor& operator=(const FrameProcessor&) = delete;
+  /// One frame through detection into the control loop's queue; returns whether the target was found.
+  bool process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence);
+  CameraId id() const { return id_; }
+  /// Frames, detections, tracked and idle frames so far (the capture's counters are the caller's).
+  const CameraStats& stats() const { return stats_; }
+  /// The revision of the tunables the detectors run with.
+  std::uint64_t revision() const { return revision_; }
+
+ private:
+  void take_tunables();
+  CameraId id_;
+  Detector detector_;
+  std::int64_t idle_detect_every_;
+  perception::CameraModel camera_;
+  ControlLoop& loop_;
+  perception::IrBeaconDetector ir_;
+  perception::ArucoDetector aruco_;
+  perception::ObservationBuilder builder_;
+  std::uint64_t tunables_seen_ = 0;  // the mailbox version last taken
+  std::uint64_t revision_ = 0;
+  double roi_margin_px_ = 0;
+  CameraStats stats_;
+  std::vector<perception::BeaconDetection> beacons_;
+  std::vector<perception::MarkerDetection> markers_;
+  TimeNs last_found_ns_ = 0;
+  std::uint64_t idle_frames_ = 0;
+  cv::Rect window_;
+  perception::PoseSolution last_pose_;
+};
+
+}  // namespace followd::runtime

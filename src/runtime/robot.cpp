@@ -1,0 +1,263 @@
+// SPDX-License-Identifier: Apache-2.0
+// The assembly of the robot.
+#include "runtime/robot.hpp"
+
+#include "core/json.hpp"
+
+namespace followd::runtime {
+namespace {
+constexpr TimeNs kTelemetryFlushNs = 200 * kNsPerMs;  // lockstep: how often the telemetry is written out
+
+// A camera's intrinsics: its camera_info file, else the simulated lens (a real camera must have its file).
+Result<perception::Intrinsics> camera_intrinsics(CameraId id, const CameraConfig& cam) {
+  const std::string key = std::string("cameras.") + camera_key_name(id) + ".camera_info";
+  if (!cam.camera_info.empty()) {
+    auto loaded = perception::load_camera_info(cam.camera_info);
+    if (!loaded) return make_error(Errc::kConfig, key + ": " + loaded.error().message);
+    return *loaded;
+  }
+  if (cam.device.is_path()) {
+    return make_error(Errc::kConfig,
+                      key + ": a real camera needs its intrinsics (followd calibrate fisheye)");
+  }
+  return perception::simulated_fisheye();
+}
+}  // namespace
+
+Robot::Robot(Config config, DeviceFactory& devices, RobotOptions options)
+    : config_(std::move(config)),
+      devices_(devices),
+      options_(std::move(options)),
+      clock_(options_.clock ? options_.clock : std::function<TimeNs()>(monotonic_now_ns)) {}
+
+Robot::~Robot() {
+  stop();
+}
+
+Status Robot::open_base() {
+  auto port = devices_.kobuki(config_.kobuki);
+  if (!port) return port.error();
+  port_ = port->name;
+  driver_ = std::make_unique<kobuki::KobukiDriver>(config_.kobuki, port_, std::move(port->link), clock_);
+  return {};
+}
+
+Status Robot::build(TimeNs t0_ns) {
+  t0_ns_ = t0_ns;
+  devices_.begin(t0_ns, driver_->snapshot());
+  loop_ = std::make_unique<ControlLoop>(config_, *driver_, clock_);
+  if (auto st = build_i2c(); !st) return st;
+  if (imu_) loop_->attach_imu(&imu_->snapshot());
+  if (lidar_) loop_->attach_lidar(&lidar_->snapshot());
+  open_telemetry();
+  if (auto st = build_cameras(); !st) return st;
+  last_frames_.assign(cameras_.size(), 0);
+  return {};
+}
+
+I2cBusThread& Robot::schedule_for(const DeviceChoice& device) {
+  auto& s = schedules_[device.value];
+  if (!s) s = std::make_unique<I2cBusThread>(device.is_sim() ? "followd-i2c-sim" : "followd-i2c");
+  return *s;
+}
+
+Status Robot::build_i2c() {
+  if (config_.imu.device.is_disabled()) {
+    log_.info("imu disabled: the heading comes from the base's gyro and wheels only");
+  } else {
+    auto bus =
+        devices_.i2c(config_.imu.device, I2cChip::kBno055, static_cast<std::uint8_t>(config_.imu.address));
+    if (!bus) return bus.error();
+    imu_ =
+        std::make_unique<bno055::Bno055>(**bus, config_.imu, config_.state_dir + "/bno055-calibration.bin");
+    schedule_for(config_.imu.device).add([this](TimeNs now) { return imu_->step(now); });
+  }
+  if (config_.lidar.device.is_disabled()) {
+    log_.info(
+        "lidar disabled: no obstacle stop from the lidar and no lidar range for the tracker (bumpers "
+        "remain)");
+  } else {
+    auto bus = devices_.i2c(config_.lidar.device, I2cChip::kLidarLite,
+                            static_cast<std::uint8_t>(config_.lidar.address));
+    if (!bus) return bus.error();
+    lidar_ = std::make_unique<lidarlite::LidarLite>(**bus, config_.lidar);
+    schedule_for(config_.lidar.device).add([this](TimeNs now) { return lidar_->step(now); });
+  }
+  return {};
+}
+
+Status Robot::build_cameras() {
+  for (const CameraId id : kCameraIds) {
+    const CameraConfig& cam = config_.camera(id);
+    if (cam.device.is_disabled()) continue;
+    auto intrinsics = camera_intrinsics(id, cam);
+    if (!intrinsics) return intrinsics.error();
+    auto unit = devices_.camera(id, config_, *intrinsics, *loop_);
+    if (!unit) return unit.error();
+    cameras_.push_back(std::move(*unit));
+  }
+  return {};
+}
+
+void Robot::open_telemetry() {
+  if (!config_.telemetry.enabled) return;
+  const TelemetryOptions t = telemetry_options(config_.telemetry, options_.telemetry_path.empty()
+                                                                      ? config_.state_dir + "/telemetry.jsonl"
+                                                                      : options_.telemetry_path);
+  telemetry_ = std::make_unique<TelemetryLog>(t);
+  if (auto st = telemetry_->open(t0_ns_); !st) {
+    // The robot follows without it; the journal says why.
+    log_.warn("%s; running without telemetry", st.error().message.c_str());
+    telemetry_.reset();
+    return;
+  }
+  loop_->attach_telemetry(telemetry_.get());
+  log_.info("telemetry: %s (rotates at %.1f MiB, %lld files)", t.path.c_str(), config_.telemetry.max_file_mb,
+            static_cast<long long>(config_.telemetry.files));
+}
+
+void Robot::start() {
+  for (auto& [name, schedule] : schedules_) schedule->start();
+  if (telemetry_) telemetry_->start();
+  loop_->start();
+  for (auto& c : cameras_) c->start();
+}
+
+void Robot::stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  for (auto& c : cameras_) c->stop();
+  if (loop_) {
+    loop_->stop();
+    loop_->drain_log();
+  }
+  if (telemetry_) telemetry_->stop();
+  for (auto& [name, schedule] : schedules_) schedule->stop();
+  if (driver_) driver_->stop();  // writes zero velocity, then closes the port
+  devices_.stop();
+}
+
+void Robot::service_base(TimeNs now_ns) {
+  devices_.service(now_ns);
+  driver_->service(0);
+  devices_.service(now_ns);
+}
+
+void Robot::begin_stepping(TimeNs now_ns) {
+  period_ns_ = static_cast<TimeNs>(1e9 / config_.control.rate_hz);
+  loop_->begin(now_ns);
+  next_tick_ns_ = now_ns + period_ns_;
+  last_tick_ns_ = now_ns;
+  next_flush_ns_ = now_ns + kTelemetryFlushNs;
+}
+
+void Robot::step(TimeNs now_ns) {
+  devices_.service(now_ns);
+  driver_->service(0);
+  for (auto& [name, schedule] : schedules_) schedule->service(now_ns);
+  for (auto& c : cameras_) c->service(now_ns);
+  if (now_ns >= next_tick_ns_) {
+    loop_->step({now_ns, now_ns - last_tick_ns_, 0});
+    last_tick_ns_ = now_ns;
+    next_tick_ns_ += period_ns_;
+    driver_->service(0);       // the command goes out...
+    devices_.service(now_ns);  // ...and the base has it before it moves on
+  }
+  if (now_ns >= next_flush_ns_) {
+    next_flush_ns_ += kTelemetryFlushNs;
+    if (telemetry_) telemetry_->flush();
+    loop_->drain_log();
+  }
+}
+
+void Robot::finish(TimeNs now_ns) {
+  driver_->close();  // zero velocity on the wire
+  devices_.service(now_ns);
+  loop_->drain_log();
+  if (telemetry_) telemetry_->stop();
+}
+
+ReloadOutcome Robot::reload(const Config& fresh) {
+  ReloadOutcome out;
+  out.restart_keys = restart_keys_changed(config_, fresh);
+  apply_tunables(fresh, config_);
+  out.revision = ++revision_;
+  loop_->publish(tunables_of(config_, revision_));
+  restart_pending_ = out.restart_keys;
+  return out;
+}
+
+bool Robot::heartbeats_fresh() {
+  bool fresh = true;
+  const std::uint64_t ticks = loop_->stats().ticks;
+  fresh &= ticks != last_ticks_;
+  last_ticks_ = ticks;
+  const std::uint64_t wakeups = driver_->wakeups();
+  fresh &= wakeups != last_kobuki_wakeups_;
+  last_kobuki_wakeups_ = wakeups;
+  for (std::size_t k = 0; k < cameras_.size(); ++k) {
+    const std::uint64_t f = cameras_[k]->frames();
+    fresh &= f != last_frames_[k];
+    last_frames_[k] = f;
+  }
+  return fresh;
+}
+
+std::string Robot::status_json(TimeNs now_ns) const {
+  const TickRecord rec = loop_->records().load();
+  const kobuki::KobukiSnapshot base = driver_->latest();
+  const LoopStats stats = loop_->stats();
+  auto ms = [](TimeNs ns) { return static_cast<double>(ns) / 1e6; };
+  JsonWriter j(4);
+  j.begin_object()
+      .field("uptime_s", ns_to_s(now_ns - t0_ns_))
+      .field("state", control::follower_state_name(rec.state));
+  j.key("target")
+      .begin_object()
+      .field("tracked", rec.estimate.valid())
+      .field("range_m", rec.estimate.range_m);
+  j.field("bearing_rad", rec.estimate.bearing_rad).field("confidence", rec.estimate.confidence).end_object();
+  j.key("command").begin_object().field("v_mps", rec.command.v_mps).field("w_radps", rec.command.w_radps);
+  j.end_object().field("safety", control::safety_reason_text(rec.safety_reasons));
+  j.key("config")
+      .begin_object()
+      .field("revision", revision_)
+      .field("applied_revision", loop_->applied_revision());
+  j.key("restart_pending").begin_array();
+  for (const std::string& k : restart_pending_) j.value(k + " changed: takes effect at restart");
+  j.end_array().end_object();
+  j.key("kobuki")
+      .begin_object()
+      .field("link", kobuki::link_state_name(base.link))
+      .field("battery_v", base.battery_v);
+  j.field("packets", base.packets).field("checksum_errors", base.checksum_errors);
+  j.field("reconnects", base.reconnects).end_object();
+  j.key("cameras").begin_array();
+  for (const auto& c : cameras_) {
+    const CameraStats cs = c->stats();
+    j.begin_object().field("camera", camera_key_name(c->id())).field("frames", c->frames());
+    j.field("detections", cs.detections).field("tracked", cs.tracked).field("idle", cs.idle);
+    j.field("skipped", cs.skipped).field("corrupt", cs.corrupt).field("stalls", cs.stalls);
+    j.field("reopens", cs.reopens).end_object();
+  }
+  j.end_array();
+  j.key("loop").begin_object().field("ticks", stats.ticks).field("missed_periods", stats.missed_periods);
+  j.field("max_tick_ms", ms(stats.max_tick_ns)).field("jitter_p50_ms", ms(stats.jitter.percentile(0.5)));
+  j.field("jitter_p99_ms", ms(stats.jitter.percentile(0.99))).field("jitter_max_ms", ms(stats.jitter.max()));
+  j.field("tick_p99_ms", ms(stats.duration.percentile(0.99)));
+  j.field("latency_p50_ms", ms(stats.latency.percentile(0.5)));
+  j.field("latency_p99_ms", ms(stats.latency.percentile(0.99))).field("observations", stats.observations);
+  j.field("dropped_observations", loop_->detections().dropped());
+  j.field("dropped_log_lines", loop_->dropped_log_lines()).end_object();
+  j.key("telemetry");
+  if (telemetry_) {
+    j.begin_object().field("lines", telemetry_->written_lines()).field("dropped", telemetry_->dropped());
+    j.field("rotations", telemetry_->rotations()).end_object();
+  } else {
+    j.null();
+  }
+  j.end_object();
+  return j.take() + "\n";
+}
+
+}  // namespace followd::runtime

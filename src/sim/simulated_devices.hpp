@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: Apache-2.0
+// The simulated world as the robot's device factory: the scenario's person walking, and each device the
+// config marks `sim` answering with its model behind the real seam: the Kobuki simulator speaking the byte
+// protocol (on a pseudo-terminal in real time, a socketpair in lockstep), the BNO055 and LIDAR-Lite register
+// models on a simulated I2C bus, and cameras that are synthetic (detections from ground truth) or rendered
+// (frames through an emulated V4L2 device in real time, straight into the frame processing in lockstep). A
+// device the config names by path is opened by the Linux factory, so a real base can drive through a
+// simulated world. Every seed and wiring constant of the simulated robot is here, once.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/devices.hpp"
+#include "sim/camera_scene.hpp"
+#include "sim/emulated_v4l2.hpp"
+#include "sim/i2c_sim.hpp"
+#include "sim/kobuki_sim.hpp"
+#include "sim/scenario.hpp"
+
+namespace followd::sim {
+
+enum class Stepping : std::uint8_t { kRealTime, kLockstep };
+
+class SimulatedDevices final : public runtime::DeviceFactory {
+ public:
+  /// `clock`: the robot's clock (CLOCK_MONOTONIC in real time, simulated time in lockstep).
+  SimulatedDevices(const Config& config, const Scenario& scenario, std::uint32_t seed, Stepping stepping,
+                   std::function<TimeNs()> clock);
+  ~SimulatedDevices() override;
+
+  Result<runtime::SerialPort> kobuki(const KobukiConfig& config) override;
+  Result<hal::I2cBus*> i2c(const DeviceChoice& device, runtime::I2cChip chip, std::uint8_t address) override;
+  Result<std::unique_ptr<runtime::CameraUnit>> camera(CameraId id, const Config& config,
+                                                      const perception::Intrinsics& intrinsics,
+                                                      runtime::ControlLoop& loop) override;
+  void begin(TimeNs t0_ns, const Mailbox<kobuki::KobukiSnapshot>& base) override;
+  void service(TimeNs now_ns) override;
+  void stop() override;
+
+  const Trajectory& world() const { return world_; }
+  /// The robot's true pose in the world: the simulated base's, else the real base's odometry.
+  kobuki::Pose2d truth() const;
+  /// World time at `now_ns` on the robot's clock.
+  double world_time_s(TimeNs now_ns) const { return ns_to_s(now_ns - t0_ns_); }
+  /// The simulated base (null with a real one), for tests and fault injection.
+  KobukiSim* base() { return base_.get(); }
+  /// The emulated V4L2 devices of rendered cameras in real time ("/emulated/front", "/emulated/rear"), or
+  /// null.
+  EmulatedV4l2* emulated_cameras() { return emulated_.get(); }
+  static std::string emulated_path(CameraId id);
+
+ private:
+  Config config_;
+  Trajectory world_;
+  std::uint32_t seed_;
+  Stepping stepping_;
+  std::function<TimeNs()> clock_;
+  runtime::LinuxDevices real_;
+  std::unique_ptr<KobukiSim> base_;
+  std::unique_ptr<SimI2cBus> bus_;
+  std::unique_ptr<EmulatedV4l2> emulated_;
+  std::vector<std::shared_ptr<CameraScene>> scenes_;
+  const Mailbox<kobuki::KobukiSnapshot>* base_snapshot_ = nullptr;
+  TimeNs t0_ns_ = 0;
+};
+
+}  // namespace followd::sim
