@@ -116,17 +116,46 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   EXPECT_TRUE(std::regex_search(st, std::regex(R"("ticks": [1-9])"))) << st;
   EXPECT_TRUE(std::regex_search(st, std::regex(R"("cameras": \[\{"camera": "front", "frames": \d+)"))) << st;
 
-  // A good reload.
-  write(config, good + "follower:\n  standoff_m: 1.3\n");
+  // The robot follows the walking person of the built-in world...
+  const std::regex speed(R"("v_mps": ([-0-9.e]+))");
+  auto commanded_speed = [&] {
+    std::smatch m;
+    const std::string now = slurp(status);
+    return std::regex_search(now, m, speed) ? std::stod(m[1]) : -1.0;
+  };
+  double fastest = 0;
+  for (int i = 0; i < 80 && fastest < 0.05; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    fastest = std::max(fastest, commanded_speed());
+  }
+  EXPECT_GT(fastest, 0.05) << "the robot never drove before the reload";
+  // ...until a good reload takes its speed away; a key that needs a restart is named and waits.
+  write(config, good + "follower:\n  max_speed_mps: 0.0\ncontrol:\n  rate_hz: 40\n");
   daemon.signal(SIGHUP);
   const std::string reloaded = notify.wait_for("READY=1", 5);
   EXPECT_NE(reloaded.find("RELOADING=1"), std::string::npos);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // a status period
+  double after = 0;
+  for (int i = 0; i < 10; ++i) {
+    after = std::max(after, std::abs(commanded_speed()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(after, 0.0) << "the reloaded speed limit did not reach the control loop";
+  const std::string st_reloaded = slurp(status);
+  EXPECT_NE(st_reloaded.find("\"revision\": 1"), std::string::npos) << st_reloaded;
+  EXPECT_NE(st_reloaded.find("\"control.rate_hz changed: takes effect at restart\""), std::string::npos)
+      << st_reloaded;
   // A bad one is rejected with its error, and the daemon runs on.
   write(config, good + "follower:\n  standoff_m: 9\n");
   daemon.signal(SIGHUP);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const std::string err = daemon.err();
-  EXPECT_NE(err.find("configuration reloaded"), std::string::npos) << err;
+  EXPECT_NE(
+      err.find(
+          "configuration reloaded (revision 1): tunables applied; control.rate_hz changed: takes effect at "
+          "restart"),
+      std::string::npos)
+      << err;
   EXPECT_NE(err.find("reload rejected: " + config + ":11:15: follower.standoff_m: value 9 is out of range"),
             std::string::npos)
       << err;

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 followd_test(unit_core_test
-  SOURCES core/config_test.cpp core/log_test.cpp core/seqlock_test.cpp core/atomic_file_test.cpp
+  SOURCES core/config_test.cpp core/json_test.cpp core/log_test.cpp core/seqlock_test.cpp core/atomic_file_test.cpp
   LIBS followd_core LABELS unit)
 followd_test(unit_kobuki_test
   SOURCES drivers/kobuki_protocol_test.cpp drivers/kobuki_parser_test.cpp drivers/kobuki_diff_drive_test.cpp
@@ -15,6 +15,6 @@ followd_test(unit_closed_loop_test
   LIBS followd_runtime LABELS unit)
 followd_test(unit_no_alloc_test
   SOURCES control/no_alloc_test.cpp
-  LIBS followd_control followd_tracking followd_drivers LABELS unit)
+  LIBS followd_sim LABELS unit)
 followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp runtime/telemetry_test.cpp LIBS followd_runtime LABELS "unit;concurrency")
 followd_test(unit_perception_test SOURCES perception/ir_detector_test.cpp perception/aruco_test.cpp perception/mapping_test.cpp LIBS followd_sim LABELS unit)

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The control tick (tracker predict/update, follower, safety, Kobuki command encoding) allocates nothing, and
-// the whole chain driven with random, non-finite and backwards-in-time inputs never yields a command beyond a
-// limit.
+// The control loop's tick (tunables, queue, tracker, follower, safety, the log queue, the command to the
+// driver and its encoding) allocates nothing, and the follow pipeline driven with random, non-finite and
+// backwards-in-time inputs never yields a command beyond a limit.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,21 +10,23 @@
 #include <new>
 #include <random>
 
-#include "control/follower.hpp"
-#include "control/safety.hpp"
 #include "drivers/kobuki/diff_drive.hpp"
 #include "drivers/kobuki/protocol.hpp"
-#include "tracking/particle_filter.hpp"
+#include "hal/serial_link.hpp"
+#include "runtime/control_loop.hpp"
+#include "runtime/follow_pipeline.hpp"
+#include "sim/kobuki_sim.hpp"
 
 namespace {
 std::atomic<std::uint64_t> g_allocations{0};
-}
+std::atomic<bool> g_counting{false};  // count only inside the control tick
+}  // namespace
 
 // The replacements below pair malloc with free on purpose; GCC cannot see that they replace each other.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -38,49 +40,88 @@ void operator delete(void* p, std::size_t) noexcept {
 namespace followd {
 namespace {
 
-struct Chain {
+// The control loop's own tick, stepped on a test clock: tunables, detection queue, the follow pipeline
+// (tracker, follower, safety, the log queue), the command handed to the Kobuki driver, which talks to the
+// simulated base over a socketpair between the ticks (the driver's thread, not the control thread).
+struct Tick {
   Config config;
-  tracking::TargetTracker tracker{config.tracker};
-  control::Follower follower{config.follower};
-  control::SafetySupervisor safety{config.safety, config.follower};
-  control::SafetyOutput last;
-
-  control::VelocityCommand tick(TimeNs now, const tracking::RobotPose& robot, const TargetObservation* obs,
-                                double dt) {
-    tracker.predict(now, robot);
-    if (obs) tracker.update(*obs);
-    const tracking::TrackEstimate e = tracker.estimate();
-    const auto f =
-        follower.update({e.valid(), e.range_m, e.bearing_rad, e.vx_mps, e.vy_mps}, dt, last.stopping());
-    control::SafetyInputs in;
-    in.now_ns = now;
-    in.base_link_up = true;
-    in.last_detection_ns = e.last_update_ns;
-    in.searching = f.state == control::FollowerState::kSearch;
-    last = safety.apply(f.command, in, dt);
-    const kobuki::BaseControl bc = kobuki::to_base_control(last.command.v_mps, last.command.w_radps);
+  TimeNs now = kNsPerSecond;
+  sim::KobukiSim sim;
+  std::unique_ptr<kobuki::KobukiDriver> base;
+  std::unique_ptr<runtime::ControlLoop> loop;
+  Tick() {
+    int peer = -1;
+    EXPECT_TRUE(sim.open_lockstep(peer));
+    base = std::make_unique<kobuki::KobukiDriver>(config.kobuki, "lockstep", hal::make_fd_link(peer),
+                                                  [this] { return now; });
+    loop = std::make_unique<runtime::ControlLoop>(config, *base, [this] { return now; });
+    for (int i = 0; i < 500 && base->latest().link != kobuki::LinkState::kUp; ++i) devices(kNsPerMs);
+    EXPECT_EQ(base->latest().link, kobuki::LinkState::kUp);
+    loop->begin(now);
+  }
+  void devices(TimeNs dt) {
+    now += dt;
+    sim.service(now);
+    base->service(0);
+    sim.service(now);
+  }
+  void step() {
+    for (int k = 0; k < 20; ++k) devices(kNsPerMs);
+    g_counting.store(true);
+    loop->step({.now_ns = now, .period_ns = 20 * kNsPerMs, .missed = 0});
+    const runtime::TickRecord rec = loop->records().load();
+    const kobuki::BaseControl bc = kobuki::to_base_control(rec.command.v_mps, rec.command.w_radps);
     const kobuki::CommandFrame frame = kobuki::frame_base_control(bc.speed_mmps, bc.radius_mm);
+    g_counting.store(false);
     (void)frame;
-    return last.command;
   }
 };
 
 TEST(NoAllocation, ControlTickDoesNotAllocate) {
-  Chain chain;
-  TimeNs now = kNsPerSecond;
+  Tick t;
   TargetObservation obs;
   obs.count = 1;
+  obs.camera = CameraId::kFront;
+  std::uint64_t changes = 0;
   auto tick = [&](int i) {
-    now += 20 * kNsPerMs;
-    obs.stamp_ns = now;
-    obs.candidates[0] = {2.0f + 0.01f * static_cast<float>(i % 50), 0.2f, 0.3f};
-    chain.tick(now, {0.001 * i, 0, 0}, (i / 100) % 2 == 0 ? &obs : nullptr, 0.02);
+    // The person seen for 2 s, then not for 2 s: the follower changes state and logs it.
+    if ((i / 100) % 2 == 0) {
+      obs.stamp_ns = t.now;
+      obs.candidates[0] = {2.0f + 0.01f * static_cast<float>(i % 50), 0.2f, 0.3f};
+      ASSERT_TRUE(t.loop->detections().push(obs));
+      t.loop->note_frame(CameraId::kFront, t.now);
+    }
+    const control::FollowerState before = t.loop->records().load().state;
+    t.step();
+    if (t.loop->records().load().state != before) ++changes;
+    if (i == 2500) {
+      Config tuned = t.config;
+      tuned.follower.standoff_m = 1.4;
+      t.loop->publish(tunables_of(tuned, 1));  // a reload, taken by the next tick
+    }
   };
   for (int i = 0; i < 100; ++i) tick(i);  // warm up: start-up may allocate
-  const std::uint64_t before = g_allocations.load();
+  g_allocations.store(0);
   for (int i = 100; i < 5100; ++i) tick(i);
-  EXPECT_EQ(g_allocations.load() - before, 0u);
+  EXPECT_EQ(g_allocations.load(), 0u);
+  EXPECT_GE(changes, 20u) << "the state changes (and their log lines) were part of the measured ticks";
+  EXPECT_EQ(t.loop->applied_revision(), 1u);
 }
+
+// The follow pipeline alone, for inputs no device would send.
+struct Chain {
+  Config config;
+  runtime::FollowPipeline pipeline{config};
+  control::VelocityCommand tick(TimeNs now, const tracking::RobotPose& robot, const TargetObservation* obs,
+                                double dt) {
+    const runtime::TickInputs in{
+        .now_ns = now, .dt_s = dt, .robot = robot, .safety = {.base_link_up = true, .camera_healthy = true}};
+    pipeline.begin_tick(in);
+    if (obs) pipeline.observe(*obs);
+    const runtime::TickRecord& rec = pipeline.end_tick(in);
+    return rec.command;
+  }
+};
 
 TEST(WholeChainProperty, RandomInputsNeverExceedALimit) {
   Chain chain;

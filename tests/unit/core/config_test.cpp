@@ -203,5 +203,19 @@ TEST(ConfigSchema, TunablesCopyOnlyTunableKeys) {
   EXPECT_EQ(running.kobuki.device.value, "sim");
 }
 
+TEST(ConfigSchema, RestartKeysAreTheChangedKeysThatAreNotTunable) {
+  Config running;
+  Config fresh;
+  fresh.follower.kp_range = 3.0;  // tunable: not listed
+  fresh.camera(CameraId::kFront).device.value = "/dev/video4";
+  fresh.control.rate_hz = 40;
+  EXPECT_EQ(restart_keys_changed(running, fresh),
+            (std::vector<std::string>{"control.rate_hz", "cameras.front.device"}));
+  EXPECT_TRUE(restart_keys_changed(running, running).empty());
+  const Tunables t = tunables_of(fresh, 3);
+  EXPECT_EQ(t.revision, 3u);
+  EXPECT_DOUBLE_EQ(t.follower.kp_range, 3.0);
+}
+
 }  // namespace
 }  // namespace followd

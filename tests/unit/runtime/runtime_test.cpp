@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "runtime/bounded_queue.hpp"
+#include "runtime/log_queue.hpp"
 #include "runtime/rate_timer.hpp"
 #include "runtime/sd_notify.hpp"
 
@@ -71,6 +72,32 @@ TEST(BoundedQueue, ConcurrentProducersLoseNothingUncounted) {
   EXPECT_TRUE(ordered);
   EXPECT_EQ(received + q.dropped(), 2u * kPerProducer);
   EXPECT_EQ(q.pushed(), received);
+}
+
+TEST(LogQueue, LinesReachTheSinkInOrderAndAFullQueueDropsAndCounts) {
+  std::vector<std::string> lines;
+  log_sink().set_writer([&](std::string_view l) { lines.emplace_back(l); });
+  LogQueue q;
+  for (std::size_t i = 0; i < LogQueue::kCapacity + 5; ++i) {
+    EXPECT_EQ(
+        q.push(LogLevel::kWarn, "control", static_cast<TimeNs>(i + 1) * kNsPerSecond * 10, "line %zu", i),
+        i < LogQueue::kCapacity);
+  }
+  EXPECT_EQ(q.dropped(), 5u);
+  EXPECT_TRUE(lines.empty()) << "nothing is written until the queue is drained";
+  EXPECT_EQ(q.drain(), LogQueue::kCapacity);
+  log_sink().set_writer({});
+  ASSERT_EQ(lines.size(), LogQueue::kCapacity);
+  EXPECT_NE(lines.front().find("control: line 0"), std::string::npos) << lines.front();
+  EXPECT_NE(lines.back().find("line 63"), std::string::npos) << lines.back();
+  // A line longer than a record is cut, not overflowed.
+  EXPECT_TRUE(q.push(LogLevel::kInfo, "a-component-name-too-long", 0, "%s", std::string(500, 'x').c_str()));
+  std::vector<std::string> more;
+  log_sink().set_writer([&](std::string_view l) { more.emplace_back(l); });
+  EXPECT_EQ(q.drain(), 1u);
+  log_sink().set_writer({});
+  ASSERT_EQ(more.size(), 1u);
+  EXPECT_LT(more[0].size(), 250u);
 }
 
 TEST(RateTimer, KeepsTheRateAndSkipsMissedPeriods) {
