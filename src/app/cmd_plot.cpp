@@ -15,6 +15,7 @@
 #include "app/cli.hpp"
 #include "app/trajectory_plot.hpp"
 #include "core/config.hpp"
+#include "runtime/telemetry.hpp"
 
 namespace followd::app {
 namespace {
@@ -52,8 +53,18 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
     if (line.empty()) continue;
     try {
       const YAML::Node n = YAML::Load(line);
-      if (!n.IsMap() || !n["t"]) throw YAML::Exception(YAML::Mark::null_mark(), "not a telemetry record");
-      const double t = n["t"].as<double>();
+      if (!n.IsMap()) throw YAML::Exception(YAML::Mark::null_mark(), "not a telemetry record");
+      // Format 2 names carry their units; format 1 (no "format" key) wrote t, x, y, yaw, range.
+      const int format = n["format"] ? n["format"].as<int>() : 1;
+      if (format < 1 || format > runtime::kTelemetryFormat) {
+        throw YAML::Exception(YAML::Mark::null_mark(), "unknown telemetry format " + std::to_string(format));
+      }
+      const bool v1 = format == 1;
+      const char* t_key = v1 ? "t" : "t_s";
+      const char* x_key = v1 ? "x" : "x_m";
+      const char* y_key = v1 ? "y" : "y_m";
+      if (!n[t_key]) throw YAML::Exception(YAML::Mark::null_mark(), "not a telemetry record");
+      const double t = n[t_key].as<double>();
       if (n["event"]) {
         ++out.events;
         // A daemon restart counts time from zero again: the picture continues after the previous run.
@@ -67,9 +78,9 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
       if (!state) throw YAML::Exception(YAML::Mark::null_mark(), "unknown state");
       TrajectorySample s;
       s.t_s = t + t_offset;
-      s.robot_x = n["x"].as<double>();
-      s.robot_y = n["y"].as<double>();
-      s.robot_yaw = n["yaw"].as<double>();
+      s.robot_x = n[x_key].as<double>();
+      s.robot_y = n[y_key].as<double>();
+      s.robot_yaw = n[v1 ? "yaw" : "yaw_rad"].as<double>();
       s.state = *state;
       const YAML::Node target = n["target"];
       s.tracked = target && target.IsMap();
@@ -77,11 +88,11 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
       s.person_known = s.tracked;
       s.distance_m = std::nan("");
       if (s.tracked) {
-        const double x = number(target["x"]), y = number(target["y"]);
+        const double x = number(target[x_key]), y = number(target[y_key]);
         const double c = std::cos(s.robot_yaw), sn = std::sin(s.robot_yaw);
         s.person_x = s.robot_x + c * x - sn * y;
         s.person_y = s.robot_y + sn * x + c * y;
-        s.distance_m = number(target["range"]);
+        s.distance_m = number(target[v1 ? "range" : "range_m"]);
         s.person_known = std::isfinite(s.person_x) && std::isfinite(s.person_y);
       }
       if (!std::isfinite(s.robot_x) || !std::isfinite(s.robot_y) || !std::isfinite(s.robot_yaw)) {

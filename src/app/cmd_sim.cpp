@@ -13,7 +13,6 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <sstream>
 #include <vector>
 
 #include "app/cli.hpp"
@@ -23,6 +22,7 @@
 #include "app/signals.hpp"
 #include "app/trajectory_plot.hpp"
 #include "core/atomic_file.hpp"
+#include "core/json.hpp"
 #include "core/log.hpp"
 #include "core/thread_cpu.hpp"
 #include "runtime/control_loop.hpp"
@@ -49,7 +49,7 @@ struct Report {
   double max_tick_ms = 0;
   double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0, tick_p99_ms = 0;
   double latency_p50_ms = 0, latency_p99_ms = 0;
-  std::string thread_cpu;  // JSON object: seconds of CPU per thread name
+  std::map<std::string, double> thread_cpu_s;  // seconds of CPU per thread name
   std::int64_t missed_periods = 0;
   std::uint64_t ticks = 0, observations = 0, dropped_observations = 0;
 };
@@ -132,28 +132,25 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
 std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s,
                         const std::string& picture, const std::string& cameras, bool lockstep,
                         double wall_s) {
-  std::ostringstream o;
-  o.precision(4);
-  o << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"duration_s\": " << duration_s << ",\n  \"mode\": \""
-    << (lockstep ? "lockstep" : "realtime") << "\",\n  \"wall_s\": " << wall_s << ",\n  \"cameras\": \""
-    << cameras << "\""
-    << ",\n  \"distance_error_rms_m\": " << r.distance_error_rms_m
-    << ",\n  \"min_distance_m\": " << r.min_distance_m << ",\n  \"tracked_fraction\": " << r.tracked_fraction
-    << ",\n  \"max_reacquire_s\": " << r.max_reacquire_s << ",\n  \"collisions\": " << r.collisions
-    << ",\n  \"time_lost_s\": " << r.time_lost_s
-    << ",\n  \"stopped_after_gone_s\": " << r.stopped_after_gone_s
-    << ",\n  \"commanded_stop_after_gone_s\": " << r.commanded_stop_after_gone_s
-    << ",\n  \"max_command_v_mps\": " << r.max_command_v_mps
-    << ",\n  \"max_command_w_radps\": " << r.max_command_w_radps << ",\n  \"cpu_s\": " << r.cpu_s
-    << ",\n  \"cpu_fraction\": " << r.cpu_s / duration_s << ",\n  \"max_tick_ms\": " << r.max_tick_ms
-    << ",\n  \"jitter_p50_ms\": " << r.jitter_p50_ms << ",\n  \"jitter_p99_ms\": " << r.jitter_p99_ms
-    << ",\n  \"jitter_max_ms\": " << r.jitter_max_ms << ",\n  \"tick_p99_ms\": " << r.tick_p99_ms
-    << ",\n  \"latency_p50_ms\": " << r.latency_p50_ms << ",\n  \"latency_p99_ms\": " << r.latency_p99_ms
-    << ",\n  \"thread_cpu_s\": " << r.thread_cpu << ",\n  \"missed_periods\": " << r.missed_periods
-    << ",\n  \"ticks\": " << r.ticks << ",\n  \"observations\": " << r.observations
-    << ",\n  \"dropped_observations\": " << r.dropped_observations << ",\n  \"picture\": \"" << picture
-    << "\"\n}\n";
-  return o.str();
+  JsonWriter j(4, 2);
+  j.begin_object().field("scenario", sc.name).field("duration_s", duration_s);
+  j.field("mode", lockstep ? "lockstep" : "realtime").field("wall_s", wall_s).field("cameras", cameras);
+  j.field("distance_error_rms_m", r.distance_error_rms_m).field("min_distance_m", r.min_distance_m);
+  j.field("tracked_fraction", r.tracked_fraction).field("max_reacquire_s", r.max_reacquire_s);
+  j.field("collisions", r.collisions).field("time_lost_s", r.time_lost_s);
+  j.field("stopped_after_gone_s", r.stopped_after_gone_s);
+  j.field("commanded_stop_after_gone_s", r.commanded_stop_after_gone_s);
+  j.field("max_command_v_mps", r.max_command_v_mps).field("max_command_w_radps", r.max_command_w_radps);
+  j.field("cpu_s", r.cpu_s).field("cpu_fraction", r.cpu_s / duration_s).field("max_tick_ms", r.max_tick_ms);
+  j.field("jitter_p50_ms", r.jitter_p50_ms).field("jitter_p99_ms", r.jitter_p99_ms);
+  j.field("jitter_max_ms", r.jitter_max_ms).field("tick_p99_ms", r.tick_p99_ms);
+  j.field("latency_p50_ms", r.latency_p50_ms).field("latency_p99_ms", r.latency_p99_ms);
+  j.key("thread_cpu_s").begin_object();
+  for (const auto& [name, cpu] : r.thread_cpu_s) j.field(name, cpu);
+  j.end_object();
+  j.field("missed_periods", r.missed_periods).field("ticks", r.ticks).field("observations", r.observations);
+  j.field("dropped_observations", r.dropped_observations).field("picture", picture).end_object();
+  return j.take() + "\n";
 }
 
 }  // namespace
@@ -314,15 +311,7 @@ int cmd_sim(const Args& args) {
   r.latency_p50_ms = static_cast<double>(stats.latency.percentile(0.5)) / 1e6;
   r.latency_p99_ms = static_cast<double>(stats.latency.percentile(0.99)) / 1e6;
   r.missed_periods = stats.missed_periods;
-  {
-    std::ostringstream t;
-    t << "{";
-    bool first = true;
-    for (const auto& [name, cpu] : per_thread)
-      t << (first ? "" : ", ") << "\"" << name << "\": " << cpu, first = false;
-    t << "}";
-    r.thread_cpu = t.str();
-  }
+  r.thread_cpu_s = per_thread;
   r.ticks = stats.ticks;
   r.observations = stats.observations;
   r.dropped_observations = dropped;

@@ -7,7 +7,8 @@
 
 namespace followd {
 
-JsonWriter::JsonWriter(int precision, int indent) : precision_(precision), indent_(indent) {}
+JsonWriter::JsonWriter(int precision, int indent, bool compact)
+    : precision_(precision), indent_(indent), compact_(compact) {}
 
 void JsonWriter::clear() {
   out_.clear();
@@ -27,7 +28,7 @@ void JsonWriter::before_value() {
     return;
   }
   if (first_.empty()) return;
-  if (!first_.back()) out_ += indent_ > 0 ? "," : ", ";
+  if (!first_.back()) out_ += indent_ > 0 || compact_ ? "," : ", ";
   first_.back() = false;
   newline();
 }
@@ -65,7 +66,7 @@ JsonWriter& JsonWriter::end_array() {
 JsonWriter& JsonWriter::key(std::string_view name) {
   before_value();
   out_ += json_quote(name);
-  out_ += ": ";
+  out_ += compact_ ? ":" : ": ";
   after_key_ = true;
   return *this;
 }
@@ -75,6 +76,15 @@ JsonWriter& JsonWriter::value(double v) {
   before_value();
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*g", precision_, v);
+  out_ += buf;
+  return *this;
+}
+
+JsonWriter& JsonWriter::fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return null();
+  before_value();
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   out_ += buf;
   return *this;
 }

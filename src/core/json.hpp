@@ -13,8 +13,9 @@ namespace followd {
 
 class JsonWriter {
  public:
-  /// `precision`: significant digits of doubles; `indent`: spaces per level, 0 for one line.
-  explicit JsonWriter(int precision = 6, int indent = 0);
+  /// `precision`: significant digits of doubles; `indent`: spaces per level, 0 for one line; `compact`: one
+  /// line without spaces after separators (log lines).
+  explicit JsonWriter(int precision = 6, int indent = 0, bool compact = false);
   JsonWriter& begin_object();
   JsonWriter& end_object();
   JsonWriter& begin_array();
@@ -29,6 +30,8 @@ class JsonWriter {
   JsonWriter& value(std::string_view v);
   JsonWriter& value(const char* v) { return value(std::string_view(v)); }
   JsonWriter& null();
+  /// A double with a fixed number of decimals (times, positions in a log line).
+  JsonWriter& fixed(double v, int decimals);
   /// Inserts already formatted JSON as one value.
   JsonWriter& raw(std::string_view json);
   template <class T>
@@ -48,6 +51,7 @@ class JsonWriter {
   bool after_key_ = false;
   int precision_;
   int indent_;
+  bool compact_;
 };
 
 /// `text` as a JSON string literal, quotes included.

@@ -12,61 +12,54 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/json.hpp"
+
 namespace followd::runtime {
 namespace {
 constexpr auto kFlushPeriod = std::chrono::milliseconds(200);
 
-// JSON has no NaN or infinity: a non-finite value is written as null.
-// Appends `"key":value` to an object being written, after a comma unless it is the object's first member.
-void put(std::string& out, const char* key, double v, int precision = 4) {
-  if (!out.empty() && out.back() != '{') out += ',';
-  char buf[64];
-  if (std::isfinite(v)) {
-    std::snprintf(buf, sizeof buf, "\"%s\":%.*f", key, precision, v);
-  } else {
-    std::snprintf(buf, sizeof buf, "\"%s\":null", key);
-  }
-  out += buf;
+// Positions and speeds to 0.1 mm (m/s), angles to 0.1 mrad.
+constexpr int kDecimals = 4;
+void fixed(JsonWriter& j, const char* key, double v, int decimals = kDecimals) {
+  j.key(key).fixed(v, decimals);
 }
 }  // namespace
 
-std::string telemetry_line(const TelemetryRecord& r, TimeNs t0_ns) {
+void write_telemetry_line(JsonWriter& j, const TelemetryRecord& r, TimeNs t0_ns) {
   const TickRecord& k = r.tick;
-  std::string o;
-  o.reserve(320);
-  o += '{';
-  put(o, "t", ns_to_s(k.now_ns - t0_ns), 3);
-  o += ",\"seq\":" + std::to_string(k.seq) + ",\"state\":\"";
-  o += control::follower_state_name(k.state);
-  o += '"';
-  put(o, "x", r.robot_x_m);
-  put(o, "y", r.robot_y_m);
-  put(o, "yaw", r.robot_yaw_rad);
-  o += ",\"target\":";
+  j.begin_object().field("format", kTelemetryFormat);
+  fixed(j, "t_s", ns_to_s(k.now_ns - t0_ns), 3);
+  j.field("seq", k.seq).field("state", control::follower_state_name(k.state));
+  fixed(j, "x_m", r.robot_x_m);
+  fixed(j, "y_m", r.robot_y_m);
+  fixed(j, "yaw_rad", r.robot_yaw_rad);
+  j.key("target");
   if (k.estimate.valid()) {
-    o += '{';
-    put(o, "x", k.estimate.x_m);
-    put(o, "y", k.estimate.y_m);
-    put(o, "range", k.estimate.range_m);
-    put(o, "bearing", k.estimate.bearing_rad);
-    put(o, "vx", k.estimate.vx_mps);
-    put(o, "vy", k.estimate.vy_mps);
-    put(o, "sigma", k.estimate.position_sigma_m);
-    put(o, "confidence", k.estimate.confidence, 3);
-    o += ",\"camera\":\"";
-    o += k.estimate.last_camera == CameraId::kFront ? "front" : "rear";
-    o += "\"}";
+    j.begin_object();
+    fixed(j, "x_m", k.estimate.x_m);
+    fixed(j, "y_m", k.estimate.y_m);
+    fixed(j, "range_m", k.estimate.range_m);
+    fixed(j, "bearing_rad", k.estimate.bearing_rad);
+    fixed(j, "vx_mps", k.estimate.vx_mps);
+    fixed(j, "vy_mps", k.estimate.vy_mps);
+    fixed(j, "sigma_m", k.estimate.position_sigma_m);
+    fixed(j, "confidence", k.estimate.confidence, 3);
+    j.field("camera", camera_key_name(k.estimate.last_camera)).end_object();
   } else {
-    o += "null";
+    j.null();
   }
-  put(o, "v", k.command.v_mps);
-  put(o, "w", k.command.w_radps);
-  put(o, "v_wanted", k.wanted.v_mps);
-  put(o, "w_wanted", k.wanted.w_radps);
-  o += ",\"safety\":\"";
-  o += control::safety_reason_text(k.safety_reasons);
-  o += "\",\"observations\":" + std::to_string(k.observations) + '}';
-  return o;
+  fixed(j, "v_mps", k.command.v_mps);
+  fixed(j, "w_radps", k.command.w_radps);
+  fixed(j, "v_wanted_mps", k.wanted.v_mps);
+  fixed(j, "w_wanted_radps", k.wanted.w_radps);
+  j.field("safety", control::safety_reason_text(k.safety_reasons)).field("observations", k.observations);
+  j.end_object();
+}
+
+std::string telemetry_line(const TelemetryRecord& r, TimeNs t0_ns) {
+  JsonWriter j(6, 0, true);
+  write_telemetry_line(j, r, t0_ns);
+  return j.take();
 }
 
 TelemetryOptions telemetry_options(const TelemetryConfig& config, std::string path) {
@@ -104,7 +97,10 @@ Status TelemetryLog::open(TimeNs t0_ns) {
   std::tm tm{};
   gmtime_r(&now, &tm);
   std::strftime(wall, sizeof wall, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  write_out(std::string("{\"t\":0.000,\"event\":\"start\",\"wall\":\"") + wall + "\"}\n");
+  JsonWriter j(6, 0, true);
+  j.begin_object().field("format", kTelemetryFormat).key("t_s").fixed(0, 3).field("event", "start");
+  j.field("wall", wall).end_object();
+  write_out(j.take() + "\n");
   return {};
 }
 
@@ -160,31 +156,26 @@ void TelemetryLog::run() {
 
 void TelemetryLog::drain() {
   std::string lines;
+  JsonWriter j(6, 0, true);
   Entry e;
   std::uint64_t n = 0;
   while (queue_.pop(e)) {
+    j.clear();
     if (e.is_tick) {
-      lines += telemetry_line(e.record, t0_ns_);
+      write_telemetry_line(j, e.record, t0_ns_);
     } else {
       const TickRecord& k = e.record.tick;
-      char head[64];
-      std::snprintf(head, sizeof head, "{\"t\":%.3f,\"event\":", ns_to_s(k.now_ns - t0_ns_));
-      lines += head;
+      j.begin_object().field("format", kTelemetryFormat).key("t_s").fixed(ns_to_s(k.now_ns - t0_ns_), 3);
       if (k.state != e.from_state) {
-        lines += "\"state\",\"from\":\"";
-        lines += control::follower_state_name(e.from_state);
-        lines += "\",\"to\":\"";
-        lines += control::follower_state_name(k.state);
-        lines += "\"";
+        j.field("event", "state").field("from", control::follower_state_name(e.from_state));
+        j.field("to", control::follower_state_name(k.state));
       } else {
-        lines += "\"safety\",\"from\":\"";
-        lines += control::safety_reason_text(e.from_reasons);
-        lines += "\",\"to\":\"";
-        lines += control::safety_reason_text(k.safety_reasons);
-        lines += "\"";
+        j.field("event", "safety").field("from", control::safety_reason_text(e.from_reasons));
+        j.field("to", control::safety_reason_text(k.safety_reasons));
       }
-      lines += '}';
+      j.end_object();
     }
+    lines += j.str();
     lines += '\n';
     ++n;
     if (lines.size() >= 64 * 1024) {

@@ -31,6 +31,10 @@ struct TelemetryRecord {
   double robot_x_m = 0, robot_y_m = 0, robot_yaw_rad = 0;  // odometry pose at the tick
 };
 
+/// The telemetry lines' format: every line carries it as "format". 2: unit-suffixed names (t_s, x_m, v_mps);
+/// 1 (lines without "format"): t, x, y, yaw, range, v, w.
+inline constexpr int kTelemetryFormat = 2;
+
 /// Formats one tick as a JSON line (no newline). `t0_ns` is the time the log counts from.
 std::string telemetry_line(const TelemetryRecord& r, TimeNs t0_ns);
 

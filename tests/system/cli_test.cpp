@@ -279,13 +279,17 @@ TEST(Cli, PlotSkipsTornLinesAndRefusesAnEmptyLog) {
                : "null");
     log += line;
   }
+  log += "{\"format\":3,\"t_s\":2.0}\n";    // from a newer followd
   log += "{\"t\":2.000,\"seq\":100,\"sta";  // torn by a power cut
   const fs::path good = dir / "telemetry.jsonl";
   std::ofstream(good) << log;
   const ProcessResult r = run_followd({"plot", good.string(), "--output", (dir / "out.png").string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("telemetry.jsonl:102: skipped"), std::string::npos) << r.err;
-  EXPECT_NE(r.out.find("100 ticks over 2.0 s in 1 run(s), 1 events, 1 lines skipped"), std::string::npos)
+  EXPECT_NE(r.err.find("telemetry.jsonl:102: skipped, not a telemetry record (unknown telemetry format 3)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("telemetry.jsonl:103: skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("100 ticks over 2.0 s in 1 run(s), 1 events, 2 lines skipped"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("person tracked in 80.0 % of the ticks, closest 1.00 m"), std::string::npos) << r.out;
   const cv::Mat png = cv::imread((dir / "out.png").string());

@@ -173,7 +173,7 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   // The telemetry log of the run: a start event, then one record per tick; `followd plot` draws it.
   const std::string telemetry = state_dir + "/telemetry.jsonl";
   const std::string log = slurp(telemetry);
-  EXPECT_EQ(log.rfind("{\"t\":0.000,\"event\":\"start\"", 0), 0u) << log.substr(0, 200);
+  EXPECT_EQ(log.rfind("{\"format\":2,\"t_s\":0.000,\"event\":\"start\"", 0), 0u) << log.substr(0, 200);
   EXPECT_TRUE(std::regex_search(log, std::regex(R"("seq":50,"state":")"))) << "fewer than 50 ticks logged";
   EXPECT_EQ(log.back(), '\n');
   const ProcessResult plot = run_followd({"plot", telemetry});

@@ -54,13 +54,14 @@ TEST(TelemetryLine, IsOneJsonObjectWithTheTrackedTarget) {
   r.tick.command.v_mps = 0.25;
   r.tick.wanted.w_radps = std::nan("");  // JSON has no NaN: null
   const YAML::Node n = YAML::Load(telemetry_line(r, 0));
-  EXPECT_DOUBLE_EQ(n["t"].as<double>(), 0.14);
+  EXPECT_EQ(n["format"].as<int>(), kTelemetryFormat);
+  EXPECT_DOUBLE_EQ(n["t_s"].as<double>(), 0.14);
   EXPECT_EQ(n["seq"].as<int>(), 7);
   EXPECT_EQ(n["state"].as<std::string>(), "follow");
-  EXPECT_DOUBLE_EQ(n["target"]["range"].as<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(n["target"]["range_m"].as<double>(), 1.5);
   EXPECT_EQ(n["target"]["camera"].as<std::string>(), "rear");
-  EXPECT_DOUBLE_EQ(n["v"].as<double>(), 0.25);
-  EXPECT_TRUE(n["w_wanted"].IsNull());
+  EXPECT_DOUBLE_EQ(n["v_mps"].as<double>(), 0.25);
+  EXPECT_TRUE(n["w_wanted_radps"].IsNull());
   EXPECT_EQ(n["safety"].as<std::string>(), "none");
 
   r.tick.estimate.state = tracking::TrackState::kNone;
