@@ -301,6 +301,26 @@ follower:
   target_timeout_s: 0.12
   # no observation for this long: the person is lost, slow to a stop and search [0.02, 5] s; reloaded by SIGHUP
   coast_s: 0.12
+  # the person walks when faster than this for walking_dwell_s [0.01, 2] m/s; reloaded by SIGHUP
+  walking_mps: 0.15
+  # how long the person must be faster than walking_mps [0, 5] s; reloaded by SIGHUP
+  walking_dwell_s: 0.25
+  # a walker stands again when slower than this for standing_dwell_s (below walking_mps: hysteresis) [0, 2] m/s; reloaded by SIGHUP
+  standing_mps: 0.08
+  # how long a walker must be slower than standing_mps [0, 5] s; reloaded by SIGHUP
+  standing_dwell_s: 0.3
+  # least time between two switches of follow and hold (a person coming too close is held at once) [0, 5] s; reloaded by SIGHUP
+  state_dwell_s: 0.5
+  # the deadband's exit margins widen by this many of the tracker's position sigma [0, 10]; reloaded by SIGHUP
+  noise_margin_sigmas: 2.0
+  # turning in place toward the person ends this far inside rotate_in_place_rad [0, 1] rad; reloaded by SIGHUP
+  rotate_exit_margin_rad: 0.2
+  # keep d + v t + v^2 / (2 a) from a walker (v: their speed away), so the robot stops at d when they stop (true/false); reloaded by SIGHUP
+  speed_aware_standoff: true
+  # added to the measured detection latency: how long the tracker takes to see that the person stopped [0, 2] s; reloaded by SIGHUP
+  stop_reaction_s: 0.12
+  # the deceleration the speed-aware standoff plans with: the base's own braking (the simulated base's 1.5) [0.1, 5] m/s^2; reloaded by SIGHUP
+  stop_decel_mps2: 1.5
 
 safety:
   # lidar obstacle closer than this: no forward motion [0.05, 5] m; reloaded by SIGHUP

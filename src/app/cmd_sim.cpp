@@ -50,12 +50,26 @@ struct Report {
   double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0, tick_p99_ms = 0;
   double latency_p50_ms = 0, latency_p99_ms = 0;
   std::map<std::string, double> thread_cpu_s;  // seconds of CPU per thread name
+  // Calm following: the follower's switches between follow and hold, and each stop of the person.
+  std::uint32_t follow_hold_changes = 0;
+  struct Stop {
+    double t_s = 0, duration_s = 0;
+    double driven_m = 0, turned_rad = 0;  // the robot's motion after the settling time
+    double closest_m = 0;                 // the closest approach while the person stands
+    bool after_walking = false;           // a stop of a walker (not the stand at the start)
+  };
+  std::vector<Stop> stops;
+  double max_standing_driven_m = 0, max_standing_turned_rad = 0;
+  double min_closest_after_stop_m = -1;  // -1: the person never stopped
+  double mean_walking_distance_m = 0;
   std::int64_t missed_periods = 0;
   std::uint64_t ticks = 0, observations = 0, dropped_observations = 0;
 };
 
 constexpr double kCollisionM = 0.35;  // closer than this is a collision with the person
 constexpr double kSampleS = 0.05;
+constexpr double kSettleS = 1.0;   // a stop's first second is the robot's to come to rest
+constexpr double kMinStopS = 1.5;  // shorter pauses are not counted as stops
 
 Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
                    const sim::Trajectory& world, const Config& config) {
@@ -72,12 +86,60 @@ Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRec
   s.state = rec.state;
   s.command_v_mps = rec.command.v_mps;
   s.command_w_radps = rec.command.w_radps;
+  s.follow_hold_changes = rec.follow_hold_changes;
+  if (s.distance_m > 1e-6 && t >= kSampleS) {
+    const sim::Trajectory::Sample before = world.at(t - kSampleS);
+    const double vx = (p.x_m - before.x_m) / kSampleS, vy = (p.y_m - before.y_m) / kSampleS;
+    s.person_away_mps = std::max(0.0, (vx * (p.x_m - robot.x_m) + vy * (p.y_m - robot.y_m)) / s.distance_m);
+  }
   return s;
 }
 
-Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, double standoff_m) {
+// The person's stops: the stretches in view where they stand, at least kMinStopS long.
+void measure_stops(const std::vector<Sample>& samples, Report& r) {
+  std::size_t i = 0;
+  bool walked = false;
+  while (i < samples.size()) {
+    if (samples[i].walking || !samples[i].visible) {
+      walked |= samples[i].walking;
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < samples.size() && !samples[j].walking && samples[j].visible) ++j;
+    Report::Stop stop;
+    stop.t_s = samples[i].t_s;
+    stop.duration_s = samples[j - 1].t_s - samples[i].t_s;
+    stop.after_walking = walked;
+    stop.closest_m = 1e9;
+    for (std::size_t k = i; k < j; ++k) {
+      stop.closest_m = std::min(stop.closest_m, samples[k].distance_m);
+      if (k > i && samples[k].t_s >= stop.t_s + kSettleS) {
+        const Sample& a = samples[k - 1];
+        const Sample& b = samples[k];
+        stop.driven_m += std::hypot(b.robot_x - a.robot_x, b.robot_y - a.robot_y);
+        stop.turned_rad += std::abs(std::remainder(b.robot_yaw - a.robot_yaw, 2 * M_PI));
+      }
+    }
+    if (stop.duration_s >= kMinStopS) {
+      r.stops.push_back(stop);
+      r.max_standing_driven_m = std::max(r.max_standing_driven_m, stop.driven_m);
+      r.max_standing_turned_rad = std::max(r.max_standing_turned_rad, stop.turned_rad);
+      if (stop.after_walking) {
+        r.min_closest_after_stop_m = r.min_closest_after_stop_m < 0
+                                         ? stop.closest_m
+                                         : std::min(r.min_closest_after_stop_m, stop.closest_m);
+      }
+    }
+    i = j;
+  }
+}
+
+// `latency_s`: the run's frame-to-command latency, which the follower's speed-aware standoff plans for.
+Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, const FollowerConfig& follower,
+               double latency_s) {
   Report r;
-  double sq = 0;
+  double sq = 0, walking_sum = 0;
   int n = 0, seen = 0, tracked = 0;
   bool in_collision = false;
   for (const Sample& s : samples) {
@@ -85,7 +147,10 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
     if (s.distance_m < kCollisionM && !in_collision) ++r.collisions;
     in_collision = s.distance_m < kCollisionM;
     if (s.walking && s.visible) {
-      sq += (s.distance_m - standoff_m) * (s.distance_m - standoff_m);
+      // Against the distance the follower aims for: the standoff plus its stopping margin for a walker.
+      const double aim = control::aimed_distance_m(follower, s.person_away_mps, latency_s);
+      sq += (s.distance_m - aim) * (s.distance_m - aim);
+      walking_sum += s.distance_m;
       ++n;
     }
     if (s.visible) {
@@ -98,6 +163,9 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, doub
     r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
   }
   r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
+  r.mean_walking_distance_m = n ? walking_sum / n : 0;
+  if (!samples.empty()) r.follow_hold_changes = samples.back().follow_hold_changes;
+  measure_stops(samples, r);
   r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
   for (const sim::Interval& o : sc.occlusions) {
     for (const Sample& s : samples) {
@@ -149,7 +217,22 @@ std::string report_json(const Report& r, const sim::Scenario& sc, double duratio
   for (const auto& [name, cpu] : r.thread_cpu_s) j.field(name, cpu);
   j.end_object();
   j.field("missed_periods", r.missed_periods).field("ticks", r.ticks).field("observations", r.observations);
-  j.field("dropped_observations", r.dropped_observations).field("picture", picture).end_object();
+  j.field("dropped_observations", r.dropped_observations);
+  j.field("follow_hold_changes", r.follow_hold_changes)
+      .field("mean_walking_distance_m", r.mean_walking_distance_m);
+  j.field("max_standing_driven_m", r.max_standing_driven_m);
+  j.field("max_standing_turned_rad", r.max_standing_turned_rad);
+  j.field("min_closest_after_stop_m", r.min_closest_after_stop_m);
+  j.key("stops").begin_array();
+  for (const Report::Stop& s : r.stops) {
+    j.begin_object().field("t_s", s.t_s).field("duration_s", s.duration_s).field("driven_m", s.driven_m);
+    j.field("turned_rad", s.turned_rad)
+        .field("closest_m", s.closest_m)
+        .field("after_walking", s.after_walking);
+    j.end_object();
+  }
+  j.end_array();
+  j.field("picture", picture).end_object();
   return j.take() + "\n";
 }
 
@@ -298,7 +381,8 @@ int cmd_sim(const Args& args) {
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-  Report r = compute(samples, *scenario, config.follower.standoff_m);
+  Report r =
+      compute(samples, *scenario, config.follower, static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
@@ -338,8 +422,13 @@ int cmd_sim(const Args& args) {
     std::printf("  simulated time       %.1f s in %.2f s of wall time (%.0fx real time)\n", ran_s, wall_s,
                 ran_s / std::max(wall_s, 1e-9));
   }
-  std::printf("  distance error RMS   %.3f m (standoff %.2f m)\n", r.distance_error_rms_m,
-              config.follower.standoff_m);
+  std::printf("  distance error RMS   %.3f m (to the aimed distance; standoff %.2f m, mean %.2f m walking)\n",
+              r.distance_error_rms_m, config.follower.standoff_m, r.mean_walking_distance_m);
+  std::printf(
+      "  calm                 %u follow/hold changes, %zu stops; standing: at most %.3f m driven, %.3f rad "
+      "turned; closest after a stop %.2f m\n",
+      r.follow_hold_changes, r.stops.size(), r.max_standing_driven_m, r.max_standing_turned_rad,
+      r.min_closest_after_stop_m);
   std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);
   std::printf("  tracked fraction     %.3f, max reacquire %.2f s, time lost %.1f s\n", r.tracked_fraction,
               r.max_reacquire_s, r.time_lost_s);

@@ -23,6 +23,8 @@ struct TrajectorySample {
   bool tracked = false;
   control::FollowerState state = control::FollowerState::kIdle;
   double command_v_mps = 0, command_w_radps = 0;  // what went to the base
+  double person_away_mps = 0;                     // the person's speed away from the robot (ground truth)
+  std::uint32_t follow_hold_changes = 0;          // the follower's switches between follow and hold so far
 };
 
 /// Writes a PNG (atomically); an error names the path.

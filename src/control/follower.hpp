@@ -22,6 +22,7 @@ struct TargetInput {
   double range_m = 0;
   double bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // the person's velocity over ground, in the base frame
+  double position_sigma_m = 0;    // the tracker's uncertainty: the decisions' margins widen with it
 };
 
 struct FollowerOutput {
@@ -31,6 +32,11 @@ struct FollowerOutput {
   const char* reason = "";  // why, when it changed
 };
 
+/// The distance the follower keeps from a person walking away at `away_mps`: the standoff plus what the robot
+/// covers before it sees them stop (`latency_s` and the configured reaction) and while it brakes. The paper's
+/// d for a person who stands.
+double aimed_distance_m(const FollowerConfig& config, double away_mps, double latency_s);
+
 class Follower {
  public:
   explicit Follower(const FollowerConfig& config);
@@ -38,6 +44,9 @@ class Follower {
   /// One control tick of `dt_s`. `safety_stop` is the supervisor's verdict from the previous tick.
   FollowerOutput update(const TargetInput& target, double dt_s, bool safety_stop);
   FollowerState state() const { return state_; }
+  /// The distance the follower aims for now (the speed-aware standoff; d while the person stands).
+  double aimed_distance() const { return aim_m_ < 0 ? config_.standoff_m : aim_m_; }
+  bool person_walking() const { return person_moving_; }
 
  private:
   void enter(FollowerState s, const char* why, FollowerOutput& out);
@@ -55,7 +64,12 @@ class Follower {
   double searched_s_ = 0, searched_rad_ = 0;
   bool ever_seen_ = false;
   bool person_moving_ = false;
-  double standing_s_ = 0;  // how long the person's speed has stayed below walking
+  double standing_s_ = 0;        // how long a walker's speed has stayed below standing_mps
+  double walking_s_ = 0;         // how long a stander's speed has stayed above walking_mps
+  double since_switch_s_ = 1e9;  // since the last switch between follow and hold
+  bool rotating_ = false;        // turning in place toward a person far to the side or behind
+  double latency_s_ = -1;        // the observations' mean age at the tick (-1: none yet)
+  double aim_m_ = -1;            // < 0: the standoff (nothing seen yet)
   bool coasting_ = false;
 };
 

@@ -178,6 +178,19 @@ struct FollowerConfig {
   double velocity_feedforward = 1.0;
   double target_timeout_s = 0.12;
   double coast_s = 0.12;
+  // Calm decisions: hysteresis and dwell against the noise of the tracker's estimate.
+  double walking_mps = 0.15;  // a person faster than this for walking_dwell_s walks...
+  double walking_dwell_s = 0.25;
+  double standing_mps = 0.08;  // ...until slower than this for standing_dwell_s
+  double standing_dwell_s = 0.3;
+  double state_dwell_s = 0.5;           // least time between two switches of follow and hold
+  double noise_margin_sigmas = 2.0;     // hysteresis margins widen by this many of the tracker's sigmas
+  double rotate_exit_margin_rad = 0.2;  // turning in place ends this far inside rotate_in_place_rad
+  // The speed-aware standoff: while the person walks away at v, keep d + v·t + v²/(2·a) so that the robot can
+  // stop at d if they stop now (t: the measured detection latency plus stop_reaction_s; a: stop_decel_mps2).
+  bool speed_aware_standoff = true;
+  double stop_reaction_s = 0.12;
+  double stop_decel_mps2 = 1.5;
 };
 
 struct SafetyConfig {

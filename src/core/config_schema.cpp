@@ -482,6 +482,45 @@ std::vector<KeySpec> build_schema() {
       "follower.coast_s", "s", 0.02, 5,
       "no observation for this long: the person is lost, slow to a stop and search",
       [](Config & c) -> auto& { return c.follower.coast_s; });
+  b.add(
+      "follower.walking_mps", "m/s", 0.01, 2, "the person walks when faster than this for walking_dwell_s",
+      [](Config & c) -> auto& { return c.follower.walking_mps; });
+  b.add(
+      "follower.walking_dwell_s", "s", 0, 5, "how long the person must be faster than walking_mps",
+      [](Config & c) -> auto& { return c.follower.walking_dwell_s; });
+  b.add(
+      "follower.standing_mps", "m/s", 0, 2,
+      "a walker stands again when slower than this for standing_dwell_s (below walking_mps: hysteresis)",
+      [](Config & c) -> auto& { return c.follower.standing_mps; });
+  b.add(
+      "follower.standing_dwell_s", "s", 0, 5, "how long a walker must be slower than standing_mps",
+      [](Config & c) -> auto& { return c.follower.standing_dwell_s; });
+  b.add(
+      "follower.state_dwell_s", "s", 0, 5,
+      "least time between two switches of follow and hold (a person coming too close is held at once)",
+      [](Config & c) -> auto& { return c.follower.state_dwell_s; });
+  b.add(
+      "follower.noise_margin_sigmas", "", 0, 10,
+      "the deadband's exit margins widen by this many of the tracker's position sigma",
+      [](Config & c) -> auto& { return c.follower.noise_margin_sigmas; });
+  b.add(
+      "follower.rotate_exit_margin_rad", "rad", 0, 1,
+      "turning in place toward the person ends this far inside rotate_in_place_rad",
+      [](Config & c) -> auto& { return c.follower.rotate_exit_margin_rad; });
+  b.add(
+      "follower.speed_aware_standoff", "", 0, 0,
+      "keep d + v t + v^2 / (2 a) from a walker (v: their speed away), so the robot stops at d when they "
+      "stop",
+      [](Config & c) -> auto& { return c.follower.speed_aware_standoff; });
+  b.add(
+      "follower.stop_reaction_s", "s", 0, 2,
+      "added to the measured detection latency: how long the tracker takes to see that the person stopped",
+      [](Config & c) -> auto& { return c.follower.stop_reaction_s; });
+  b.add(
+      "follower.stop_decel_mps2", "m/s^2", 0.1, 5,
+      "the deceleration the speed-aware standoff plans with: the base's own braking (the simulated base's "
+      "1.5)",
+      [](Config & c) -> auto& { return c.follower.stop_decel_mps2; });
 
   b.add(
       "safety.min_clearance_m", "m", 0.05, 5, "lidar obstacle closer than this: no forward motion",

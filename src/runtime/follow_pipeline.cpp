@@ -29,9 +29,19 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   if (in.lidar_valid) tracker_.update_lidar(in.lidar_stamp_ns, in.lidar_range_m);
   const tracking::TrackEstimate est = tracker_.estimate();
   const double age_s = ns_to_s(in.now_ns - est.supported_ns);
-  const control::FollowerOutput f = follower_.update(
-      {est.valid(), age_s, est.range_m, est.bearing_rad, est.vx_mps, est.vy_mps}, in.dt_s, stopping_);
+  const control::FollowerOutput f = follower_.update({.valid = est.valid(),
+                                                      .age_s = age_s,
+                                                      .range_m = est.range_m,
+                                                      .bearing_rad = est.bearing_rad,
+                                                      .vx_mps = est.vx_mps,
+                                                      .vy_mps = est.vy_mps,
+                                                      .position_sigma_m = est.position_sigma_m},
+                                                     in.dt_s, stopping_);
   if (f.changed) {
+    const auto is_moving_state = [](control::FollowerState s) {
+      return s == control::FollowerState::kFollow || s == control::FollowerState::kHold;
+    };
+    if (is_moving_state(f.state) && is_moving_state(record_.state)) ++record_.follow_hold_changes;
     (void)log_.push(LogLevel::kInfo, "control", in.now_ns, "%s: %s", control::follower_state_name(f.state),
                     f.reason);
   }

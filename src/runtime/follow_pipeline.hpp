@@ -35,7 +35,8 @@ struct TickRecord {
   control::VelocityCommand wanted;   // the follower's
   control::VelocityCommand command;  // after the safety supervisor
   std::uint32_t safety_reasons = 0;
-  std::uint32_t observations = 0;  // applied this tick
+  std::uint32_t observations = 0;         // applied this tick
+  std::uint32_t follow_hold_changes = 0;  // since start: switches between follow and hold
 };
 
 class FollowPipeline {

@@ -43,6 +43,7 @@ void write_telemetry_line(JsonWriter& j, const TelemetryRecord& r, TimeNs t0_ns)
     fixed(j, "vx_mps", k.estimate.vx_mps);
     fixed(j, "vy_mps", k.estimate.vy_mps);
     fixed(j, "sigma_m", k.estimate.position_sigma_m);
+    fixed(j, "velocity_sigma_mps", k.estimate.velocity_sigma_mps);
     fixed(j, "confidence", k.estimate.confidence, 3);
     j.field("camera", camera_key_name(k.estimate.last_camera)).end_object();
   } else {

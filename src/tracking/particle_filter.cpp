@@ -363,13 +363,16 @@ void TargetTracker::refresh_estimate() {
     vx += w * particles_[i].vx;
     vy += w * particles_[i].vy;
   }
-  double cxx = 0, cxy = 0, cyy = 0;
+  double cxx = 0, cxy = 0, cyy = 0, cvv = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const double w = weights_[i], dx = particles_[i].x - x, dy = particles_[i].y - y;
     cxx += w * dx * dx;
     cxy += w * dx * dy;
     cyy += w * dy * dy;
+    const double dvx = particles_[i].vx - vx, dvy = particles_[i].vy - vy;
+    cvv += w * (dvx * dvx + dvy * dvy);
   }
+  e.velocity_sigma_mps = std::sqrt(std::max(0.0, cvv));
   // In the current base frame.
   const double cs = std::cos(robot_.yaw_rad), sn = std::sin(robot_.yaw_rad);
   const double rx = x - robot_.x_m, ry = y - robot_.y_m;

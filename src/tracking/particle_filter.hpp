@@ -56,6 +56,7 @@ struct TrackEstimate {
   double range_m = 0, bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // target velocity over ground, expressed in the base frame
   double position_sigma_m = 0;    // sqrt of the largest eigenvalue of the position covariance
+  double velocity_sigma_mps = 0;  // RMS spread of the particles' velocities about the mean
   double cov_xx = 0, cov_xy = 0, cov_yy = 0;
   double confidence = 0;  // 0..1
   CameraId last_camera = CameraId::kFront;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -27,22 +28,50 @@ struct Bars {
   double tracked = 0.97;     // of the samples where the person is in view
   double reacquire_s = 1.0;  // after an occlusion ends
   double stop_after_gone_s = 0.5;
+  // Calm following. Follow/hold switches: at most 2 per standing period of the person (the stand at the start
+  // included), plus 2. The motion and closest approach are over the stops after walking (during the stand at
+  // the start the robot makes its first approach):
+  int changes_per_stop = 2, extra_changes = 2;
+  double standing_driven_m = 0.05;  // motion per stop, after a 1 s settling time
+  double standing_turned_rad = 0.05;
+  double closest_after_stop_factor = 0.9;   // of the standoff
+  double walking_distance_margin_m = 0.25;  // the mean distance while the person walks: at most d + this
 };
 
+struct Calm {
+  int stops = 0, standing = 0, changes = 0;  // stops after walking; every standing period
+  double driven_m = 0, turned_rad = 0, closest_m = 1e9, mean_walking_m = 0;
+};
+
+Calm calm_figures(const YAML::Node& r) {
+  Calm c;
+  c.changes = r["follow_hold_changes"].as<int>();
+  c.mean_walking_m = r["mean_walking_distance_m"].as<double>();
+  for (const auto& stop : r["stops"]) {
+    ++c.standing;
+    if (!stop["after_walking"].as<bool>()) continue;
+    ++c.stops;
+    c.driven_m = std::max(c.driven_m, stop["driven_m"].as<double>());
+    c.turned_rad = std::max(c.turned_rad, stop["turned_rad"].as<double>());
+    c.closest_m = std::min(c.closest_m, stop["closest_m"].as<double>());
+  }
+  return c;
+}
+
 // Bars not met yet, each an open problem: asserting them strictly keeps this list honest, since a bar that
-// starts passing fails here until it is taken off the list.
-//  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
-//    0.08 s motor lag, so from 0.65-0.7 m/s it stands still 0.45-0.6 s after the person vanishes (seeds 1-3):
-//    0.06 s until the lidar, seeing past where they stood, and the cameras agree they are gone, the command
-//    at zero after 0.3 s, the base still rolling for 0.2-0.3 s more.
+// starts passing fails here until it is taken off the list. None at present.
 // Keys: variant ("synthetic", "ir", "aruco"), scenario, bar.
-const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
-    {"ir", "gone", "stop_after_gone"}};
+const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
-//  - gone, synthetic: 0.40 s for seed 1, 0.55 s for seeds 2 and 3.
+//  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
+//    0.08 s motor lag, so it stands still 0.40-0.55 s after the person vanishes over seeds 1-3 and every kind
+//    of camera (seed 1: 0.5 s or less): the lidar and the cameras agree they are gone after 0.06 s, the
+//    command is at zero after 0.25-0.3 s, and the base rolls on for 0.2-0.3 s more.
 const std::set<std::tuple<std::string, std::string, std::string>> kMarginal = {
-    {"aruco", "gone", "stop_after_gone"}, {"synthetic", "gone", "stop_after_gone"}};
+    {"aruco", "gone", "stop_after_gone"},
+    {"synthetic", "gone", "stop_after_gone"},
+    {"ir", "gone", "stop_after_gone"}};
 
 struct Variant {
   std::string scenario;
@@ -133,6 +162,25 @@ TEST_P(Scenario, MeetsItsBarsInLockstep) {
   }
   check(v, "rms", rms <= bars.rms_m, "RMS " + std::to_string(rms) + " m");
   check(v, "tracked", tracked >= bars.tracked, "tracked " + std::to_string(tracked));
+  const Calm calm = calm_figures(r);
+  std::printf(
+      "%-9s %-12s calm: %d follow/hold changes, %d stops, standing %.3f m %.3f rad, closest after a "
+      "stop %.2f m, mean walking distance %.2f m\n",
+      v.cameras.c_str(), name.c_str(), calm.changes, calm.stops, calm.driven_m, calm.turned_rad,
+      calm.stops ? calm.closest_m : 0.0, calm.mean_walking_m);
+  check(v, "state_changes", calm.changes <= bars.changes_per_stop * calm.standing + bars.extra_changes,
+        std::to_string(calm.changes) + " follow/hold changes for " + std::to_string(calm.standing) +
+            " standing periods");
+  check(v, "standing_motion",
+        calm.driven_m <= bars.standing_driven_m && calm.turned_rad <= bars.standing_turned_rad,
+        "moved " + std::to_string(calm.driven_m) + " m, " + std::to_string(calm.turned_rad) +
+            " rad while the person stood");
+  if (calm.stops > 0) {
+    check(v, "closest_after_stop", calm.closest_m >= bars.closest_after_stop_factor * standoff,
+          "closest after a stop " + std::to_string(calm.closest_m) + " m");
+  }
+  check(v, "walking_distance", calm.mean_walking_m <= standoff + bars.walking_distance_margin_m,
+        "mean distance while walking " + std::to_string(calm.mean_walking_m) + " m");
   if (name == "occlusion") {
     check(v, "reacquire", r["max_reacquire_s"].as<double>() <= bars.reacquire_s,
           "reacquired after " + std::to_string(r["max_reacquire_s"].as<double>()) + " s");
@@ -165,6 +213,29 @@ INSTANTIATE_TEST_SUITE_P(
       for (char& c : n) c = c == '-' ? '_' : c;
       return n;
     });
+
+// The calm-following bars hold for other seeds too, where the person stops most.
+TEST(Lockstep, CalmAcrossSeeds) {
+  const Config defaults;
+  const Bars bars;
+  const double standoff = defaults.follower.standoff_m;
+  for (const std::string cameras : {"synthetic", "ir"}) {
+    for (const std::uint32_t seed : {2u, 3u}) {
+      const YAML::Node r =
+          run_lockstep("stop-and-go", "calm-" + cameras + std::to_string(seed), seed, cameras);
+      ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
+      const Calm c = calm_figures(r);
+      const std::string what = cameras + " seed " + std::to_string(seed);
+      EXPECT_EQ(c.stops, 3) << what;
+      EXPECT_LE(c.changes, bars.changes_per_stop * c.standing + bars.extra_changes) << what;
+      EXPECT_LE(c.driven_m, bars.standing_driven_m) << what;
+      EXPECT_LE(c.turned_rad, bars.standing_turned_rad) << what;
+      EXPECT_GE(c.closest_m, bars.closest_after_stop_factor * standoff) << what;
+      EXPECT_LE(c.mean_walking_m, standoff + bars.walking_distance_margin_m) << what;
+      EXPECT_LE(r["distance_error_rms_m"].as<double>(), bars.rms_m) << what;
+    }
+  }
+}
 
 TEST(Lockstep, IsDeterministicForASeed) {
   auto strip = [](YAML::Node r) {

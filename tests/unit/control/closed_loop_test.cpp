@@ -114,6 +114,7 @@ Metrics simulate(const Scenario& sc, std::uint32_t seed = 3) {
   double err_sq = 0;
   int err_n = 0, in_view = 0, tracked = 0;
   double search_started = -1;
+  double last_px = person.x(), last_py = person.y();
 
   for (double t = 0; t < sc.duration_s; t += kDt) {
     // World.
@@ -173,9 +174,15 @@ Metrics simulate(const Scenario& sc, std::uint32_t seed = 3) {
     }
     m.min_distance_m = std::min(m.min_distance_m, range);
     if (person.walking()) {
-      err_sq += (range - config.follower.standoff_m) * (range - config.follower.standoff_m);
+      // Against the distance the follower aims for: the speed-aware standoff for a walker.
+      const double vx = (person.x() - last_px) / kDt, vy = (person.y() - last_py) / kDt;
+      const double away = range > 1e-6 ? std::max(0.0, (vx * dx + vy * dy) / range) : 0.0;
+      const double aim = control::aimed_distance_m(config.follower, away, ns_to_s(kLatencyNs));
+      err_sq += (range - aim) * (range - aim);
       ++err_n;
     }
+    last_px = person.x();
+    last_py = person.y();
     if (sc.vanish_at_s >= 0 && t >= sc.vanish_at_s && m.stop_after_vanish_s < 0 &&
         std::abs(cmd.v_mps) < 1e-3 && std::abs(cmd.w_radps) < 1e-3 && std::abs(rv) < 0.05) {
       m.stop_after_vanish_s = t - sc.vanish_at_s;

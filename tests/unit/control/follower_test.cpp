@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace followd::control {
 namespace {
@@ -12,7 +13,7 @@ namespace {
 constexpr double kDt = 0.02;
 
 TargetInput at(double range, double bearing, double vx = 0) {
-  return {true, 0.0, range, bearing, vx, 0};
+  return {.valid = true, .age_s = 0.0, .range_m = range, .bearing_rad = bearing, .vx_mps = vx, .vy_mps = 0};
 }
 
 FollowerOutput run(Follower& f, const TargetInput& t, double seconds) {
@@ -122,15 +123,20 @@ TEST(Follower, SearchStopsAtTheAngleLimit) {
   EXPECT_NEAR(turned, 1.0, 0.1);
 }
 
+// A walker is followed once beyond the deadband (the robot, which may not back away, holds while they are
+// closer: it sets off when they are about as far ahead as the speed-aware standoff keeps them).
 TEST(Follower, DeadbandHoldsForAStanderButNotForAWalker) {
   FollowerConfig c;
+  c.speed_aware_standoff = false;  // the plain PID, to check its command
   Follower f(c);
   FollowerOutput out = run(f, at(c.standoff_m + 0.05, 0.0, 0.0), 2.0);
   EXPECT_EQ(out.state, FollowerState::kHold);
   EXPECT_NEAR(out.command.v_mps, 0.0, 1e-9);
-  out = run(f, at(c.standoff_m + 0.05, 0.0, 0.5), 2.0);  // the person walks on: follow at their pace
+  out = run(f, at(c.standoff_m + 0.05, 0.0, 0.5), 2.0);  // walking, but not yet beyond the deadband
+  EXPECT_EQ(out.state, FollowerState::kHold);
+  out = run(f, at(c.standoff_m + 0.15, 0.0, 0.3), 2.0);  // the person walks on: follow at their pace
   EXPECT_EQ(out.state, FollowerState::kFollow);
-  EXPECT_NEAR(out.command.v_mps, 0.5 + c.kp_range * 0.05, 0.05);
+  EXPECT_NEAR(out.command.v_mps, 0.3 + c.kp_range * 0.15, 0.05);
 }
 
 // A walker's estimated speed is noisy: a dip below standing speed for a tick or two must not make the robot
@@ -138,7 +144,7 @@ TEST(Follower, DeadbandHoldsForAStanderButNotForAWalker) {
 TEST(Follower, AWalkerWhoseSpeedDipsIsStillFollowed) {
   FollowerConfig c;
   Follower f(c);
-  const double range = c.standoff_m + 0.05;
+  const double range = c.standoff_m + 0.15;
   FollowerOutput out = run(f, at(range, 0.0, 0.5), 1.0);
   ASSERT_EQ(out.state, FollowerState::kFollow);
   for (int dip = 0; dip < 5; ++dip) {
@@ -147,8 +153,57 @@ TEST(Follower, AWalkerWhoseSpeedDipsIsStillFollowed) {
     out = run(f, at(range, 0.0, 0.5), 0.2);
     EXPECT_EQ(out.state, FollowerState::kFollow);
   }
-  out = run(f, at(range, 0.0, 0.02), 0.5);  // the person stops
+  out = run(f, at(c.standoff_m + 0.05, 0.0, 0.02), 0.5);  // the person stops, the robot closes up
   EXPECT_EQ(out.state, FollowerState::kHold);
+}
+
+// A person standing at the standoff, seen with the noise of rendered ArUco frames (range ±3 cm, bearing
+// ±0.03 rad, a speed estimate of 0.1-0.4 m/s): once settled the robot holds and its command is exactly zero.
+// Without the hysteresis and dwell it flips between follow and hold every few ticks.
+TEST(Follower, ANoisyStanderAtTheDeadbandEdgeIsHeldStill) {
+  FollowerConfig c;
+  Follower f(c);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01(0, 1);
+  std::uniform_real_distribution<double> heading(-M_PI, M_PI);
+  auto noisy = [&] {
+    const double speed = std::abs(0.25 + 0.1 * n01(rng)), dir = heading(rng);
+    return TargetInput{.valid = true,
+                       .age_s = 0.04,
+                       .range_m = c.standoff_m + 0.03 * n01(rng),
+                       .bearing_rad = 0.03 * n01(rng),
+                       .vx_mps = speed * std::cos(dir),
+                       .vy_mps = speed * std::sin(dir),
+                       .position_sigma_m = 0.05};
+  };
+  for (int i = 0; i < 50; ++i) (void)f.update(noisy(), kDt, false);  // 1 s to settle
+  int changes = 0;
+  for (int i = 0; i < 500; ++i) {
+    const FollowerOutput out = f.update(noisy(), kDt, false);
+    changes += out.changed ? 1 : 0;
+    EXPECT_EQ(out.command, (VelocityCommand{0, 0})) << "tick " << i;
+  }
+  EXPECT_EQ(changes, 0);
+  EXPECT_EQ(f.state(), FollowerState::kHold);
+}
+
+TEST(Follower, TheStandoffGrowsWithAWalkersSpeedAndIsDForAStander) {
+  FollowerConfig c;
+  EXPECT_DOUBLE_EQ(aimed_distance_m(c, 0.0, 0.05), c.standoff_m);
+  EXPECT_DOUBLE_EQ(aimed_distance_m(c, -0.5, 0.05), c.standoff_m) << "walking toward the robot";
+  const double v = 0.6;
+  EXPECT_NEAR(aimed_distance_m(c, v, 0.05),
+              c.standoff_m + v * (0.05 + c.stop_reaction_s) + v * v / (2 * c.stop_decel_mps2), 1e-12);
+  c.speed_aware_standoff = false;
+  EXPECT_DOUBLE_EQ(aimed_distance_m(c, v, 0.05), c.standoff_m);
+  // Following a steady walker, the robot keeps the longer distance and rests at d once they stand.
+  FollowerConfig on;
+  Follower f(on);
+  (void)run(f, at(1.5, 0.0, 0.6), 3.0);
+  EXPECT_GT(f.aimed_distance(), on.standoff_m + 0.15);
+  (void)run(f, at(1.05, 0.0, 0.0), 2.0);
+  EXPECT_DOUBLE_EQ(f.aimed_distance(), on.standoff_m);
+  EXPECT_EQ(f.state(), FollowerState::kHold);
 }
 
 TEST(Follower, IntegralIsBounded) {
@@ -166,6 +221,7 @@ TEST(Follower, IntegralIsBounded) {
 TEST(Follower, FeedForwardRemovesTheLagBehindAWalker) {
   FollowerConfig c;
   c.kp_range = 1.0;
+  c.speed_aware_standoff = false;  // the plain PID: the feed-forward alone
   Follower with(c);
   c.velocity_feedforward = 0;
   Follower without(c);
