@@ -87,8 +87,22 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
     cv::line(img, pp(samples[i - 1].t_s, samples[i - 1].distance_m),
              pp(samples[i].t_s, samples[i].distance_m), {60, 60, 60}, 1, cv::LINE_AA);
   }
-  cv::putText(img, "distance [m] over time [s]; grey line: standoff", {50, kMap + kPlot - 8},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  // The follower's state changes as ticks along the top of the strip: green into follow, grey into hold,
+  // red into search or lost (a robot that fidgets shows a comb here).
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const control::FollowerState st = samples[i].state;
+    if (st == samples[i - 1].state) continue;
+    const cv::Scalar colour = st == control::FollowerState::kFollow ? cv::Scalar(60, 170, 60)
+                              : st == control::FollowerState::kHold ? cv::Scalar(150, 150, 150)
+                                                                    : cv::Scalar(0, 0, 230);
+    const cv::Point at = pp(samples[i].t_s, dmax);
+    cv::line(img, at, {at.x, at.y + 10}, colour, 1);
+  }
+  cv::putText(
+      img,
+      "distance [m] over time [s]; grey line: standoff; ticks: state changes (green follow, grey hold, "
+      "red search/lost)",
+      {50, kMap + kPlot - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) return Error{Errc::kIo, path + ": PNG encoding failed"};
   return write_file_atomically(path, {reinterpret_cast<const char*>(png.data()), png.size()});
