@@ -23,6 +23,6 @@ target_compile_definitions(system_scenarios_test PRIVATE FOLLOWD_SOURCE_DIR="${C
                                                          FOLLOWD_BINARY="$<TARGET_FILE:followd>")
 add_dependencies(system_scenarios_test followd)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "-*/ir_*:*/aruco_*" PROPERTIES LABELS scenario)
+                     TEST_FILTER "-*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS scenario)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "*/ir_*:*/aruco_*" PROPERTIES LABELS rendered)
+                     TEST_FILTER "*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS rendered)

@@ -215,26 +215,32 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 // The calm-following bars hold for other seeds too, where the person stops most.
-TEST(Lockstep, CalmAcrossSeeds) {
+void expect_calm_across_seeds(const std::string& cameras) {
   const Config defaults;
   const Bars bars;
   const double standoff = defaults.follower.standoff_m;
-  for (const std::string cameras : {"synthetic", "ir"}) {
-    for (const std::uint32_t seed : {2u, 3u}) {
-      const YAML::Node r =
-          run_lockstep("stop-and-go", "calm-" + cameras + std::to_string(seed), seed, cameras);
-      ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
-      const Calm c = calm_figures(r);
-      const std::string what = cameras + " seed " + std::to_string(seed);
-      EXPECT_EQ(c.stops, 3) << what;
-      EXPECT_LE(c.changes, bars.changes_per_stop * c.standing + bars.extra_changes) << what;
-      EXPECT_LE(c.driven_m, bars.standing_driven_m) << what;
-      EXPECT_LE(c.turned_rad, bars.standing_turned_rad) << what;
-      EXPECT_GE(c.closest_m, bars.closest_after_stop_factor * standoff) << what;
-      EXPECT_LE(c.mean_walking_m, standoff + bars.walking_distance_margin_m) << what;
-      EXPECT_LE(r["distance_error_rms_m"].as<double>(), bars.rms_m) << what;
-    }
+  for (const std::uint32_t seed : {2u, 3u}) {
+    const YAML::Node r = run_lockstep("stop-and-go", "calm-" + cameras + std::to_string(seed), seed, cameras);
+    ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
+    const Calm c = calm_figures(r);
+    const std::string what = cameras + " seed " + std::to_string(seed);
+    EXPECT_EQ(c.stops, 3) << what;
+    EXPECT_LE(c.changes, bars.changes_per_stop * c.standing + bars.extra_changes) << what;
+    EXPECT_LE(c.driven_m, bars.standing_driven_m) << what;
+    EXPECT_LE(c.turned_rad, bars.standing_turned_rad) << what;
+    EXPECT_GE(c.closest_m, bars.closest_after_stop_factor * standoff) << what;
+    EXPECT_LE(c.mean_walking_m, standoff + bars.walking_distance_margin_m) << what;
+    EXPECT_LE(r["distance_error_rms_m"].as<double>(), bars.rms_m) << what;
   }
+}
+
+TEST(Lockstep, CalmAcrossSeeds) {
+  expect_calm_across_seeds("synthetic");
+}
+
+// Labelled rendered with the rendered scenarios (left out of the sanitizer runs).
+TEST(Lockstep, CalmAcrossSeedsRendered) {
+  expect_calm_across_seeds("ir");
 }
 
 TEST(Lockstep, IsDeterministicForASeed) {
