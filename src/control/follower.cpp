@@ -9,7 +9,8 @@ namespace followd::control {
 namespace {
 constexpr double kHoldExitFactor = 2.0;  // hysteresis: leave hold only beyond twice the deadband
 constexpr double kLatencyAlpha = 0.02;   // the measured latency's smoothing per tick (about 1 s at 50 Hz)
-constexpr double kMinRangeM = 0.2;  // bearing margins are the position margin seen from at least this far
+constexpr double kMinRangeM = 0.2;   // bearing margins are the position margin seen from at least this far
+constexpr double kMaxMarginM = 0.3;  // an uncertain track widens the margins no further than this
 }  // namespace
 
 double aimed_distance_m(const FollowerConfig& c, double away_mps, double latency_s) {
@@ -159,7 +160,7 @@ FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool saf
     // Margins sized from the tracker's uncertainty: a decision is undone only by more than noise.
     const double sigma =
         std::isfinite(target.position_sigma_m) ? std::max(0.0, target.position_sigma_m) : 0.0;
-    const double margin_m = config_.noise_margin_sigmas * sigma;
+    const double margin_m = std::min(kMaxMarginM, config_.noise_margin_sigmas * sigma);
     const double margin_rad = std::min(0.5, margin_m / std::max(target.range_m, kMinRangeM));
     const double bearing = std::abs(target.bearing_rad);
     const bool holding = state_ == FollowerState::kHold;
