@@ -42,7 +42,8 @@ Follower::Follower(const FollowerConfig& config)
     : config_(config),
       v_limiter_(config.max_accel_mps2, config.max_decel_mps2, config.max_jerk_mps3),
       w_limiter_(config.max_yaw_accel_radps2, config.max_yaw_accel_radps2,
-                 10.0 * config.max_yaw_accel_radps2) {}
+                 10.0 * config.max_yaw_accel_radps2),
+      aim_m_(config.standoff_m) {}
 
 void Follower::set_config(const FollowerConfig& config) {
   config_ = config;

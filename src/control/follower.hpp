@@ -45,8 +45,7 @@ class Follower {
   FollowerOutput update(const TargetInput& target, double dt_s, bool safety_stop);
   FollowerState state() const { return state_; }
   /// The distance the follower aims for now (the speed-aware standoff; d while the person stands).
-  double aimed_distance() const { return aim_m_ < 0 ? config_.standoff_m : aim_m_; }
-  bool person_walking() const { return person_moving_; }
+  double aimed_distance() const { return aim_m_; }
 
  private:
   void enter(FollowerState s, const char* why, FollowerOutput& out);
@@ -69,7 +68,7 @@ class Follower {
   double since_switch_s_ = 1e9;  // since the last switch between follow and hold
   bool rotating_ = false;        // turning in place toward a person far to the side or behind
   double latency_s_ = -1;        // the observations' mean age at the tick (-1: none yet)
-  double aim_m_ = -1;            // < 0: the standoff (nothing seen yet)
+  double aim_m_;                 // the distance aimed for: d until a walker is followed
   bool coasting_ = false;
 };
 

@@ -46,6 +46,8 @@ class JsonWriter {
  private:
   void before_value();
   void newline();
+  void open(char bracket);
+  void close(char bracket);
   std::string out_;
   std::vector<bool> first_;  // per open container: no element yet
   bool after_key_ = false;
@@ -53,8 +55,5 @@ class JsonWriter {
   int indent_;
   bool compact_;
 };
-
-/// `text` as a JSON string literal, quotes included.
-std::string json_quote(std::string_view text);
 
 }  // namespace followd

@@ -81,13 +81,17 @@ void ControlLoop::begin(TimeNs start_ns) {
 }
 
 void ControlLoop::step(const Tick& tick) {
-  // The tunables as published: a reload takes effect on the tick after it.
-  tick_tunables_ = tunables_.load();
-  const Tunables& tun = tick_tunables_;
-  if (tun.revision != applied_revision_.load(std::memory_order_relaxed)) {
-    pipeline_.reconfigure(tun);
-    applied_revision_.store(tun.revision, std::memory_order_relaxed);
+  // The tunables as published: a reload takes effect on the tick after it. The snapshot is copied only when a
+  // new one was published.
+  if (const std::uint64_t v = tunables_.version(); v != tunables_seen_) {
+    tunables_seen_ = v;
+    tick_tunables_ = tunables_.load();
+    if (tick_tunables_.revision != applied_revision_.load(std::memory_order_relaxed)) {
+      pipeline_.reconfigure(tick_tunables_);
+      applied_revision_.store(tick_tunables_.revision, std::memory_order_relaxed);
+    }
   }
+  const Tunables& tun = tick_tunables_;
   const TimeNs link_timeout = link_timeout_ns_;
   const TimeNs camera_timeout = s_to_ns(tun.safety.camera_timeout_s);
   const TimeNs imu_timeout = s_to_ns(tun.safety.imu_timeout_s);

@@ -89,7 +89,8 @@ class ControlLoop {
   LoopStats local_stats_;
   std::int64_t overrun_run_ = 0, missed_total_ = 0;
   Mailbox<Tunables> tunables_;
-  Tunables tick_tunables_;  // this tick's copy, owned by whoever steps the loop
+  Tunables tick_tunables_;           // the copy the ticks run with, owned by whoever steps the loop
+  std::uint64_t tunables_seen_ = 0;  // the mailbox version it was copied at
   std::atomic<std::uint64_t> applied_revision_{0};
 };
 

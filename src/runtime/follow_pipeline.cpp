@@ -38,10 +38,10 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
                                                       .position_sigma_m = est.position_sigma_m},
                                                      in.dt_s, stopping_);
   if (f.changed) {
-    const auto is_moving_state = [](control::FollowerState s) {
+    const auto follow_or_hold = [](control::FollowerState s) {
       return s == control::FollowerState::kFollow || s == control::FollowerState::kHold;
     };
-    if (is_moving_state(f.state) && is_moving_state(record_.state)) ++record_.follow_hold_changes;
+    if (follow_or_hold(f.state) && follow_or_hold(record_.state)) ++record_.follow_hold_changes;
     (void)log_.push(LogLevel::kInfo, "control", in.now_ns, "%s: %s", control::follower_state_name(f.state),
                     f.reason);
   }

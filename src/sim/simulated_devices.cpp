@@ -14,12 +14,7 @@ constexpr double kWheelSlipFraction = 0.01;  // std-dev of the simulated base's 
 
 SimulatedDevices::SimulatedDevices(const Config& config, const Scenario& scenario, std::uint32_t seed,
                                    Stepping stepping, std::function<TimeNs()> clock)
-    : config_(config),
-      world_(scenario),
-      seed_(seed),
-      stepping_(stepping),
-      clock_(std::move(clock)),
-      real_(config) {}
+    : world_(scenario), seed_(seed), stepping_(stepping), clock_(std::move(clock)), real_(config) {}
 
 SimulatedDevices::~SimulatedDevices() {
   stop();
@@ -103,8 +98,8 @@ Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
   }
   // Real time: an emulated V4L2 device showing the rendered frames, so the real capture runs too.
   if (!emulated_) emulated_ = std::make_unique<EmulatedV4l2>();
+  // The emulated device's frame source owns the scene.
   std::shared_ptr<CameraScene> shared = std::move(scene);
-  scenes_.push_back(shared);
   EmulatedCameraOptions o;
   o.width = intrinsics.width;
   o.height = intrinsics.height;

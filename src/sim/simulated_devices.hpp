@@ -52,7 +52,6 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   static std::string emulated_path(CameraId id);
 
  private:
-  Config config_;
   Trajectory world_;
   std::uint32_t seed_;
   Stepping stepping_;
@@ -61,7 +60,6 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   std::unique_ptr<KobukiSim> base_;
   std::unique_ptr<SimI2cBus> bus_;
   std::unique_ptr<EmulatedV4l2> emulated_;
-  std::vector<std::shared_ptr<CameraScene>> scenes_;
   const Mailbox<kobuki::KobukiSnapshot>* base_snapshot_ = nullptr;
   TimeNs t0_ns_ = 0;
 };

@@ -9,8 +9,7 @@
 #include <fstream>
 
 #include "app/lockstep.hpp"
-#include "hal/serial_link.hpp"
-#include "runtime/control_loop.hpp"
+#include "loop_rig.hpp"
 
 namespace followd {
 namespace {
@@ -72,28 +71,40 @@ TEST(Reload, TheHeldDistanceMovesWithTheStandoff) {
   EXPECT_EQ(sim.loop().applied_revision(), 1u);
 }
 
+// The front camera's detections of a standing person with `config`, counted at a reload to `reloaded` at
+// `reload_at_s`, a frame later (a frame already processed when the reload came may still count) and at the
+// end.
+struct DetectionCounts {
+  std::uint64_t at_reload = 0, a_frame_later = 0, at_end = 0;
+};
+DetectionCounts detections_around_a_reload(const Config& config, const Config& reloaded, double reload_at_s,
+                                           double duration_s) {
+  app::Lockstep sim(config, standing_person(duration_s), {});
+  EXPECT_TRUE(sim.start());
+  DetectionCounts c;
+  bool done = false;
+  sim.run(duration_s, [&](double t, const kobuki::Pose2d&, const runtime::TickRecord&) {
+    const std::uint64_t d = sim.robot().cameras()[0]->stats().detections;
+    if (t >= reload_at_s && !done) {
+      c.at_reload = d;
+      sim.robot().reload(reloaded);
+      done = true;
+    }
+    if (t < reload_at_s + 0.1) c.a_frame_later = d;
+  });
+  c.at_end = sim.robot().cameras()[0]->stats().detections;
+  return c;
+}
+
 // A beacon threshold above the LEDs' brightness: no detection on the frames after the reload.
 TEST(Reload, ABeaconThresholdAboveTheLedsStopsDetections) {
   const Config config = sim_config({"sim_cameras=rendered", "detector=ir"});
   const Config reloaded =
       load_reloaded("beacon:\n  threshold: 255\n", {"sim_cameras=rendered", "telemetry.enabled=false"});
-  app::Lockstep sim(config, standing_person(8), {});
-  ASSERT_TRUE(sim.start());
-  std::uint64_t at_reload = 0, a_frame_later = 0;
-  bool done = false;
-  sim.run(8, [&](double t, const kobuki::Pose2d&, const runtime::TickRecord&) {
-    const std::uint64_t d = sim.robot().cameras()[0]->stats().detections;
-    if (t >= 4 && !done) {
-      at_reload = d;
-      sim.robot().reload(reloaded);
-      done = true;
-    }
-    if (t < 4.1) a_frame_later = d;  // a frame already processed when the reload came may still count
-  });
-  const std::uint64_t at_end = sim.robot().cameras()[0]->stats().detections;
-  EXPECT_GT(at_reload, 60u) << "the front camera saw the beacon before the reload";
-  EXPECT_LE(a_frame_later, at_reload + 2);
-  EXPECT_EQ(at_end, a_frame_later) << "a detection after the threshold rose above the LEDs";
+  const DetectionCounts c = detections_around_a_reload(config, reloaded, 4, 8);
+  EXPECT_GT(c.at_reload, 60u) << "the front camera saw the beacon before the reload";
+  EXPECT_LE(c.a_frame_later, c.at_reload + 2);
+  EXPECT_EQ(c.at_end, c.a_frame_later) << "a detection after the threshold rose above the LEDs";
 }
 
 // Another marker id: the person's marker is no longer followed.
@@ -101,48 +112,11 @@ TEST(Reload, AnotherMarkerIdStopsDetections) {
   const Config config = sim_config({"sim_cameras=rendered", "detector=aruco"});
   const Config reloaded = load_reloaded(
       "aruco:\n  marker_id: 9\n", {"sim_cameras=rendered", "detector=aruco", "telemetry.enabled=false"});
-  app::Lockstep sim(config, standing_person(6), {});
-  ASSERT_TRUE(sim.start());
-  std::uint64_t at_reload = 0, a_frame_later = 0;
-  bool done = false;
-  sim.run(6, [&](double t, const kobuki::Pose2d&, const runtime::TickRecord&) {
-    const std::uint64_t d = sim.robot().cameras()[0]->stats().detections;
-    if (t >= 3 && !done) {
-      at_reload = d;
-      sim.robot().reload(reloaded);
-      done = true;
-    }
-    if (t < 3.1) a_frame_later = d;
-  });
-  const std::uint64_t at_end = sim.robot().cameras()[0]->stats().detections;
-  EXPECT_GT(at_reload, 40u);
-  EXPECT_EQ(at_end, a_frame_later) << "the old marker id is still detected";
+  const DetectionCounts c = detections_around_a_reload(config, reloaded, 3, 6);
+  EXPECT_GT(c.at_reload, 40u);
+  EXPECT_LE(c.a_frame_later, c.at_reload + 2);
+  EXPECT_EQ(c.at_end, c.a_frame_later) << "the old marker id is still detected";
 }
-
-// The control loop on a test clock, with a base driver that is never started.
-struct LoopRig {
-  explicit LoopRig(const Config& config)
-      : base(config.kobuki, "/nonexistent", hal::make_libserial_link()),
-        loop(config, base, [this] { return now; }) {
-    loop.begin(now);
-  }
-  void tick() {
-    now += 20 * kNsPerMs;
-    loop.step({now, 20 * kNsPerMs, 0});
-  }
-  void see_person() {
-    TargetObservation obs;
-    obs.stamp_ns = now;
-    obs.camera = CameraId::kFront;
-    obs.count = 1;
-    obs.candidates[0] = {2.0f, 0.0f, 0.5f};
-    ASSERT_TRUE(loop.detections().push(obs));
-    loop.note_frame(CameraId::kFront, now);
-  }
-  TimeNs now = kNsPerSecond;
-  kobuki::KobukiDriver base;
-  runtime::ControlLoop loop;
-};
 
 // A smaller safety.camera_timeout_s stops the robot sooner when the cameras stall.
 TEST(Reload, ASmallerCameraTimeoutStopsSooner) {
@@ -150,8 +124,8 @@ TEST(Reload, ASmallerCameraTimeoutStopsSooner) {
   const Config reloaded =
       load_reloaded("safety:\n  camera_timeout_s: 0.2\n",
                     {"lidar.device=disabled", "imu.device=disabled", "telemetry.enabled=false"});
-  LoopRig running(config), tuned(config);
-  for (LoopRig* rig : {&running, &tuned}) {
+  test::LoopRig running(config), tuned(config);
+  for (test::LoopRig* rig : {&running, &tuned}) {
     for (int i = 0; i < 10; ++i) {
       rig->see_person();
       rig->tick();
@@ -163,7 +137,7 @@ TEST(Reload, ASmallerCameraTimeoutStopsSooner) {
     running.tick();
     tuned.tick();
   }
-  const auto lost = [](const LoopRig& r) {
+  const auto lost = [](const test::LoopRig& r) {
     return (r.loop.records().load().safety_reasons & control::kCameraLost) != 0;
   };
   EXPECT_FALSE(lost(running)) << "within the configured 1 s";
@@ -177,8 +151,8 @@ TEST(Reload, AShorterLostAfterGivesUpSooner) {
   const Config reloaded =
       load_reloaded("tracker:\n  lost_after_s: 0.2\n",
                     {"lidar.device=disabled", "imu.device=disabled", "telemetry.enabled=false"});
-  LoopRig running(config), tuned(config);
-  for (LoopRig* rig : {&running, &tuned}) {
+  test::LoopRig running(config), tuned(config);
+  for (test::LoopRig* rig : {&running, &tuned}) {
     for (int i = 0; i < 25; ++i) {
       rig->see_person();
       rig->tick();

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "drivers/v4l2/capture.hpp"
+#include "loop_rig.hpp"
 #include "runtime/camera_thread.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/emulated_v4l2.hpp"
@@ -217,19 +218,12 @@ TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
   for (const std::int64_t every : {std::int64_t{3}, std::int64_t{1}}) {
     Config config;
     config.camera(CameraId::kRear).idle_detect_every = every;
-    TimeNs now = kNsPerSecond;
-    kobuki::KobukiDriver base(config.kobuki, "/nonexistent", hal::make_libserial_link());  // never started
-    runtime::ControlLoop loop(config, base, [&] { return now; });
-    loop.begin(now);
+    test::LoopRig rig(config);
+    runtime::ControlLoop& loop = rig.loop;
+    const TimeNs& now = rig.now;
     for (int i = 0; i < 10; ++i) {  // the front camera sees the person: the track is the front's
-      now += 20 * kNsPerMs;
-      TargetObservation obs;
-      obs.stamp_ns = now;
-      obs.camera = CameraId::kFront;
-      obs.count = 1;
-      obs.candidates[0] = {2.0f, 0.0f, 0.5f};
-      ASSERT_TRUE(loop.detections().push(obs));
-      loop.step({now, 20 * kNsPerMs, 0});
+      rig.see_person();
+      rig.tick();
     }
     ASSERT_TRUE(loop.records().load().estimate.valid());
     ASSERT_EQ(loop.records().load().estimate.last_camera, CameraId::kFront);
