@@ -40,9 +40,9 @@ const Command kCommands[] = {
      "  --defaults ignores every file; --annotated adds each key's doc, unit and range\n"
      "  (`followd print-config --defaults --annotated` is config/followd.sample.yaml).\n"},
     {"sim", cmd_sim, "run the daemon against the simulated world and report how well it followed",
-     "followd sim [--scenario NAME|FILE] [--duration S] [--report DIR] [--seed N] [--lockstep] [--config "
-     "FILE]\n"
-     "            [--set K=V]...\n"
+     "followd sim [--scenario NAME|FILE] [--duration S] [--report DIR] [--seed N] [--lockstep] "
+     "[--check-bars]\n"
+     "            [--config FILE] [--set K=V]...\n"
      "  Runs the Kobuki simulator, the real Kobuki driver, the control loop, the tracker, the follower and "
      "the\n"
      "  safety supervisor in real time against a person walking the scenario (config/scenarios/NAME.yaml).\n"
@@ -51,7 +51,9 @@ const Command kCommands[] = {
      "  --lockstep steps the same components in one thread on simulated time: deterministic for a seed, and\n"
      "  as fast as the machine allows.\n"
      "  Writes DIR/report.json, DIR/trajectory.png and DIR/telemetry.jsonl (default DIR: "
-     "followd-sim-report).\n"},
+     "followd-sim-report).\n"
+     "  The report says which of the scenario's bars the run met; --check-bars exits 1 when one is "
+     "missed.\n"},
     {"detect", cmd_detect, "run a detector on images and print JSON",
      "followd detect [--camera CAMERA_INFO.yaml] --detector ir|aruco [--config FILE]\n"
      "               [--beacon-width-m W --beacon-height-m H] [--dictionary DICT --marker-id ID "

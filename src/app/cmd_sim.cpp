@@ -197,9 +197,105 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, cons
   return r;
 }
 
-std::string report_json(const Report& r, const sim::Scenario& sc, double duration_s,
-                        const std::string& picture, const std::string& cameras, bool lockstep,
-                        double wall_s) {
+// The bars a scenario run must meet. Every run: the speed limits, no collision, a closest approach. A person
+// who outpaces the base (a path step faster than follower.max_speed_mps): the robot follows at its limit and
+// reports them lost. Otherwise: the distance error, the tracked fraction, calm following (follow/hold
+// switches, motion while the person stands, the closest approach after a stop, the mean distance while
+// walking), reacquisition after an occlusion and standing still once the person is gone.
+struct Bar {
+  std::string name;
+  bool met = false;
+  std::string what;
+};
+
+struct BarLimits {
+  double rms_m = 0.20;  // distance error RMS to the aimed distance while walking
+  double min_distance_factor = 0.6;
+  double tracked = 0.97;     // of the samples where the person is in view
+  double reacquire_s = 1.0;  // after an occlusion ends
+  double stop_after_gone_s = 0.5;
+  double lost_when_outpaced_s = 1.0;
+  // At most 2 follow/hold switches per standing period of the person (the stand at the start included),
+  // plus 2. Motion and closest approach are over the stops after walking (at the start the robot makes its
+  // approach).
+  int changes_per_stop = 2, extra_changes = 2;
+  double standing_driven_m = 0.05;  // per stop, after its settling second
+  double standing_turned_rad = 0.05;
+  double closest_after_stop_factor = 0.9;   // of the standoff
+  double walking_distance_margin_m = 0.25;  // mean distance while the person walks: at most d + this
+};
+
+std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const FollowerConfig& f) {
+  const BarLimits b;
+  std::vector<Bar> bars;
+  char what[200];
+  auto add = [&](const char* name, bool met) { bars.push_back({name, met, what}); };
+  std::snprintf(what, sizeof what, "largest command %.3f m/s, %.3f rad/s (limits %.3f, %.3f)",
+                r.max_command_v_mps, r.max_command_w_radps, f.max_speed_mps, f.max_yaw_rate_radps);
+  add("limits",
+      r.max_command_v_mps <= f.max_speed_mps + 1e-6 && r.max_command_w_radps <= f.max_yaw_rate_radps + 1e-6);
+  std::snprintf(what, sizeof what, "%d collisions", r.collisions);
+  add("collisions", r.collisions == 0);
+  std::snprintf(what, sizeof what, "closest %.3f m (at least %.3f m)", r.min_distance_m,
+                b.min_distance_factor * f.standoff_m);
+  add("min_distance", r.min_distance_m >= b.min_distance_factor * f.standoff_m);
+  const bool outpaced = std::any_of(sc.path.begin(), sc.path.end(),
+                                    [&](const sim::PathStep& p) { return p.speed_mps > f.max_speed_mps; });
+  if (outpaced) {
+    std::snprintf(what, sizeof what, "largest speed command %.3f m/s (the limit %.3f m/s)",
+                  r.max_command_v_mps, f.max_speed_mps);
+    add("at_speed_limit", std::abs(r.max_command_v_mps - f.max_speed_mps) <= 1e-6);
+    std::snprintf(what, sizeof what, "reported lost for %.1f s (more than %.1f s)", r.time_lost_s,
+                  b.lost_when_outpaced_s);
+    add("reported_lost", r.time_lost_s > b.lost_when_outpaced_s);
+    return bars;
+  }
+  std::snprintf(what, sizeof what, "RMS %.3f m (at most %.3f m)", r.distance_error_rms_m, b.rms_m);
+  add("rms", r.distance_error_rms_m <= b.rms_m);
+  std::snprintf(what, sizeof what, "tracked %.3f (at least %.3f)", r.tracked_fraction, b.tracked);
+  add("tracked", r.tracked_fraction >= b.tracked);
+  int after_walking = 0;
+  double driven = 0, turned = 0, closest = 1e9;
+  for (const Report::Stop& s : r.stops) {
+    if (!s.after_walking) continue;
+    ++after_walking;
+    driven = std::max(driven, s.driven_m);
+    turned = std::max(turned, s.turned_rad);
+    closest = std::min(closest, s.closest_m);
+  }
+  const auto standing = static_cast<unsigned>(r.stops.size());
+  const auto allowed =
+      static_cast<unsigned>(b.changes_per_stop) * standing + static_cast<unsigned>(b.extra_changes);
+  std::snprintf(what, sizeof what, "%u follow/hold changes for %u standing periods (at most %u)",
+                r.follow_hold_changes, standing, allowed);
+  add("state_changes", r.follow_hold_changes <= allowed);
+  std::snprintf(what, sizeof what, "moved %.3f m, %.3f rad while the person stood (at most %.3f m, %.3f rad)",
+                driven, turned, b.standing_driven_m, b.standing_turned_rad);
+  add("standing_motion", driven <= b.standing_driven_m && turned <= b.standing_turned_rad);
+  if (after_walking > 0) {
+    std::snprintf(what, sizeof what, "closest after a stop %.3f m (at least %.3f m)", closest,
+                  b.closest_after_stop_factor * f.standoff_m);
+    add("closest_after_stop", closest >= b.closest_after_stop_factor * f.standoff_m);
+  }
+  std::snprintf(what, sizeof what, "mean distance while walking %.3f m (at most %.3f m)",
+                r.mean_walking_distance_m, f.standoff_m + b.walking_distance_margin_m);
+  add("walking_distance", r.mean_walking_distance_m <= f.standoff_m + b.walking_distance_margin_m);
+  if (!sc.occlusions.empty()) {
+    std::snprintf(what, sizeof what, "reacquired after %.2f s (at most %.2f s)", r.max_reacquire_s,
+                  b.reacquire_s);
+    add("reacquire", r.max_reacquire_s <= b.reacquire_s);
+  }
+  if (sc.gone_at_s >= 0) {
+    std::snprintf(what, sizeof what, "stood still %.2f s after the person was gone (at most %.2f s)",
+                  r.stopped_after_gone_s, b.stop_after_gone_s);
+    add("stop_after_gone", r.stopped_after_gone_s >= 0 && r.stopped_after_gone_s <= b.stop_after_gone_s);
+  }
+  return bars;
+}
+
+std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim::Scenario& sc,
+                        double duration_s, const std::string& picture, const std::string& cameras,
+                        bool lockstep, double wall_s) {
   JsonWriter j(4, 2);
   j.begin_object().field("scenario", sc.name).field("duration_s", duration_s);
   j.field("mode", lockstep ? "lockstep" : "realtime").field("wall_s", wall_s).field("cameras", cameras);
@@ -232,6 +328,11 @@ std::string report_json(const Report& r, const sim::Scenario& sc, double duratio
     j.end_object();
   }
   j.end_array();
+  j.key("bars").begin_array();
+  for (const Bar& b : bars)
+    j.begin_object().field("bar", b.name).field("met", b.met).field("what", b.what).end_object();
+  j.end_array();
+  j.field("bars_met", std::all_of(bars.begin(), bars.end(), [](const Bar& b) { return b.met; }));
   j.field("picture", picture).end_object();
   return j.take() + "\n";
 }
@@ -242,7 +343,7 @@ int cmd_sim(const Args& args) {
   std::string scenario_name = "straight", report_dir = "followd-sim-report";
   double duration_s = -1;
   std::uint32_t seed = 1;
-  bool lockstep = false;
+  bool lockstep = false, check_bars = false;
   for (std::size_t i = 0; i < args.rest.size(); ++i) {
     const std::string& w = args.rest[i];
     auto value = [&](const char* name) -> const std::string* {
@@ -271,6 +372,8 @@ int cmd_sim(const Args& args) {
       report_dir = *v;
     } else if (w == "--lockstep") {
       lockstep = true;
+    } else if (w == "--check-bars") {
+      check_bars = true;
     } else if (w == "--seed") {
       const auto* v = value("--seed");
       if (!v) return kExitUsage;
@@ -409,9 +512,11 @@ int cmd_sim(const Args& args) {
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }
+  const std::vector<Bar> bars = scenario_bars(r, *scenario, config.follower);
+  const auto missed = std::count_if(bars.begin(), bars.end(), [](const Bar& b) { return !b.met; });
   if (auto st = write_file_atomically(
-          json_path,
-          report_json(r, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras), lockstep, wall_s));
+          json_path, report_json(r, bars, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras),
+                                 lockstep, wall_s));
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;
@@ -446,9 +551,19 @@ int cmd_sim(const Args& args) {
   for (const auto& [name, cpu] : per_thread) {
     if (cpu >= 0.01) std::printf("%s %.2f s  ", name.c_str(), cpu);
   }
-  std::printf("\n  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
+  if (missed == 0) {
+    std::printf("\n  bars                 all %zu met\n", bars.size());
+  } else {
+    std::printf("\n  bars                 %lld of %zu missed:\n", static_cast<long long>(missed),
+                bars.size());
+    for (const Bar& b : bars) {
+      if (!b.met) std::printf("    %-20s %s\n", b.name.c_str(), b.what.c_str());
+    }
+  }
+  std::printf("  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
   if (config.telemetry.enabled)
     std::printf("  telemetry %s (followd plot draws it)\n", telemetry_path.c_str());
+  if (check_bars && (missed > 0 || stop_signal)) return kExitFailure;
   return kExitOk;
 }
 

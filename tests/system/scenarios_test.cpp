@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -22,40 +24,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Bars {
-  double rms_m = 0.20;  // distance error RMS vs standoff while walking
-  double min_distance_factor = 0.6;
-  double tracked = 0.97;     // of the samples where the person is in view
-  double reacquire_s = 1.0;  // after an occlusion ends
-  double stop_after_gone_s = 0.5;
-  // Calm following. Follow/hold switches: at most 2 per standing period of the person (the stand at the start
-  // included), plus 2. The motion and closest approach are over the stops after walking (during the stand at
-  // the start the robot makes its first approach):
-  int changes_per_stop = 2, extra_changes = 2;
-  double standing_driven_m = 0.05;  // motion per stop, after a 1 s settling time
-  double standing_turned_rad = 0.05;
-  double closest_after_stop_factor = 0.9;   // of the standoff
-  double walking_distance_margin_m = 0.25;  // the mean distance while the person walks: at most d + this
+// The bars themselves are followd's (`followd sim` writes which it met into the report): one definition for
+// the command line, this suite and the static binary's check under qemu.
+struct BarResult {
+  bool met = false;
+  std::string what;
 };
 
-struct Calm {
-  int stops = 0, standing = 0, changes = 0;  // stops after walking; every standing period
-  double driven_m = 0, turned_rad = 0, closest_m = 1e9, mean_walking_m = 0;
-};
+std::map<std::string, BarResult> bars_of(const YAML::Node& r) {
+  std::map<std::string, BarResult> bars;
+  for (const auto& b : r["bars"])
+    bars[b["bar"].as<std::string>()] = {b["met"].as<bool>(), b["what"].as<std::string>()};
+  return bars;
+}
 
-Calm calm_figures(const YAML::Node& r) {
-  Calm c;
-  c.changes = r["follow_hold_changes"].as<int>();
-  c.mean_walking_m = r["mean_walking_distance_m"].as<double>();
-  for (const auto& stop : r["stops"]) {
-    ++c.standing;
-    if (!stop["after_walking"].as<bool>()) continue;
-    ++c.stops;
-    c.driven_m = std::max(c.driven_m, stop["driven_m"].as<double>());
-    c.turned_rad = std::max(c.turned_rad, stop["turned_rad"].as<double>());
-    c.closest_m = std::min(c.closest_m, stop["closest_m"].as<double>());
+// Expects each named bar in the report, met.
+void expect_met(const YAML::Node& r, std::initializer_list<const char*> names, const std::string& what) {
+  const auto bars = bars_of(r);
+  for (const char* name : names) {
+    const auto it = bars.find(name);
+    if (it == bars.end()) {
+      ADD_FAILURE() << what << ": the report has no bar '" << name << "'";
+      continue;
+    }
+    EXPECT_TRUE(it->second.met) << what << ": " << name << ": " << it->second.what;
   }
-  return c;
 }
 
 // Bars not met yet, each an open problem: asserting them strictly keeps this list honest, since a bar that
@@ -136,59 +129,39 @@ TEST_P(Scenario, MeetsItsBarsInLockstep) {
   const YAML::Node r = run_lockstep(name, v.cameras + "-" + name, 1, v.cameras);
   ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
   EXPECT_EQ(r["mode"].as<std::string>(), "lockstep");
-  const Config defaults;
-  const Bars bars;
-  const double standoff = defaults.follower.standoff_m;
-  const double rms = r["distance_error_rms_m"].as<double>();
-  const double min_distance = r["min_distance_m"].as<double>();
-  const double tracked = r["tracked_fraction"].as<double>();
   std::printf(
       "%-9s %-12s rms %.3f m, min %.2f m, tracked %.3f, reacquire %.2f s, lost %.1f s, stop after gone "
       "%.2f s (commanded %.2f s), collisions %d, wall %.2f s\n",
-      v.cameras.c_str(), name.c_str(), rms, min_distance, tracked, r["max_reacquire_s"].as<double>(),
+      v.cameras.c_str(), name.c_str(), r["distance_error_rms_m"].as<double>(),
+      r["min_distance_m"].as<double>(), r["tracked_fraction"].as<double>(), r["max_reacquire_s"].as<double>(),
       r["time_lost_s"].as<double>(), r["stopped_after_gone_s"].as<double>(),
       r["commanded_stop_after_gone_s"].as<double>(), r["collisions"].as<int>(), r["wall_s"].as<double>());
-  // Never a limit exceeded, never a collision, in every scenario.
-  EXPECT_LE(r["max_command_v_mps"].as<double>(), defaults.follower.max_speed_mps + 1e-6);
-  EXPECT_LE(r["max_command_w_radps"].as<double>(), defaults.follower.max_yaw_rate_radps + 1e-6);
-  EXPECT_EQ(r["collisions"].as<int>(), 0);
-  check(v, "min_distance", min_distance >= bars.min_distance_factor * standoff,
-        "closest " + std::to_string(min_distance) + " m");
-  if (name == "too-fast") {
-    // The person outpaces the base: it follows at its limit, reports the person lost, and searches.
-    EXPECT_NEAR(r["max_command_v_mps"].as<double>(), defaults.follower.max_speed_mps, 1e-6);
-    EXPECT_GT(r["time_lost_s"].as<double>(), 1.0);
-    return;
-  }
-  check(v, "rms", rms <= bars.rms_m, "RMS " + std::to_string(rms) + " m");
-  check(v, "tracked", tracked >= bars.tracked, "tracked " + std::to_string(tracked));
-  const Calm calm = calm_figures(r);
   std::printf(
-      "%-9s %-12s calm: %d follow/hold changes, %d stops, standing %.3f m %.3f rad, closest after a "
+      "%-9s %-12s calm: %d follow/hold changes, %zu stops, standing %.3f m %.3f rad, closest after a "
       "stop %.2f m, mean walking distance %.2f m\n",
-      v.cameras.c_str(), name.c_str(), calm.changes, calm.stops, calm.driven_m, calm.turned_rad,
-      calm.stops ? calm.closest_m : 0.0, calm.mean_walking_m);
-  check(v, "state_changes", calm.changes <= bars.changes_per_stop * calm.standing + bars.extra_changes,
-        std::to_string(calm.changes) + " follow/hold changes for " + std::to_string(calm.standing) +
-            " standing periods");
-  check(v, "standing_motion",
-        calm.driven_m <= bars.standing_driven_m && calm.turned_rad <= bars.standing_turned_rad,
-        "moved " + std::to_string(calm.driven_m) + " m, " + std::to_string(calm.turned_rad) +
-            " rad while the person stood");
-  if (calm.stops > 0) {
-    check(v, "closest_after_stop", calm.closest_m >= bars.closest_after_stop_factor * standoff,
-          "closest after a stop " + std::to_string(calm.closest_m) + " m");
+      v.cameras.c_str(), name.c_str(), r["follow_hold_changes"].as<int>(), r["stops"].size(),
+      r["max_standing_driven_m"].as<double>(), r["max_standing_turned_rad"].as<double>(),
+      r["min_closest_after_stop_m"].as<double>(), r["mean_walking_distance_m"].as<double>());
+  const auto bars = bars_of(r);
+  // The bars every run has, and those of the scenario's kind: a person who outpaces the base, one who is
+  // hidden for a while, one who goes away.
+  std::vector<std::string> expected = {"limits", "collisions", "min_distance"};
+  if (name == "too-fast") {
+    expected.insert(expected.end(), {"at_speed_limit", "reported_lost"});
+  } else {
+    expected.insert(expected.end(),
+                    {"rms", "tracked", "state_changes", "standing_motion", "walking_distance"});
   }
-  check(v, "walking_distance", calm.mean_walking_m <= standoff + bars.walking_distance_margin_m,
-        "mean distance while walking " + std::to_string(calm.mean_walking_m) + " m");
-  if (name == "occlusion") {
-    check(v, "reacquire", r["max_reacquire_s"].as<double>() <= bars.reacquire_s,
-          "reacquired after " + std::to_string(r["max_reacquire_s"].as<double>()) + " s");
+  if (name == "occlusion") expected.push_back("reacquire");
+  if (name == "gone") expected.push_back("stop_after_gone");
+  for (const std::string& bar : expected) {
+    EXPECT_TRUE(bars.count(bar)) << name << ": the report has no bar '" << bar << "'";
   }
-  if (name == "gone") {
-    const double stop = r["stopped_after_gone_s"].as<double>();
-    check(v, "stop_after_gone", stop >= 0 && stop <= bars.stop_after_gone_s,
-          "stood still after " + std::to_string(stop) + " s");
+  for (const auto& [bar, result] : bars) check(v, bar, result.met, result.what);
+  for (const auto& [cameras, scenario, bar] : kKnownGaps) {
+    if (cameras == v.cameras && scenario == name) {
+      EXPECT_TRUE(bars.count(bar)) << "known gap '" << bar << "' not reported";
+    }
   }
 }
 
@@ -216,21 +189,15 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The calm-following bars hold for other seeds too, where the person stops most.
 void expect_calm_across_seeds(const std::string& cameras) {
-  const Config defaults;
-  const Bars bars;
-  const double standoff = defaults.follower.standoff_m;
   for (const std::uint32_t seed : {2u, 3u}) {
     const YAML::Node r = run_lockstep("stop-and-go", "calm-" + cameras + std::to_string(seed), seed, cameras);
     ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
-    const Calm c = calm_figures(r);
     const std::string what = cameras + " seed " + std::to_string(seed);
-    EXPECT_EQ(c.stops, 3) << what;
-    EXPECT_LE(c.changes, bars.changes_per_stop * c.standing + bars.extra_changes) << what;
-    EXPECT_LE(c.driven_m, bars.standing_driven_m) << what;
-    EXPECT_LE(c.turned_rad, bars.standing_turned_rad) << what;
-    EXPECT_GE(c.closest_m, bars.closest_after_stop_factor * standoff) << what;
-    EXPECT_LE(c.mean_walking_m, standoff + bars.walking_distance_margin_m) << what;
-    EXPECT_LE(r["distance_error_rms_m"].as<double>(), bars.rms_m) << what;
+    int after_walking = 0;
+    for (const auto& stop : r["stops"]) after_walking += stop["after_walking"].as<bool>() ? 1 : 0;
+    EXPECT_EQ(after_walking, 3) << what;
+    expect_met(r, {"state_changes", "standing_motion", "closest_after_stop", "walking_distance", "rms"},
+               what);
   }
 }
 
@@ -271,16 +238,11 @@ TEST(Realtime, AShortScenarioMeetsTheBarsAsInLockstep) {
   const YAML::Node ls = run_sim("zigzag", "rt-ls", 1, "synthetic", true, kSeconds);
   ASSERT_TRUE(rt["mode"] && ls["mode"]);
   EXPECT_EQ(rt["mode"].as<std::string>(), "realtime");
-  const Config defaults;
-  const Bars bars;
   for (const char* key : {"distance_error_rms_m", "min_distance_m", "tracked_fraction"}) {
     const double a = rt[key].as<double>(), b = ls[key].as<double>();
     std::printf("%-22s real time %.3f, lockstep %.3f (ratio %.2f)\n", key, a, b, b != 0 ? a / b : 0.0);
   }
-  EXPECT_LE(rt["distance_error_rms_m"].as<double>(), bars.rms_m);
-  EXPECT_GE(rt["min_distance_m"].as<double>(), bars.min_distance_factor * defaults.follower.standoff_m);
-  EXPECT_GE(rt["tracked_fraction"].as<double>(), bars.tracked);
-  EXPECT_EQ(rt["collisions"].as<int>(), 0);
+  expect_met(rt, {"rms", "min_distance", "tracked", "collisions", "limits"}, "real time");
 }
 
 }  // namespace
