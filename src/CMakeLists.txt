@@ -18,12 +18,12 @@ configure_file(core/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core
 
 followd_layer(core
   SOURCES core/result.cpp core/json.cpp core/log.cpp core/config.cpp core/config_schema.cpp core/atomic_file.cpp core/thread_cpu.cpp
-  DEPS Eigen3::Eigen yaml-cpp Threads::Threads)
+  DEPS Eigen3::Eigen ${FOLLOWD_YAML_CPP} Threads::Threads)
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 followd_layer(hal
   SOURCES hal/serial_link.cpp hal/i2c_bus.cpp hal/video_device.cpp
-  DEPS followd_core PkgConfig::LIBSERIAL i2c)
+  DEPS followd_core ${FOLLOWD_LIBSERIAL} ${FOLLOWD_I2C})
 
 followd_layer(drivers
   SOURCES drivers/kobuki/protocol.cpp drivers/kobuki/parser.cpp drivers/kobuki/diff_drive.cpp
@@ -70,4 +70,10 @@ target_compile_options(followd PRIVATE ${FOLLOWD_WARNINGS})
 target_link_libraries(followd PRIVATE followd_app)
 if(FOLLOWD_STATIC)
   target_link_options(followd PRIVATE -static)
+  # The size that ships: the package installs the stripped binary (cmake --install --strip).
+  add_custom_command(TARGET followd POST_BUILD
+    COMMAND ${CMAKE_STRIP} -o $<TARGET_FILE:followd>.stripped $<TARGET_FILE:followd>
+    COMMAND sh -c "echo \"followd: $(stat -c %s \$0) bytes stripped, $(stat -c %s \$1) unstripped\""
+            $<TARGET_FILE:followd>.stripped $<TARGET_FILE:followd>
+    VERBATIM)
 endif()

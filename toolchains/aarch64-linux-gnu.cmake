@@ -13,6 +13,8 @@ if(NOT FOLLOWD_SYSROOT)
   endif()
 endif()
 set(FOLLOWD_SYSROOT "${FOLLOWD_SYSROOT}" CACHE PATH "arm64 sysroot (scripts/make-sysroot)")
+# try_compile projects read this file again: they must see the same sysroot.
+list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES FOLLOWD_SYSROOT)
 if(NOT EXISTS "${FOLLOWD_SYSROOT}/usr/include")
   message(FATAL_ERROR "arm64 sysroot not found at ${FOLLOWD_SYSROOT}: run scripts/make-sysroot")
 endif()

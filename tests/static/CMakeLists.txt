@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: Apache-2.0
+# Checks of the static aarch64 binary. They run it under qemu-aarch64 with no library path: it has nothing to
+# load. `scripts/test --preset arm64-static` builds it and runs them.
+set(FOLLOWD_STATIC_SIZE_LIMIT 16777216 CACHE STRING "Largest stripped size of the static binary, in bytes")
+set(bin $<TARGET_FILE:followd>)
+find_program(FOLLOWD_QEMU qemu-aarch64 REQUIRED)
+
+add_test(NAME static.binary COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_binary.sh ${bin} ${CMAKE_STRIP}
+                                    ${FOLLOWD_STATIC_SIZE_LIMIT})
+add_test(NAME static.version COMMAND ${FOLLOWD_QEMU} ${bin} --version)
+set_tests_properties(static.version PROPERTIES PASS_REGULAR_EXPRESSION "aarch64.*static")
+foreach(config followd.yaml followd.sample.yaml sim.yaml)
+  add_test(NAME static.check-config.${config}
+           COMMAND ${FOLLOWD_QEMU} ${bin} check-config --config ${PROJECT_SOURCE_DIR}/config/${config})
+endforeach()
+add_test(NAME static.detect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_detect.sh ${FOLLOWD_QEMU} ${bin}
+                                    ${PROJECT_SOURCE_DIR}/tests/data)
+# 20 s of the walk-around scenario in lockstep with rendered IR frames through the emulated cameras, the IR
+# detector, the pose solver and the particle filter; followd exits 1 when a bar is missed.
+add_test(NAME static.lockstep-ir
+         COMMAND ${FOLLOWD_QEMU} ${bin} sim --lockstep --scenario walk-around --check-bars
+                 --report ${CMAKE_CURRENT_BINARY_DIR}/walk-around --set sim_cameras=rendered --set detector=ir)
+set_tests_properties(static.lockstep-ir PROPERTIES TIMEOUT 900 LABELS scenario)
