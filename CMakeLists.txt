@@ -31,6 +31,9 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc calib3d aruco imgcodecs)
+# libjpeg-turbo directly: the camera path decodes only the window it looks at (jpeg_crop_scanline and
+# jpeg_skip_scanlines), which OpenCV's imdecode cannot.
+find_package(JPEG REQUIRED)
 if(FOLLOWD_STATIC)
   # Debian's yaml-cpp config names only its shared object; the archive beside it is linked instead.
   find_library(FOLLOWD_YAML_CPP_ARCHIVE NAMES libyaml-cpp.a REQUIRED)

@@ -35,7 +35,8 @@ void ArucoDetector::set_config(const ArucoConfig& config) {
   }
 }
 
-int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out) {
+int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
+                          bool fallback) {
   out.clear();
   used_roi_ = false;
   if (gray.empty() || gray.type() != CV_8UC1) return 0;
@@ -43,7 +44,7 @@ int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<
   const cv::Rect area = roi & frame;
   if (area.area() > 0) {
     used_roi_ = true;
-    if (detect_in(gray, area, out) > 0) return static_cast<int>(out.size());
+    if (detect_in(gray, area, out) > 0 || !fallback) return static_cast<int>(out.size());
   }
   used_roi_ = false;
   return detect_in(gray, frame, out);

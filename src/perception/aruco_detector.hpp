@@ -29,8 +29,10 @@ class ArucoDetector {
   /// `any_id`: report every marker, not only config.marker_id.
   ArucoDetector(const ArucoConfig& config, const CameraModel& camera, bool any_id = false);
   ArucoDetector(const ArucoConfig&, CameraModel&&, bool = false) = delete;  // it keeps a reference
-  /// Detects in an 8-bit grey frame; `roi` (if not empty) is searched first.
-  int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out);
+  /// Detects in an 8-bit grey frame; `roi` (if not empty) is searched first, and the whole frame when it
+  /// holds none (unless `fallback` is false: only the roi's pixels need be valid).
+  int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
+             bool fallback = true);
   bool used_roi() const { return used_roi_; }
   /// Takes a reloaded config (allocates: dictionary and parameters are rebuilt, between frames only).
   void set_config(const ArucoConfig& config);

@@ -72,7 +72,8 @@ cv::Point2f IrBeaconDetector::refine(const cv::Mat& gray, cv::Point2f centre, fl
   return sw > 0 ? cv::Point2f(static_cast<float>(sx / sw), static_cast<float>(sy / sw)) : centre;
 }
 
-int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out) {
+int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out,
+                             bool fallback) {
   out.clear();
   stats_ = {};
   if (gray.empty() || gray.type() != CV_8UC1) return 0;
@@ -80,7 +81,7 @@ int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vect
   const cv::Rect area = roi & frame;
   if (area.area() > 0) {
     stats_.used_roi = true;
-    if (detect_in(gray, area, out) > 0) return static_cast<int>(out.size());
+    if (detect_in(gray, area, out) > 0 || !fallback) return static_cast<int>(out.size());
   }
   stats_.used_roi = false;
   return detect_in(gray, frame, out);

@@ -41,8 +41,10 @@ class IrBeaconDetector {
   IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera);
   IrBeaconDetector(const BeaconConfig&, CameraModel&&) = delete;  // it keeps a reference
   void set_config(const BeaconConfig& config);
-  /// Detects beacons in an 8-bit grey frame; `roi` (if not empty) is searched first. Results best first.
-  int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out);
+  /// Detects beacons in an 8-bit grey frame; `roi` (if not empty) is searched first, and the whole frame when
+  /// it holds none (unless `fallback` is false: only the roi's pixels need be valid). Results best first.
+  int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out,
+             bool fallback = true);
   /// With a prior pose (the tracked beacon, optical frame): warm-started solves (the prior's solution and its
   /// mirror twin) instead of the cold starts.
   void set_prior(const PoseSolution* prior);

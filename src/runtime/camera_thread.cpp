@@ -84,9 +84,13 @@ bool CameraThread::round(int timeout_ms) {
     publish();
     return true;
   }
-  const v4l2::Frame& f = **frame;
+  v4l2::Frame& f = **frame;
   skipped_ = capture_.stats().skipped;
-  processor_.process(f.gray, f.stamp_ns, f.sequence);
+  const std::uint64_t corrupt_before = processor_.stats().corrupt;
+  processor_.process(f.pixels, f.stamp_ns, f.sequence);
+  if (processor_.stats().corrupt != corrupt_before) {
+    log_.warn("%s: a corrupt frame (%zu bytes) was dropped", path_.c_str(), f.pixels.size());
+  }
   frames_.fetch_add(1, std::memory_order_relaxed);
   publish();
   return true;
@@ -95,7 +99,7 @@ bool CameraThread::round(int timeout_ms) {
 void CameraThread::publish() {
   CameraStats s = processor_.stats();
   s.skipped = skipped_;
-  s.corrupt = corrupt_;
+  s.corrupt += corrupt_;  // the processor's (corrupt data) and the capture's (broken containers)
   s.stalls = stalls_;
   s.reopens = reopens_;
   stats_.store(s);

@@ -52,14 +52,22 @@ void FrameProcessor::take_tunables() {
   if (detector_ == Detector::kIr) {
     ir_.set_config(t.beacon);
     roi_margin_px_ = t.beacon.roi_margin_px;
+    reach_px_ = static_cast<int>(std::ceil(t.beacon.max_blob_radius_px)) + 3;  // the LED centre's refinement
   } else {
     // A new dictionary or marker rebuilds OpenCV's detector (it allocates; only on a reload).
     if (!same_aruco(aruco_.config(), t.aruco)) aruco_.set_config(t.aruco);
     roi_margin_px_ = t.aruco.roi_margin_px;
+    reach_px_ =
+        6;  // the corners' sub-pixel refinement window (OpenCV's cornerRefinementWinSize 5) and one more
   }
 }
 
 bool FrameProcessor::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence) {
+  v4l2::GrayFrame frame(gray);
+  return process(frame, stamp_ns, sequence);
+}
+
+bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence) {
   take_tunables();
   loop_.note_frame(id_, stamp_ns);
   TargetObservation obs;
@@ -77,25 +85,55 @@ bool FrameProcessor::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t
     idle = elsewhere && idle_frames_++ % static_cast<std::uint64_t>(idle_detect_every_) != 0;
     if (!elsewhere) idle_frames_ = 0;
   }
-  if (idle) {
-    ++stats_.idle;
-  } else if (detector_ == Detector::kIr) {
-    ir_.set_prior(tracking ? &last_pose_ : nullptr);
-    found = ir_.detect(gray, tracking ? window_ : cv::Rect(), beacons_) > 0 &&
-            builder_.from_beacon(beacons_[0], stamp_ns, obs);
-    if (found) {
-      if (ir_.stats().used_roi) ++stats_.tracked;
-      window_ = tracking_window(beacons_[0].points_px, roi_margin_px_);
-      last_pose_ = beacons_[0].poses[0];
+  // What to decode: the tracking window and the pixels the detector reads around it, or the whole frame.
+  auto detect = [&](const cv::Mat& gray, const cv::Rect& roi, bool fallback) {
+    if (detector_ == Detector::kIr) {
+      ir_.set_prior(tracking ? &last_pose_ : nullptr);
+      const bool hit =
+          ir_.detect(gray, roi, beacons_, fallback) > 0 && builder_.from_beacon(beacons_[0], stamp_ns, obs);
+      if (hit) {
+        if (ir_.stats().used_roi) ++stats_.tracked;
+        window_ = tracking_window(beacons_[0].points_px, roi_margin_px_);
+        last_pose_ = beacons_[0].poses[0];
+      }
+      return hit;
     }
-  } else {
-    found = aruco_.detect(gray, tracking ? window_ : cv::Rect(), markers_) > 0 &&
-            builder_.from_marker(markers_[0], stamp_ns, obs);
-    if (found) {
+    const bool hit =
+        aruco_.detect(gray, roi, markers_, fallback) > 0 && builder_.from_marker(markers_[0], stamp_ns, obs);
+    if (hit) {
       if (aruco_.used_roi()) ++stats_.tracked;
       window_ = tracking_window(markers_[0].corners_px, roi_margin_px_);
     }
+    return hit;
+  };
+  bool corrupt = false;
+  if (idle) {
+    ++stats_.idle;
+  } else {
+    const std::uint64_t before = frame.decoded_px();
+    if (tracking) {
+      const cv::Rect frame_rect(0, 0, frame.width(), frame.height());
+      const cv::Rect roi = window_ & frame_rect;
+      const cv::Rect wide(roi.x - reach_px_, roi.y - reach_px_, roi.width + 2 * reach_px_,
+                          roi.height + 2 * reach_px_);
+      cv::Rect decoded;
+      if (roi.area() > 0) {
+        const cv::Mat* gray = frame.window(wide, decoded);
+        corrupt = gray == nullptr;
+        if (gray) {
+          found = detect(*gray, roi, false);
+        }
+      }
+    }
+    if (!found && !corrupt) {
+      const cv::Mat* gray = frame.all();
+      corrupt = gray == nullptr;
+      // Not tracking, or the window held nothing: the whole frame.
+      if (gray) found = detect(*gray, cv::Rect(), true);
+    }
+    stats_.decoded_px += frame.decoded_px() - before;
   }
+  if (corrupt) ++stats_.corrupt;
   if (found) {
     last_found_ns_ = stamp_ns;
     obs.frame_seq = sequence;

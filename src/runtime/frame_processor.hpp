@@ -12,6 +12,7 @@
 
 #include "core/config.hpp"
 #include "core/seqlock.hpp"
+#include "drivers/v4l2/frame_decoder.hpp"
 #include "perception/aruco_detector.hpp"
 #include "perception/camera_model.hpp"
 #include "perception/ir_detector.hpp"
@@ -22,8 +23,9 @@ namespace followd::runtime {
 
 struct CameraStats {
   std::uint64_t frames = 0, detections = 0, skipped = 0, corrupt = 0, stalls = 0, reopens = 0;
-  std::uint64_t tracked = 0;  // frames found inside the tracking window (warm-started for the beacon)
-  std::uint64_t idle = 0;     // frames not searched while the other camera had the person
+  std::uint64_t tracked = 0;     // frames found inside the tracking window (warm-started for the beacon)
+  std::uint64_t idle = 0;        // frames not searched while the other camera had the person
+  std::uint64_t decoded_px = 0;  // pixels decoded: idle frames none, tracked frames their window
 };
 
 class FrameProcessor {
@@ -32,7 +34,11 @@ class FrameProcessor {
                  ControlLoop& loop);
   FrameProcessor(const FrameProcessor&) = delete;
   FrameProcessor& operator=(const FrameProcessor&) = delete;
-  /// One frame through detection into the control loop's queue; returns whether the target was found.
+  /// One frame through detection into the control loop's queue; returns whether the target was found. It
+  /// decodes what it looks at: nothing of an idle frame, the tracking window of a tracked one, the whole
+  /// frame when it searches it. A frame whose data turns out corrupt is counted (stats().corrupt) and
+  /// dropped.
+  bool process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence);
   bool process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence);
   CameraId id() const { return id_; }
   /// Frames, detections, tracked and idle frames so far (the capture's counters are the caller's).
@@ -53,6 +59,7 @@ class FrameProcessor {
   std::uint64_t tunables_seen_ = 0;  // the mailbox version last taken
   std::uint64_t revision_ = 0;
   double roi_margin_px_ = 0;
+  int reach_px_ = 0;  // how far outside a blob or a corner the detector reads pixels
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
   std::vector<perception::MarkerDetection> markers_;

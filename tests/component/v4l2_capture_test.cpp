@@ -6,6 +6,7 @@
 #include <linux/videodev2.h>
 
 #include <chrono>
+#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "drivers/v4l2/capture.hpp"
@@ -62,7 +63,8 @@ TEST(V4l2Capture, EveryFormatDecodesToGreyWithMonotonicTimestamps) {
     for (int i = 0; i < 5; ++i) {
       auto f = cap.next(1000);
       ASSERT_TRUE(f) << format << ": " << f.error().message;
-      const cv::Mat& g = (*f)->gray;
+      ASSERT_TRUE((*f)->gray()) << format << ": the frame does not decode";
+      const cv::Mat& g = *(*f)->gray();
       ASSERT_EQ(g.type(), CV_8UC1);
       EXPECT_NEAR(g.at<std::uint8_t>(10, 10), 40, 6) << format;
       EXPECT_NEAR(g.at<std::uint8_t>(10, 50), 200, 6) << format;
@@ -124,7 +126,8 @@ TEST(V4l2Capture, CorruptMjpegIsDroppedAndCounted) {
       EXPECT_EQ(f.error().code, Errc::kProtocol) << f.error().message;
       ++corrupt;
     } else {
-      EXPECT_NEAR((*f)->gray.at<std::uint8_t>(10, 50), 200, 6) << "a good frame after the broken ones";
+      ASSERT_TRUE((*f)->gray()) << "a good frame decodes";
+      EXPECT_NEAR((*f)->gray()->at<std::uint8_t>(10, 50), 200, 6) << "a good frame after the broken ones";
       ++good;
     }
   }
@@ -245,6 +248,64 @@ TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
     EXPECT_LT(until, every) << "idle_detect_every " << every;
     for (int i = 0; i < 4; ++i) EXPECT_TRUE(rear.process(frame, now - 60 * kNsPerMs, seq++));
   }
+}
+
+// The frame processor decodes what it looks at: an MJPEG frame of an idle camera not at all, a tracked one
+// only around the target, the whole frame when it searches; and a frame whose data is corrupt is counted, not
+// used.
+TEST(CameraThread, FramesAreDecodedOnlyWhereTheDetectorLooks) {
+  Config config;
+  config.camera(CameraId::kRear).idle_detect_every = 3;
+  test::LoopRig rig(config);
+  const TimeNs& now = rig.now;
+  for (int i = 0; i < 10; ++i) {  // the front camera has the person
+    rig.see_person();
+    rig.tick();
+  }
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kRear));
+  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(-2.0, 0.5, 1.1, 0.0);
+  cv::Mat empty, frame;
+  renderer.render(sim::IrScene{}, empty);
+  renderer.render(scene, frame);
+  std::vector<std::uint8_t> empty_jpeg, beacon_jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", empty, empty_jpeg, {cv::IMWRITE_JPEG_QUALITY, 90}));
+  ASSERT_TRUE(cv::imencode(".jpg", frame, beacon_jpeg, {cv::IMWRITE_JPEG_QUALITY, 90}));
+  const std::uint64_t whole = 640u * 480u;
+  runtime::FrameProcessor rear(CameraId::kRear, config, perception::simulated_fisheye(), rig.loop);
+  v4l2::EncodedFrame encoded;
+  std::uint64_t seq = 0;
+  // Idle: one frame in three is searched (decoded whole), the others not decoded at all.
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(encoded.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, empty_jpeg.data(), empty_jpeg.size()));
+    EXPECT_FALSE(rear.process(encoded, now - 100 * kNsPerMs, seq++));
+  }
+  EXPECT_EQ(rear.stats().idle, 2u);
+  EXPECT_EQ(rear.stats().decoded_px, whole);
+  // The person comes round: found in a whole frame, then tracked in a window a few percent of the frame.
+  int tries = 0;
+  do {
+    ASSERT_TRUE(encoded.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, beacon_jpeg.data(), beacon_jpeg.size()));
+  } while (!rear.process(encoded, now - 80 * kNsPerMs, seq++) && ++tries < 5);
+  ASSERT_LT(tries, 3);
+  const std::uint64_t before = rear.stats().decoded_px;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(encoded.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, beacon_jpeg.data(), beacon_jpeg.size()));
+    EXPECT_TRUE(rear.process(encoded, now - 60 * kNsPerMs, seq++));
+  }
+  EXPECT_EQ(rear.stats().tracked, 4u);
+  const double per_tracked = static_cast<double>(rear.stats().decoded_px - before) / 4;
+  EXPECT_LT(per_tracked, 0.1 * static_cast<double>(whole)) << "a tracked frame decodes its window only";
+  EXPECT_GT(per_tracked, 0.0);
+  // Corrupt data inside a frame: counted and dropped.
+  std::vector<std::uint8_t> bad = beacon_jpeg;
+  for (std::size_t i = bad.size() / 3; i < bad.size() / 3 + 300; ++i) bad[i] = 0xFF;
+  ASSERT_TRUE(encoded.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, bad.data(), bad.size()));
+  const std::uint64_t detections = rear.stats().detections;
+  (void)rear.process(encoded, now - 40 * kNsPerMs, seq++);
+  EXPECT_EQ(rear.stats().corrupt, 1u);
+  EXPECT_EQ(rear.stats().detections, detections) << "nothing detected in a corrupt frame";
 }
 
 }  // namespace

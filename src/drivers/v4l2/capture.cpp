@@ -8,7 +8,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <opencv2/imgcodecs.hpp>
 
 namespace followd::v4l2 {
 
@@ -95,11 +94,11 @@ Status V4l2Capture::open() {
   }
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   if (video_.ioctl(fd_, VIDIOC_STREAMON, &type) < 0) return fail("VIDIOC_STREAMON");
-  frame_.gray.create(stats_.height, stats_.width, CV_8UC1);
   return {};
 }
 
 void V4l2Capture::close() {
+  holding_ = false;
   if (fd_ < 0) return;
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   (void)video_.ioctl(fd_, VIDIOC_STREAMOFF, &type);
@@ -115,44 +114,20 @@ void V4l2Capture::close() {
   fd_ = -1;
 }
 
-bool V4l2Capture::decode(const std::uint8_t* data, std::size_t size) {
-  const int w = stats_.width, h = stats_.height;
-  switch (stats_.fourcc) {
-    case V4L2_PIX_FMT_GREY: {
-      const std::size_t stride = bytesperline_ ? bytesperline_ : static_cast<std::size_t>(w);
-      if (size < stride * static_cast<std::size_t>(h - 1) + static_cast<std::size_t>(w)) return false;
-      for (int y = 0; y < h; ++y)
-        std::memcpy(frame_.gray.ptr(y), data + stride * static_cast<std::size_t>(y),
-                    static_cast<std::size_t>(w));
-      return true;
-    }
-    case V4L2_PIX_FMT_YUYV: {
-      const std::size_t stride = bytesperline_ ? bytesperline_ : 2 * static_cast<std::size_t>(w);
-      if (size < stride * static_cast<std::size_t>(h)) return false;
-      for (int y = 0; y < h; ++y) {  // the Y plane: every other byte
-        const std::uint8_t* src = data + stride * static_cast<std::size_t>(y);
-        std::uint8_t* dst = frame_.gray.ptr(y);
-        for (int x = 0; x < w; ++x) dst[x] = src[2 * x];
-      }
-      return true;
-    }
-    default: {
-      // A UVC frame cut short has no end-of-image marker; libjpeg would still "decode" it into garbage.
-      while (size > 2 && data[size - 1] == 0) --size;
-      if (size < 4 || data[0] != 0xFF || data[1] != 0xD8 || data[size - 2] != 0xFF ||
-          data[size - 1] != 0xD9) {
-        return false;
-      }
-      // MJPEG straight to grey; the decoder reuses the frame's buffer when the size matches.
-      const cv::Mat encoded(1, static_cast<int>(size), CV_8UC1, const_cast<std::uint8_t*>(data));
-      cv::imdecode(encoded, cv::IMREAD_GRAYSCALE, &frame_.gray);
-      return !frame_.gray.empty() && frame_.gray.cols == w && frame_.gray.rows == h;
-    }
-  }
+bool V4l2Capture::requeue_held() {
+  if (!holding_) return true;
+  holding_ = false;
+  v4l2_buffer buf{};
+  buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  buf.memory = V4L2_MEMORY_MMAP;
+  buf.index = held_index_;
+  return video_.ioctl(fd_, VIDIOC_QBUF, &buf) == 0;
 }
 
 Result<Frame*> V4l2Capture::next(int timeout_ms) {
   if (fd_ < 0) return make_error(Errc::kNoDevice, path_ + ": not open");
+  // The last frame's buffer goes back to the driver first.
+  if (!requeue_held()) return fail("VIDIOC_QBUF");
   pollfd pfd{fd_, POLLIN, 0};
   const int r = video_.poll(&pfd, 1, timeout_ms);
   if (r < 0) {
@@ -192,16 +167,21 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
   if (!have) return make_error(Errc::kTimeout, path_ + ": readable but no buffer");
   const bool error_flag = (newest.flags & V4L2_BUF_FLAG_ERROR) != 0;
   const std::size_t used = std::min<std::size_t>(newest.bytesused, buffers_[newest.index].length);
-  const bool ok = !error_flag && decode(static_cast<const std::uint8_t*>(buffers_[newest.index].start), used);
+  // The container is checked now (a frame cut short is refused at once); the pixels are decoded when asked.
+  const bool ok = !error_flag &&
+                  frame_.pixels.reset(stats_.fourcc, stats_.width, stats_.height, bytesperline_,
+                                      static_cast<const std::uint8_t*>(buffers_[newest.index].start), used);
   frame_.stamp_ns = static_cast<TimeNs>(newest.timestamp.tv_sec) * kNsPerSecond +
                     static_cast<TimeNs>(newest.timestamp.tv_usec) * 1000;
   frame_.sequence = newest.sequence;
-  if (video_.ioctl(fd_, VIDIOC_QBUF, &newest) < 0) return fail("VIDIOC_QBUF");
   if (!ok) {
+    if (video_.ioctl(fd_, VIDIOC_QBUF, &newest) < 0) return fail("VIDIOC_QBUF");
     ++stats_.corrupt;
     return make_error(Errc::kProtocol,
                       path_ + ": a corrupt frame (" + std::to_string(used) + " bytes) was dropped");
   }
+  holding_ = true;
+  held_index_ = newest.index;
   ++stats_.frames;
   return &frame_;
 }

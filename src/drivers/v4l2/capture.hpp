@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // V4L2 mmap streaming capture: QUERYCAP checks, format negotiation that re-reads what the driver set (MJPEG,
 // YUYV or GREY), a small buffer count so frames are fresh, controls from the config, buffer timestamps, and
-// frames handed out as 8-bit grey (MJPEG decoded straight to grey, the Y plane of YUYV). When several frames
+// frames handed out as the camera sent them, decoded to 8-bit grey on demand (frame_decoder.hpp: all of it, a
+// window, or nothing). The frame's buffer stays dequeued until the next call of next(). When several frames
 // wait, the newest wins and the others are counted as skipped. Thread-bound (the camera's thread).
 #pragma once
 
@@ -13,6 +14,7 @@
 #include "core/config.hpp"
 #include "core/result.hpp"
 #include "core/time.hpp"
+#include "drivers/v4l2/frame_decoder.hpp"
 #include "hal/video_device.hpp"
 
 namespace followd::v4l2 {
@@ -20,7 +22,9 @@ namespace followd::v4l2 {
 struct Frame {
   TimeNs stamp_ns = 0;  // the buffer's monotonic timestamp
   std::uint32_t sequence = 0;
-  cv::Mat gray;  // valid until the next call of next()
+  EncodedFrame pixels;  // valid until the next call of next()
+  /// The whole frame as grey (decoded now); nullptr when its data is corrupt.
+  const cv::Mat* gray() { return pixels.all(); }
 };
 
 struct CaptureStats {
@@ -46,7 +50,7 @@ class V4l2Capture {
 
  private:
   Error fail(const char* what);
-  bool decode(const std::uint8_t* data, std::size_t size);
+  [[nodiscard]] bool requeue_held();
   hal::VideoDevice& video_;
   std::string path_;
   CameraConfig config_;
@@ -58,7 +62,8 @@ class V4l2Capture {
   std::vector<Buffer> buffers_;
   std::uint32_t bytesperline_ = 0;
   Frame frame_;
-  std::vector<std::uint8_t> jpeg_;
+  bool holding_ = false;  // frame_'s buffer is dequeued
+  std::uint32_t held_index_ = 0;
   CaptureStats stats_;
 };
 
