@@ -32,6 +32,7 @@ IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel
               static_cast<int>(config.newton_max_iterations)) {
   cv::setNumThreads(0);  // detection runs in its camera's thread, without OpenCV's worker pool
   blobs_.reserve(256);
+  refined_.reserve(kMaxBlobs);
   triangles_.reserve(1024);
   polygon_.reserve(64);
 }
@@ -54,18 +55,37 @@ bool IrBeaconDetector::pixel_test(const cv::Mat& gray, cv::Point2f p, std::int64
   return config_.pixel_test == PixelTest::kBelow ? v <= threshold : v >= threshold;
 }
 
-cv::Point2f IrBeaconDetector::refine(const cv::Mat& gray, cv::Point2f centre, float radius) const {
+cv::Point2f IrBeaconDetector::refine(const cv::Mat& gray, std::size_t index) const {
   // The enclosing circle's centre is quantised to the blob's outline; the intensity-weighted centroid of the
-  // pixels around it is sub-pixel.
-  const int reach = static_cast<int>(std::ceil(radius)) + 2;
+  // blob's light is sub-pixel. Its light only: a pixel nearer another blob's centre is that blob's (at a few
+  // metres the LEDs' halos touch, and a neighbour's core would pull the centre towards it).
+  const Blob& blob = blobs_[index];
+  const cv::Point2f centre = blob.centre;
+  const int reach = static_cast<int>(std::ceil(blob.radius)) + 2;
   const int cx = static_cast<int>(std::lround(centre.x)), cy = static_cast<int>(std::lround(centre.y));
   const double floor = 0.5 * static_cast<double>(config_.threshold);
+  const float near = 2.0f * static_cast<float>(reach) + 1.0f;
+  std::array<cv::Point2f, kMaxBlobs> others;
+  std::size_t n_others = 0;
+  for (std::size_t j = 0; j < blobs_.size() && n_others < others.size(); ++j) {
+    if (j != index && std::abs(blobs_[j].centre.x - centre.x) < near &&
+        std::abs(blobs_[j].centre.y - centre.y) < near) {
+      others[n_others++] = blobs_[j].centre;
+    }
+  }
   double sw = 0, sx = 0, sy = 0;
   for (int y = std::max(0, cy - reach); y <= std::min(gray.rows - 1, cy + reach); ++y) {
     const std::uint8_t* row = gray.ptr<std::uint8_t>(y);
     for (int x = std::max(0, cx - reach); x <= std::min(gray.cols - 1, cx + reach); ++x) {
       const double w = row[x] - floor;
       if (w <= 0) continue;
+      const cv::Point2f p(static_cast<float>(x), static_cast<float>(y));
+      const float own = (p.x - centre.x) * (p.x - centre.x) + (p.y - centre.y) * (p.y - centre.y);
+      bool theirs = false;
+      for (std::size_t j = 0; j < n_others && !theirs; ++j) {
+        theirs = (p.x - others[j].x) * (p.x - others[j].x) + (p.y - others[j].y) * (p.y - others[j].y) < own;
+      }
+      if (theirs) continue;
       sw += w, sx += w * x, sy += w * y;
     }
   }
@@ -100,7 +120,7 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     float radius = 0;
     cv::minEnclosingCircle(polygon_, centre, radius);
     if (radius > config_.max_blob_radius_px) continue;  // the paper's second constraint: small blobs only
-    blobs_.push_back({refine(gray, centre + offset, radius), std::max(radius, 0.5f)});
+    blobs_.push_back({centre + offset, std::max(radius, 0.5f)});
   }
   stats_.blobs = static_cast<int>(blobs_.size());
   if (blobs_.size() > kMaxBlobs) {
@@ -109,6 +129,10 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
                       [](const Blob& a, const Blob& b) { return a.radius > b.radius; });
     blobs_.resize(kMaxBlobs);
   }
+  // Sub-pixel centres, each from its own blob's light (the enclosing centres decide whose light is whose).
+  refined_.resize(blobs_.size());
+  for (std::size_t i = 0; i < blobs_.size(); ++i) refined_[i] = refine(gray, i);
+  for (std::size_t i = 0; i < blobs_.size(); ++i) blobs_[i].centre = refined_[i];
   triangles_.clear();
   const int n = static_cast<int>(blobs_.size());
   for (int a = 0; a < n; ++a) {

@@ -54,7 +54,7 @@ class IrBeaconDetector {
  private:
   int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out);
   bool pixel_test(const cv::Mat& gray, cv::Point2f p, std::int64_t threshold) const;
-  cv::Point2f refine(const cv::Mat& gray, cv::Point2f centre, float radius) const;
+  cv::Point2f refine(const cv::Mat& gray, std::size_t index) const;
   BeaconConfig config_;
   const CameraModel& camera_;
   NewtonPoseSolver solver_;
@@ -62,6 +62,7 @@ class IrBeaconDetector {
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<cv::Point> polygon_;
   std::vector<Blob> blobs_;
+  std::vector<cv::Point2f> refined_;
   struct Triangle {
     int apex, left, right;
     double score;

@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "perception/camera_model.hpp"
@@ -61,8 +63,7 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
       scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), height, 0.0);
       Eigen::Vector3d est;
       const bool found = rig.run(scene, est);
-      // At 6 m the 20 cm triangle spans 6 px and its LEDs start to blur into each other: most, not all, are
-      // found.
+      // At 6 m the 20 cm triangle spans 6 px and its LEDs' halos touch: all but one at most are found.
       if (range < 5.5) {
         ASSERT_TRUE(found) << "range " << range << " bearing " << bearing_deg;
       } else {
@@ -78,8 +79,9 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
       worst_bearing = std::max(worst_bearing, bearing_err);
       worst_range_rel = std::max(worst_range_rel, range_err);
       EXPECT_LT(bearing_err, 0.03) << range << " m, " << bearing_deg << "°";
-      // Range comes from the triangle's size and shape, which shrink with distance: the bound grows with it.
-      EXPECT_LT(range_err, 0.04 + 0.03 * range) << range << " m, " << bearing_deg << "°";
+      // Range comes from the triangle's size and shape, which shrink with distance: the bound grows with it
+      // (13.8 % at worst before each LED's centre came from its own light only; 2.7 % since).
+      EXPECT_LT(range_err, 0.03 + 0.005 * range) << range << " m, " << bearing_deg << "°";
       ++tested;
     }
   }
@@ -87,6 +89,94 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
       "[ ir sweep   ] %d poses 0.5-6 m, ±75°: worst bearing error %.4f rad, worst range error %.1f %%, "
       "found %d of %d at 6 m\n",
       tested, worst_bearing, 100 * worst_range_rel, far_found, far_tried);
+  EXPECT_GE(far_found, far_tried - 1) << "at 6 m";
+}
+
+// An independent picture of the LEDs, not the simulator's Gaussian blobs: discs at their true sub-pixel
+// places (each pixel's coverage from 8x8 samples), far brighter than the sensor's range, blurred by the
+// optics, with noise, then clipped to 8 bits (the cores saturate, as a real sensor's do).
+void draw_discs(const std::array<Eigen::Vector2d, 3>& px, double radius_px, std::mt19937& rng, cv::Mat& out) {
+  cv::Mat img(480, 640, CV_32FC1, cv::Scalar(0));
+  for (const Eigen::Vector2d& p : px) {
+    const int reach = static_cast<int>(std::ceil(radius_px)) + 1;
+    for (int y = static_cast<int>(p.y()) - reach; y <= static_cast<int>(p.y()) + reach; ++y) {
+      for (int x = static_cast<int>(p.x()) - reach; x <= static_cast<int>(p.x()) + reach; ++x) {
+        if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
+        int inside = 0;
+        for (int sy = 0; sy < 8; ++sy) {
+          for (int sx = 0; sx < 8; ++sx) {
+            inside +=
+                std::hypot(x + (sx + 0.5) / 8 - 0.5 - p.x(), y + (sy + 0.5) / 8 - 0.5 - p.y()) <= radius_px;
+          }
+        }
+        img.at<float>(y, x) += 1000.0f * static_cast<float>(inside) / 64.0f;
+      }
+    }
+  }
+  std::normal_distribution<double> blur(0.8, 0.1);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), blur(rng));
+  cv::Mat noise(480, 640, CV_32FC1);
+  cv::randn(noise, 8, 3);
+  img += noise;
+  img.convertTo(out, CV_8UC1);
+}
+
+// Each LED's centre from the intensity inside its blob: against the true LED pixels over 0.8-3.5 m, bearings
+// across the lens and turned pucks (triangles spanning 6 px and more), and the range that follows, on the
+// simulator's frames and on independently drawn ones.
+TEST(IrDetector, LedCentresAreSubPixelAndTheRangeFollows) {
+  for (const bool independent : {false, true}) {
+    Rig rig;
+    std::vector<double> centre_err, range_err;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int i = 0; i < 300; ++i) {
+      const double range = 0.8 + 2.7 * u(rng);
+      const double b = (-70 + 140 * u(rng)) * std::numbers::pi / 180;
+      const double yaw = (-35 + 70 * u(rng)) * std::numbers::pi / 180;
+      sim::IrScene scene;
+      scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), kChestM, yaw);
+      std::array<Eigen::Vector2d, 3> truth_px;
+      if (!rig.renderer.led_pixels(scene, truth_px)) continue;
+      double span = 0;
+      for (int a = 0; a < 3; ++a)
+        span = std::max(
+            span,
+            (truth_px[static_cast<std::size_t>(a)] - truth_px[static_cast<std::size_t>((a + 1) % 3)]).norm());
+      if (span < 6) continue;
+      Eigen::Vector3d est;
+      if (independent) {
+        draw_discs(truth_px, std::max(1.0, rig.camera.focal_px() * 0.004 / range), rng, rig.frame);
+        if (rig.detector.detect(rig.frame, {}, rig.found) == 0) continue;
+        est = rig.camera.base_from_camera() * rig.found[0].poses[0].translation;
+      } else if (!rig.run(scene, est)) {
+        continue;
+      }
+      for (std::size_t k = 0; k < 3; ++k) {
+        const cv::Point2f p = rig.found[0].points_px[k];
+        double best = 1e9;
+        for (const Eigen::Vector2d& t : truth_px) best = std::min(best, std::hypot(p.x - t.x(), p.y - t.y()));
+        centre_err.push_back(best);
+      }
+      const Eigen::Vector3d truth = scene.beacon_in_base.translation();
+      range_err.push_back(std::abs(est.head<2>().norm() - truth.head<2>().norm()) / truth.head<2>().norm());
+    }
+    ASSERT_GT(range_err.size(), 200u);
+    auto quantile = [](std::vector<double> v, double q) {
+      std::sort(v.begin(), v.end());
+      return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+    };
+    const double median_px = quantile(centre_err, 0.5), p90_px = quantile(centre_err, 0.9);
+    const double p90_range = quantile(range_err, 0.9), worst_range = quantile(range_err, 1.0);
+    const char* what = independent ? "drawn discs" : "simulator";
+    std::printf(
+        "[ ir centres ] %s, %zu beacons 0.8-3.5 m: LED centre error median %.3f px, p90 %.3f px; range error "
+        "p90 %.1f %%, worst %.1f %%\n",
+        what, range_err.size(), median_px, p90_px, 100 * p90_range, 100 * worst_range);
+    // 0.04 px here; the enclosing circles' centres alone are 0.16-0.24 px off.
+    EXPECT_LE(median_px, 0.1) << what;
+    EXPECT_LE(p90_range, 0.05) << what;
+  }
 }
 
 TEST(IrDetector, FloorReflectionsLampsAndASecondSourceDoNotWin) {
