@@ -22,7 +22,7 @@ followd_layer(core
 target_include_directories(followd_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 followd_layer(hal
-  SOURCES hal/serial_link.cpp hal/i2c_bus.cpp hal/video_device.cpp
+  SOURCES hal/serial_link.cpp hal/i2c_bus.cpp hal/video_device.cpp hal/open_error.cpp
   DEPS followd_core ${FOLLOWD_LIBSERIAL} ${FOLLOWD_I2C})
 
 followd_layer(drivers

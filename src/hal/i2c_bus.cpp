@@ -13,6 +13,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "hal/open_error.hpp"
+
 extern "C" {
 #include <i2c/smbus.h>
 }
@@ -101,7 +103,7 @@ class LinuxI2cBus final : public I2cBus {
 
 Result<std::unique_ptr<I2cBus>> open_linux_i2c(const std::string& device, TimeNs timeout) {
   const int fd = ::open(device.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd < 0) return i2c_error(errno, "cannot open I2C bus " + device);
+  if (fd < 0) return open_error(DeviceKind::kI2c, device, errno);
   unsigned long funcs = 0;
   if (::ioctl(fd, I2C_FUNCS, &funcs) < 0) {
     const int e = errno;

@@ -7,11 +7,14 @@
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+
+#include "hal/open_error.hpp"
 
 namespace followd::hal {
 namespace {
@@ -52,6 +55,10 @@ class LibSerialLink final : public SerialLink {
 
   Status open(const std::string& device) override {
     close();
+    // LibSerial's exception hides the cause (errno is often clobbered by then): ask the node first.
+    if (const int err = probe_open(device, O_RDWR | O_NOCTTY | O_NONBLOCK); err != 0) {
+      return open_error(DeviceKind::kSerial, device, err);
+    }
     try {
       port_.Open(device);
       port_.SetBaudRate(LibSerial::BaudRate::BAUD_115200);
@@ -62,8 +69,10 @@ class LibSerialLink final : public SerialLink {
       port_.FlushInputBuffer();  // bytes queued before we opened are stale
     } catch (const std::exception& e) {
       close();
-      return make_error(errno == ENOENT ? Errc::kNoDevice : Errc::kIo,
-                        "cannot open serial port " + device + ": " + e.what());
+      struct stat st {};
+      const bool chr = ::stat(device.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+      return make_error(Errc::kIo, "cannot open serial port " + device + ": " + e.what() +
+                                       (chr ? "" : " (it is not a character device: not a serial port)"));
     }
     device_ = device;
     return {};

@@ -4,7 +4,7 @@ followd_test(unit_core_test
   LIBS followd_core LABELS unit)
 followd_test(unit_kobuki_test
   SOURCES drivers/kobuki_protocol_test.cpp drivers/kobuki_parser_test.cpp drivers/kobuki_diff_drive_test.cpp
-          drivers/kobuki_odometry_test.cpp drivers/frame_decoder_test.cpp
+          drivers/kobuki_odometry_test.cpp drivers/frame_decoder_test.cpp drivers/open_error_test.cpp
   LIBS followd_drivers LABELS unit)
 followd_test(unit_tracking_test SOURCES tracking/particle_filter_test.cpp LIBS followd_tracking LABELS unit)
 followd_test(unit_control_test

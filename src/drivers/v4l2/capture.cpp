@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "hal/open_error.hpp"
+
 namespace followd::v4l2 {
 
 std::uint32_t fourcc_for(const std::string& pixel_format) {
@@ -34,7 +36,11 @@ Error V4l2Capture::fail(const char* what) {
 Status V4l2Capture::open() {
   close();
   fd_ = video_.open(path_.c_str(), O_RDWR | O_NONBLOCK);
-  if (fd_ < 0) return fail("cannot open");
+  if (fd_ < 0) {
+    const int e = errno;
+    fd_ = -1;
+    return hal::open_error(hal::DeviceKind::kVideo, path_, e);
+  }
   v4l2_capability cap{};
   if (video_.ioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) return fail("VIDIOC_QUERYCAP (not a V4L2 device?)");
   const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
