@@ -67,12 +67,15 @@ const Command kCommands[] = {
      "the\n"
      "  simulated lens is used; without --marker-id every marker is reported.\n"},
     {"plot", cmd_plot, "draw the picture of a run from its telemetry log",
-     "followd plot [--output PNG] [--standoff-m M] TELEMETRY...\n"
+     "followd plot [--output PNG] [--csv CSV] [--standoff-m M] TELEMETRY...\n"
      "  Reads telemetry logs (STATE_DIR/telemetry.jsonl and its rotated predecessors, oldest first) and\n"
      "  draws the robot's path in its odometry frame, the person as tracked, the search and lost segments\n"
      "  and the tracked distance over time (default PNG: the last file's name + .png). Torn or foreign "
      "lines\n"
-     "  are reported and skipped.\n"},
+     "  are reported and skipped. --csv writes the tick records as one flat CSV instead (a column per "
+     "field,\n"
+     "  nested ones joined with '.', units in the headers: PlotJuggler and spreadsheets open it as it "
+     "is).\n"},
     {"calibrate", cmd_calibrate, "calibrate a sensor and save its profile",
      "followd calibrate imu [--config FILE] [--state-dir DIR] [--timeout S]\n"
      "followd calibrate fisheye [--board 9x6] [--square-m 0.025] [--output camera_info.yaml] IMAGE...\n"

@@ -2,6 +2,7 @@
 // `followd plot`: the picture of a run on the robot, from its telemetry log.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 
 #include "app/cli.hpp"
 #include "app/trajectory_plot.hpp"
+#include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "runtime/telemetry.hpp"
 
@@ -109,17 +111,126 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
   return true;
 }
 
+// A column's header from its flattened key: the unit suffix written out, e.g. target.vx_mps → "target.vx
+// [m/s]".
+std::string header_of(const std::string& key) {
+  static const std::pair<const char*, const char*> kUnits[] = {
+      {"_radps", "rad/s"}, {"_mps2", "m/s^2"}, {"_mps", "m/s"}, {"_rad", "rad"},
+      {"_ms", "ms"},       {"_s", "s"},        {"_m", "m"}};
+  for (const auto& [suffix, unit] : kUnits) {
+    const std::string sfx = suffix;
+    if (key.size() > sfx.size() && key.compare(key.size() - sfx.size(), sfx.size(), sfx) == 0) {
+      return key.substr(0, key.size() - sfx.size()) + " [" + unit + "]";
+    }
+  }
+  return key;
+}
+
+void flatten(const YAML::Node& n, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>& out) {
+  for (const auto& kv : n) {
+    const std::string key = prefix + kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (v.IsMap()) {
+      flatten(v, key + ".", out);
+    } else if (v.IsScalar()) {
+      out.emplace_back(key, v.Scalar());
+    } else {
+      out.emplace_back(key, "");  // null: no value (no target this tick)
+    }
+  }
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// The tick records as one flat table: a column per field (nested fields joined with '.'), in the order they
+// first appear, units in the headers; a field a record lacks is empty. Events and foreign lines are left out.
+int write_csv(const std::vector<std::string>& files, const std::string& output) {
+  std::vector<std::string> columns;
+  std::map<std::string, std::size_t> index;
+  std::vector<std::vector<std::pair<std::string, std::string>>> rows;
+  std::size_t skipped = 0;
+  for (const std::string& path : files) {
+    std::ifstream in(path);
+    if (!in) {
+      std::fprintf(stderr, "followd plot: cannot read %s\n", path.c_str());
+      return kExitNoInput;
+    }
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      try {
+        const YAML::Node n = YAML::Load(line);
+        const int format = n.IsMap() && n["format"] ? n["format"].as<int>() : 1;
+        if (!n.IsMap() || n["event"] || !(n["t_s"] || n["t"]) || format < 1 ||
+            format > runtime::kTelemetryFormat) {
+          if (!(n.IsMap() && n["event"])) ++skipped;
+          continue;
+        }
+        std::vector<std::pair<std::string, std::string>> row;
+        flatten(n, "", row);
+        for (const auto& [key, value] : row) {
+          if (index.emplace(key, columns.size()).second) columns.push_back(key);
+        }
+        rows.push_back(std::move(row));
+      } catch (const YAML::Exception&) {
+        ++skipped;
+      }
+    }
+  }
+  if (rows.empty()) {
+    std::fprintf(stderr, "followd plot: no tick records in %s\n", files.back().c_str());
+    return kExitDataErr;
+  }
+  // A field that is null in some records and an object in others (target) is the object's columns only.
+  std::vector<std::string> kept;
+  for (const std::string& c : columns) {
+    const bool parent = std::any_of(columns.begin(), columns.end(),
+                                    [&](const std::string& o) { return o.rfind(c + ".", 0) == 0; });
+    if (!parent) kept.push_back(c);
+  }
+  columns = kept;
+  index.clear();
+  for (std::size_t c = 0; c < columns.size(); ++c) index[columns[c]] = c;
+  std::string text;
+  for (std::size_t c = 0; c < columns.size(); ++c) text += (c ? "," : "") + csv_field(header_of(columns[c]));
+  text += "\n";
+  std::vector<std::string> cells(columns.size());
+  for (const auto& row : rows) {
+    std::fill(cells.begin(), cells.end(), std::string());
+    for (const auto& [key, value] : row) {
+      if (const auto it = index.find(key); it != index.end()) cells[it->second] = value;
+    }
+    for (std::size_t c = 0; c < cells.size(); ++c) text += (c ? "," : "") + csv_field(cells[c]);
+    text += "\n";
+  }
+  if (auto st = write_file_atomically(output, text); !st) {
+    std::fprintf(stderr, "followd plot: %s\n", st.error().message.c_str());
+    return kExitIoErr;
+  }
+  std::printf("%zu ticks, %zu columns, %zu lines skipped\ncsv %s\n", rows.size(), columns.size(), skipped,
+              output.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int cmd_plot(const Args& args) {
   std::vector<std::string> files;
-  std::string output;
+  std::string output, csv;
   double standoff_m = Config{}.follower.standoff_m;
   for (std::size_t i = 0; i < args.rest.size(); ++i) {
     const std::string& w = args.rest[i];
     const bool v = i + 1 < args.rest.size();
     if (w == "--output" && v) {
       output = args.rest[++i];
+    } else if (w == "--csv" && v) {
+      csv = args.rest[++i];
     } else if (w == "--standoff-m" && v) {
       char* end = nullptr;
       standoff_m = std::strtod(args.rest[++i].c_str(), &end);
@@ -140,6 +251,10 @@ int cmd_plot(const Args& args) {
                  "followd plot: give the telemetry file(s), oldest first, e.g. "
                  "/var/lib/followd/telemetry.jsonl.1 /var/lib/followd/telemetry.jsonl\n");
     return kExitUsage;
+  }
+  if (!csv.empty()) {
+    const int rc = write_csv(files, csv);
+    if (rc != kExitOk || output.empty()) return rc;  // the picture too only when --output asks for it
   }
   if (output.empty()) output = files.back() + ".png";
   Parsed parsed;

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -302,6 +303,54 @@ TEST(Cli, PlotSkipsTornLinesAndRefusesAnEmptyLog) {
   EXPECT_NE(e.err.find("no tick records in " + empty.string()), std::string::npos) << e.err;
   EXPECT_EQ(run_followd({"plot", (dir / "missing.jsonl").string()}).exit_code, 66);
   EXPECT_EQ(run_followd({"plot"}).exit_code, 64);
+  fs::remove_all(dir);
+}
+
+// --csv: the tick records as one flat table that PlotJuggler and spreadsheets open as it is.
+TEST(Cli, PlotCsvIsOneFlatTableWithUnitsInTheHeaders) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-csv-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string target =
+      R"({"x_m":1.5,"y_m":0.1,"range_m":1.5033,"bearing_rad":0.0666,"vx_mps":0.3,"vy_mps":0.0,"sigma_m":0.05,)"
+      R"("velocity_sigma_mps":0.1,"confidence":0.9,"camera":"front"})";
+  auto tick = [&](int seq, const std::string& tgt, const std::string& safety) {
+    return R"({"format":2,"t_s":)" + std::to_string(0.02 * seq) + R"(,"seq":)" + std::to_string(seq) +
+           R"(,"state":"follow","x_m":0.5,"y_m":0.0,"yaw_rad":0.0,"target":)" + tgt +
+           R"(,"v_mps":0.2,"w_radps":0.0,"v_wanted_mps":0.2,"w_wanted_radps":0.0,"safety":")" + safety +
+           R"(","observations":1})" + "\n";
+  };
+  std::string log = R"({"format":2,"t_s":0.0,"event":"start"})"
+                    "\n";
+  log += tick(1, "null", "stale detection");
+  log += tick(2, target, "none");
+  log += R"({"format":9,"t_s":0.06})"
+         "\n";                               // a newer format: left out
+  log += "{\"format\":2,\"t_s\":0.08,\"se";  // torn
+  const fs::path file = dir / "telemetry.jsonl";
+  std::ofstream(file) << log;
+  const fs::path csv = dir / "run.csv";
+  const ProcessResult r = run_followd({"plot", "--csv", csv.string(), file.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 ticks, 23 columns, 2 lines skipped"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(file.string() + ".png")) << "--csv alone draws no picture";
+  std::ifstream in(csv);
+  std::string header, first, second, extra;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::getline(in, second);
+  EXPECT_FALSE(std::getline(in, extra));
+  EXPECT_EQ(header.rfind("format,t [s],seq,state,x [m],y [m],yaw [rad],v [m/s],w [rad/s],", 0), 0u) << header;
+  EXPECT_NE(header.find(",target.range [m],target.bearing [rad],target.vx [m/s],"), std::string::npos)
+      << header;
+  EXPECT_EQ(header.find(",target,"), std::string::npos) << "no column for the null target: " << header;
+  const auto columns = [](const std::string& line) { return std::count(line.begin(), line.end(), ',') + 1; };
+  EXPECT_EQ(columns(first), columns(header));
+  EXPECT_EQ(columns(second), columns(header));
+  EXPECT_NE(first.find(",stale detection,1,,,,"), std::string::npos) << "no target: empty cells: " << first;
+  EXPECT_NE(second.find(",1.5,0.1,1.5033,0.0666,0.3,"), std::string::npos) << second;
+  EXPECT_EQ(run_followd({"plot", "--csv", (dir / "no-such-dir" / "x.csv").string(), file.string()}).exit_code,
+            74);
   fs::remove_all(dir);
 }
 
