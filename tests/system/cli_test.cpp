@@ -294,7 +294,27 @@ TEST(Cli, PlotSkipsTornLinesAndRefusesAnEmptyLog) {
       << r.out;
   EXPECT_NE(r.out.find("person tracked in 80.0 % of the ticks, closest 1.00 m"), std::string::npos) << r.out;
   const cv::Mat png = cv::imread((dir / "out.png").string());
-  EXPECT_FALSE(png.empty());
+  ASSERT_FALSE(png.empty());
+  // Readable: the top view is fitted to the data (a straight walk gets a flat map, the path in its middle),
+  // and the distance strip shades the search at the end. Header 60 px, strip 220 px.
+  EXPECT_LT(png.rows, 60 + 640 + 220) << "the map keeps the data's aspect";
+  const int map_top = 60, map_bottom = png.rows - 220;
+  double rows = 0, count = 0;
+  int band = 0;
+  for (int y = 0; y < png.rows; ++y) {
+    for (int x = 0; x < png.cols; ++x) {
+      const cv::Vec3b c = png.at<cv::Vec3b>(y, x);
+      if (y > map_top && y < map_bottom && std::abs(c[0] - 30) < 20 && std::abs(c[1] - 140) < 20 &&
+          c[2] > 235) {
+        rows += y, ++count;  // the robot's path
+      }
+      if (y > map_bottom && c == cv::Vec3b(225, 225, 255)) ++band;  // search/lost shading
+    }
+  }
+  ASSERT_GT(count, 50) << "the robot's path is drawn";
+  EXPECT_NEAR(rows / count, 0.5 * (map_top + map_bottom), 0.1 * (map_bottom - map_top))
+      << "centred on the data";
+  EXPECT_GT(band, 500) << "the search is shaded in the distance strip";
 
   const fs::path empty = dir / "empty.jsonl";
   std::ofstream(empty) << "not json at all\n";
