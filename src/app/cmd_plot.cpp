@@ -198,16 +198,23 @@ int write_csv(const std::vector<std::string>& files, const std::string& output) 
   index.clear();
   for (std::size_t c = 0; c < columns.size(); ++c) index[columns[c]] = c;
   std::string text;
-  for (std::size_t c = 0; c < columns.size(); ++c) text += (c ? "," : "") + csv_field(header_of(columns[c]));
-  text += "\n";
+  auto append_row = [&text](const std::vector<std::string>& fields) {
+    for (std::size_t c = 0; c < fields.size(); ++c) {
+      if (c > 0) text += ',';
+      text += csv_field(fields[c]);
+    }
+    text += '\n';
+  };
+  std::vector<std::string> headers;
+  for (const std::string& c : columns) headers.push_back(header_of(c));
+  append_row(headers);
   std::vector<std::string> cells(columns.size());
   for (const auto& row : rows) {
     std::fill(cells.begin(), cells.end(), std::string());
     for (const auto& [key, value] : row) {
       if (const auto it = index.find(key); it != index.end()) cells[it->second] = value;
     }
-    for (std::size_t c = 0; c < cells.size(); ++c) text += (c ? "," : "") + csv_field(cells[c]);
-    text += "\n";
+    append_row(cells);
   }
   if (auto st = write_file_atomically(output, text); !st) {
     std::fprintf(stderr, "followd plot: %s\n", st.error().message.c_str());
