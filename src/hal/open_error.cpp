@@ -72,6 +72,11 @@ std::string group_name(unsigned gid, const std::string& group_file) {
   return std::to_string(gid);
 }
 
+bool is_char_device(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
 int probe_open(const std::string& path, int flags) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
   if (fd < 0) return errno;
@@ -112,7 +117,7 @@ Error open_error(DeviceKind kind, const std::string& path, int err) {
       break;
   }
   std::string msg = head + std::strerror(err);
-  if (exists && !S_ISCHR(st.st_mode)) msg += " (it is not a character device: the wrong path?)";
+  if (exists && !is_char_device(path)) msg += " (it is not a character device: the wrong path?)";
   return make_error(Errc::kIo, msg);
 }
 

@@ -20,6 +20,9 @@ enum class DeviceKind { kSerial, kI2c, kVideo };
 /// directly: a static binary makes no NSS lookups.
 std::string group_name(unsigned gid, const std::string& group_file = "/etc/group");
 
+/// Whether `path` is a character device node (a tty, an i2c-dev or V4L2 node).
+bool is_char_device(const std::string& path);
+
 /// Opens `path` as the device's driver would be opened, to learn why it fails (a library may hide errno).
 /// Returns 0 when it opens, else the errno.
 int probe_open(const std::string& path, int flags);

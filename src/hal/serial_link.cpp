@@ -7,7 +7,6 @@
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/ioctl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -55,10 +54,6 @@ class LibSerialLink final : public SerialLink {
 
   Status open(const std::string& device) override {
     close();
-    // LibSerial's exception hides the cause (errno is often clobbered by then): ask the node first.
-    if (const int err = probe_open(device, O_RDWR | O_NOCTTY | O_NONBLOCK); err != 0) {
-      return open_error(DeviceKind::kSerial, device, err);
-    }
     try {
       port_.Open(device);
       port_.SetBaudRate(LibSerial::BaudRate::BAUD_115200);
@@ -69,10 +64,15 @@ class LibSerialLink final : public SerialLink {
       port_.FlushInputBuffer();  // bytes queued before we opened are stale
     } catch (const std::exception& e) {
       close();
-      struct stat st {};
-      const bool chr = ::stat(device.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
-      return make_error(Errc::kIo, "cannot open serial port " + device + ": " + e.what() +
-                                       (chr ? "" : " (it is not a character device: not a serial port)"));
+      // LibSerial's exception hides the cause (errno is clobbered by then, ENOENT came out as "Bad file
+      // descriptor"): ask the node itself, only now that it failed.
+      if (const int err = probe_open(device, O_RDWR | O_NOCTTY | O_NONBLOCK); err != 0) {
+        return open_error(DeviceKind::kSerial, device, err);
+      }
+      return make_error(
+          Errc::kIo,
+          "cannot open serial port " + device + ": " + e.what() +
+              (is_char_device(device) ? "" : " (it is not a character device: not a serial port)"));
     }
     device_ = device;
     return {};

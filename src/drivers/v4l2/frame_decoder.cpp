@@ -57,12 +57,8 @@ const cv::Mat* EncodedFrame::all() {
 const cv::Mat* EncodedFrame::window(const cv::Rect& window, cv::Rect& decoded) {
   if (failed_) return nullptr;
   const cv::Rect area = window & cv::Rect(0, 0, width_, height_);
-  if ((area & have_) == area && area.area() > 0) {
-    decoded = have_;
-    return &gray_;
-  }
-  if (area.area() <= 0) {
-    decoded = {};
+  if (area.area() <= 0 || (area & have_) == area) {  // nothing asked, or decoded already
+    decoded = area.area() <= 0 ? cv::Rect() : have_;
     return &gray_;
   }
   if (!decode(area, decoded)) {
