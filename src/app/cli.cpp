@@ -76,6 +76,17 @@ const Command kCommands[] = {
      "field,\n"
      "  nested ones joined with '.', units in the headers: PlotJuggler and spreadsheets open it as it "
      "is).\n"},
+    {"doctor", cmd_doctor, "probe every device the config names and say what is wrong",
+     "followd doctor [--config FILE] [--set KEY=VALUE]... [--seconds S] [--json] [--scenario NAME]\n"
+     "  Checks, without driving the base: the config; this process's groups against each device node's;\n"
+     "  the Kobuki (handshake, versions, UDID, battery, bumpers, cliffs, wheel drops, feedback rate); the\n"
+     "  BNO055 (chip id, self test, fusion, calibration, the saved profile); the LIDAR-Lite (a burst of\n"
+     "  readings, their spread and signal); each camera (the modes it offers against the configured one, S\n"
+     "  seconds of frames: rate, brightness, pixels above beacon.threshold; its camera_info's size). One "
+     "line\n"
+     "  per check, ok / warn / fail, with a hint for what to do. Exits 0 when nothing fails, 1 otherwise.\n"
+     "  Devices the config marks sim are the simulated world's (scenario NAME, default patrol). Stop\n"
+     "  followd.service first: two processes cannot hold one camera or serial port.\n"},
     {"calibrate", cmd_calibrate, "calibrate a sensor and save its profile",
      "followd calibrate imu [--config FILE] [--state-dir DIR] [--timeout S]\n"
      "followd calibrate fisheye [--board 9x6] [--square-m 0.025] [--output camera_info.yaml] IMAGE...\n"

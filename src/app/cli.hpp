@@ -45,6 +45,7 @@ int cmd_sim(const Args& args);
 int cmd_calibrate(const Args& args);
 int cmd_detect(const Args& args);
 int cmd_plot(const Args& args);
+int cmd_doctor(const Args& args);
 void print_version();
 
 }  // namespace followd::app

@@ -7,6 +7,20 @@
 
 namespace followd::runtime {
 
+Result<perception::Intrinsics> camera_intrinsics(CameraId id, const CameraConfig& cam) {
+  const std::string key = std::string("cameras.") + camera_key_name(id) + ".camera_info";
+  if (!cam.camera_info.empty()) {
+    auto loaded = perception::load_camera_info(cam.camera_info);
+    if (!loaded) return make_error(Errc::kConfig, key + ": " + loaded.error().message);
+    return *loaded;
+  }
+  if (cam.device.is_path()) {
+    return make_error(Errc::kConfig,
+                      key + ": a real camera needs its intrinsics (followd calibrate fisheye)");
+  }
+  return perception::simulated_fisheye();
+}
+
 LinuxDevices::LinuxDevices(const Config& config) : i2c_timeout_ns_(s_to_ns(config.lidar.timeout_s)) {}
 
 Result<SerialPort> LinuxDevices::kobuki(const KobukiConfig& config) {
@@ -36,6 +50,16 @@ Result<std::unique_ptr<CameraUnit>> LinuxDevices::camera(CameraId id, const Conf
   }
   return std::unique_ptr<CameraUnit>(
       std::make_unique<CameraThread>(id, config, intrinsics, hal::linux_video(), cam.device.value, loop));
+}
+
+Result<VideoPort> LinuxDevices::video(CameraId id, const Config& config,
+                                      const perception::Intrinsics& /*intrinsics*/) {
+  const CameraConfig& cam = config.camera(id);
+  if (!cam.device.is_path()) {
+    return make_error(Errc::kConfig, std::string("cameras.") + camera_key_name(id) + ".device: '" +
+                                         cam.device.value + "' is not a device path");
+  }
+  return VideoPort{&hal::linux_video(), cam.device.value, cam.device.value};
 }
 
 }  // namespace followd::runtime

@@ -14,6 +14,7 @@
 #include "drivers/kobuki/driver.hpp"
 #include "hal/i2c_bus.hpp"
 #include "hal/serial_link.hpp"
+#include "hal/video_device.hpp"
 #include "perception/camera_model.hpp"
 #include "runtime/camera_unit.hpp"
 #include "runtime/control_loop.hpp"
@@ -28,6 +29,16 @@ struct SerialPort {
 
 enum class I2cChip : std::uint8_t { kBno055, kLidarLite };
 
+/// A camera's V4L2 device and node, for the tools that talk to it directly (followd doctor, followd view).
+struct VideoPort {
+  hal::VideoDevice* video = nullptr;
+  std::string path;
+  std::string description;  // what stands behind it, for a person
+};
+
+/// A camera's intrinsics: its camera_info file, else the simulated lens (a real camera must have its file).
+[[nodiscard]] Result<perception::Intrinsics> camera_intrinsics(CameraId id, const CameraConfig& cam);
+
 /// Thread-bound: the assembly asks for each device once while it builds the robot.
 class DeviceFactory {
  public:
@@ -41,6 +52,10 @@ class DeviceFactory {
   [[nodiscard]] virtual Result<std::unique_ptr<CameraUnit>> camera(CameraId id, const Config& config,
                                                                    const perception::Intrinsics& intrinsics,
                                                                    ControlLoop& loop) = 0;
+  /// The camera `id` as a V4L2 device, streaming nothing until a caller opens it (real time only). A
+  /// simulated camera is the rendered world behind an emulated V4L2 device, whatever `sim_cameras` says.
+  [[nodiscard]] virtual Result<VideoPort> video(CameraId id, const Config& config,
+                                                const perception::Intrinsics& intrinsics) = 0;
   /// The robot's clock starts at `t0_ns` with the base up; `base` is its driver's snapshot.
   virtual void begin(TimeNs /*t0_ns*/, const Mailbox<kobuki::KobukiSnapshot>& /*base*/) {}
   /// Lockstep: moves what the factory simulates on to `now_ns`.
@@ -58,6 +73,8 @@ class LinuxDevices final : public DeviceFactory {
   Result<std::unique_ptr<CameraUnit>> camera(CameraId id, const Config& config,
                                              const perception::Intrinsics& intrinsics,
                                              ControlLoop& loop) override;
+  Result<VideoPort> video(CameraId id, const Config& config,
+                          const perception::Intrinsics& intrinsics) override;
 
  private:
   TimeNs i2c_timeout_ns_;

@@ -7,21 +7,6 @@
 namespace followd::runtime {
 namespace {
 constexpr TimeNs kTelemetryFlushNs = 200 * kNsPerMs;  // lockstep: how often the telemetry is written out
-
-// A camera's intrinsics: its camera_info file, else the simulated lens (a real camera must have its file).
-Result<perception::Intrinsics> camera_intrinsics(CameraId id, const CameraConfig& cam) {
-  const std::string key = std::string("cameras.") + camera_key_name(id) + ".camera_info";
-  if (!cam.camera_info.empty()) {
-    auto loaded = perception::load_camera_info(cam.camera_info);
-    if (!loaded) return make_error(Errc::kConfig, key + ": " + loaded.error().message);
-    return *loaded;
-  }
-  if (cam.device.is_path()) {
-    return make_error(Errc::kConfig,
-                      key + ": a real camera needs its intrinsics (followd calibrate fisheye)");
-  }
-  return perception::simulated_fisheye();
-}
 }  // namespace
 
 Robot::Robot(Config config, DeviceFactory& devices, RobotOptions options)

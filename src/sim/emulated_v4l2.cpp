@@ -25,6 +25,7 @@ int fail(int e) {
 void EmulatedV4l2::add_device(const std::string& path, EmulatedCameraOptions options, Source source) {
   std::lock_guard lock(mutex_);
   if (options.formats.empty()) options.formats = {V4L2_PIX_FMT_MJPEG, V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_GREY};
+  if (options.frame_rates.empty()) options.frame_rates = {60, 30, 15};
   Device& d = devices_[path];
   d.options = options;
   d.source = std::move(source);
@@ -186,8 +187,48 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
       *cap = {};
       std::strncpy(reinterpret_cast<char*>(cap->driver), "followd-emu", sizeof cap->driver - 1);
       std::strncpy(reinterpret_cast<char*>(cap->card), "emulated fisheye", sizeof cap->card - 1);
+      std::strncpy(reinterpret_cast<char*>(cap->bus_info), "platform:followd-emu", sizeof cap->bus_info - 1);
       cap->device_caps = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
       cap->capabilities = cap->device_caps | V4L2_CAP_DEVICE_CAPS;
+      return 0;
+    }
+    case VIDIOC_ENUM_FMT: {
+      auto* f = static_cast<v4l2_fmtdesc*>(arg);
+      if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || f->index >= d.options.formats.size()) return fail(EINVAL);
+      const std::uint32_t fourcc = d.options.formats[f->index];
+      const std::uint32_t index = f->index;
+      *f = {};
+      f->index = index;
+      f->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+      f->pixelformat = fourcc;
+      f->flags = fourcc == V4L2_PIX_FMT_MJPEG ? V4L2_FMT_FLAG_COMPRESSED : 0;
+      const char* name = fourcc == V4L2_PIX_FMT_MJPEG  ? "Motion-JPEG"
+                         : fourcc == V4L2_PIX_FMT_YUYV ? "YUYV 4:2:2"
+                                                       : "8-bit Greyscale";
+      std::strncpy(reinterpret_cast<char*>(f->description), name, sizeof f->description - 1);
+      return 0;
+    }
+    case VIDIOC_ENUM_FRAMESIZES: {
+      auto* f = static_cast<v4l2_frmsizeenum*>(arg);
+      const auto& fm = d.options.formats;
+      if (f->index != 0 || std::find(fm.begin(), fm.end(), f->pixel_format) == fm.end()) return fail(EINVAL);
+      f->type = V4L2_FRMSIZE_TYPE_DISCRETE;
+      f->discrete = {static_cast<std::uint32_t>(d.options.width),
+                     static_cast<std::uint32_t>(d.options.height)};
+      return 0;
+    }
+    case VIDIOC_ENUM_FRAMEINTERVALS: {
+      auto* f = static_cast<v4l2_frmivalenum*>(arg);
+      const auto& fm = d.options.formats;
+      if (std::find(fm.begin(), fm.end(), f->pixel_format) == fm.end() ||
+          f->width != static_cast<std::uint32_t>(d.options.width) ||
+          f->height != static_cast<std::uint32_t>(d.options.height) ||
+          f->index >= d.options.frame_rates.size()) {
+        return fail(EINVAL);
+      }
+      f->type = V4L2_FRMIVAL_TYPE_DISCRETE;
+      // Intervals in 1/1000 s as some UVC cameras give them, so a reader divides rather than inverts.
+      f->discrete = {1000, static_cast<std::uint32_t>(d.options.frame_rates[f->index] * 1000.0 + 0.5)};
       return 0;
     }
     case VIDIOC_S_FMT:

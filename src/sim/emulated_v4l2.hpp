@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // An emulated V4L2 capture device behind the video seam: it answers the ioctl protocol the way a UVC camera
 // does (capability flags, S_FMT adjusting the request, REQBUFS granting fewer buffers, QBUF/DQBUF ownership,
-// EAGAIN, buffer flags and monotonic timestamps) and fills its buffers at the frame rate from a frame source
-// (the renderer), encoded as the negotiated format. Unplugging (ENODEV mid-stream) and corrupt MJPEG are
-// injected. Thread-safe.
+// EAGAIN, buffer flags and monotonic timestamps, the format, frame size and frame interval enumerations) and
+// fills its buffers at the frame rate from a frame source (the renderer), encoded as the negotiated format.
+// Unplugging (ENODEV mid-stream) and corrupt MJPEG are injected. Thread-safe.
 #pragma once
 
 #include <functional>
@@ -22,6 +22,7 @@ struct EmulatedCameraOptions {
   int width = 640, height = 480;
   double fps = 30;
   std::vector<std::uint32_t> formats;  // empty: MJPEG, YUYV, GREY
+  std::vector<double> frame_rates;     // the rates it enumerates; empty: 60, 30 and 15 Hz
   std::uint32_t max_buffers = 4;
 };
 

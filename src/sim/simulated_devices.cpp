@@ -14,7 +14,27 @@ constexpr double kWheelSlipFraction = 0.01;  // std-dev of the simulated base's 
 
 SimulatedDevices::SimulatedDevices(const Config& config, const Scenario& scenario, std::uint32_t seed,
                                    Stepping stepping, std::function<TimeNs()> clock)
-    : world_(scenario), seed_(seed), stepping_(stepping), clock_(std::move(clock)), real_(config) {}
+    : world_(scenario), seed_(seed), stepping_(stepping), clock_(std::move(clock)), real_(config) {
+  base_options_.seed = seed_;
+  base_options_.slip_fraction = kWheelSlipFraction;
+}
+
+SimI2cBus& SimulatedDevices::i2c_bus() {
+  if (!bus_) {
+    bus_ = std::make_unique<SimI2cBus>(clock_);
+    bus_->set_logging(false);
+  }
+  return *bus_;
+}
+
+void SimulatedDevices::set_lidar_stuck_busy(bool stuck) {
+  lidar_stuck_ = stuck;
+  if (lidar_) lidar_->set_stuck_busy(stuck);
+}
+
+void SimulatedDevices::set_camera_formats(CameraId id, std::vector<std::uint32_t> fourccs) {
+  camera_formats_[static_cast<std::size_t>(id)] = std::move(fourccs);
+}
 
 SimulatedDevices::~SimulatedDevices() {
   stop();
@@ -31,10 +51,7 @@ kobuki::Pose2d SimulatedDevices::truth() const {
 
 Result<runtime::SerialPort> SimulatedDevices::kobuki(const KobukiConfig& config) {
   if (!config.device.is_sim()) return real_.kobuki(config);
-  KobukiSimOptions o;
-  o.seed = seed_;
-  o.slip_fraction = kWheelSlipFraction;
-  base_ = std::make_unique<KobukiSim>(o);
+  base_ = std::make_unique<KobukiSim>(base_options_);
   if (stepping_ == Stepping::kLockstep) {
     // Bytes cross a socketpair at once, so no step waits on the kernel.
     int peer = -1;
@@ -51,23 +68,20 @@ Result<runtime::SerialPort> SimulatedDevices::kobuki(const KobukiConfig& config)
 Result<hal::I2cBus*> SimulatedDevices::i2c(const DeviceChoice& device, runtime::I2cChip chip,
                                            std::uint8_t address) {
   if (!device.is_sim()) return real_.i2c(device, chip, address);
-  if (!bus_) {
-    bus_ = std::make_unique<SimI2cBus>(clock_);
-    bus_->set_logging(false);
-  }
+  SimI2cBus& bus = i2c_bus();
   if (chip == runtime::I2cChip::kBno055) {
-    bus_->attach(address, std::make_shared<Bno055Model>(clock_, [this] {
-                   const double w = base_ ? base_->truth().w_radps
-                                          : (base_snapshot_ ? base_snapshot_->load().w_radps : 0.0);
-                   return ImuMotion{truth().yaw_rad, w, 0.0};
-                 }));
+    bus.attach(address, std::make_shared<Bno055Model>(clock_, [this] {
+                 const double w =
+                     base_ ? base_->truth().w_radps : (base_snapshot_ ? base_snapshot_->load().w_radps : 0.0);
+                 return ImuMotion{truth().yaw_rad, w, 0.0};
+               }));
   } else {
-    bus_->attach(
-        address,
-        std::make_shared<LidarLiteModel>(
-            [this] { return forward_lidar_range_m(world_, world_time_s(clock_()), truth()); }, seed_));
+    lidar_ = std::make_shared<LidarLiteModel>(
+        [this] { return forward_lidar_range_m(world_, world_time_s(clock_()), truth()); }, seed_);
+    lidar_->set_stuck_busy(lidar_stuck_);
+    bus.attach(address, lidar_);
   }
-  return bus_.get();
+  return &bus;
 }
 
 Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
@@ -91,24 +105,44 @@ Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
     return std::unique_ptr<runtime::CameraUnit>(
         std::make_unique<SyntheticCamera>(id, cam, world_, truth, t0_ns_, loop, o, clock_));
   }
-  auto scene = std::make_unique<CameraScene>(config, cam, intrinsics, world_, seed);
   if (stepping_ == Stepping::kLockstep) {
+    auto scene = std::make_unique<CameraScene>(config, cam, intrinsics, world_, seed);
     return std::unique_ptr<runtime::CameraUnit>(std::make_unique<RenderedCamera>(
         id, config, intrinsics, std::move(scene), truth, t0_ns_, first_frame, loop, clock_));
   }
   // Real time: an emulated V4L2 device showing the rendered frames, so the real capture runs too.
+  const runtime::VideoPort port = add_emulated(id, config, intrinsics);
+  return std::unique_ptr<runtime::CameraUnit>(
+      std::make_unique<runtime::CameraThread>(id, config, intrinsics, *port.video, port.path, loop));
+}
+
+runtime::VideoPort SimulatedDevices::add_emulated(CameraId id, const Config& config,
+                                                  const perception::Intrinsics& intrinsics) {
+  const CameraConfig& cam = config.camera(id);
   if (!emulated_) emulated_ = std::make_unique<EmulatedV4l2>();
   // The emulated device's frame source owns the scene.
-  std::shared_ptr<CameraScene> shared = std::move(scene);
+  std::shared_ptr<CameraScene> scene =
+      std::make_shared<CameraScene>(config, cam, intrinsics, world_, seed_ + static_cast<std::uint32_t>(id));
   EmulatedCameraOptions o;
   o.width = intrinsics.width;
   o.height = intrinsics.height;
   o.fps = cam.fps_hz;
-  emulated_->add_device(emulated_path(id), o, [this, shared](TimeNs stamp, cv::Mat& gray) {
-    shared->render(world_time_s(stamp), this->truth(), gray);
+  o.formats = camera_formats_[static_cast<std::size_t>(id)];
+  emulated_->add_device(emulated_path(id), o, [this, scene](TimeNs stamp, cv::Mat& gray) {
+    scene->render(world_time_s(stamp), this->truth(), gray);
   });
-  return std::unique_ptr<runtime::CameraUnit>(
-      std::make_unique<runtime::CameraThread>(id, config, intrinsics, *emulated_, emulated_path(id), loop));
+  return {emulated_.get(), emulated_path(id),
+          std::string("simulated: the rendered world through the emulated V4L2 device ") + emulated_path(id)};
+}
+
+Result<runtime::VideoPort> SimulatedDevices::video(CameraId id, const Config& config,
+                                                   const perception::Intrinsics& intrinsics) {
+  const CameraConfig& cam = config.camera(id);
+  if (!cam.device.is_sim()) return real_.video(id, config, intrinsics);
+  if (stepping_ == Stepping::kLockstep) {
+    return make_error(Errc::kConfig, "a camera's V4L2 device is served in real time only");
+  }
+  return add_emulated(id, config, intrinsics);
 }
 
 void SimulatedDevices::begin(TimeNs t0_ns, const Mailbox<kobuki::KobukiSnapshot>& base) {

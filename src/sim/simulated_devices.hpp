@@ -8,6 +8,7 @@
 // simulated world. Every seed and wiring constant of the simulated robot is here, once.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,8 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   Result<std::unique_ptr<runtime::CameraUnit>> camera(CameraId id, const Config& config,
                                                       const perception::Intrinsics& intrinsics,
                                                       runtime::ControlLoop& loop) override;
+  Result<runtime::VideoPort> video(CameraId id, const Config& config,
+                                   const perception::Intrinsics& intrinsics) override;
   void begin(TimeNs t0_ns, const Mailbox<kobuki::KobukiSnapshot>& base) override;
   void service(TimeNs now_ns) override;
   void stop() override;
@@ -51,14 +54,30 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   EmulatedV4l2* emulated_cameras() { return emulated_.get(); }
   static std::string emulated_path(CameraId id);
 
+  // Faults a device has from the start (for the tools' tests); set before the device is asked for.
+  /// The simulated base's options (its versions, battery) as kobuki() will build it.
+  KobukiSimOptions& base_options() { return base_options_; }
+  /// The simulated I2C bus the chips sit on (faults per address).
+  SimI2cBus& i2c_bus();
+  /// The LIDAR-Lite's busy flag stays set from now on (or from its creation).
+  void set_lidar_stuck_busy(bool stuck);
+  /// The pixel formats a rendered camera's emulated V4L2 device offers (empty: MJPEG, YUYV, GREY).
+  void set_camera_formats(CameraId id, std::vector<std::uint32_t> fourccs);
+
  private:
   Trajectory world_;
   std::uint32_t seed_;
   Stepping stepping_;
   std::function<TimeNs()> clock_;
   runtime::LinuxDevices real_;
+  runtime::VideoPort add_emulated(CameraId id, const Config& config,
+                                  const perception::Intrinsics& intrinsics);
+  KobukiSimOptions base_options_;
   std::unique_ptr<KobukiSim> base_;
   std::unique_ptr<SimI2cBus> bus_;
+  std::shared_ptr<LidarLiteModel> lidar_;
+  bool lidar_stuck_ = false;
+  std::array<std::vector<std::uint32_t>, 2> camera_formats_;
   std::unique_ptr<EmulatedV4l2> emulated_;
   const Mailbox<kobuki::KobukiSnapshot>* base_snapshot_ = nullptr;
   TimeNs t0_ns_ = 0;
