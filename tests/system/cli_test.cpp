@@ -92,6 +92,28 @@ TEST(Cli, UsageErrors) {
   EXPECT_EQ(run_followd({"sim", "--lockstep", "--scenario", "no-such-walk"}).exit_code, 66);
 }
 
+// The doctor on the built-in simulated robot: every device answers, so it exits 0 with the one warning of a
+// machine without a config file; a missing device node is a fail line and exit 1; bad options are usage
+// errors.
+TEST(Cli, DoctorOnTheSimulatedRobotAndOnAMissingDevice) {
+  const ProcessResult r = run_followd({"doctor", "--seconds", "0.3", "--set", "state_dir=/tmp"});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("ok    kobuki "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" 0 fail\n"), std::string::npos) << r.out;
+  const ProcessResult j = run_followd({"doctor", "--json", "--seconds", "0.3", "--set", "state_dir=/tmp"});
+  EXPECT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_TRUE(j.out.starts_with("{")) << j.out;
+  EXPECT_NE(j.out.find("\"check\": \"cameras.rear.stream\""), std::string::npos) << j.out;
+  const ProcessResult missing =
+      run_followd({"doctor", "--seconds", "0.3", "--set", "kobuki.device=/dev/followd-no-such-base"});
+  EXPECT_EQ(missing.exit_code, 1) << missing.out;
+  EXPECT_NE(missing.out.find("fail  kobuki.node"), std::string::npos) << missing.out;
+  EXPECT_NE(missing.out.find("no such device node"), std::string::npos) << missing.out;
+  EXPECT_EQ(run_followd({"doctor", "--seconds", "0"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"doctor", "--frobnicate"}).exit_code, 64);
+  EXPECT_EQ(run_followd({"doctor", "--set", "follower.standoff_m=9"}).exit_code, 78);
+}
+
 // The scenario says what the person wears; a detector that looks for something else has nothing to follow.
 TEST(Cli, ASimWhosePersonWearsNothingTheDetectorSeesIsAConfigError) {
   const fs::path file =
