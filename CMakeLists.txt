@@ -50,12 +50,21 @@ if(FOLLOWD_STATIC)
   set(LIBSERIAL_VERSION 1.0.0)
   find_library(FOLLOWD_I2C_ARCHIVE NAMES libi2c.a REQUIRED)
   set(FOLLOWD_I2C ${FOLLOWD_I2C_ARCHIVE})
+  # cpp-httplib header-only (Debian's source package, from scripts/static-deps): no TLS, no compression.
+  find_path(FOLLOWD_HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+  add_library(followd_httplib INTERFACE)
+  target_include_directories(followd_httplib SYSTEM INTERFACE ${FOLLOWD_HTTPLIB_INCLUDE_DIR})
+  target_link_libraries(followd_httplib INTERFACE Threads::Threads)
+  set(FOLLOWD_HTTPLIB followd_httplib)
 else()
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
   set(FOLLOWD_YAML_CPP yaml-cpp)
   set(FOLLOWD_LIBSERIAL PkgConfig::LIBSERIAL)
   set(FOLLOWD_I2C i2c)
+  # followd view's HTTP server: Debian's libcpp-httplib (built with TLS and compression, which view does not use).
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  set(FOLLOWD_HTTPLIB PkgConfig::HTTPLIB)
 endif()
 
 # Revision and build facts for `followd --version`.

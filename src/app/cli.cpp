@@ -87,6 +87,15 @@ const Command kCommands[] = {
      "  per check, ok / warn / fail, with a hint for what to do. Exits 0 when nothing fails, 1 otherwise.\n"
      "  Devices the config marks sim are the simulated world's (scenario NAME, default patrol). Stop\n"
      "  followd.service first: two processes cannot hold one camera or serial port.\n"},
+    {"view", cmd_view, "serve both cameras and what the detector sees in them to a browser",
+     "followd view [--config FILE] [--set KEY=VALUE]... [--bind HOST:PORT] [--duration S] [--scenario NAME]\n"
+     "  Runs the cameras and the configured detector as the daemon does and serves a read-only page on\n"
+     "  http://127.0.0.1:8080/ (--bind another address or port; port 0 picks a free one): both cameras "
+     "live,\n"
+     "  annotated with the blobs, the candidate triangles and the constraint that rejected each, the chosen\n"
+     "  pose's axes with range and bearing (or the marker's outline and id), the detection time, and the\n"
+     "  detector's config keys. An address other than loopback is logged as a warning. Stop\n"
+     "  followd.service first: two processes cannot stream one camera.\n"},
     {"calibrate", cmd_calibrate, "calibrate a sensor and save its profile",
      "followd calibrate imu [--config FILE] [--state-dir DIR] [--timeout S]\n"
      "followd calibrate fisheye [--board 9x6] [--square-m 0.025] [--output camera_info.yaml] IMAGE...\n"

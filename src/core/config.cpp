@@ -536,6 +536,10 @@ std::string describe(const KeySpec& k) {
 
 }  // namespace
 
+std::string key_value_text(const KeySpec& spec, const Config& config) {
+  return value_text(spec.get(config), spec);
+}
+
 std::string config_to_yaml(const Config& config, bool annotated) {
   std::string out;
   std::vector<std::string> open;  // the sections currently open

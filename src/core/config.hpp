@@ -311,6 +311,9 @@ class ConfigLoader {
 ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides,
                          bool file_optional);
 
+/// The value of `spec`'s key in `config` as the YAML dump writes it.
+std::string key_value_text(const KeySpec& spec, const Config& config);
+
 /// The effective config as YAML; `annotated` adds each key's doc, unit, range and default as comments.
 std::string config_to_yaml(const Config& config, bool annotated);
 

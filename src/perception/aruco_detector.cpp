@@ -52,6 +52,7 @@ int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<
 
 int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out) {
   cv::aruco::detectMarkers(gray(area), dictionary_, corners_, ids_, params_, rejected_);
+  rejected_origin_ = cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
   const double half = config_.marker_length_m / 2;
   const std::vector<cv::Point3f> object = {{static_cast<float>(-half), static_cast<float>(half), 0},
                                            {static_cast<float>(half), static_cast<float>(half), 0},

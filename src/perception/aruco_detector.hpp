@@ -37,6 +37,10 @@ class ArucoDetector {
   /// Takes a reloaded config (allocates: dictionary and parameters are rebuilt, between frames only).
   void set_config(const ArucoConfig& config);
   const ArucoConfig& config() const { return config_; }
+  /// The last search's candidate squares that decoded to no marker (OpenCV's rejected candidates), in the
+  /// searched area's pixels: add rejected_origin() for the frame's.
+  const std::vector<std::vector<cv::Point2f>>& rejected() const { return rejected_; }
+  cv::Point2f rejected_origin() const { return rejected_origin_; }
 
  private:
   int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out);
@@ -47,6 +51,7 @@ class ArucoDetector {
   cv::Ptr<cv::aruco::DetectorParameters> params_;
   std::vector<std::vector<cv::Point2f>> corners_, rejected_;
   std::vector<int> ids_;
+  cv::Point2f rejected_origin_;
   bool used_roi_ = false;
 };
 

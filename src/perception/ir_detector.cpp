@@ -92,10 +92,37 @@ cv::Point2f IrBeaconDetector::refine(const cv::Mat& gray, std::size_t index) con
   return sw > 0 ? cv::Point2f(static_cast<float>(sx / sw), static_cast<float>(sy / sw)) : centre;
 }
 
+const char* triangle_verdict_name(TriangleVerdict v) {
+  switch (v) {
+    case TriangleVerdict::kSideDifference:
+      return "legs differ";
+    case TriangleVerdict::kSideLength:
+      return "side length";
+    case TriangleVerdict::kPixelTest:
+      return "pixel test";
+    case TriangleVerdict::kNoPose:
+      return "no pose";
+    case TriangleVerdict::kNotSolved:
+      return "not solved";
+    case TriangleVerdict::kDetected:
+      return "beacon";
+  }
+  return "?";
+}
+
+void IrBeaconDetector::note(int a, int j, int k, TriangleVerdict v) {
+  if (debug_->triangles.size() >= debug_->max_triangles) return;
+  debug_->triangles.push_back(
+      {{blobs_[static_cast<std::size_t>(a)].centre, blobs_[static_cast<std::size_t>(j)].centre,
+        blobs_[static_cast<std::size_t>(k)].centre},
+       v});
+}
+
 int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out,
                              bool fallback) {
   out.clear();
   stats_ = {};
+  if (debug_) debug_->clear();
   if (gray.empty() || gray.type() != CV_8UC1) return 0;
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   const cv::Rect area = roi & frame;
@@ -119,7 +146,10 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     cv::Point2f centre;
     float radius = 0;
     cv::minEnclosingCircle(polygon_, centre, radius);
-    if (radius > config_.max_blob_radius_px) continue;  // the paper's second constraint: small blobs only
+    if (radius > config_.max_blob_radius_px) {  // the paper's second constraint: small blobs only
+      if (debug_) debug_->rejected_blobs.push_back({centre + offset, radius});
+      continue;
+    }
     blobs_.push_back({centre + offset, std::max(radius, 0.5f)});
   }
   stats_.blobs = static_cast<int>(blobs_.size());
@@ -148,15 +178,22 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
         // 1: the two sides from the apex are equal within a tolerance.
         // (In pixels, or 30 % of the shorter leg when that is more: a near, oblique beacon is foreshortened.)
         const double side_difference = std::abs(sj - sk);
-        if (side_difference > std::max(config_.max_side_difference_px, 0.3 * std::min(sj, sk))) continue;
+        if (side_difference > std::max(config_.max_side_difference_px, 0.3 * std::min(sj, sk))) {
+          if (debug_) note(a, j, k, TriangleVerdict::kSideDifference);
+          continue;
+        }
         // 3: side lengths within their limits.
         const double longest = std::max({sj, sk, base}), shortest = std::min({sj, sk, base});
-        if (longest > config_.max_side_px || shortest < config_.min_side_px) continue;
+        if (longest > config_.max_side_px || shortest < config_.min_side_px) {
+          if (debug_) note(a, j, k, TriangleVerdict::kSideLength);
+          continue;
+        }
         // 4 and 5: the pixels midway along the sides and at the centre (the black puck).
         if (!pixel_test(gray, (pa + pj) * 0.5f, config_.side_midpoint_threshold) ||
             !pixel_test(gray, (pa + pk) * 0.5f, config_.side_midpoint_threshold) ||
             !pixel_test(gray, (pj + pk) * 0.5f, config_.side_midpoint_threshold) ||
             !pixel_test(gray, (pa + pj + pk) * (1.0f / 3.0f), config_.centre_threshold)) {
+          if (debug_) note(a, j, k, TriangleVerdict::kPixelTest);
           continue;
         }
         // Left and right as the camera sees a puck facing it with the apex up.
@@ -180,6 +217,11 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
   const double f = camera_.focal_px();
   std::size_t solved = 0, accepted = 0;
   std::array<std::array<int, 3>, kMaxTrianglesSolved> seen{};
+  if (debug_) {
+    for (std::size_t t = 2 * kMaxTrianglesSolved; t < triangles_.size(); ++t) {
+      note(triangles_[t].apex, triangles_[t].left, triangles_[t].right, TriangleVerdict::kNotSolved);
+    }
+  }
   for (std::size_t t = 0; t < triangles_.size() && solved < 2 * kMaxTrianglesSolved; ++t) {
     const Triangle& tri = triangles_[t];
     // The same three blobs with another apex are the same beacon: the first assignment that solves wins.
@@ -207,6 +249,9 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
       if (config_.upright_only && !is_upright(camera_, p)) continue;
       d.poses[static_cast<std::size_t>(d.pose_count++)] = p;
     }
+    if (debug_)
+      note(tri.apex, tri.left, tri.right,
+           d.pose_count ? TriangleVerdict::kDetected : TriangleVerdict::kNoPose);
     if (d.pose_count == 0) continue;
     if (accepted < kMaxTrianglesSolved) seen[accepted++] = key;
     d.reprojection_px = d.poses[0].error_rad * f;

@@ -36,6 +36,34 @@ struct IrStats {
   bool used_roi = false;
 };
 
+/// What became of a triple of blobs: the constraint that rejected it, in the order they are tested, or the
+/// pose stage's verdict.
+enum class TriangleVerdict : std::uint8_t {
+  kSideDifference,  // 1: the legs from the apex differ
+  kSideLength,      // 3: a side longer than max_side_px or shorter than min_side_px
+  kPixelTest,       // 4, 5: a side's midpoint or the centre fails the pixel test
+  kNoPose,          // no pose within max_reprojection_px (or none upright)
+  kNotSolved,       // passed, but more candidates than the solver is given
+  kDetected,        // a beacon
+};
+const char* triangle_verdict_name(TriangleVerdict v);
+
+struct TriangleCandidate {
+  std::array<cv::Point2f, 3> points_px;  // apex, and the two others
+  TriangleVerdict verdict;
+};
+
+/// What the detector looked at in one frame, for a person tuning it (followd view). Filled only when set.
+struct IrDebug {
+  std::vector<Blob> rejected_blobs;  // 2: larger than max_blob_radius_px
+  std::vector<TriangleCandidate> triangles;
+  std::size_t max_triangles = 256;  // the rest are counted in stats, not kept
+  void clear() {
+    rejected_blobs.clear();
+    triangles.clear();
+  }
+};
+
 class IrBeaconDetector {
  public:
   IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera);
@@ -50,6 +78,8 @@ class IrBeaconDetector {
   void set_prior(const PoseSolution* prior);
   const IrStats& stats() const { return stats_; }
   const std::vector<Blob>& blobs() const { return blobs_; }
+  /// Records what each frame's search looked at into `debug` (null: nothing recorded, the default).
+  void set_debug(IrDebug* debug) { debug_ = debug; }
 
  private:
   int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out);
@@ -68,6 +98,8 @@ class IrBeaconDetector {
     double score;
   };
   std::vector<Triangle> triangles_;
+  void note(int a, int j, int k, TriangleVerdict v);
+  IrDebug* debug_ = nullptr;
   bool have_prior_ = false;
   PoseSolution prior_;
   IrStats stats_;

@@ -26,3 +26,7 @@ gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIM
                      TEST_FILTER "-*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS scenario)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      TEST_FILTER "*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS rendered)
+
+# followd view in a real browser (headless Chromium, installed by scripts/setup-deps).
+followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd_sim LABELS "system;browser")
+add_dependencies(system_view_test followd)
