@@ -21,3 +21,7 @@ add_test(NAME static.lockstep-ir
          COMMAND ${FOLLOWD_QEMU} ${bin} sim --lockstep --scenario walk-around --check-bars
                  --report ${CMAKE_CURRENT_BINARY_DIR}/walk-around --set sim_cameras=rendered --set detector=ir)
 set_tests_properties(static.lockstep-ir PROPERTIES TIMEOUT 900 LABELS scenario)
+# The bring-up tools: doctor against the simulated devices (exit 0: nothing fails), view's HTTP server.
+add_test(NAME static.doctor COMMAND ${FOLLOWD_QEMU} ${bin} doctor --seconds 0.5 --set state_dir=/tmp)
+add_test(NAME static.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_view.sh ${FOLLOWD_QEMU} ${bin})
+set_tests_properties(static.view PROPERTIES TIMEOUT 120)
