@@ -573,7 +573,11 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
   TimeNs first_stamp = 0, last_stamp = 0;
   double brightness = 0, bright_fraction_max = 0;
   std::string error;
-  while (monotonic_now_ns() - t0 < s_to_ns(o.sample_s)) {
+  // The sampling window, stretched (by up to the handshake time) until two frames have come.
+  for (;;) {
+    const TimeNs elapsed = monotonic_now_ns() - t0;
+    if (elapsed >= s_to_ns(o.sample_s) && (frames >= 2 || elapsed >= s_to_ns(o.sample_s + o.handshake_s)))
+      break;
     auto frame = capture.next(kFrameTimeoutMs);
     if (!frame) {
       if (frame.error().code == Errc::kTimeout) continue;

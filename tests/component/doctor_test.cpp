@@ -53,10 +53,16 @@ class Doctor : public ::testing::Test {
     const Check* c = r.find(name);
     return c ? c->message : "";
   }
-  /// Every check but those in `except` is ok.
+  /// Every check but those in `except` is ok. The rate checks (the base's feedback, the cameras' frames) may
+  /// warn instead: they measure this machine too, and a loaded one (a sanitizer build) renders fewer frames.
   static void expect_ok_except(const DoctorReport& r, std::initializer_list<std::string> except) {
     for (const Check& c : r.checks) {
       if (std::find(except.begin(), except.end(), c.name) != except.end()) continue;
+      const bool rate = c.name == "kobuki.feedback" || c.name.ends_with(".stream");
+      if (rate && c.status == CheckStatus::kWarn) {
+        EXPECT_NE(c.message.find(" Hz"), std::string::npos) << c.name << ": " << c.message;
+        continue;
+      }
       EXPECT_EQ(c.status, CheckStatus::kOk) << c.name << ": " << c.message;
     }
   }
@@ -70,6 +76,7 @@ class Doctor : public ::testing::Test {
 TEST_F(Doctor, AHealthySimulatedRobotPassesEveryCheck) {
   const DoctorReport r = run();
   EXPECT_TRUE(r.ok()) << r.text();
+  EXPECT_EQ(r.count(CheckStatus::kFail), 0);
   // No calibration profile has been saved in a fresh state directory: that is the one warning.
   expect_ok_except(r, {"imu.profile"});
   EXPECT_EQ(status(r, "imu.profile"), CheckStatus::kWarn);
