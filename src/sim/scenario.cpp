@@ -13,6 +13,7 @@ namespace followd::sim {
 namespace {
 
 constexpr double kPersonAccelMps2 = 1.0;  // people take a moment to reach their pace and to stop
+constexpr double kWorldM = 500.0;         // how far from the origin a scenario may place anything
 
 struct Reader {
   std::string file;
@@ -27,7 +28,9 @@ struct Reader {
     try {
       const double v = n.as<double>();
       if (!std::isfinite(v) || v < lo || v > hi) {
-        fail(n, key, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        char range[96];
+        std::snprintf(range, sizeof range, "%g is out of range [%g, %g]", v, lo, hi);
+        fail(n, key, range);
         return fallback;
       }
       return v;
@@ -43,11 +46,27 @@ struct Reader {
       return {0, 0};
     }
     try {
-      return {n[0].as<double>(), n[1].as<double>()};
+      const double x = n[0].as<double>(), y = n[1].as<double>();
+      if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > kWorldM || std::abs(y) > kWorldM) {
+        fail(n, key,
+             "[x, y] must be finite and within " + std::to_string(static_cast<int>(kWorldM)) +
+                 " m of the origin");
+        return {0, 0};
+      }
+      return {x, y};
     } catch (const YAML::Exception&) {
       fail(n, key, "expected [x, y] in metres");
       return {0, 0};
     }
+  }
+  std::string text(const YAML::Node& parent, const std::string& key, const std::string& fallback) {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    if (!n.IsScalar()) {
+      fail(n, key, "expected a string");
+      return fallback;
+    }
+    return n.as<std::string>();
   }
   void fail(const YAML::Node& n, const std::string& key, const std::string& what) {
     if (error.empty()) error = where(n, key) + what;
@@ -62,30 +81,19 @@ struct Reader {
   }
 };
 
-}  // namespace
-
-Result<Scenario> load_scenario(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    return make_error(Errc::kInvalidArgument, path + ": cannot read the scenario file");
-  } catch (const YAML::Exception& e) {
-    return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(e.mark.line + 1) + ":" +
-                                                  std::to_string(e.mark.column + 1) +
-                                                  ": YAML syntax error: " + e.msg);
-  }
+Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path) {
   Reader r{path, {}};
   if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
   r.check_keys(root, "",
                {"version", "name", "description", "duration_s", "target", "person", "occlusions", "gone_at_s",
                 "distractors", "lamps", "loop"});
   Scenario s;
-  if (!root["version"] || root["version"].as<std::string>() != "1") r.fail(root, "version", "must be 1");
-  s.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
-  s.description = root["description"] ? root["description"].as<std::string>() : "";
+  if (r.text(root, "version", "") != "1")
+    r.fail(root["version"] ? root["version"] : root, "version", "must be 1");
+  s.name = r.text(root, "name", std::filesystem::path(path).stem().string());
+  s.description = r.text(root, "description", "");
   s.duration_s = r.number(root, "duration_s", 30, 1, 3600);
-  s.target = root["target"] ? root["target"].as<std::string>() : "both";
+  s.target = r.text(root, "target", "both");
   if (s.target != "ir" && s.target != "aruco" && s.target != "both")
     r.fail(root["target"], "target", "expected ir, aruco or both");
   s.gone_at_s = r.number(root, "gone_at_s", -1, -1, 3600);
@@ -117,7 +125,9 @@ Result<Scenario> load_scenario(const std::string& path) {
   }
   for (const auto& o : root["occlusions"]) {
     r.check_keys(o, "occlusions.", {"from_s", "to_s"});
-    s.occlusions.push_back({r.number(o, "from_s", 0, 0, 3600), r.number(o, "to_s", 0, 0, 3600)});
+    const sim::Interval occ{r.number(o, "from_s", 0, 0, 3600), r.number(o, "to_s", 0, 0, 3600)};
+    if (occ.to_s < occ.from_s) r.fail(o["to_s"] ? o["to_s"] : o, "occlusions.to_s", "ends before from_s");
+    s.occlusions.push_back(occ);
   }
   for (const auto& d : root["distractors"]) {
     r.check_keys(d, "distractors.", {"at"});
@@ -141,6 +151,27 @@ Result<Scenario> load_scenario(const std::string& path) {
   }
   if (!r.error.empty()) return make_error(Errc::kInvalidArgument, r.error);
   return s;
+}
+}  // namespace
+
+Result<Scenario> load_scenario(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return make_error(Errc::kInvalidArgument, path + ": cannot read the scenario file");
+  } catch (const YAML::Exception& e) {
+    return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                                                  std::to_string(e.mark.column + 1) +
+                                                  ": YAML syntax error: " + e.msg);
+  }
+  try {
+    return parse_scenario(root, path);
+  } catch (const YAML::Exception& e) {
+    // A node of the wrong shape where the reader did not expect one (a map for a number, a list of maps).
+    return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                                                  std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
 }
 
 Result<Scenario> find_scenario(const std::string& name_or_path) {

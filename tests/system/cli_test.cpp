@@ -49,6 +49,27 @@ TEST(Cli, CheckConfigRejectsEveryBrokenFileWithExit78) {
   EXPECT_GE(n, 20);
 }
 
+// A broken scenario names file, line, column and key, and the run does not start (exit 66: no usable input).
+TEST(Cli, SimRejectsEveryBrokenScenarioNamingFileLineAndKey) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator(kSource / "tests/data/scenario/bad")) {
+    std::ifstream in(entry.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(first, m, std::regex(R"(# expect: (\d+:\d+) (\S+) (.+))"))) << entry.path();
+    const ProcessResult r =
+        run_followd({"sim", "--lockstep", "--duration", "1", "--scenario", entry.path().string(), "--report",
+                     (fs::temp_directory_path() / "followd-bad-scenario").string()});
+    EXPECT_EQ(r.exit_code, 66) << entry.path() << "\n" << r.err;
+    const std::string want =
+        entry.path().string() + ":" + std::string(m[1]) + ": " + std::string(m[2]) + ": " + std::string(m[3]);
+    EXPECT_NE(r.err.find(want), std::string::npos) << "want: " << want << "\ngot: " << r.err;
+    ++n;
+  }
+  EXPECT_GE(n, 9);
+}
+
 TEST(Cli, ShippedConfigsAreValid) {
   for (const char* f : {"config/followd.yaml", "config/sim.yaml", "config/followd.sample.yaml"}) {
     const ProcessResult r = run_followd({"check-config", (kSource / f).string()});
