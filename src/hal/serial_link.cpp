@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <functional>
 #include <cstdlib>
 #include <cstring>
 
@@ -166,12 +167,14 @@ namespace {
 /// are readable at once, so a single-threaded caller steps both sides deterministically.
 class FdLink final : public SerialLink {
  public:
-  explicit FdLink(int fd) : fd_(fd), wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {}
+  FdLink(int fd, std::function<int()> reconnect)
+      : fd_(fd), reconnect_(std::move(reconnect)), wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {}
   ~FdLink() override {
     close();
     if (wake_fd_ >= 0) ::close(wake_fd_);
   }
   Status open(const std::string& device) override {
+    if (fd_ < 0 && reconnect_) fd_ = reconnect_();
     if (fd_ < 0) return make_error(Errc::kNoDevice, device + ": the link's descriptor is closed");
     open_ = true;
     return {};
@@ -217,14 +220,15 @@ class FdLink final : public SerialLink {
 
  private:
   int fd_ = -1;
+  std::function<int()> reconnect_;
   int wake_fd_ = -1;
   bool open_ = false;
 };
 
 }  // namespace
 
-std::unique_ptr<SerialLink> make_fd_link(int fd) {
-  return std::make_unique<FdLink>(fd);
+std::unique_ptr<SerialLink> make_fd_link(int fd, std::function<int()> reconnect) {
+  return std::make_unique<FdLink>(fd, std::move(reconnect));
 }
 
 }  // namespace followd::hal

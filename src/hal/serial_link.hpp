@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -32,7 +33,8 @@ class SerialLink {
 std::unique_ptr<SerialLink> make_libserial_link();
 
 /// A link over an open stream descriptor it takes ownership of (a socketpair end), for the lockstep
-/// simulation, where the simulated base sits at the other end.
-std::unique_ptr<SerialLink> make_fd_link(int fd);
+/// simulation, where the simulated base sits at the other end. Once closed, open() takes a new descriptor
+/// from `reconnect` (a cable plugged back in; -1: none yet).
+std::unique_ptr<SerialLink> make_fd_link(int fd, std::function<int()> reconnect = {});
 
 }  // namespace followd::hal

@@ -80,6 +80,7 @@ bool CameraThread::round(int timeout_ms) {
     } else {
       log_.warn("%s: closing, will reopen", e.message.c_str());
       capture_.close();
+      ++closes_;
     }
     publish();
     return true;
@@ -102,6 +103,7 @@ void CameraThread::publish() {
   s.corrupt += corrupt_;  // the processor's (corrupt data) and the capture's (broken containers)
   s.stalls = stalls_;
   s.reopens = reopens_;
+  s.closes = closes_;
   stats_.store(s);
 }
 

@@ -45,7 +45,7 @@ class CameraThread final : public CameraUnit {
   std::atomic<std::uint64_t> frames_{0};
   Mailbox<CameraStats> stats_;
   // Owned by whoever runs the camera (its thread, or the lockstep caller).
-  std::uint64_t skipped_ = 0, corrupt_ = 0, stalls_ = 0, reopens_ = 0;
+  std::uint64_t skipped_ = 0, corrupt_ = 0, stalls_ = 0, reopens_ = 0, closes_ = 0;
   bool was_open_ = false;
   TimeNs backoff_ns_;
   std::thread thread_;

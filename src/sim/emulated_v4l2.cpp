@@ -41,6 +41,11 @@ void EmulatedV4l2::replug(const std::string& path) {
   if (auto it = devices_.find(path); it != devices_.end()) it->second.present = true;
 }
 
+void EmulatedV4l2::stall(const std::string& path, bool stalled) {
+  std::lock_guard lock(mutex_);
+  if (auto it = devices_.find(path); it != devices_.end()) it->second.stalled = stalled;
+}
+
 void EmulatedV4l2::corrupt(const std::string& path, int frames) {
   std::lock_guard lock(mutex_);
   if (auto it = devices_.find(path); it != devices_.end()) it->second.corrupt = frames;
@@ -127,6 +132,10 @@ void EmulatedV4l2::produce(Device& d, TimeNs now) {
   if (!d.streaming) return;
   const auto period = static_cast<TimeNs>(1e9 / d.options.fps);
   if (d.next_frame_ns == 0) d.next_frame_ns = now;
+  if (d.stalled) {  // the sensor sends nothing; the frames it would have sent are never made
+    while (now >= d.next_frame_ns) d.next_frame_ns += period;
+    return;
+  }
   while (now >= d.next_frame_ns) {
     const TimeNs stamp = d.next_frame_ns;
     d.next_frame_ns += period;

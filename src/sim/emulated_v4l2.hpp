@@ -32,6 +32,8 @@ class EmulatedV4l2 final : public hal::VideoDevice {
   void add_device(const std::string& path, EmulatedCameraOptions options, Source source);
   void unplug(const std::string& path);
   void replug(const std::string& path);
+  /// While stalled the device streams nothing (its node stays, no error).
+  void stall(const std::string& path, bool stalled);
   /// The next `frames` MJPEG frames are truncated garbage.
   void corrupt(const std::string& path, int frames);
   std::uint64_t frames_produced(const std::string& path) const;
@@ -50,6 +52,7 @@ class EmulatedV4l2 final : public hal::VideoDevice {
     EmulatedCameraOptions options;
     Source source;
     bool present = true;
+    bool stalled = false;
     int fd = -1;
     std::uint32_t fourcc = 0;
     int width = 0, height = 0;

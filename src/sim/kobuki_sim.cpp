@@ -27,6 +27,7 @@ KobukiSim::KobukiSim(KobukiSimOptions options)
 
 KobukiSim::~KobukiSim() {
   stop();
+  if (peer_ >= 0) ::close(peer_);
 }
 
 Status KobukiSim::open() {
@@ -326,7 +327,19 @@ void KobukiSim::unplug() {
 Status KobukiSim::replug() {
   std::lock_guard lock(mutex_);
   parser_.reset();
+  if (lockstep_) {
+    if (peer_ >= 0) ::close(peer_);
+    peer_ = -1;
+    return pty_.open_socketpair(peer_);
+  }
   return pty_.open(options_.link);
+}
+
+int KobukiSim::take_peer() {
+  std::lock_guard lock(mutex_);
+  const int fd = peer_;
+  peer_ = -1;
+  return fd;
 }
 
 }  // namespace followd::sim

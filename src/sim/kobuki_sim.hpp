@@ -50,7 +50,12 @@ class KobukiSim {
   [[nodiscard]] Status open();
   /// Instead of a pseudo-terminal, one end of a socketpair for a lockstep caller; `peer` is the base's end of
   /// the cable (for hal::make_fd_link).
-  [[nodiscard]] Status open_lockstep(int& peer) { return pty_.open_socketpair(peer); }
+  [[nodiscard]] Status open_lockstep(int& peer) {
+    lockstep_ = true;
+    return pty_.open_socketpair(peer);
+  }
+  /// Lockstep: the base's end of a cable plugged back in by replug(), once (-1: none).
+  int take_peer();
   /// Runs the simulator in real time in its own thread.
   void start();
   void stop();
@@ -97,6 +102,8 @@ class KobukiSim {
   std::uint8_t bumper_ = 0, cliff_ = 0, wheel_drop_ = 0, gyro_frame_ = 0;
   double battery_v_;
   bool silent_ = false;
+  bool lockstep_ = false;
+  int peer_ = -1;  // lockstep: the new cable's base end, until the driver takes it
   double corrupt_p_ = 0, drop_p_ = 0;
   std::uint16_t pending_extra_ = 0;
   bool pending_gain_ = false;

@@ -14,6 +14,7 @@
 
 #include "runtime/camera_unit.hpp"
 #include "runtime/frame_processor.hpp"
+#include "sim/camera_fault.hpp"
 #include "sim/camera_scene.hpp"
 
 namespace followd::sim {
@@ -37,13 +38,17 @@ class RenderedCamera final : public runtime::CameraUnit {
   void service(TimeNs now_ns) override;
   std::uint64_t frames() const override { return frames_.load(std::memory_order_relaxed); }
   runtime::CameraStats stats() const override { return stats_.load(); }
+  /// Thread-safe: the camera's frames behave as under `f` from its next frame on.
+  void set_fault(CameraFault f) { fault_.set(f); }
 
  private:
   struct Pending {
     TimeNs due_ns, stamp_ns;
     std::uint64_t seq;
     cv::Mat gray;
+    bool corrupt = false;
   };
+  void publish();
   runtime::FrameProcessor processor_;
   std::unique_ptr<CameraScene> scene_;
   TruthFn truth_;
@@ -54,6 +59,9 @@ class RenderedCamera final : public runtime::CameraUnit {
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> frames_{0};
   Mailbox<runtime::CameraStats> stats_;
+  CameraFaultModel fault_;
+  std::vector<std::uint8_t> garbage_;  // a corrupt frame's bytes: a JPEG broken inside
+  int width_, height_;
   std::thread thread_;
 };
 

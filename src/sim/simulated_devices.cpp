@@ -17,6 +17,90 @@ SimulatedDevices::SimulatedDevices(const Config& config, const Scenario& scenari
     : world_(scenario), seed_(seed), stepping_(stepping), clock_(std::move(clock)), real_(config) {
   base_options_.seed = seed_;
   base_options_.slip_fraction = kWheelSlipFraction;
+  kobuki_config_ = config.kobuki;
+  chip_address_ = {static_cast<std::uint8_t>(config.imu.address), static_cast<std::uint8_t>(config.lidar.address)};
+  for (const CameraId id : kCameraIds) camera_fps_[static_cast<std::size_t>(id)] = config.camera(id).fps_hz;
+}
+
+bool SimulatedDevices::set_fault(const FaultEvent& e, bool on) {
+  const auto cam = static_cast<std::size_t>(e.camera);
+  switch (e.kind) {
+    case FaultKind::kKobukiUnplug:
+      if (!base_) return false;
+      if (on) {
+        base_->unplug();
+      } else if (auto st = base_->replug(); !st) {
+        return false;
+      }
+      return true;
+    case FaultKind::kKobukiSilence:
+      if (!base_) return false;
+      base_->set_silent(on);
+      return true;
+    case FaultKind::kKobukiCorrupt:
+      if (!base_) return false;
+      base_->set_byte_faults(on ? e.probability : 0.0, 0.0);
+      return true;
+    case FaultKind::kBumper:
+      if (!base_) return false;
+      base_->set_bumper(on ? 0x02 : 0x00);
+      return true;
+    case FaultKind::kBatteryLow:
+    case FaultKind::kBatteryDangerous:
+      if (!base_) return false;
+      base_->set_battery_v(!on ? base_options_.battery_v
+                               : (e.kind == FaultKind::kBatteryLow ? kobuki_config_.battery_low_v
+                                                                   : kobuki_config_.battery_dangerous_v) -
+                                     0.3);
+      return true;
+    case FaultKind::kI2cNak:
+    case FaultKind::kI2cTimeout:
+    case FaultKind::kI2cFlips:
+    case FaultKind::kI2cGone: {
+      I2cFaults f;
+      if (on) {
+        f.nak_probability = e.kind == FaultKind::kI2cNak ? e.probability : 0.0;
+        f.flip_probability = e.kind == FaultKind::kI2cFlips ? e.probability : 0.0;
+        f.timeout = e.kind == FaultKind::kI2cTimeout;
+        f.gone = e.kind == FaultKind::kI2cGone;
+      }
+      i2c_bus().set_faults(chip_address_[e.chip == Chip::kImu ? 0 : 1], f);
+      return true;
+    }
+    case FaultKind::kLidarStuck:
+      set_lidar_stuck_busy(on);
+      return true;
+    case FaultKind::kCameraUnplug:
+    case FaultKind::kCameraStall:
+    case FaultKind::kCameraCorrupt: {
+      const CameraFault f = !on                                      ? CameraFault::kNone
+                            : e.kind == FaultKind::kCameraUnplug ? CameraFault::kUnplugged
+                            : e.kind == FaultKind::kCameraStall  ? CameraFault::kStalled
+                                                                 : CameraFault::kCorrupt;
+      if (rendered_[cam]) {
+        rendered_[cam]->set_fault(f);
+      } else if (synthetic_[cam]) {
+        synthetic_[cam]->set_fault(f);
+      } else if (emulated_) {
+        const std::string path = emulated_path(e.camera);
+        if (e.kind == FaultKind::kCameraUnplug) {
+          on ? emulated_->unplug(path) : emulated_->replug(path);
+        } else if (e.kind == FaultKind::kCameraStall) {
+          emulated_->stall(path, on);
+        } else {
+          emulated_->corrupt(path, on ? static_cast<int>(e.duration_s * camera_fps_[cam] + 1) : 0);
+        }
+      } else {
+        return false;
+      }
+      return true;
+    }
+    case FaultKind::kSighup:
+    case FaultKind::kSighupInvalid:
+    case FaultKind::kOcclusion:
+      return false;
+  }
+  return false;
 }
 
 SimI2cBus& SimulatedDevices::i2c_bus() {
@@ -56,7 +140,7 @@ Result<runtime::SerialPort> SimulatedDevices::kobuki(const KobukiConfig& config)
     // Bytes cross a socketpair at once, so no step waits on the kernel.
     int peer = -1;
     if (auto st = base_->open_lockstep(peer); !st) return st.error();
-    return runtime::SerialPort{hal::make_fd_link(peer), "lockstep"};
+    return runtime::SerialPort{hal::make_fd_link(peer, [this] { return base_->take_peer(); }), "lockstep"};
   }
   if (auto st = base_->open(); !st) {
     return make_error(st.error().code, "simulated Kobuki: " + st.error().message);
@@ -102,13 +186,16 @@ Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
     SyntheticCameraOptions o;
     o.seed = seed;
     o.first_frame_ns = first_frame;
-    return std::unique_ptr<runtime::CameraUnit>(
-        std::make_unique<SyntheticCamera>(id, cam, world_, truth, t0_ns_, loop, o, clock_));
+    auto unit = std::make_unique<SyntheticCamera>(id, cam, world_, truth, t0_ns_, loop, o, clock_);
+    synthetic_[static_cast<std::size_t>(id)] = unit.get();
+    return std::unique_ptr<runtime::CameraUnit>(std::move(unit));
   }
   if (stepping_ == Stepping::kLockstep) {
     auto scene = std::make_unique<CameraScene>(config, cam, intrinsics, world_, seed);
-    return std::unique_ptr<runtime::CameraUnit>(std::make_unique<RenderedCamera>(
-        id, config, intrinsics, std::move(scene), truth, t0_ns_, first_frame, loop, clock_));
+    auto unit = std::make_unique<RenderedCamera>(id, config, intrinsics, std::move(scene), truth, t0_ns_,
+                                                 first_frame, loop, clock_);
+    rendered_[static_cast<std::size_t>(id)] = unit.get();
+    return std::unique_ptr<runtime::CameraUnit>(std::move(unit));
   }
   // Real time: an emulated V4L2 device showing the rendered frames, so the real capture runs too.
   const runtime::VideoPort port = add_emulated(id, config, intrinsics);

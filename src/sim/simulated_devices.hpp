@@ -16,11 +16,15 @@
 #include "runtime/devices.hpp"
 #include "sim/camera_scene.hpp"
 #include "sim/emulated_v4l2.hpp"
+#include "sim/fault_plan.hpp"
 #include "sim/i2c_sim.hpp"
 #include "sim/kobuki_sim.hpp"
 #include "sim/scenario.hpp"
 
 namespace followd::sim {
+
+class RenderedCamera;
+class SyntheticCamera;
 
 enum class Stepping : std::uint8_t { kRealTime, kLockstep };
 
@@ -63,6 +67,10 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   void set_lidar_stuck_busy(bool stuck);
   /// The pixel formats a rendered camera's emulated V4L2 device offers (empty: MJPEG, YUYV, GREY).
   void set_camera_formats(CameraId id, std::vector<std::uint32_t> fourccs);
+  /// Starts (`on`) or ends a device fault of a fault plan on the device that suffers it: the base's bytes,
+  /// the I2C bus, a camera's frames. Reloads and occlusions are not device faults (false: nothing done).
+  /// Thread-safe against the devices' own threads; call from one thread.
+  bool set_fault(const FaultEvent& e, bool on);
 
  private:
   Trajectory world_;
@@ -78,6 +86,12 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   std::shared_ptr<LidarLiteModel> lidar_;
   bool lidar_stuck_ = false;
   std::array<std::vector<std::uint32_t>, 2> camera_formats_;
+  KobukiConfig kobuki_config_;
+  std::array<std::uint8_t, 2> chip_address_{};  // imu, lidar
+  std::array<double, 2> camera_fps_{};
+  // The cameras this factory made, for their faults (the robot owns them and outlives the faults).
+  std::array<RenderedCamera*, 2> rendered_{};
+  std::array<SyntheticCamera*, 2> synthetic_{};
   std::unique_ptr<EmulatedV4l2> emulated_;
   const Mailbox<kobuki::KobukiSnapshot>* base_snapshot_ = nullptr;
   TimeNs t0_ns_ = 0;

@@ -23,7 +23,8 @@ SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const 
       clock_(clock ? std::move(clock) : std::function<TimeNs()>(monotonic_now_ns)),
       rng_(options.seed),
       period_ns_(static_cast<TimeNs>(1e9 / camera.fps_hz)),
-      next_frame_ns_(options.first_frame_ns) {}
+      next_frame_ns_(options.first_frame_ns),
+      fault_(camera.stall_timeout_s) {}
 
 SyntheticCamera::~SyntheticCamera() {
   stop();
@@ -46,6 +47,8 @@ runtime::CameraStats SyntheticCamera::stats() const {
   runtime::CameraStats s;
   s.frames = frames();
   s.detections = detections_.load(std::memory_order_relaxed);
+  s.corrupt = corrupt_.load(std::memory_order_relaxed);
+  fault_.add_to(s);
   return s;
 }
 
@@ -60,6 +63,14 @@ void SyntheticCamera::run() {
 }
 
 void SyntheticCamera::service(TimeNs now_ns) {
+  if (now_ns >= next_frame_ns_) {
+    const CameraFaultModel::Outcome outcome = fault_.on_frame(now_ns);
+    if (outcome != CameraFaultModel::Outcome::kDeliver) {
+      // No frame, or one whose data is broken: nothing reaches the detector.
+      if (outcome == CameraFaultModel::Outcome::kCorrupt) corrupt_.fetch_add(1, std::memory_order_relaxed);
+      while (next_frame_ns_ <= now_ns) next_frame_ns_ += period_ns_;
+    }
+  }
   if (now_ns >= next_frame_ns_) {
     // The frame shows the world at its capture; the detector has it after its processing time.
     Delivery d;

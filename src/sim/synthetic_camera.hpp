@@ -18,6 +18,7 @@
 #include "drivers/kobuki/odometry.hpp"
 #include "runtime/camera_unit.hpp"
 #include "runtime/control_loop.hpp"
+#include "sim/camera_fault.hpp"
 #include "sim/scenario.hpp"
 
 namespace followd::sim {
@@ -52,6 +53,8 @@ class SyntheticCamera final : public runtime::CameraUnit {
   /// The observations of the frame captured at `stamp` (the person and any distractors in view).
   int capture(TimeNs stamp, std::uint64_t seq, std::array<TargetObservation, kMaxFrameObservations>& obs);
   TimeNs latency_ns() const { return options_.latency_ns; }
+  /// Thread-safe: the camera's frames behave as under `f` from its next frame on.
+  void set_fault(CameraFault f) { fault_.set(f); }
 
  private:
   struct Delivery {
@@ -76,7 +79,8 @@ class SyntheticCamera final : public runtime::CameraUnit {
   std::uint64_t seq_ = 0;
   std::deque<Delivery> deliveries_;
   std::atomic<bool> running_{false};
-  std::atomic<std::uint64_t> frames_{0}, detections_{0};
+  std::atomic<std::uint64_t> frames_{0}, detections_{0}, corrupt_{0};
+  CameraFaultModel fault_;
   std::thread thread_;
 };
 
