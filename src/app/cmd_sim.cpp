@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // `followd sim`: the whole daemon against the simulated world, in real time, with a report and a picture.
+#include <signal.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -9,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +21,7 @@
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
 #include "app/daemon.hpp"
+#include "app/fault_runner.hpp"
 #include "app/lockstep.hpp"
 #include "app/signals.hpp"
 #include "app/trajectory_plot.hpp"
@@ -64,12 +68,44 @@ struct Report {
   double mean_walking_distance_m = 0;
   std::int64_t missed_periods = 0;
   std::uint64_t ticks = 0, observations = 0, dropped_observations = 0;
+  // Under a fault plan: the samples in a fault's window are left out of the following figures above.
+  std::size_t faulted_samples = 0;
+  std::uint32_t stops_after_faults = 0;  // stops not judged: the robot was catching up after a fault
+  double rss_first_minute_kb = -1,
+         rss_end_kb = -1;  // resident memory after the first simulated minute, at the end
+  std::uint64_t telemetry_dropped = 0;
 };
 
 constexpr double kCollisionM = 0.35;  // closer than this is a collision with the person
 constexpr double kSampleS = 0.05;
-constexpr double kSettleS = 1.0;   // a stop's first second is the robot's to come to rest
-constexpr double kMinStopS = 1.5;  // shorter pauses are not counted as stops
+constexpr double kSettleS = 1.0;        // a stop's first second is the robot's to come to rest
+constexpr double kMinStopS = 1.5;       // shorter pauses are not counted as stops
+constexpr double kFaultSettleS = 2.0;   // after a fault is recovered from, the following is judged again
+constexpr double kFaultCatchUpS = 5.0;  // a stop this soon after a fault's window is the robot catching up
+constexpr double kMaxRssGrowthKb = 1024;
+const char* const kInvalidReload = "follower.standoff_m=99";  // out of range: the loader refuses it
+
+double rss_kb() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, resident = 0;
+  in >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / 1024.0;
+}
+
+RobotState robot_state(runtime::Robot& robot, double t_s, const kobuki::Pose2d& truth,
+                       std::uint64_t rejected_reloads) {
+  RobotState s;
+  s.t_s = t_s;
+  s.base = robot.kobuki().latest();
+  if (robot.imu()) s.imu = robot.imu()->latest();
+  if (robot.lidar()) s.lidar = robot.lidar()->latest();
+  for (const auto& c : robot.cameras()) s.cameras[static_cast<std::size_t>(c->id())] = c->stats();
+  s.rec = robot.loop().records().load();
+  s.revision = robot.revision();
+  s.rejected_reloads = rejected_reloads;
+  s.truth = truth;
+  return s;
+}
 
 Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
                    const sim::Trajectory& world, const Config& config) {
@@ -100,13 +136,13 @@ void measure_stops(const std::vector<Sample>& samples, Report& r) {
   std::size_t i = 0;
   bool walked = false;
   while (i < samples.size()) {
-    if (samples[i].walking || !samples[i].visible) {
+    if (samples[i].walking || !samples[i].visible || samples[i].faulted) {
       walked |= samples[i].walking;
       ++i;
       continue;
     }
     std::size_t j = i;
-    while (j < samples.size() && !samples[j].walking && samples[j].visible) ++j;
+    while (j < samples.size() && !samples[j].walking && samples[j].visible && !samples[j].faulted) ++j;
     Report::Stop stop;
     stop.t_s = samples[i].t_s;
     stop.duration_s = samples[j - 1].t_s - samples[i].t_s;
@@ -121,7 +157,13 @@ void measure_stops(const std::vector<Sample>& samples, Report& r) {
         stop.turned_rad += std::abs(std::remainder(b.robot_yaw - a.robot_yaw, 2 * M_PI));
       }
     }
-    if (stop.duration_s >= kMinStopS) {
+    // A stop that begins while the robot catches up after a fault is not a stop of a robot that followed.
+    bool after_fault = false;
+    for (std::size_t k = i; k > 0 && samples[i].t_s - samples[k - 1].t_s <= kFaultCatchUpS; --k) {
+      after_fault |= samples[k - 1].faulted;
+    }
+    if (stop.duration_s >= kMinStopS && after_fault) ++r.stops_after_faults;
+    if (stop.duration_s >= kMinStopS && !after_fault) {
       r.stops.push_back(stop);
       r.max_standing_driven_m = std::max(r.max_standing_driven_m, stop.driven_m);
       r.max_standing_turned_rad = std::max(r.max_standing_turned_rad, stop.turned_rad);
@@ -146,6 +188,12 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, cons
     r.min_distance_m = std::min(r.min_distance_m, s.distance_m);
     if (s.distance_m < kCollisionM && !in_collision) ++r.collisions;
     in_collision = s.distance_m < kCollisionM;
+    r.max_command_v_mps = std::max(r.max_command_v_mps, std::abs(s.command_v_mps));
+    r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
+    if (s.faulted) {  // how the robot follows is judged outside the faults' windows
+      ++r.faulted_samples;
+      continue;
+    }
     if (s.walking && s.visible) {
       // Against the distance the follower aims for: the standoff plus its stopping margin for a walker.
       const double aim = control::aimed_distance_m(follower, s.person_away_mps, latency_s);
@@ -159,12 +207,15 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, cons
     }
     if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost)
       r.time_lost_s += kSampleS;
-    r.max_command_v_mps = std::max(r.max_command_v_mps, std::abs(s.command_v_mps));
-    r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
   }
   r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
   r.mean_walking_distance_m = n ? walking_sum / n : 0;
-  if (!samples.empty()) r.follow_hold_changes = samples.back().follow_hold_changes;
+  // The follower's switches, counted outside the faults' windows (a fault stops and restarts it).
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (!samples[i - 1].faulted && !samples[i].faulted) {
+      r.follow_hold_changes += samples[i].follow_hold_changes - samples[i - 1].follow_hold_changes;
+    }
+  }
   measure_stops(samples, r);
   r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
   for (const sim::Interval& o : sc.occlusions) {
@@ -263,7 +314,7 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
     turned = std::max(turned, s.turned_rad);
     closest = std::min(closest, s.closest_m);
   }
-  const auto standing = static_cast<unsigned>(r.stops.size());
+  const auto standing = static_cast<unsigned>(r.stops.size() + r.stops_after_faults);
   const auto allowed =
       static_cast<unsigned>(b.changes_per_stop) * standing + static_cast<unsigned>(b.extra_changes);
   std::snprintf(what, sizeof what, "%u follow/hold changes for %u standing periods (at most %u)",
@@ -293,9 +344,48 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
   return bars;
 }
 
+// Under a fault plan: every fault noticed and recovered from within its bound, the telemetry complete, and
+// (over more than two minutes) the resident memory after the first minute grown by at most 1 MB.
+void add_fault_bars(const Report& r, const FaultRunner& runner, double ran_s, std::vector<Bar>& bars) {
+  char what[200];
+  int applied = 0, noticed = 0, recovered = 0;
+  std::string late_notice, late_recovery;
+  for (const FaultRecord& f : runner.records()) {
+    if (!f.applied) continue;
+    ++applied;
+    if (f.noticed_in_time()) {
+      ++noticed;
+    } else if (late_notice.empty()) {
+      std::snprintf(what, sizeof what, "; first late: %s at %.1f s (%.3f s, bound %.3f s)",
+                    f.event.label().c_str(), f.event.start_s, f.notice_delay_s(), f.notice_bound_s);
+      late_notice = what;
+    }
+    if (f.recovered_in_time()) {
+      ++recovered;
+    } else if (late_recovery.empty()) {
+      std::snprintf(what, sizeof what, "; first late: %s at %.1f s (%.3f s, bound %.3f s)",
+                    f.event.label().c_str(), f.event.start_s, f.recover_delay_s(), f.recover_bound_s);
+      late_recovery = what;
+    }
+  }
+  std::snprintf(what, sizeof what, "%d of %d faults noticed within their bounds", noticed, applied);
+  bars.push_back({"faults_noticed", noticed == applied, what + late_notice});
+  std::snprintf(what, sizeof what, "%d of %d faults recovered from within their bounds", recovered, applied);
+  bars.push_back({"faults_recovered", recovered == applied, what + late_recovery});
+  std::snprintf(what, sizeof what, "%llu telemetry records dropped",
+                static_cast<unsigned long long>(r.telemetry_dropped));
+  bars.push_back({"telemetry_complete", r.telemetry_dropped == 0, what});
+  if (ran_s > 120 && r.rss_first_minute_kb > 0) {
+    std::snprintf(what, sizeof what,
+                  "resident memory %.0f kB after the first minute, %.0f kB at the end (at most +%.0f kB)",
+                  r.rss_first_minute_kb, r.rss_end_kb, kMaxRssGrowthKb);
+    bars.push_back({"memory", r.rss_end_kb - r.rss_first_minute_kb <= kMaxRssGrowthKb, what});
+  }
+}
+
 std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim::Scenario& sc,
                         double duration_s, const std::string& picture, const std::string& cameras,
-                        bool lockstep, double wall_s) {
+                        bool lockstep, double wall_s, const FaultRunner* faults) {
   JsonWriter j(4, 2);
   j.begin_object().field("scenario", sc.name).field("duration_s", duration_s);
   j.field("mode", lockstep ? "lockstep" : "realtime").field("wall_s", wall_s).field("cameras", cameras);
@@ -328,6 +418,10 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
     j.end_object();
   }
   j.end_array();
+  j.field("faulted_samples", static_cast<std::uint64_t>(r.faulted_samples));
+  j.field("rss_first_minute_kb", r.rss_first_minute_kb).field("rss_end_kb", r.rss_end_kb);
+  j.field("telemetry_dropped", r.telemetry_dropped);
+  if (faults) faults->write_json(j);
   j.key("bars").begin_array();
   for (const Bar& b : bars)
     j.begin_object().field("bar", b.name).field("met", b.met).field("what", b.what).end_object();
@@ -340,7 +434,7 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
 }  // namespace
 
 int cmd_sim(const Args& args) {
-  std::string scenario_name = "straight", report_dir = "followd-sim-report";
+  std::string scenario_name = "straight", report_dir = "followd-sim-report", faults_path;
   double duration_s = -1;
   std::uint32_t seed = 1;
   bool lockstep = false, check_bars = false;
@@ -370,6 +464,10 @@ int cmd_sim(const Args& args) {
       const auto* v = value("--report");
       if (!v) return kExitUsage;
       report_dir = *v;
+    } else if (w == "--faults") {
+      const auto* v = value("--faults");
+      if (!v) return kExitUsage;
+      faults_path = *v;
     } else if (w == "--lockstep") {
       lockstep = true;
     } else if (w == "--check-bars") {
@@ -410,6 +508,28 @@ int cmd_sim(const Args& args) {
     return kExitConfig;
   }
   if (duration_s > 0) scenario->duration_s = duration_s;
+  // The faults: the scenario's own and the plan's, those within the run.
+  std::vector<sim::FaultEvent> plan = scenario->faults;
+  if (!faults_path.empty()) {
+    auto loaded = sim::load_fault_plan(faults_path, scenario->duration_s);
+    if (!loaded) {
+      std::fprintf(stderr, "followd sim: %s\n", loaded.error().message.c_str());
+      return kExitConfig;
+    }
+    for (const sim::FaultEvent& e : *loaded) {
+      plan.push_back(e);
+      if (e.kind == sim::FaultKind::kOcclusion) scenario->occlusions.push_back({e.start_s, e.end_s()});
+    }
+  }
+  std::erase_if(plan, [&](const sim::FaultEvent& e) { return e.start_s > scenario->duration_s; });
+  std::erase_if(scenario->occlusions,
+                [&](const sim::Interval& o) { return o.from_s > scenario->duration_s; });
+  std::stable_sort(plan.begin(), plan.end(),
+                   [](const sim::FaultEvent& a, const sim::FaultEvent& b) { return a.start_s < b.start_s; });
+  std::unique_ptr<FaultRunner> runner;
+  if (!plan.empty()) runner = std::make_unique<FaultRunner>(plan, config, lockstep ? 0.001 : kSampleS);
+  double rss_first_minute_kb = -1;
+  std::uint64_t telemetry_dropped = 0;
   std::error_code ec;
   std::filesystem::create_directories(report_dir, ec);
   if (ec) {
@@ -448,12 +568,43 @@ int cmd_sim(const Args& args) {
                  scenario->name.c_str(), scenario->description.c_str(), scenario->duration_s, seed,
                  config.sim_cameras == SimCameras::kRendered ? "rendered frames through the detectors"
                                                              : "detections simulated from ground truth");
-    sim.run(scenario->duration_s, [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
-      samples.push_back(make_sample(t, robot, rec, sim.world(), config));
-      progress(samples.back());
-    });
+    std::uint64_t rejected = 0;
+    // A reload in lockstep: the config loaded again (with an invalid override for an invalid one), as the
+    // daemon's SIGHUP does, and applied to the robot when valid.
+    auto reload = [&](bool valid) {
+      CommonOptions c = common;
+      if (!valid) c.overrides.push_back(kInvalidReload);
+      const ConfigLoader fresh = c.config_given ? load_from_args(c) : load_config("", c.overrides, true);
+      if (!fresh.ok()) {
+        ++rejected;
+        for (const ConfigError& e : fresh.errors()) {
+          std::fprintf(stderr, "followd sim: reload rejected: %s\n", e.to_string().c_str());
+        }
+        return;
+      }
+      Config next = fresh.config();
+      next.state_dir = config.state_dir;
+      next.tracker.seed = config.tracker.seed;
+      (void)sim.robot().reload(next);
+    };
+    auto each_step = [&](TimeNs now) {
+      if (!runner) return;
+      const RobotState st =
+          robot_state(sim.robot(), ns_to_s(now - sim.robot().t0_ns()), sim.devices().truth(), rejected);
+      runner->apply(st, sim.devices(), reload);
+      runner->observe(st);
+    };
+    sim.run(
+        scenario->duration_s,
+        [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
+          samples.push_back(make_sample(t, robot, rec, sim.world(), config));
+          progress(samples.back());
+          if (t >= 60 && rss_first_minute_kb < 0) rss_first_minute_kb = rss_kb();
+        },
+        each_step);
     stats = sim.loop().stats();
     dropped = sim.loop().detections().dropped();
+    if (sim.robot().telemetry()) telemetry_dropped = sim.robot().telemetry()->dropped();
     for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
   } else {
     block_termination_signals();
@@ -473,19 +624,37 @@ int cmd_sim(const Args& args) {
                  config.sim_cameras == SimCameras::kRendered
                      ? "rendered frames through emulated V4L2 cameras and the IR detector"
                      : "detections simulated from ground truth");
+    // A reload in real time is a SIGHUP to the daemon (with an invalid override for an invalid one).
+    auto reload = [&](bool valid) {
+      if (!valid) daemon.set_reload_overrides({kInvalidReload});
+      ::kill(::getpid(), SIGHUP);
+    };
     stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
       samples.push_back(make_sample(t, daemon.truth(), daemon.loop().records().load(), world, config));
       progress(samples.back());
+      if (t >= 60 && rss_first_minute_kb < 0) rss_first_minute_kb = rss_kb();
+      if (runner && daemon.simulated()) {
+        const RobotState st = robot_state(daemon.robot(), t, daemon.truth(), daemon.rejected_reloads());
+        runner->apply(st, *daemon.simulated(), reload);
+        runner->observe(st);
+      }
     });
     stats = daemon.loop().stats();
+    if (daemon.telemetry()) telemetry_dropped = daemon.telemetry()->dropped();
     for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
     dropped = daemon.loop().detections().dropped();
     daemon.stop();
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
+  if (runner) {
+    for (Sample& smp : samples) smp.faulted = runner->faulted(smp.t_s, kFaultSettleS);
+  }
   Report r =
       compute(samples, *scenario, config.follower, static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
+  r.rss_first_minute_kb = rss_first_minute_kb;
+  r.rss_end_kb = rss_kb();
+  r.telemetry_dropped = telemetry_dropped;
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
@@ -512,11 +681,12 @@ int cmd_sim(const Args& args) {
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }
-  const std::vector<Bar> bars = scenario_bars(r, *scenario, config.follower);
+  std::vector<Bar> bars = scenario_bars(r, *scenario, config.follower);
+  if (runner) add_fault_bars(r, *runner, samples.empty() ? 0 : samples.back().t_s, bars);
   const auto missed = std::count_if(bars.begin(), bars.end(), [](const Bar& b) { return !b.met; });
   if (auto st = write_file_atomically(
           json_path, report_json(r, bars, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras),
-                                 lockstep, wall_s));
+                                 lockstep, wall_s, runner.get()));
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;
@@ -550,6 +720,17 @@ int cmd_sim(const Args& args) {
   std::printf("  CPU per thread       ");
   for (const auto& [name, cpu] : per_thread) {
     if (cpu >= 0.01) std::printf("%s %.2f s  ", name.c_str(), cpu);
+  }
+  if (runner) {
+    std::printf(
+        "\n  faults               %zu injected; following judged on %zu of %zu samples outside their "
+        "windows\n%s",
+        runner->records().size(), samples.size() - r.faulted_samples, samples.size(),
+        runner->table().c_str());
+    std::printf(
+        "  memory               %.0f kB resident after the first minute, %.0f kB at the end; %llu telemetry "
+        "records dropped",
+        r.rss_first_minute_kb, r.rss_end_kb, static_cast<unsigned long long>(r.telemetry_dropped));
   }
   if (missed == 0) {
     std::printf("\n  bars                 all %zu met\n", bars.size());

@@ -132,8 +132,12 @@ std::vector<std::uint64_t> Daemon::camera_frames() const {
 
 void Daemon::reload() {
   (void)notifier_.notify("RELOADING=1\nMONOTONIC_USEC=" + std::to_string(monotonic_now_ns() / 1000));
-  const ConfigLoader fresh = load_from_args(options_.common);
+  CommonOptions common = options_.common;
+  common.overrides.insert(common.overrides.end(), reload_overrides_.begin(), reload_overrides_.end());
+  reload_overrides_.clear();
+  const ConfigLoader fresh = load_from_args(common);
   if (!fresh.ok()) {
+    ++rejected_reloads_;
     for (const ConfigError& e : fresh.errors()) log_.error("reload rejected: %s", e.to_string().c_str());
     log_.error("the configuration was not reloaded; the running one stays (revision %llu)",
                static_cast<unsigned long long>(robot_->revision()));

@@ -64,6 +64,12 @@ class Daemon {
   std::vector<std::uint64_t> camera_frames() const;
   /// The telemetry log, or null when disabled or not writable.
   const runtime::TelemetryLog* telemetry() const { return robot_ ? robot_->telemetry() : nullptr; }
+  /// The simulated world's devices, or null with real ones.
+  sim::SimulatedDevices* simulated() { return world_; }
+  /// Overrides the next reload (SIGHUP) adds to the command line's (a fault plan's invalid config).
+  void set_reload_overrides(std::vector<std::string> overrides) { reload_overrides_ = std::move(overrides); }
+  /// Reloads refused because the new config was invalid (the running one stayed).
+  std::uint64_t rejected_reloads() const { return rejected_reloads_; }
 
  private:
   void reload();
@@ -78,6 +84,8 @@ class Daemon {
   sim::SimulatedDevices* world_ = nullptr;  // devices_, when the world is simulated
   std::unique_ptr<runtime::Robot> robot_;
   bool stopped_ = true;
+  std::vector<std::string> reload_overrides_;
+  std::uint64_t rejected_reloads_ = 0;
 };
 
 }  // namespace followd::app

@@ -88,7 +88,10 @@ void check_process(Checks& c, const DoctorOptions& o) {
   std::set<std::string> names{hal::group_name(::getegid(), o.group_file)};
   for (const gid_t g : groups) names.insert(hal::group_name(g, o.group_file));
   std::string list;
-  for (const auto& g : names) list += (list.empty() ? "" : ", ") + g;
+  for (const auto& g : names) {
+    if (!list.empty()) list += ", ";
+    list += g;
+  }
   c.ok("process", fmt("uid %u, groups %s", static_cast<unsigned>(::geteuid()), list.c_str()));
 }
 
@@ -492,9 +495,13 @@ std::vector<Mode> enumerate_modes(hal::VideoDevice& video, int fd) {
 std::string describe(const std::vector<Mode>& modes) {
   std::string out;
   for (const Mode& m : modes) {
-    out += (out.empty() ? "" : "; ") + fmt("%s %ux%u", fourcc_name(m.fourcc).c_str(), m.width, m.height);
+    if (!out.empty()) out += "; ";
+    out += fmt("%s %ux%u", fourcc_name(m.fourcc).c_str(), m.width, m.height);
     std::string rates;
-    for (const double r : m.rates) rates += (rates.empty() ? "" : "/") + fmt("%g", r);
+    for (const double r : m.rates) {
+      if (!rates.empty()) rates += "/";
+      rates += fmt("%g", r);
+    }
     if (!rates.empty()) out += " @" + rates + " Hz";
   }
   return out;
@@ -722,7 +729,10 @@ DoctorReport run_doctor(const Config& config, const std::vector<std::string>& co
            "install one at /etc/followd/followd.yaml (the package's sample lists every key)");
   } else {
     std::string files;
-    for (const auto& f : config_files) files += (files.empty() ? "" : ", ") + f;
+    for (const auto& f : config_files) {
+      if (!files.empty()) files += ", ";
+      files += f;
+    }
     c.ok("config", files + ": valid, detector " + detector_name(config.detector));
   }
   check_process(c, options);

@@ -32,12 +32,14 @@ Status Lockstep::start() {
   return robot_.build(now_ns_);
 }
 
-void Lockstep::run(double duration_s, const SampleFn& each_sample) {
+void Lockstep::run(double duration_s, const SampleFn& each_sample,
+                   const std::function<void(TimeNs)>& each_step) {
   const TimeNs end = robot_.t0_ns() + s_to_ns(duration_s);
   robot_.begin_stepping(now_ns_);
   TimeNs next_sample = now_ns_;
   while (now_ns_ <= end) {
     robot_.step(now_ns_);
+    if (each_step) each_step(now_ns_);
     if (now_ns_ >= next_sample) {
       next_sample += kSampleNs;
       if (each_sample) {

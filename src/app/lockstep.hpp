@@ -32,8 +32,9 @@ class Lockstep {
   [[nodiscard]] Status start();
   using SampleFn =
       std::function<void(double t_s, const kobuki::Pose2d& truth, const runtime::TickRecord& rec)>;
-  /// Runs `duration_s` of simulated time; `each_sample` every 50 ms of it. Ends with zero sent to the base.
-  void run(double duration_s, const SampleFn& each_sample);
+  /// Runs `duration_s` of simulated time; `each_sample` every 50 ms of it, `each_step` (if given) after every
+  /// step of 1 ms. Ends with zero sent to the base.
+  void run(double duration_s, const SampleFn& each_sample, const std::function<void(TimeNs)>& each_step = {});
   runtime::Robot& robot() { return robot_; }
   runtime::ControlLoop& loop() { return robot_.loop(); }
   const sim::Trajectory& world() const { return devices_.world(); }

@@ -25,6 +25,7 @@ struct TrajectorySample {
   double command_v_mps = 0, command_w_radps = 0;  // what went to the base
   double person_away_mps = 0;                     // the person's speed away from the robot (ground truth)
   std::uint32_t follow_hold_changes = 0;          // the follower's switches between follow and hold so far
+  bool faulted = false;  // in a device fault's window (an injected fault, or a safety stop for a device)
 };
 
 /// Writes a PNG (atomically); an error names the path.

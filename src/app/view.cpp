@@ -432,7 +432,10 @@ Status run_view(const Config& config, runtime::DeviceFactory& devices, const Vie
              [](const httplib::Request&, httplib::Response& res) { res.set_content(kPage, "text/html"); });
   server.Get("/status.json", [&](const httplib::Request&, httplib::Response& res) {
     std::string body = std::string("{\"detector\":\"") + detector_name(config.detector) + "\",\"cameras\":[";
-    for (std::size_t i = 0; i < cameras.size(); ++i) body += (i ? "," : "") + cameras[i]->status();
+    for (std::size_t i = 0; i < cameras.size(); ++i) {
+      if (i) body += ",";
+      body += cameras[i]->status();
+    }
     body += "],\"config\":" + keys + "}";
     res.set_header("Cache-Control", "no-store");
     res.set_content(body, "application/json");
@@ -488,7 +491,14 @@ Status run_view(const Config& config, runtime::DeviceFactory& devices, const Vie
   for (auto& c : cameras) c->start();
   std::thread listener([&server] { server.listen_after_bind(); });
   const bool v6 = options.host.find(':') != std::string::npos;
-  on_listening("http://" + (v6 ? "[" + options.host + "]" : options.host) + ":" + std::to_string(port) + "/");
+  std::string url = "http://";
+  if (v6) url += "[";
+  url += options.host;
+  if (v6) url += "]";
+  url += ":";
+  url += std::to_string(port);
+  url += "/";
+  on_listening(url);
   while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   server.stop();
   listener.join();

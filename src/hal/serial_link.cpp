@@ -10,9 +10,9 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <functional>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 
 #include "hal/open_error.hpp"
 

@@ -23,7 +23,7 @@ namespace followd::runtime {
 
 struct CameraStats {
   std::uint64_t frames = 0, detections = 0, skipped = 0, corrupt = 0, stalls = 0, reopens = 0;
-  std::uint64_t closes = 0;  // the capture closed on an error (an unplug), to reopen
+  std::uint64_t closes = 0;      // the capture closed on an error (an unplug), to reopen
   std::uint64_t tracked = 0;     // frames found inside the tracking window (warm-started for the beacon)
   std::uint64_t idle = 0;        // frames not searched while the other camera had the person
   std::uint64_t decoded_px = 0;  // pixels decoded: idle frames none, tracked frames their window

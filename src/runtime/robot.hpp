@@ -83,6 +83,9 @@ class Robot {
   TimeNs t0_ns() const { return t0_ns_; }
   ControlLoop& loop() { return *loop_; }
   kobuki::KobukiDriver& kobuki() { return *driver_; }
+  /// The chips' drivers (null when disabled); their snapshots are lock-free to read from any thread.
+  const bno055::Bno055* imu() const { return imu_.get(); }
+  const lidarlite::LidarLite* lidar() const { return lidar_.get(); }
   const TelemetryLog* telemetry() const { return telemetry_.get(); }
   const std::vector<std::unique_ptr<CameraUnit>>& cameras() const { return cameras_; }
   const std::string& base_port() const { return port_; }

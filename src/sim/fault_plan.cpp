@@ -85,7 +85,8 @@ struct Reader {
   void fail(const YAML::Node& n, const std::string& key, const std::string& what) {
     if (!error.empty()) return;
     const YAML::Mark m = n.Mark();
-    error = file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + key + ": " + what;
+    error = file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + key + ": " +
+            what;
   }
   double number(const YAML::Node& map, const std::string& ctx, const char* key, double fallback, double lo,
                 double hi) {
@@ -133,9 +134,12 @@ struct Reader {
         std::find_if(kKinds.begin(), kKinds.end(), [&](const KindInfo& k) { return kind == k.name; });
     if (it == kKinds.end()) {
       std::string names;
-      for (const KindInfo& k : kKinds) names += (names.empty() ? "" : ", ") + std::string(k.name);
-      fail(n["kind"] ? n["kind"] : n, ctx + "kind", (kind.empty() ? "missing" : "unknown kind '" + kind + "'") +
-                                                       "; expected one of " + names);
+      for (const KindInfo& k : kKinds) {
+        if (!names.empty()) names += ", ";
+        names += k.name;
+      }
+      fail(n["kind"] ? n["kind"] : n, ctx + "kind",
+           (kind.empty() ? "missing" : "unknown kind '" + kind + "'") + "; expected one of " + names);
       return false;
     }
     e.kind = it->kind;
@@ -203,15 +207,23 @@ std::string FaultEvent::label() const {
   return s;
 }
 
-Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root, const std::string& file, double until_s) {
+Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root_in, const std::string& file,
+                                                 double until_s, bool in_scenario) {
   Reader r{file, {}};
   std::vector<FaultEvent> events;
   // Where each event came from, for the overlap error.
   std::vector<YAML::Node> origin;
   try {
+    YAML::Node root = root_in;
+    if (in_scenario && root.IsSequence()) {
+      root = YAML::Node(YAML::NodeType::Map);
+      root["faults"] = root_in;
+    }
     if (!root.IsMap()) return make_error(Errc::kInvalidArgument, file + ": a fault plan is a YAML mapping");
     r.check_keys(root, "", {"version", "faults", "cycle"});
-    if (r.text(root, "", "version") != "1") r.fail(root["version"] ? root["version"] : root, "version", "must be 1");
+    if (!in_scenario && r.text(root, "", "version") != "1") {
+      r.fail(root["version"] ? root["version"] : root, "version", "must be 1");
+    }
     const YAML::Node list = root["faults"];
     if (list && !list.IsSequence()) r.fail(list, "faults", "expected a list");
     for (std::size_t i = 0; list && list.IsSequence() && i < list.size(); ++i) {
@@ -219,12 +231,14 @@ Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root, const s
       const std::string ctx = "faults[" + std::to_string(i) + "].";
       FaultEvent e;
       if (!r.fault(n, ctx, e)) break;
-      r.check_keys(n, ctx, {"kind", "at_s", "every_s", "from_s", "until_s", "duration_s", "probability", "device",
-                            "camera"});
+      r.check_keys(
+          n, ctx,
+          {"kind", "at_s", "every_s", "from_s", "until_s", "duration_s", "probability", "device", "camera"});
       if (n["at_s"] && n["every_s"]) r.fail(n["every_s"], ctx + "every_s", "give at_s or every_s, not both");
       if (!n["at_s"] && !n["every_s"]) r.fail(n, ctx + "at_s", "missing: give at_s or every_s");
       if (n["at_s"]) {
-        if (n["from_s"] || n["until_s"]) r.fail(n["from_s"] ? n["from_s"] : n["until_s"], ctx + "from_s", "only with every_s");
+        if (n["from_s"] || n["until_s"])
+          r.fail(n["from_s"] ? n["from_s"] : n["until_s"], ctx + "from_s", "only with every_s");
         e.start_s = r.number(n, ctx, "at_s", 0, 0, kMaxTimeS);
         if (e.start_s <= until_s) {
           events.push_back(e);
@@ -261,7 +275,8 @@ Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root, const s
           FaultEvent e;
           if (!r.fault(faults[i], ctx, e)) break;
           r.check_keys(faults[i], ctx, {"kind", "duration_s", "probability", "device", "camera"});
-          if (e.duration_s >= every) r.fail(faults[i]["duration_s"], ctx + "duration_s", "longer than cycle.every_s");
+          if (e.duration_s >= every)
+            r.fail(faults[i]["duration_s"], ctx + "duration_s", "longer than cycle.every_s");
           kinds.push_back(e);
         }
         for (std::size_t k = 0; r.error.empty() && !kinds.empty(); ++k) {
@@ -293,7 +308,8 @@ Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root, const s
       // A fault must end (and leave a moment to recover) before the next of its device starts.
       if (e.start_s < prev.end_s() + 0.5) {
         char what[200];
-        std::snprintf(what, sizeof what, "%s at %.1f s overlaps %s at %.1f s (lasting %.1f s) on the same device",
+        std::snprintf(what, sizeof what,
+                      "%s at %.1f s overlaps %s at %.1f s (lasting %.1f s) on the same device",
                       e.label().c_str(), e.start_s, prev.label().c_str(), prev.start_s, prev.duration_s);
         r.fail(origin[order[i]], "faults", what);
         return make_error(Errc::kInvalidArgument, r.error);
@@ -313,7 +329,8 @@ Result<std::vector<FaultEvent>> load_fault_plan(const std::string& path, double 
     return make_error(Errc::kInvalidArgument, path + ": cannot read the fault plan");
   } catch (const YAML::Exception& e) {
     return make_error(Errc::kInvalidArgument, path + ":" + std::to_string(e.mark.line + 1) + ":" +
-                                                  std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+                                                  std::to_string(e.mark.column + 1) +
+                                                  ": YAML syntax error: " + e.msg);
   }
   return parse_fault_plan(root, path, until_s);
 }

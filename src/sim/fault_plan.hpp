@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// Faults on a schedule: a plan of device faults by time or period (a YAML file given to `followd sim --faults`,
-// or a scenario's `faults:` key), expanded into the list of fault events of a run. Each kind acts on the
-// simulated device behind the real seam (the Kobuki simulator's bytes, the I2C bus, the cameras' frames) or
-// on the daemon (a reload), never on the code under test.
+// Faults on a schedule: a plan of device faults by time or period (a YAML file given to `followd sim
+// --faults`, or a scenario's `faults:` key), expanded into the list of fault events of a run. Each kind acts
+// on the simulated device behind the real seam (the Kobuki simulator's bytes, the I2C bus, the cameras'
+// frames) or on the daemon (a reload), never on the code under test.
 #pragma once
 
 #include <cstdint>
@@ -62,8 +62,10 @@ struct FaultEvent {
 /// `cycle:` that runs its list of faults one per `every_s`) into events sorted by start, up to `until_s`.
 /// Errors name FILE:LINE:COLUMN and the key; unknown kinds and keys, non-finite and out-of-range numbers and
 /// overlapping faults of one device are errors.
-[[nodiscard]] Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root, const std::string& file,
-                                                               double until_s);
+/// `in_scenario`: the plan is a scenario's `faults:` (a mapping without version, or just the list).
+[[nodiscard]] Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root,
+                                                               const std::string& file, double until_s,
+                                                               bool in_scenario = false);
 [[nodiscard]] Result<std::vector<FaultEvent>> load_fault_plan(const std::string& path, double until_s);
 
 }  // namespace followd::sim

@@ -57,7 +57,10 @@ void RenderedCamera::service(TimeNs now_ns) {
       publish();
     } else {
       // The frame shows the world at its capture; the detector has it after its processing time.
-      Pending f{now_ns + kRenderedDetectorLatencyNs, now_ns, seq_++, {},
+      Pending f{now_ns + kRenderedDetectorLatencyNs,
+                now_ns,
+                seq_++,
+                {},
                 outcome == CameraFaultModel::Outcome::kCorrupt};
       if (!f.corrupt) scene_->render(ns_to_s(now_ns - t0_ns_), truth_(), f.gray);
       pending_.push_back(std::move(f));

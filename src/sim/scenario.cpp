@@ -86,7 +86,7 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
   if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
   r.check_keys(root, "",
                {"version", "name", "description", "duration_s", "target", "person", "occlusions", "gone_at_s",
-                "distractors", "lamps", "loop"});
+                "distractors", "lamps", "loop", "faults"});
   Scenario s;
   if (r.text(root, "version", "") != "1")
     r.fail(root["version"] ? root["version"] : root, "version", "must be 1");
@@ -139,6 +139,18 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
     std::tie(lamp.x_m, lamp.y_m) = r.point(l, "at");
     lamp.height_m = r.number(l, "height_m", 2.0, 0, 20);
     s.lamps.push_back(lamp);
+  }
+  if (const YAML::Node faults = root["faults"]; faults && r.error.empty()) {
+    // A plan's mapping (faults, cycle), or just its list of faults.
+    auto events = parse_fault_plan(faults, path, s.duration_s, true);
+    if (!events) {
+      r.error = events.error().message;
+    } else {
+      s.faults = *events;
+      for (const FaultEvent& e : s.faults) {
+        if (e.kind == FaultKind::kOcclusion) s.occlusions.push_back({e.start_s, e.end_s()});
+      }
+    }
   }
   if (s.loop) {
     const PathStep* last = nullptr;

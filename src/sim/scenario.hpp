@@ -7,6 +7,7 @@
 
 #include "core/config.hpp"
 #include "core/result.hpp"
+#include "sim/fault_plan.hpp"
 
 namespace followd::sim {
 
@@ -38,6 +39,7 @@ struct Scenario {
   bool loop = false;                 // walk the path again and again (it must end where it starts)
   std::vector<std::pair<double, double>> distractors;  // second sources standing in the world
   std::vector<Lamp> lamps;                             // seen by the rendered IR cameras
+  std::vector<FaultEvent> faults;  // `faults:`, as a fault plan (its occlusions are above too)
 };
 
 /// Loads a scenario from a YAML file; errors name FILE:LINE:COLUMN and the key.

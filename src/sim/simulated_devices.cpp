@@ -18,7 +18,8 @@ SimulatedDevices::SimulatedDevices(const Config& config, const Scenario& scenari
   base_options_.seed = seed_;
   base_options_.slip_fraction = kWheelSlipFraction;
   kobuki_config_ = config.kobuki;
-  chip_address_ = {static_cast<std::uint8_t>(config.imu.address), static_cast<std::uint8_t>(config.lidar.address)};
+  chip_address_ = {static_cast<std::uint8_t>(config.imu.address),
+                   static_cast<std::uint8_t>(config.lidar.address)};
   for (const CameraId id : kCameraIds) camera_fps_[static_cast<std::size_t>(id)] = config.camera(id).fps_hz;
 }
 
@@ -73,7 +74,7 @@ bool SimulatedDevices::set_fault(const FaultEvent& e, bool on) {
     case FaultKind::kCameraUnplug:
     case FaultKind::kCameraStall:
     case FaultKind::kCameraCorrupt: {
-      const CameraFault f = !on                                      ? CameraFault::kNone
+      const CameraFault f = !on                                  ? CameraFault::kNone
                             : e.kind == FaultKind::kCameraUnplug ? CameraFault::kUnplugged
                             : e.kind == FaultKind::kCameraStall  ? CameraFault::kStalled
                                                                  : CameraFault::kCorrupt;
