@@ -84,6 +84,14 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
       s.robot_y = n[y_key].as<double>();
       s.robot_yaw = n[v1 ? "yaw" : "yaw_rad"].as<double>();
       s.state = *state;
+      // A device fault as the daemon saw it: a safety stop for a device (not for the person or an obstacle).
+      if (const YAML::Node safety = n["safety"]; safety && safety.IsScalar()) {
+        static const char* const kDeviceReasons[] = {"bumper",         "cliff",    "wheel drop",
+                                                     "base link down", "IMU lost", "cameras lost",
+                                                     "battery low",    "overrun"};
+        const std::string text = safety.Scalar();
+        for (const char* reason : kDeviceReasons) s.faulted |= text.find(reason) != std::string::npos;
+      }
       const YAML::Node target = n["target"];
       s.tracked = target && target.IsMap();
       s.visible = s.tracked;

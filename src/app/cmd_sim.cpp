@@ -591,7 +591,8 @@ int cmd_sim(const Args& args) {
       if (!runner) return;
       const RobotState st =
           robot_state(sim.robot(), ns_to_s(now - sim.robot().t0_ns()), sim.devices().truth(), rejected);
-      runner->apply(st, sim.devices(), reload);
+      runner->apply(
+          st, [&](const sim::FaultEvent& e, bool on) { return sim.devices().set_fault(e, on); }, reload);
       runner->observe(st);
     };
     sim.run(
@@ -635,7 +636,9 @@ int cmd_sim(const Args& args) {
       if (t >= 60 && rss_first_minute_kb < 0) rss_first_minute_kb = rss_kb();
       if (runner && daemon.simulated()) {
         const RobotState st = robot_state(daemon.robot(), t, daemon.truth(), daemon.rejected_reloads());
-        runner->apply(st, *daemon.simulated(), reload);
+        runner->apply(
+            st, [&](const sim::FaultEvent& e, bool on) { return daemon.simulated()->set_fault(e, on); },
+            reload);
         runner->observe(st);
       }
     });

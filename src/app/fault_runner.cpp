@@ -111,7 +111,7 @@ FaultRunner::FaultRunner(std::vector<sim::FaultEvent> plan, const Config& config
   phase_.assign(records_.size(), 0);
 }
 
-void FaultRunner::apply(const RobotState& now, sim::SimulatedDevices& devices,
+void FaultRunner::apply(const RobotState& now, const DeviceFn& device,
                         const std::function<void(bool)>& reload) {
   const double t_s = now.t_s;
   for (std::size_t i = 0; i < records_.size(); ++i) {
@@ -126,14 +126,14 @@ void FaultRunner::apply(const RobotState& now, sim::SimulatedDevices& devices,
       } else if (k == FaultKind::kOcclusion) {
         r.applied = true;  // the world hides the person itself (merged into the scenario's occlusions)
       } else {
-        r.applied = devices.set_fault(r.event, true);
+        r.applied = device(r.event, true);
       }
     }
     if (phase_[i] == 1 && t_s >= r.event.end_s()) {
       phase_[i] = 2;
       baselines_[i].at_end = now;
       if (k != FaultKind::kSighup && k != FaultKind::kSighupInvalid && k != FaultKind::kOcclusion) {
-        (void)devices.set_fault(r.event, false);
+        (void)device(r.event, false);
       }
     }
   }

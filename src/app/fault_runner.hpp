@@ -18,7 +18,6 @@
 #include "runtime/follow_pipeline.hpp"
 #include "runtime/frame_processor.hpp"
 #include "sim/fault_plan.hpp"
-#include "sim/simulated_devices.hpp"
 
 namespace followd::app {
 
@@ -54,10 +53,11 @@ class FaultRunner {
  public:
   /// `resolution_s`: how often observe() runs (the bounds allow one period of it).
   FaultRunner(std::vector<sim::FaultEvent> plan, const Config& config, double resolution_s);
-  /// Starts and ends what is due by `now.t_s` (the robot as it is before): device faults on `devices`,
+  /// Starts (true) or ends a device fault; returns whether a device took it (SimulatedDevices::set_fault).
+  using DeviceFn = std::function<bool(const sim::FaultEvent&, bool on)>;
+  /// Starts and ends what is due by `now.t_s` (the robot as it is before): device faults through `device`,
   /// reloads through `reload` (true: a valid config).
-  void apply(const RobotState& now, sim::SimulatedDevices& devices,
-             const std::function<void(bool valid)>& reload);
+  void apply(const RobotState& now, const DeviceFn& device, const std::function<void(bool valid)>& reload);
   void observe(const RobotState& s);
   const std::vector<FaultRecord>& records() const { return records_; }
   /// Whether `t_s` falls in a fault's window: from its start until it was recovered from (or its bound ran

@@ -30,7 +30,8 @@ std::string label(double v, double step) {
 }
 
 const cv::Scalar kInk(40, 40, 40), kGrid(232, 232, 232), kPerson(200, 120, 30), kPersonPale(220, 200, 170),
-    kRobot(30, 140, 255), kLost(0, 0, 230), kHoldBand(238, 238, 238), kLostBand(225, 225, 255);
+    kRobot(30, 140, 255), kLost(0, 0, 230), kHoldBand(238, 238, 238), kLostBand(225, 225, 255),
+    kFaultBand(120, 200, 255);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const cv::Scalar& colour,
@@ -140,6 +141,9 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   legend("robot searching or lost", kLost, false);
   legend("hold", kHoldBand, true);
   legend("search / lost", kLostBand, true);
+  const bool any_fault =
+      std::any_of(samples.begin(), samples.end(), [](const TrajectorySample& s) { return s.faulted; });
+  if (any_fault) legend("fault", kFaultBand, true);
 
   // Distance over time, with the follower's states as bands behind it.
   const int sl = 60, sr = kW - 20, st = kHeader + kMap + 10, sb = kHeader + kMap + kStrip - 45;
@@ -161,6 +165,12 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
     if (!lost && state != control::FollowerState::kHold) continue;
     cv::rectangle(img, pp(samples[i - 1].t_s, dmax), pp(samples[i].t_s, 0), lost ? kLostBand : kHoldBand,
                   cv::FILLED);
+  }
+  // Faults: a stripe along the top of the strip, so that the state bands stay visible beneath.
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (!samples[i - 1].faulted) continue;
+    const cv::Point a = pp(samples[i - 1].t_s, dmax), b = pp(samples[i].t_s, dmax);
+    cv::rectangle(img, {a.x, a.y}, {std::max(b.x, a.x + 1), a.y + 8}, kFaultBand, cv::FILLED);
   }
   for (double d = 0; d <= dmax + 1e-9; d += dstep) {
     cv::line(img, pp(t0, d), pp(t1, d), kGrid);

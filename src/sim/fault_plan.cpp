@@ -214,11 +214,12 @@ Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root_in, cons
   // Where each event came from, for the overlap error.
   std::vector<YAML::Node> origin;
   try {
-    YAML::Node root = root_in;
-    if (in_scenario && root.IsSequence()) {
-      root = YAML::Node(YAML::NodeType::Map);
-      root["faults"] = root_in;
-    }
+    // A scenario's bare list is the plan's `faults:` (a fresh map: assigning to a node that refers to the
+    // caller's would change the caller's document).
+    YAML::Node wrapped(YAML::NodeType::Map);
+    const bool bare = in_scenario && root_in.IsSequence();
+    if (bare) wrapped["faults"] = root_in;
+    const YAML::Node& root = bare ? wrapped : root_in;
     if (!root.IsMap()) return make_error(Errc::kInvalidArgument, file + ": a fault plan is a YAML mapping");
     r.check_keys(root, "", {"version", "faults", "cycle"});
     if (!in_scenario && r.text(root, "", "version") != "1") {
@@ -240,10 +241,8 @@ Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root_in, cons
         if (n["from_s"] || n["until_s"])
           r.fail(n["from_s"] ? n["from_s"] : n["until_s"], ctx + "from_s", "only with every_s");
         e.start_s = r.number(n, ctx, "at_s", 0, 0, kMaxTimeS);
-        if (e.start_s <= until_s) {
-          events.push_back(e);
-          origin.push_back(n);
-        }
+        events.push_back(e);  // checked for overlaps whatever the run's length, kept if within it
+        origin.push_back(n);
       } else if (n["every_s"]) {
         const double every = r.number(n, ctx, "every_s", 60, 0.1, kMaxTimeS);
         const double from = r.number(n, ctx, "from_s", 0, 0, kMaxTimeS);
@@ -316,7 +315,7 @@ Result<std::vector<FaultEvent>> parse_fault_plan(const YAML::Node& root_in, cons
       }
     }
     last[resource(e)] = i;
-    sorted.push_back(e);
+    if (e.start_s <= until_s) sorted.push_back(e);
   }
   return sorted;
 }

@@ -18,3 +18,4 @@ followd_test(unit_no_alloc_test
   LIBS followd_sim LABELS unit)
 followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp runtime/telemetry_test.cpp LIBS followd_runtime LABELS "unit;concurrency")
 followd_test(unit_perception_test SOURCES perception/ir_detector_test.cpp perception/aruco_test.cpp perception/mapping_test.cpp LIBS followd_sim LABELS unit)
+followd_test(unit_fault_plan_test SOURCES sim/fault_plan_test.cpp LIBS followd_app LABELS unit)

@@ -1,0 +1,3 @@
+# expect: 2:10 version must be 1
+version: 2
+faults: []
