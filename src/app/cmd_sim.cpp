@@ -71,8 +71,9 @@ struct Report {
   // Under a fault plan: the samples in a fault's window are left out of the following figures above.
   std::size_t faulted_samples = 0;
   std::uint32_t stops_after_faults = 0;  // stops not judged: the robot was catching up after a fault
-  double rss_first_minute_kb = -1,
-         rss_end_kb = -1;  // resident memory after the first simulated minute, at the end
+  // Resident memory after the first simulated minute and at the end, and how much of the growth is this
+  // report's own samples (kept for the picture and the figures, not the robot's).
+  double rss_first_minute_kb = -1, rss_end_kb = -1, samples_kb = 0;
   std::uint64_t telemetry_dropped = 0;
 };
 
@@ -376,10 +377,12 @@ void add_fault_bars(const Report& r, const FaultRunner& runner, double ran_s, st
                 static_cast<unsigned long long>(r.telemetry_dropped));
   bars.push_back({"telemetry_complete", r.telemetry_dropped == 0, what});
   if (ran_s > 120 && r.rss_first_minute_kb > 0) {
+    const double growth = r.rss_end_kb - r.rss_first_minute_kb - r.samples_kb;
     std::snprintf(what, sizeof what,
-                  "resident memory %.0f kB after the first minute, %.0f kB at the end (at most +%.0f kB)",
-                  r.rss_first_minute_kb, r.rss_end_kb, kMaxRssGrowthKb);
-    bars.push_back({"memory", r.rss_end_kb - r.rss_first_minute_kb <= kMaxRssGrowthKb, what});
+                  "resident memory grew %.0f kB after the first minute, %.0f kB of it this report's samples: "
+                  "%.0f kB (at most %.0f kB)",
+                  r.rss_end_kb - r.rss_first_minute_kb, r.samples_kb, growth, kMaxRssGrowthKb);
+    bars.push_back({"memory", growth <= kMaxRssGrowthKb, what});
   }
 }
 
@@ -420,6 +423,7 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.end_array();
   j.field("faulted_samples", static_cast<std::uint64_t>(r.faulted_samples));
   j.field("rss_first_minute_kb", r.rss_first_minute_kb).field("rss_end_kb", r.rss_end_kb);
+  j.field("rss_samples_kb", r.samples_kb);
   j.field("telemetry_dropped", r.telemetry_dropped);
   if (faults) faults->write_json(j);
   j.key("bars").begin_array();
@@ -529,6 +533,7 @@ int cmd_sim(const Args& args) {
   std::unique_ptr<FaultRunner> runner;
   if (!plan.empty()) runner = std::make_unique<FaultRunner>(plan, config, lockstep ? 0.001 : kSampleS);
   double rss_first_minute_kb = -1;
+  std::size_t samples_at_first_minute = 0;
   std::uint64_t telemetry_dropped = 0;
   std::error_code ec;
   std::filesystem::create_directories(report_dir, ec);
@@ -600,7 +605,10 @@ int cmd_sim(const Args& args) {
         [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
           samples.push_back(make_sample(t, robot, rec, sim.world(), config));
           progress(samples.back());
-          if (t >= 60 && rss_first_minute_kb < 0) rss_first_minute_kb = rss_kb();
+          if (t >= 60 && rss_first_minute_kb < 0) {
+            rss_first_minute_kb = rss_kb();
+            samples_at_first_minute = samples.size();
+          }
         },
         each_step);
     stats = sim.loop().stats();
@@ -633,7 +641,10 @@ int cmd_sim(const Args& args) {
     stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
       samples.push_back(make_sample(t, daemon.truth(), daemon.loop().records().load(), world, config));
       progress(samples.back());
-      if (t >= 60 && rss_first_minute_kb < 0) rss_first_minute_kb = rss_kb();
+      if (t >= 60 && rss_first_minute_kb < 0) {
+        rss_first_minute_kb = rss_kb();
+        samples_at_first_minute = samples.size();
+      }
       if (runner && daemon.simulated()) {
         const RobotState st = robot_state(daemon.robot(), t, daemon.truth(), daemon.rejected_reloads());
         runner->apply(
@@ -657,6 +668,9 @@ int cmd_sim(const Args& args) {
       compute(samples, *scenario, config.follower, static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
   r.rss_first_minute_kb = rss_first_minute_kb;
   r.rss_end_kb = rss_kb();
+  if (rss_first_minute_kb > 0) {
+    r.samples_kb = static_cast<double>((samples.size() - samples_at_first_minute) * sizeof(Sample)) / 1024.0;
+  }
   r.telemetry_dropped = telemetry_dropped;
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -731,9 +745,11 @@ int cmd_sim(const Args& args) {
         runner->records().size(), samples.size() - r.faulted_samples, samples.size(),
         runner->table().c_str());
     std::printf(
-        "  memory               %.0f kB resident after the first minute, %.0f kB at the end; %llu telemetry "
-        "records dropped",
-        r.rss_first_minute_kb, r.rss_end_kb, static_cast<unsigned long long>(r.telemetry_dropped));
+        "  memory               %.0f kB resident after the first minute, %.0f kB at the end (%.0f kB of it "
+        "the "
+        "report's samples); %llu telemetry records dropped",
+        r.rss_first_minute_kb, r.rss_end_kb, r.samples_kb,
+        static_cast<unsigned long long>(r.telemetry_dropped));
   }
   if (missed == 0) {
     std::printf("\n  bars                 all %zu met\n", bars.size());

@@ -30,3 +30,15 @@ gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIM
 # followd view in a real browser (headless Chromium, installed by scripts/setup-deps).
 followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd_sim LABELS "system;browser")
 add_dependencies(system_view_test followd)
+
+# The soak (tests/system/soak_test.cpp): an hour of faults in the dev run, ten minutes under the sanitizers.
+add_executable(system_soak_test soak_test.cpp run_process.cpp)
+target_compile_options(system_soak_test PRIVATE ${FOLLOWD_WARNINGS})
+target_link_libraries(system_soak_test PRIVATE followd_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(system_soak_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                    FOLLOWD_BINARY="$<TARGET_FILE:followd>")
+add_dependencies(system_soak_test followd)
+gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*AnHour*"
+                     PROPERTIES LABELS "soak;rendered" TIMEOUT 1500)
+gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*TenMinutes*"
+                     PROPERTIES LABELS "soak-short" TIMEOUT 1500)
