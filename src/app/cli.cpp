@@ -41,7 +41,7 @@ const Command kCommands[] = {
      "  (`followd print-config --defaults --annotated` is config/followd.sample.yaml).\n"},
     {"sim", cmd_sim, "run the daemon against the simulated world and report how well it followed",
      "followd sim [--scenario NAME|FILE] [--duration S] [--report DIR] [--seed N] [--lockstep] "
-     "[--check-bars]\n"
+     "[--check-bars] [--faults FILE]\n"
      "            [--config FILE] [--set K=V]...\n"
      "  Runs the Kobuki simulator, the real Kobuki driver, the control loop, the tracker, the follower and "
      "the\n"
@@ -53,7 +53,10 @@ const Command kCommands[] = {
      "  Writes DIR/report.json, DIR/trajectory.png and DIR/telemetry.jsonl (default DIR: "
      "followd-sim-report).\n"
      "  The report says which of the scenario's bars the run met; --check-bars exits 1 when one is "
-     "missed.\n"},
+     "missed.\n"
+     "  --faults FILE injects a fault plan's device faults and reloads at their times (as a scenario's "
+     "faults:\n"
+     "  do); the report says when each was noticed and recovered from, against its bound.\n"},
     {"detect", cmd_detect, "run a detector on images and print JSON",
      "followd detect [--camera CAMERA_INFO.yaml] --detector ir|aruco [--config FILE]\n"
      "               [--beacon-width-m W --beacon-height-m H] [--dictionary DICT --marker-id ID "
