@@ -119,6 +119,7 @@ void FaultRunner::apply(const RobotState& now, const DeviceFn& device,
     const FaultKind k = r.event.kind;
     if (phase_[i] == 0 && t_s >= r.event.start_s) {
       phase_[i] = 1;
+      r.started_s = t_s;
       baselines_[i].at_start = now;
       if (k == FaultKind::kSighup || k == FaultKind::kSighupInvalid) {
         reload(k == FaultKind::kSighup);
@@ -131,6 +132,7 @@ void FaultRunner::apply(const RobotState& now, const DeviceFn& device,
     }
     if (phase_[i] == 1 && t_s >= r.event.end_s()) {
       phase_[i] = 2;
+      r.ended_s = t_s;
       baselines_[i].at_end = now;
       if (k != FaultKind::kSighup && k != FaultKind::kSighupInvalid && k != FaultKind::kOcclusion) {
         (void)device(r.event, false);
@@ -276,14 +278,16 @@ void FaultRunner::observe(const RobotState& s) {
       const bool may_recover = r.noticed_s >= 0 || r.notice_bound_s < 0;
       if (may_recover && r.recovered_s < 0 && recovered(r, s)) r.recovered_s = s.t_s;
       // Done once recovered, or when the bound ran out (and the grace of a second more).
-      if (r.recovered_s >= 0 || s.t_s > r.event.end_s() + r.recover_bound_s + 1.0) phase_[i] = 3;
+      if (r.recovered_s >= 0 || s.t_s > r.ended_s + r.recover_bound_s + 1.0) phase_[i] = 3;
     }
   }
 }
 
 bool FaultRunner::faulted(double t_s, double settle_s) const {
   for (const FaultRecord& r : records_) {
-    const double until = r.recovered_s >= 0 ? r.recovered_s : r.event.end_s() + r.recover_bound_s;
+    const double until = r.recovered_s >= 0 ? r.recovered_s
+                         : r.ended_s >= 0   ? r.ended_s + r.recover_bound_s
+                                            : r.event.end_s() + r.recover_bound_s;
     if (t_s >= r.event.start_s && t_s <= until + settle_s) return true;
   }
   return false;

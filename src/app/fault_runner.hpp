@@ -36,6 +36,7 @@ struct RobotState {
 struct FaultRecord {
   sim::FaultEvent event;
   bool applied = false;                   // the device took it (false: nothing simulated to fault)
+  double started_s = -1, ended_s = -1;    // world time it was started and ended (the plan's, to a step)
   double noticed_s = -1;                  // world time; -1: never
   std::string noticed_by;                 // what showed it
   double recovered_s = -1;                // world time; -1: not (yet)
@@ -45,8 +46,8 @@ struct FaultRecord {
   double driven_m = 0;                    // the robot's path meanwhile
   bool noticed_in_time() const;
   bool recovered_in_time() const;
-  double notice_delay_s() const { return noticed_s < 0 ? -1 : noticed_s - event.start_s; }
-  double recover_delay_s() const { return recovered_s < 0 ? -1 : recovered_s - event.end_s(); }
+  double notice_delay_s() const { return noticed_s < 0 ? -1 : noticed_s - started_s; }
+  double recover_delay_s() const { return recovered_s < 0 ? -1 : recovered_s - ended_s; }
 };
 
 class FaultRunner {

@@ -32,13 +32,19 @@ followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd
 add_dependencies(system_view_test followd)
 
 # The soak (tests/system/soak_test.cpp): an hour of faults in the dev run, ten minutes under the sanitizers.
+if(FOLLOWD_SANITIZE)
+  set(FOLLOWD_SANITIZED 1)
+else()
+  set(FOLLOWD_SANITIZED 0)
+endif()
 add_executable(system_soak_test soak_test.cpp run_process.cpp)
 target_compile_options(system_soak_test PRIVATE ${FOLLOWD_WARNINGS})
 target_link_libraries(system_soak_test PRIVATE followd_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(system_soak_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                                    FOLLOWD_BINARY="$<TARGET_FILE:followd>")
+                                                    FOLLOWD_BINARY="$<TARGET_FILE:followd>"
+                                                    FOLLOWD_SANITIZED=${FOLLOWD_SANITIZED})
 add_dependencies(system_soak_test followd)
 gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*AnHour*"
                      PROPERTIES LABELS "soak;rendered" TIMEOUT 1500)
-gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*TenMinutes*"
-                     PROPERTIES LABELS "soak-short" TIMEOUT 1500)
+gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "*TenMinutes*:*RealTime*" PROPERTIES LABELS "soak-short" TIMEOUT 1500)

@@ -59,6 +59,34 @@ void soak(int minutes, double timeout_s) {
   fs::remove_all(dir);
 }
 
+// The same faults in real time: the daemon's threads, the Kobuki simulator on its pseudo-terminal, a reload
+// by SIGHUP. Under a sanitizer the threads run slower than the bounds assume: there, each fault must be
+// noticed and recovered from at all.
+TEST(Soak, RealTimeFaultsAreNoticedAndRecoveredFrom) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-rt-faults-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const ProcessResult r =
+      run_followd({"sim", "--scenario", "patrol", "--duration", "27", "--faults",
+                   (kSource / "tests/data/faults/realtime.yaml").string(), "--report", dir.string()},
+                  120);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err.substr(0, 4000);
+  const YAML::Node report = YAML::LoadFile((dir / "report.json").string());
+  int applied = 0;
+  for (const auto& f : report["faults"]) {
+    const std::string label = f["fault"].as<std::string>();
+    EXPECT_TRUE(f["applied"].as<bool>()) << label;
+    applied += f["applied"].as<bool>() ? 1 : 0;
+    EXPECT_GE(f["noticed_after_s"].as<double>(), 0.0) << label;
+    EXPECT_GE(f["recovered_after_s"].as<double>(), 0.0) << label;
+    if (!FOLLOWD_SANITIZED) {
+      EXPECT_TRUE(f["noticed_in_time"].as<bool>()) << label << ": " << f["noticed_after_s"].as<double>();
+      EXPECT_TRUE(f["recovered_in_time"].as<bool>()) << label << ": " << f["recovered_after_s"].as<double>();
+    }
+  }
+  EXPECT_EQ(applied, 7);
+  fs::remove_all(dir);
+}
+
 TEST(Soak, AnHourOfPatrolWithAFaultEveryMinute) {
   soak(60, 1500);
 }
