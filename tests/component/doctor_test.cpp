@@ -35,7 +35,7 @@ class Doctor : public ::testing::Test {
 
   sim::SimulatedDevices& world() {
     if (!world_) {
-      auto scenario = sim::find_scenario("patrol");
+      auto scenario = sim::load_scenario(std::string(FOLLOWD_SOURCE_DIR) + "/config/scenarios/patrol.yaml");
       EXPECT_TRUE(scenario) << scenario.error().message;
       world_ = std::make_unique<sim::SimulatedDevices>(config_, *scenario, 1, sim::Stepping::kRealTime,
                                                        monotonic_now_ns);
