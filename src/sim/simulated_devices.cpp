@@ -2,6 +2,11 @@
 // The simulated world's devices.
 #include "sim/simulated_devices.hpp"
 
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+
 #include "hal/serial_link.hpp"
 #include "runtime/camera_thread.hpp"
 #include "sim/rendered_camera.hpp"
@@ -136,6 +141,14 @@ kobuki::Pose2d SimulatedDevices::truth() const {
 
 Result<runtime::SerialPort> SimulatedDevices::kobuki(const KobukiConfig& config) {
   if (!config.device.is_sim()) return real_.kobuki(config);
+  if (stepping_ == Stepping::kRealTime && base_options_.link.empty()) {
+    // A name that stays when the cable is pulled and plugged back (udev's /dev/kobuki on the robot): the
+    // pseudo-terminal behind it changes, and another process may get the old one.
+    static std::atomic<unsigned> counter{0};
+    base_options_.link = (std::filesystem::temp_directory_path() /
+                          ("followd-kobuki-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
+                             .string();
+  }
   base_ = std::make_unique<KobukiSim>(base_options_);
   if (stepping_ == Stepping::kLockstep) {
     // Bytes cross a socketpair at once, so no step waits on the kernel.

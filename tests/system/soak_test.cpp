@@ -77,7 +77,9 @@ TEST(Soak, RealTimeFaultsAreNoticedAndRecoveredFrom) {
     EXPECT_TRUE(f["applied"].as<bool>()) << label;
     applied += f["applied"].as<bool>() ? 1 : 0;
     EXPECT_GE(f["noticed_after_s"].as<double>(), 0.0) << label;
-    EXPECT_GE(f["recovered_after_s"].as<double>(), 0.0) << label;
+    EXPECT_GE(f["recovered_after_s"].as<double>(), 0.0)
+        << label << "\n"
+        << r.out << r.err.substr(r.err.size() > 6000 ? r.err.size() - 6000 : 0);
     if (!FOLLOWD_SANITIZED) {
       EXPECT_TRUE(f["noticed_in_time"].as<bool>()) << label << ": " << f["noticed_after_s"].as<double>();
       EXPECT_TRUE(f["recovered_in_time"].as<bool>()) << label << ": " << f["recovered_after_s"].as<double>();
