@@ -215,9 +215,10 @@ TEST(Lockstep, IsDeterministicForASeed) {
     std::ostringstream o;
     for (const auto& kv : r) {
       const std::string k = kv.first.as<std::string>();
-      // Wall-clock and CPU figures and where the picture went differ from run to run; nothing else may.
+      // Wall-clock, CPU and resident memory figures and where the picture went differ from run to run;
+      // nothing else may.
       if (k == "wall_s" || k == "cpu_s" || k == "cpu_fraction" || k == "thread_cpu_s" || k == "picture" ||
-          k == "_out")
+          k == "_out" || k.rfind("rss_", 0) == 0)
         continue;
       o << k << "=" << YAML::Dump(kv.second) << "\n";
     }
