@@ -44,8 +44,9 @@ target_compile_definitions(system_soak_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_
                                                     FOLLOWD_BINARY="$<TARGET_FILE:followd>"
                                                     FOLLOWD_SANITIZED=${FOLLOWD_SANITIZED})
 add_dependencies(system_soak_test followd)
-# (One label each: gtest_discover_tests splits a list given to PROPERTIES.)
+# (One label each: gtest_discover_tests splits a list given to PROPERTIES. A high cost starts them first, so that
+# the rest of the suite runs beside them.)
 gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*AnHour*"
-                     PROPERTIES LABELS soak TIMEOUT 1500)
+                     PROPERTIES LABELS soak TIMEOUT 1500 COST 100000)
 gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "*TenMinutes*:*RealTime*" PROPERTIES LABELS "soak-short" TIMEOUT 1500)
+                     TEST_FILTER "*TenMinutes*:*RealTime*" PROPERTIES LABELS "soak-short" TIMEOUT 1500 COST 10000)
