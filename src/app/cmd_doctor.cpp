@@ -9,7 +9,6 @@
 #include "app/daemon.hpp"
 #include "app/doctor.hpp"
 #include "core/log.hpp"
-#include "sim/simulated_devices.hpp"
 
 namespace followd::app {
 
@@ -45,18 +44,12 @@ int cmd_doctor(const Args& args) {
   const Config& config = loader.config();
   // The drivers' own log lines (a failing device logs why) go to stderr at warn unless asked otherwise.
   (void)log_sink().set_levels(args.common.log_level.empty() ? "*=warn" : args.common.log_level);
-  std::unique_ptr<runtime::DeviceFactory> devices;
-  if (uses_simulated_world(config)) {
-    auto scenario = sim::find_scenario(scenario_name);
-    if (!scenario) {
-      std::fprintf(stderr, "followd doctor: %s\n", scenario.error().message.c_str());
-      return kExitNoInput;
-    }
-    devices = std::make_unique<sim::SimulatedDevices>(config, *scenario, 1, sim::Stepping::kRealTime,
-                                                      monotonic_now_ns);
-  } else {
-    devices = std::make_unique<runtime::LinuxDevices>(config);
+  auto made = tool_devices(config, scenario_name);
+  if (!made) {
+    std::fprintf(stderr, "followd doctor: %s\n", made.error().message.c_str());
+    return kExitNoInput;
   }
+  std::unique_ptr<runtime::DeviceFactory> devices = std::move(*made);
   const DoctorReport report = run_doctor(config, loader.files(), *devices, options);
   const std::string out = json ? report.json() : report.text();
   std::fwrite(out.data(), 1, out.size(), stdout);

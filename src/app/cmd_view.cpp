@@ -11,7 +11,6 @@
 #include "app/signals.hpp"
 #include "app/view.hpp"
 #include "core/log.hpp"
-#include "sim/simulated_devices.hpp"
 
 namespace followd::app {
 
@@ -45,18 +44,12 @@ int cmd_view(const Args& args) {
   if (!report_config_errors(loader)) return kExitConfig;
   const Config& config = loader.config();
   (void)log_sink().set_levels(args.common.log_level.empty() ? config.log_level : args.common.log_level);
-  std::unique_ptr<runtime::DeviceFactory> devices;
-  if (uses_simulated_world(config)) {
-    auto scenario = sim::find_scenario(scenario_name);
-    if (!scenario) {
-      std::fprintf(stderr, "followd view: %s\n", scenario.error().message.c_str());
-      return kExitNoInput;
-    }
-    devices = std::make_unique<sim::SimulatedDevices>(config, *scenario, 1, sim::Stepping::kRealTime,
-                                                      monotonic_now_ns);
-  } else {
-    devices = std::make_unique<runtime::LinuxDevices>(config);
+  auto made = tool_devices(config, scenario_name);
+  if (!made) {
+    std::fprintf(stderr, "followd view: %s\n", made.error().message.c_str());
+    return kExitNoInput;
   }
+  std::unique_ptr<runtime::DeviceFactory> devices = std::move(*made);
   block_termination_signals();
   const TimeNs until = duration_s > 0 ? monotonic_now_ns() + s_to_ns(duration_s) : 0;
   const Status st = run_view(

@@ -34,6 +34,17 @@ bool uses_simulated_world(const Config& config) {
   return any;
 }
 
+Result<std::unique_ptr<runtime::DeviceFactory>> tool_devices(const Config& config,
+                                                             const std::string& scenario_name) {
+  if (!uses_simulated_world(config)) {
+    return std::unique_ptr<runtime::DeviceFactory>(std::make_unique<runtime::LinuxDevices>(config));
+  }
+  auto scenario = sim::find_scenario(scenario_name);
+  if (!scenario) return scenario.error();
+  return std::unique_ptr<runtime::DeviceFactory>(std::make_unique<sim::SimulatedDevices>(
+      config, *scenario, 1, sim::Stepping::kRealTime, monotonic_now_ns));
+}
+
 Daemon::Daemon(Config config, DaemonOptions options)
     : config_(std::move(config)), options_(std::move(options)) {
   if (!options_.status_file.empty()) config_.status_file = options_.status_file;

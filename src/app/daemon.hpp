@@ -35,6 +35,10 @@ int exit_code_for(const Error& e);
 
 /// Whether any device of `config` is simulated (then the robot runs in a simulated world).
 bool uses_simulated_world(const Config& config);
+/// The devices a bring-up tool (doctor, view) runs against, in real time: the simulated world's (scenario
+/// `scenario_name`) when the config marks any device sim, else the real ones. An error names the scenario.
+[[nodiscard]] Result<std::unique_ptr<runtime::DeviceFactory>> tool_devices(const Config& config,
+                                                                           const std::string& scenario_name);
 
 /// Thread-bound: create, start, wait and stop it on one thread, with the termination signals blocked.
 class Daemon {
