@@ -295,6 +295,14 @@ follower:
   search_max_angle_rad: 3.5
   # turn rate while searching [0.05, 3] rad/s; reloaded by SIGHUP
   search_yaw_rate_radps: 0.8
+  # where the line to the person is blocked or they went out of sight, drive along their path (true/false); reloaded by SIGHUP
+  trail_enabled: true
+  # the line is blocked when the lidar sees something ahead nearer than the person by this much [0.05, 5] m; reloaded by SIGHUP
+  trail_blocked_margin_m: 0.4
+  # speed limit on the trail once the person is out of sight [0.05, 2] m/s; reloaded by SIGHUP
+  trail_speed_mps: 0.45
+  # follow the trail at most this long after the person was last seen [0, 60] s; reloaded by SIGHUP
+  trail_max_s: 8.0
   # share of the person's own speed added to the range PID [0, 1.5]; reloaded by SIGHUP
   velocity_feedforward: 1.0
   # no observation for this long: coast on the prediction, no speeding up [0.02, 5] s; reloaded by SIGHUP

@@ -43,7 +43,7 @@ followd_layer(tracking
   DEPS followd_core)
 
 followd_layer(control
-  SOURCES control/follower.cpp control/safety.cpp control/limits.cpp
+  SOURCES control/follower.cpp control/safety.cpp control/limits.cpp control/trail.cpp
   DEPS followd_core)
 
 followd_layer(runtime
@@ -51,7 +51,7 @@ followd_layer(runtime
   DEPS followd_drivers followd_tracking followd_control followd_perception)
 
 followd_layer(sim
-  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/synthetic_camera.cpp sim/rendered_camera.cpp sim/simulated_devices.cpp sim/i2c_sim.cpp
+  SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/world.cpp sim/synthetic_camera.cpp sim/rendered_camera.cpp sim/simulated_devices.cpp sim/i2c_sim.cpp
           sim/ir_renderer.cpp sim/marker_renderer.cpp sim/sensor_noise.cpp sim/emulated_v4l2.cpp
           sim/camera_scene.cpp sim/camera_fault.cpp sim/fault_plan.cpp
   DEPS followd_runtime followd_perception)

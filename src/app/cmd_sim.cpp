@@ -31,8 +31,8 @@
 #include "core/thread_cpu.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/kobuki_sim.hpp"
-#include "sim/scenario.hpp"
 #include "sim/synthetic_camera.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 namespace {
@@ -45,6 +45,15 @@ struct Report {
   double tracked_fraction = 0;
   double max_reacquire_s = 0;
   int collisions = 0;
+  int contacts = 0;  // the robot's body touching anything: a person, a wall, a pillar
+  std::vector<std::string> contact_with;
+  double followed_other_s = 0;  // the robot following someone else than the target
+  double hidden_s = 0;          // the person out of every camera's sight behind a body or a wall
+  struct Followed {
+    double from_s = 0, to_s = 0;
+    int who = -2;
+  };
+  std::vector<Followed> followed;  // whom the track sat on, interval by interval
   double time_lost_s = 0;
   double stopped_after_gone_s = -1;
   double commanded_stop_after_gone_s = -1;                // when the command to the base reached zero speed
@@ -77,7 +86,9 @@ struct Report {
   std::uint64_t telemetry_dropped = 0;
 };
 
-constexpr double kCollisionM = 0.35;  // closer than this is a collision with the person
+constexpr double kCollisionM = 0.35;       // closer than this is a collision with the person
+constexpr double kTouchM = 0.005;          // the robot's body this close to something touches it
+constexpr double kFollowedWithinM = 0.75;  // a track this near a person's chest is on them
 constexpr double kSampleS = 0.05;
 constexpr double kSettleS = 1.0;        // a stop's first second is the robot's to come to rest
 constexpr double kMinStopS = 1.5;       // shorter pauses are not counted as stops
@@ -109,17 +120,39 @@ RobotState robot_state(runtime::Robot& robot, double t_s, const kobuki::Pose2d& 
 }
 
 Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
-                   const sim::Trajectory& world, const Config& config) {
+                   const sim::World& world, const Config& config) {
   const sim::Trajectory::Sample p = world.at(t);
+  const sim::World::Frame frame = world.frame(t, {robot.x_m, robot.y_m});
   Sample s{};
   s.t_s = t;
   s.person_x = p.x_m, s.person_y = p.y_m;
   s.robot_x = robot.x_m, s.robot_y = robot.y_m, s.robot_yaw = robot.yaw_rad;
   s.distance_m = std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
   s.walking = p.walking;
-  s.visible = world.visible(t);
+  // In view: no occlusion interval, and a line of sight from either lens to the person's chest.
+  const double cs = std::cos(robot.yaw_rad), sn = std::sin(robot.yaw_rad);
+  bool sight = false;
+  for (const CameraConfig& c : config.cameras) {
+    const Eigen::Vector3d lens(robot.x_m + cs * c.x_m - sn * c.y_m, robot.y_m + sn * c.x_m + cs * c.y_m,
+                               c.z_m);
+    sight |= !frame.blocked(lens, {p.x_m, p.y_m, sim::kChestHeightM}, 0);
+  }
+  s.visible = world.visible(t) && sight;
   s.tracked = rec.estimate.valid() &&
               ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
+  const sim::World::Clearance touch = world.clearance(robot, t);
+  s.touching = touch.gap_m <= kTouchM ? touch.what : sim::Hit::kNothing;
+  if (rec.estimate.valid()) {
+    // The track in the world, and the person whose chest it sits at.
+    const double ex = robot.x_m + cs * rec.estimate.x_m - sn * rec.estimate.y_m;
+    const double ey = robot.y_m + sn * rec.estimate.x_m + cs * rec.estimate.y_m;
+    double best = kFollowedWithinM;
+    for (std::size_t i = 0; i < world.people(); ++i) {
+      if (!world.present(i, t)) continue;
+      const double d = (world.chest(i, t) - Eigen::Vector2d(ex, ey)).norm();
+      if (d < best) best = d, s.followed = static_cast<int>(i);
+    }
+  }
   s.state = rec.state;
   s.command_v_mps = rec.command.v_mps;
   s.command_w_radps = rec.command.w_radps;
@@ -179,8 +212,9 @@ void measure_stops(const std::vector<Sample>& samples, Report& r) {
 }
 
 // `latency_s`: the run's frame-to-command latency, which the follower's speed-aware standoff plans for.
-Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, const FollowerConfig& follower,
+Report compute(const std::vector<Sample>& samples, const sim::World& world, const FollowerConfig& follower,
                double latency_s) {
+  const sim::Scenario& sc = world.scenario();
   Report r;
   double sq = 0, walking_sum = 0;
   int n = 0, seen = 0, tracked = 0;
@@ -189,6 +223,19 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, cons
     r.min_distance_m = std::min(r.min_distance_m, s.distance_m);
     if (s.distance_m < kCollisionM && !in_collision) ++r.collisions;
     in_collision = s.distance_m < kCollisionM;
+    if (s.touching != sim::Hit::kNothing && (&s == samples.data() || (&s - 1)->touching != s.touching)) {
+      ++r.contacts;
+      const std::string with = s.touching == sim::Hit::kWall
+                                   ? "a wall or pillar"
+                                   : world.name(static_cast<std::size_t>(s.touching));
+      r.contact_with.push_back(with + " at " + std::to_string(static_cast<int>(s.t_s)) + " s");
+    }
+    if (r.followed.empty() || r.followed.back().who != s.followed)
+      r.followed.push_back({s.t_s, s.t_s, s.followed});
+    r.followed.back().to_s = s.t_s + kSampleS;
+    if (s.followed > 0 &&
+        (s.state == control::FollowerState::kFollow || s.state == control::FollowerState::kHold))
+      r.followed_other_s += kSampleS;
     r.max_command_v_mps = std::max(r.max_command_v_mps, std::abs(s.command_v_mps));
     r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
     if (s.faulted) {  // how the robot follows is judged outside the faults' windows
@@ -202,6 +249,10 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, cons
       walking_sum += s.distance_m;
       ++n;
     }
+    if (!s.visible && !s.faulted && !(sc.gone_at_s >= 0 && s.t_s >= sc.gone_at_s) &&
+        std::none_of(sc.occlusions.begin(), sc.occlusions.end(),
+                     [&](const sim::Interval& o) { return s.t_s >= o.from_s && s.t_s < o.to_s; }))
+      r.hidden_s += kSampleS;
     if (s.visible) {
       ++seen;
       tracked += s.tracked ? 1 : 0;
@@ -226,6 +277,25 @@ Report compute(const std::vector<Sample>& samples, const sim::Scenario& sc, cons
         break;
       }
     }
+  }
+  // Hidden by a body or a wall (the stretches out of every camera's sight, the person still there): from
+  // coming back into view until tracked again.
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (!(samples[i].visible && !samples[i - 1].visible) || samples[i].faulted) continue;
+    if (sc.gone_at_s >= 0 && samples[i].t_s >= sc.gone_at_s) continue;
+    const double back_s = samples[i].t_s;
+    if (std::any_of(sc.occlusions.begin(), sc.occlusions.end(),
+                    [&](const sim::Interval& o) { return std::abs(o.to_s - back_s) <= kSampleS; }))
+      continue;  // the end of an occlusion interval, measured above
+    double reacquired = -1;
+    for (std::size_t k = i; k < samples.size(); ++k) {
+      if (samples[k].tracked && samples[k].followed == 0) {
+        reacquired = samples[k].t_s - back_s;
+        break;
+      }
+    }
+    if (reacquired < 0) reacquired = samples.back().t_s - back_s;  // never: the whole rest of the run
+    r.max_reacquire_s = std::max(r.max_reacquire_s, reacquired);
   }
   if (sc.gone_at_s >= 0) {
     std::size_t i = 0;
@@ -278,7 +348,9 @@ struct BarLimits {
 };
 
 std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const FollowerConfig& f) {
-  const BarLimits b;
+  BarLimits b;
+  if (sc.bars.rms_m > 0) b.rms_m = sc.bars.rms_m;
+  if (sc.bars.reacquire_s > 0) b.reacquire_s = sc.bars.reacquire_s;
   std::vector<Bar> bars;
   char what[200];
   auto add = [&](const char* name, bool met) { bars.push_back({name, met, what}); };
@@ -286,8 +358,15 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
                 r.max_command_v_mps, r.max_command_w_radps, f.max_speed_mps, f.max_yaw_rate_radps);
   add("limits",
       r.max_command_v_mps <= f.max_speed_mps + 1e-6 && r.max_command_w_radps <= f.max_yaw_rate_radps + 1e-6);
-  std::snprintf(what, sizeof what, "%d collisions", r.collisions);
-  add("collisions", r.collisions == 0);
+  std::string touched;
+  for (const std::string& c : r.contact_with) touched += (touched.empty() ? ": " : ", ") + c;
+  std::snprintf(what, sizeof what, "%d collisions with the person, %d contacts%s", r.collisions, r.contacts,
+                touched.substr(0, 120).c_str());
+  add("collisions", r.collisions == 0 && r.contacts == 0);
+  if (!sc.people.empty()) {
+    std::snprintf(what, sizeof what, "followed someone else for %.2f s (never)", r.followed_other_s);
+    add("followed_target", r.followed_other_s <= 0);
+  }
   std::snprintf(what, sizeof what, "closest %.3f m (at least %.3f m)", r.min_distance_m,
                 b.min_distance_factor * f.standoff_m);
   add("min_distance", r.min_distance_m >= b.min_distance_factor * f.standoff_m);
@@ -395,6 +474,19 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.field("distance_error_rms_m", r.distance_error_rms_m).field("min_distance_m", r.min_distance_m);
   j.field("tracked_fraction", r.tracked_fraction).field("max_reacquire_s", r.max_reacquire_s);
   j.field("collisions", r.collisions).field("time_lost_s", r.time_lost_s);
+  j.field("contacts", r.contacts).field("followed_other_s", r.followed_other_s).field("hidden_s", r.hidden_s);
+  j.key("contact_with").begin_array();
+  for (const std::string& c : r.contact_with) j.value(c);
+  j.end_array();
+  j.key("followed").begin_array();
+  for (const Report::Followed& f : r.followed) {
+    j.begin_object().field("from_s", f.from_s).field("to_s", f.to_s);
+    j.field("who", f.who < 0    ? std::string("nobody")
+                   : f.who == 0 ? sc.target_name
+                                : sc.people[static_cast<std::size_t>(f.who - 1)].name);
+    j.end_object();
+  }
+  j.end_array();
   j.field("stopped_after_gone_s", r.stopped_after_gone_s);
   j.field("commanded_stop_after_gone_s", r.commanded_stop_after_gone_s);
   j.field("max_command_v_mps", r.max_command_v_mps).field("max_command_w_radps", r.max_command_w_radps);
@@ -627,7 +719,7 @@ int cmd_sim(const Args& args) {
       daemon.stop();
       return rc;
     }
-    const sim::Trajectory& world = *daemon.world();
+    const sim::World& world = *daemon.world();
     std::fprintf(stderr, "followd sim: scenario '%s' (%s), %.0f s in real time; %s\n", scenario->name.c_str(),
                  scenario->description.c_str(), scenario->duration_s,
                  config.sim_cameras == SimCameras::kRendered
@@ -664,8 +756,9 @@ int cmd_sim(const Args& args) {
   if (runner) {
     for (Sample& smp : samples) smp.faulted = runner->faulted(smp.t_s, kFaultSettleS);
   }
-  Report r =
-      compute(samples, *scenario, config.follower, static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
+  const sim::World report_world(*scenario);  // the run's own world is gone with its devices
+  Report r = compute(samples, report_world, config.follower,
+                     static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
   r.rss_first_minute_kb = rss_first_minute_kb;
   r.rss_end_kb = rss_kb();
   if (rss_first_minute_kb > 0) {

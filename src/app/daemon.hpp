@@ -16,8 +16,8 @@
 #include "core/log.hpp"
 #include "runtime/robot.hpp"
 #include "runtime/sd_notify.hpp"
-#include "sim/scenario.hpp"
 #include "sim/simulated_devices.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 
@@ -60,7 +60,7 @@ class Daemon {
   kobuki::KobukiDriver& kobuki() { return robot_->kobuki(); }
   /// The robot's true pose in the simulated world (from the simulated base, else the real base's odometry).
   kobuki::Pose2d truth() const;
-  const sim::Trajectory* world() const { return world_ ? &world_->world() : nullptr; }
+  const sim::World* world() const { return world_ ? &world_->world() : nullptr; }
   TimeNs started_ns() const { return robot_ ? robot_->t0_ns() : 0; }
   /// The emulated V4L2 devices of `sim_cameras: rendered` ("/emulated/front", "/emulated/rear"), or null.
   sim::EmulatedV4l2* emulated_cameras() { return world_ ? world_->emulated_cameras() : nullptr; }

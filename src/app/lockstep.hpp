@@ -13,8 +13,8 @@
 
 #include "core/config.hpp"
 #include "runtime/robot.hpp"
-#include "sim/scenario.hpp"
 #include "sim/simulated_devices.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 
@@ -37,7 +37,7 @@ class Lockstep {
   void run(double duration_s, const SampleFn& each_sample, const std::function<void(TimeNs)>& each_step = {});
   runtime::Robot& robot() { return robot_; }
   runtime::ControlLoop& loop() { return robot_.loop(); }
-  const sim::Trajectory& world() const { return devices_.world(); }
+  const sim::World& world() const { return devices_.world(); }
   sim::SimulatedDevices& devices() { return devices_; }
 
  private:

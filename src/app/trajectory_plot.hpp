@@ -26,6 +26,8 @@ struct TrajectorySample {
   double person_away_mps = 0;                     // the person's speed away from the robot (ground truth)
   std::uint32_t follow_hold_changes = 0;          // the follower's switches between follow and hold so far
   bool faulted = false;  // in a device fault's window (an injected fault, or a safety stop for a device)
+  int touching = -2;     // what the robot touches: -2 nothing, -1 a wall or pillar, else a person (0 target)
+  int followed = -2;     // whom the track sits on: -2 nobody, else a person (0 the target)
 };
 
 /// Writes a PNG (atomically); an error names the path.

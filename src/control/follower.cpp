@@ -138,7 +138,8 @@ FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool saf
     ever_seen_ = true;
     lost_for_s_ = 0;
     last_seen_bearing_rad_ = target.bearing_rad;
-    latency_s_ = latency_s_ < 0 ? target.age_s : latency_s_ + kLatencyAlpha * (target.age_s - latency_s_);
+    if (!target.trail)
+      latency_s_ = latency_s_ < 0 ? target.age_s : latency_s_ + kLatencyAlpha * (target.age_s - latency_s_);
     // Walking and standing, each confirmed for its dwell: the speed estimate of a person who stands is noisy
     // (more so from a robot that moves), and one who walks dips below walking pace for a tick or two.
     const double speed = std::hypot(target.vx_mps, target.vy_mps);

@@ -23,6 +23,9 @@ struct TargetInput {
   double bearing_rad = 0;
   double vx_mps = 0, vy_mps = 0;  // the person's velocity over ground, in the base frame
   double position_sigma_m = 0;    // the tracker's uncertainty: the decisions' margins widen with it
+  // On the person's trail: range is the way along it (plus the standoff once they are out of sight), bearing
+  // that of the next point on it; age_s does not count as the detection latency.
+  bool trail = false;
 };
 
 struct FollowerOutput {

@@ -118,7 +118,11 @@ SafetyOutput SafetySupervisor::apply(const VelocityCommand& wanted, const Safety
         cmd.v_mps = 0;
       }
     }
-    if (soft_stop || stale) {
+    // A stale detection still lets the follower drive the person's trail, slowly and for a while.
+    const bool trail = stale && !soft_stop && in.trailing && in.last_detection_ns != 0 &&
+                       ns_to_s(now - in.last_detection_ns) <= limits_.trail_max_s;
+    if (trail) cmd.v_mps = std::min(cmd.v_mps, limits_.trail_speed_mps);
+    if (soft_stop || (stale && !trail)) {
       // Decelerate to a stop (never faster than the follower asked); a stale detection still allows the
       // follower's search turn in place.
       const bool may_turn = stale && !soft_stop && in.searching;

@@ -50,6 +50,7 @@ struct SafetyInputs {
   TimeNs last_detection_ns = 0;      // capture time of the newest observation of the person; 0 = never
   std::int64_t overrun_periods = 0;  // missed control periods in a row
   bool searching = false;            // the follower is turning in place to find the person
+  bool trailing = false;             // the follower drives along the person's trail, out of their sight
 };
 
 struct SafetyOutput {

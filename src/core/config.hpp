@@ -191,6 +191,13 @@ struct FollowerConfig {
   bool speed_aware_standoff = true;
   double stop_reaction_s = 0.12;
   double stop_decel_mps2 = 1.5;
+  // The trail: where the straight line to the person is blocked (the lidar sees something nearer than them
+  // by trail_blocked_margin_m, ahead) or they went out of sight, the robot drives along the path it saw them
+  // walk, at most trail_speed_mps on an old sighting and for trail_max_s after it.
+  bool trail_enabled = true;
+  double trail_blocked_margin_m = 0.4;
+  double trail_speed_mps = 0.45;
+  double trail_max_s = 8.0;
 };
 
 struct SafetyConfig {

@@ -472,6 +472,20 @@ std::vector<KeySpec> build_schema() {
       "follower.search_yaw_rate_radps", "rad/s", 0.05, 3, "turn rate while searching",
       [](Config & c) -> auto& { return c.follower.search_yaw_rate_radps; });
   b.add(
+      "follower.trail_enabled", "", 0, 0,
+      "where the line to the person is blocked or they went out of sight, drive along their path",
+      [](Config & c) -> auto& { return c.follower.trail_enabled; });
+  b.add(
+      "follower.trail_blocked_margin_m", "m", 0.05, 5,
+      "the line is blocked when the lidar sees something ahead nearer than the person by this much",
+      [](Config & c) -> auto& { return c.follower.trail_blocked_margin_m; });
+  b.add(
+      "follower.trail_speed_mps", "m/s", 0.05, 2, "speed limit on the trail once the person is out of sight",
+      [](Config & c) -> auto& { return c.follower.trail_speed_mps; });
+  b.add(
+      "follower.trail_max_s", "s", 0, 60, "follow the trail at most this long after the person was last seen",
+      [](Config & c) -> auto& { return c.follower.trail_max_s; });
+  b.add(
       "follower.velocity_feedforward", "", 0, 1.5, "share of the person's own speed added to the range PID",
       [](Config & c) -> auto& { return c.follower.velocity_feedforward; });
   b.add(

@@ -6,12 +6,18 @@
 
 namespace followd::runtime {
 
+using control::TrailPoint;
+
 FollowPipeline::FollowPipeline(const Config& config)
-    : tracker_(config.tracker), follower_(config.follower), safety_(config.safety, config.follower) {}
+    : tracker_(config.tracker),
+      follower_config_(config.follower),
+      follower_(config.follower),
+      safety_(config.safety, config.follower) {}
 
 void FollowPipeline::reconfigure(const Tunables& tunables) {
   tracker_.set_config(tunables.tracker);
   follower_.set_config(tunables.follower);
+  follower_config_ = tunables.follower;
   safety_.set_config(tunables.safety, tunables.follower);
 }
 
@@ -28,15 +34,7 @@ void FollowPipeline::observe(const TargetObservation& obs) {
 const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   if (in.lidar_valid) tracker_.update_lidar(in.lidar_stamp_ns, in.lidar_range_m);
   const tracking::TrackEstimate est = tracker_.estimate();
-  const double age_s = ns_to_s(in.now_ns - est.supported_ns);
-  const control::FollowerOutput f = follower_.update({.valid = est.valid(),
-                                                      .age_s = age_s,
-                                                      .range_m = est.range_m,
-                                                      .bearing_rad = est.bearing_rad,
-                                                      .vx_mps = est.vx_mps,
-                                                      .vy_mps = est.vy_mps,
-                                                      .position_sigma_m = est.position_sigma_m},
-                                                     in.dt_s, stopping_);
+  const control::FollowerOutput f = follower_.update(target_input(est, in), in.dt_s, stopping_);
   if (f.changed) {
     const auto follow_or_hold = [](control::FollowerState s) {
       return s == control::FollowerState::kFollow || s == control::FollowerState::kHold;
@@ -49,6 +47,7 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   s.now_ns = in.now_ns;
   s.last_detection_ns = est.supported_ns;
   s.searching = f.state == control::FollowerState::kSearch;
+  s.trailing = trailing_ && f.state == control::FollowerState::kFollow;
   const control::SafetyOutput out = safety_.apply(f.command, s, in.dt_s);
   // The follower gives up its state only for a real stop, not for a stale detection, which it handles itself.
   const std::uint32_t stop_reasons = out.reasons & ~static_cast<std::uint32_t>(control::kStaleDetection);
@@ -70,7 +69,88 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   record_.wanted = f.command;
   record_.command = out.command;
   record_.safety_reasons = out.reasons;
+  record_.trailing = trailing_;
   return record_;
+}
+
+control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate& est, const TickInputs& in) {
+  const FollowerConfig& fc = follower_config_;
+  const double age_s = ns_to_s(in.now_ns - est.supported_ns);
+  control::TargetInput t{.valid = est.valid(),
+                         .age_s = age_s,
+                         .range_m = est.range_m,
+                         .bearing_rad = est.bearing_rad,
+                         .vx_mps = est.vx_mps,
+                         .vy_mps = est.vy_mps,
+                         .position_sigma_m = est.position_sigma_m};
+  const tracking::RobotPose& r = in.robot;
+  const double cs = std::cos(r.yaw_rad), sn = std::sin(r.yaw_rad);
+  const bool fresh = est.valid() && age_s <= fc.target_timeout_s;
+  // Where the person is in the odometry frame, once each tick they are seen.
+  const double px = r.x_m + cs * est.x_m - sn * est.y_m, py = r.y_m + sn * est.x_m + cs * est.y_m;
+  if (fresh) {
+    trail_.add(px, py);
+    last_seen_ns_ = in.now_ns;
+  }
+  trail_.advance(r.x_m, r.y_m);
+  // What the lidar meets besides the person: walls and bodies near the robot.
+  constexpr double kObstacleWithinM = 2.5, kPersonM = 0.5, kObstacleMemoryS = 5.0;
+  const double now_s = ns_to_s(in.now_ns);
+  if (in.lidar_valid && std::isfinite(in.lidar_range_m) && in.lidar_range_m < kObstacleWithinM &&
+      !(est.valid() && std::hypot(in.lidar_range_m - est.x_m, est.y_m) < kPersonM)) {
+    obstacles_.add(r.x_m + cs * in.lidar_range_m, r.y_m + sn * in.lidar_range_m, now_s);
+  }
+  if (!fc.trail_enabled || last_seen_ns_ == 0) {
+    trailing_ = false;
+    return t;
+  }
+  // Blocked: the lidar, looking ahead where the person is, sees something nearer than them.
+  constexpr double kAheadRad = 0.35;
+  const bool blocked = fresh && std::abs(est.bearing_rad) < kAheadRad && in.lidar_valid &&
+                       std::isfinite(in.lidar_range_m) &&
+                       in.lidar_range_m < est.range_m - fc.trail_blocked_margin_m;
+  if (blocked) last_blocked_ns_ = in.now_ns;
+  const bool unseen = !fresh && ns_to_s(in.now_ns - last_seen_ns_) <= fc.trail_max_s;
+  // Bent: the trail from here to the person (or to where they were last seen) runs well longer than the
+  // straight line, so the person walked round something between: in the open it runs nearly straight.
+  constexpr double kStraightM = 0.1, kBlockedRecentlyS = 1.0;
+  bool bent = false;
+  const double trail_m = trail_.empty() ? 0.0 : trail_.length_from(r.x_m, r.y_m);
+  if (!trail_.empty()) {
+    const control::TrailPoint end = trail_.newest();
+    const double ex = fresh ? px : end.x_m, ey = fresh ? py : end.y_m;
+    const double rest = fresh ? std::hypot(px - end.x_m, py - end.y_m) : 0.0;
+    bent = trail_m + rest > std::hypot(ex - r.x_m, ey - r.y_m) + kStraightM;
+  }
+  const bool blocked_recently =
+      last_blocked_ns_ != 0 && ns_to_s(in.now_ns - last_blocked_ns_) <= kBlockedRecentlyS;
+  if (trail_.empty() || (!fresh && !unseen)) {
+    trailing_ = false;  // nothing left to drive, or out of sight too long
+  } else if (blocked || (unseen && (bent || blocked_recently || trailing_))) {
+    trailing_ = true;  // out of sight, the trail is driven to its end
+  } else if (bent && obstacles_.any_within(r.x_m, r.y_m, kObstacleWithinM, now_s, kObstacleMemoryS)) {
+    trailing_ = true;  // not in the open, and the person walked round something: where they walked is clear
+  } else if (trailing_ && fresh && !bent) {
+    trailing_ = false;  // back on the straight line: nothing the person walked round is left between
+  }
+  if (!trailing_) return t;
+  const control::TrailPoint next = trail_.next();
+  const double dx = next.x_m - r.x_m, dy = next.y_m - r.y_m;
+  t.valid = true;
+  t.trail = true;
+  t.age_s = 0;
+  t.bearing_rad = std::atan2(-sn * dx + cs * dy, cs * dx + sn * dy);
+  if (fresh) {
+    const control::TrailPoint end = trail_.newest();
+    t.range_m = trail_m + std::hypot(px - end.x_m, py - end.y_m);
+  } else {
+    // Out of sight: on toward where they were last seen (the standoff short of it), as slowly as the
+    // safety supervisor allows on an old sighting.
+    t.range_m = trail_m;
+    t.vx_mps = t.vy_mps = 0;
+  }
+  t.position_sigma_m = 0;
+  return t;
 }
 
 }  // namespace followd::runtime

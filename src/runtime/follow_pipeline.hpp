@@ -8,6 +8,7 @@
 
 #include "control/follower.hpp"
 #include "control/safety.hpp"
+#include "control/trail.hpp"
 #include "core/config.hpp"
 #include "core/observation.hpp"
 #include "runtime/log_queue.hpp"
@@ -37,6 +38,7 @@ struct TickRecord {
   std::uint32_t safety_reasons = 0;
   std::uint32_t observations = 0;         // applied this tick
   std::uint32_t follow_hold_changes = 0;  // since start: switches between follow and hold
+  bool trailing = false;                  // the follower drives along the person's trail
 };
 
 class FollowPipeline {
@@ -53,7 +55,16 @@ class FollowPipeline {
   LogQueue& log_queue() { return log_; }
 
  private:
+  // The follower's view of the person: the track, or the way along their trail where the line to them is
+  // blocked or they went out of sight.
+  control::TargetInput target_input(const tracking::TrackEstimate& est, const TickInputs& in);
   tracking::TargetTracker tracker_;
+  FollowerConfig follower_config_;
+  control::Trail trail_;
+  control::ObstacleMemory obstacles_;
+  TimeNs last_seen_ns_ = 0;     // the newest tick with a fresh estimate
+  TimeNs last_blocked_ns_ = 0;  // ...and with the line to the person blocked
+  bool trailing_ = false;
   control::Follower follower_;
   control::SafetySupervisor safety_;
   std::uint32_t last_reasons_ = 0;

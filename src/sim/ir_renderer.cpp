@@ -64,26 +64,39 @@ bool IrRenderer::led_pixels(const IrScene& scene, std::array<Eigen::Vector2d, 3>
   return true;
 }
 
+void IrRenderer::beacon(const Eigen::Isometry3d& pose, unsigned hidden, bool reflections,
+                        double reflectance) {
+  const auto leds = geometry_.leds();
+  const Eigen::Vector3d normal = pose.linear().col(2);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Eigen::Vector3d p = pose * leds[i];
+    const Eigen::Vector3d to_camera = (camera_.base_from_camera().translation() - p).normalized();
+    const double facing = normal.dot(to_camera);
+    if (facing < kEmissionCos) continue;
+    if ((hidden & (1u << i)) == 0) blob(accum_, p, kLedRadiusM, kLedPeak * facing, 1.0);
+    if (reflections && (hidden & (8u << i)) == 0) {
+      const Eigen::Vector3d mirror(p.x(), p.y(), -p.z());  // the floor is the plane z = 0
+      blob(accum_, mirror, 2 * kLedRadiusM, kLedPeak * facing * reflectance, 1.5);
+    }
+  }
+}
+
 void IrRenderer::render(const IrScene& scene, cv::Mat& out) {
   const perception::Intrinsics& k = camera_.intrinsics();
   accum_.create(k.height, k.width, CV_32FC1);
   accum_.setTo(scene.background);
-  if (scene.beacon_visible) {
-    const auto leds = geometry_.leds();
-    const Eigen::Vector3d normal = scene.beacon_in_base.linear().col(2);
-    for (std::size_t i = 0; i < 3; ++i) {
-      if (static_cast<int>(i) == scene.occluded_led) continue;
-      const Eigen::Vector3d p = scene.beacon_in_base * leds[i];
-      const Eigen::Vector3d to_camera = (camera_.base_from_camera().translation() - p).normalized();
-      const double facing = normal.dot(to_camera);
-      if (facing < kEmissionCos) continue;
-      blob(accum_, p, kLedRadiusM, kLedPeak * facing, 1.0);
-      if (scene.floor_reflections) {
-        const Eigen::Vector3d mirror(p.x(), p.y(), -p.z());  // the floor is the plane z = 0
-        blob(accum_, mirror, 2 * kLedRadiusM, kLedPeak * facing * scene.floor_reflectance, 1.5);
-      }
-    }
+  if (scene.silhouettes != nullptr && !scene.silhouettes->empty()) {
+    cv::Mat level;
+    scene.silhouettes->convertTo(level, CV_32F);
+    level.copyTo(accum_, *scene.silhouettes);
   }
+  if (scene.beacon_visible) {
+    unsigned hidden = scene.hidden;
+    if (scene.occluded_led >= 0 && scene.occluded_led < 3) hidden |= (1u | 8u) << scene.occluded_led;
+    beacon(scene.beacon_in_base, hidden, scene.floor_reflections, scene.floor_reflectance);
+  }
+  for (const auto& [pose, hidden] : scene.other_beacons)
+    beacon(pose, hidden, scene.floor_reflections, scene.floor_reflectance);
   for (const Eigen::Vector3d& lamp : scene.lamps) blob(accum_, lamp, kLampRadiusM, 2000.0, 3.0);
   for (const Eigen::Vector3d& src : scene.point_sources) blob(accum_, src, kLedRadiusM, kLedPeak, 1.0);
   if (scene.noise_sigma > 0) {

@@ -25,6 +25,13 @@ struct IrScene {
   double noise_sigma = 3.0;
   double background = 8.0;
   int occluded_led = -1;  // 0..2: that LED is hidden (partial occlusion)
+  /// What stands between: bit i hides LED i (apex, left, right), bit 3 + i its reflection in the floor.
+  unsigned hidden = 0;
+  /// More beacons in view (other people wearing one), each with its own hidden bits.
+  std::vector<std::pair<Eigen::Isometry3d, unsigned>> other_beacons;
+  /// Bodies and walls in view: where non-zero, the level the scene shows instead of the background
+  /// (8-bit, the camera's size); null: none.
+  const cv::Mat* silhouettes = nullptr;
 };
 
 /// A beacon worn upright on a person's chest at (x, y, height) in the base frame, facing the robot's
@@ -41,6 +48,7 @@ class IrRenderer {
   bool led_pixels(const IrScene& scene, std::array<Eigen::Vector2d, 3>& px) const;
 
  private:
+  void beacon(const Eigen::Isometry3d& pose, unsigned hidden, bool reflections, double reflectance);
   void blob(cv::Mat& img, const Eigen::Vector3d& p_base, double radius_m, double intensity,
             double min_sigma_px) const;
   const perception::CameraModel& camera_;

@@ -159,6 +159,7 @@ void KobukiSim::integrate(double dt_s) {
   const double v = (left + right) / 2.0;
   const double w = (right - left) / kWheelbaseM;
   kobuki::Pose2d& p = truth_.pose;
+  const kobuki::Pose2d before = p;
   const double mid = p.yaw_rad + w * dt_s / 2.0;
   p.x_m += v * std::cos(mid) * dt_s;
   p.y_m += v * std::sin(mid) * dt_s;
@@ -166,6 +167,24 @@ void KobukiSim::integrate(double dt_s) {
   heading_rad_ += w * dt_s;
   truth_.v_mps = v;
   truth_.w_radps = w;
+  if (options_.clearance) {
+    double toward = 0, toward_before = 0;
+    const TimeNs at = now_ns_ + static_cast<TimeNs>(dt_s * 1e9);
+    double gap = options_.clearance(p, at, toward);
+    if (gap < 0 && gap < options_.clearance(before, at, toward_before)) {
+      // Pushing into a wall or a person: the wheels slip (the encoders count on), the base stays.
+      p.x_m = before.x_m, p.y_m = before.y_m;
+      truth_.v_mps = 0;
+      gap = options_.clearance(p, at, toward);
+    }
+    // The bumper ring covers the front half: right, centre, left (0x01, 0x02, 0x04).
+    constexpr double kTouchM = 0.005, kCentreRad = 0.5, kSideRad = 1.7;
+    const double a = kobuki::wrap_angle(toward - p.yaw_rad);
+    contact_ = gap > kTouchM || std::abs(a) > kSideRad ? 0
+               : std::abs(a) <= kCentreRad             ? 0x02
+               : a > 0                                 ? 0x04
+                                                       : 0x01;
+  }
 }
 
 void KobukiSim::write_frame(const CommandFrame& frame) {
@@ -196,7 +215,7 @@ void KobukiSim::emit_feedback() {
   std::uint8_t basic[15] = {};
   const auto ms = static_cast<std::uint16_t>(((now_ns_ - start_ns_) / kNsPerMs) & 0xFFFF);
   put_u16(basic, ms);
-  basic[2] = bumper_;
+  basic[2] = bumper_ | contact_;
   basic[3] = wheel_drop_;
   basic[4] = cliff_;
   put_u16(basic + 5, static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(left_ticks_)) & 0xFFFF));

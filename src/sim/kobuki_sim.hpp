@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <random>
 #include <string>
@@ -28,6 +29,10 @@ struct KobukiSimOptions {
   kobuki::Version hardware{1, 0, 4};
   kobuki::Version firmware{1, 2, 0};
   double battery_v = 16.2;
+  /// The world around the base: the gap from its round body at a pose (at the robot's clock's `now_ns`) to
+  /// the nearest body or wall, negative when overlapping, and the direction toward it (world frame).
+  /// The base does not move into what it touches, and its bumpers press. Null: an open floor.
+  std::function<double(const kobuki::Pose2d&, TimeNs now_ns, double& direction_rad)> clearance;
 };
 
 struct KobukiTruth {
@@ -100,6 +105,7 @@ class KobukiSim {
   double heading_rad_ = 0;                   // for the gyro, unwrapped
   TimeNs now_ns_ = 0, next_feedback_ns_ = 0, start_ns_ = 0;
   std::uint8_t bumper_ = 0, cliff_ = 0, wheel_drop_ = 0, gyro_frame_ = 0;
+  std::uint8_t contact_ = 0;  // the bumpers the world presses (bumper_: those pressed by hand)
   double battery_v_;
   bool silent_ = false;
   bool lockstep_ = false;

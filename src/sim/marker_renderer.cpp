@@ -26,8 +26,9 @@ struct PlacedSheet {
 }  // namespace
 
 void render_sheets(const perception::CameraModel& camera, const std::vector<Sheet>& sheets, double background,
-                   double noise_sigma, cv::Mat& out, const std::vector<Eigen::Vector3f>* rays,
-                   cv::Mat* depth) {
+                   double noise_sigma, cv::Mat& out, const std::vector<Eigen::Vector3f>* rays, cv::Mat* depth,
+                   const cv::Mat* occluder_depth, const cv::Mat* occluder_shade) {
+  const bool occluders = occluder_depth != nullptr && occluder_shade != nullptr && !occluder_depth->empty();
   const perception::Intrinsics& k = camera.intrinsics();
   std::vector<PlacedSheet> placed;
   placed.reserve(sheets.size());
@@ -86,16 +87,29 @@ void render_sheets(const perception::CameraModel& camera, const std::vector<Shee
     depth->create(k.height, k.width, CV_32FC1);
     depth->setTo(std::numeric_limits<float>::infinity());
   }
+  if (occluders) {
+    // Bodies and walls over the background everywhere; inside the sheets' region the tracing below decides.
+    cv::Mat shaded;
+    cv::add(noise, *occluder_shade, shaded, cv::noArray(), CV_32F);
+    cv::Mat mask = *occluder_shade > 0;
+    cv::Mat shaded8;
+    shaded.convertTo(shaded8, CV_8U);
+    shaded8.copyTo(out, mask);
+    if (depth != nullptr) occluder_depth->copyTo(*depth);
+  }
   for (int y = region.y; y < region.y + region.height; ++y) {
     std::uint8_t* row = out.ptr<std::uint8_t>(y);
     const float* n = noise.ptr<float>(y);
     float* z = depth != nullptr ? depth->ptr<float>(y) : nullptr;
+    const float* oz = occluders ? occluder_depth->ptr<float>(y) : nullptr;
+    const std::uint8_t* os = occluders ? occluder_shade->ptr<std::uint8_t>(y) : nullptr;
     for (int x = region.x; x < region.x + region.width; ++x) {
       double v = background;
       const Eigen::Vector3d ray =
           rays != nullptr ? Eigen::Vector3d((*rays)[static_cast<std::size_t>(y * k.width + x)].cast<double>())
                           : camera.unproject({x, y});
       double nearest = std::numeric_limits<double>::infinity();
+      if (oz != nullptr && os[x] > 0) nearest = oz[x], v = os[x];
       for (const PlacedSheet& p : placed) {
         if (ray.dot(p.direction) < p.min_cos) continue;
         const double denom = ray.dot(p.normal);
@@ -163,7 +177,8 @@ void render_marker(const perception::CameraModel& camera, const MarkerScene& sce
     sheets.push_back({&prints.back(), side, side, pose});
   }
   cv::Mat depth;
-  render_sheets(camera, sheets, 150.0, scene.noise_sigma, out, rays, scene.lamps.empty() ? nullptr : &depth);
+  render_sheets(camera, sheets, 150.0, scene.noise_sigma, out, rays, scene.lamps.empty() ? nullptr : &depth,
+                scene.occluder_depth, scene.occluder_shade);
   // Lamps: a saturated disc the size of the lamp's shade, blurred into a halo twice as wide, hidden where a
   // nearer sheet stands in front of it.
   constexpr double kShadeRadiusM = 0.12;

@@ -22,6 +22,10 @@ struct MarkerScene {
   std::vector<std::pair<int, Eigen::Isometry3d>> others;
   /// Ceiling lights or a window in view (base frame): saturated glare with a halo.
   std::vector<Eigen::Vector3d> lamps;
+  /// Bodies and walls in view: each pixel's distance to them (CV_32F, infinity where none) and the grey
+  /// they show (CV_8U); a sheet or lamp behind them is hidden. Null: none.
+  const cv::Mat* occluder_depth = nullptr;
+  const cv::Mat* occluder_shade = nullptr;
 };
 
 /// A flat printed sheet in the scene: `width_m` × `height_m`, centred on its pose (x right, y up, z out).
@@ -47,9 +51,11 @@ void render_texture(const perception::CameraModel& camera, const cv::Mat& textur
 
 /// Several sheets over a uniform `background`: each pixel shows the nearest sheet its ray meets.
 /// `depth`, when given, receives each pixel's distance to what it shows (CV_32F; infinity for the
-/// background).
+/// background). `occluder_depth` and `occluder_shade`, when given: surfaces in front of the background
+/// (MarkerScene's), nearer ones hiding the sheets.
 void render_sheets(const perception::CameraModel& camera, const std::vector<Sheet>& sheets, double background,
                    double noise_sigma, cv::Mat& out, const std::vector<Eigen::Vector3f>* rays = nullptr,
-                   cv::Mat* depth = nullptr);
+                   cv::Mat* depth = nullptr, const cv::Mat* occluder_depth = nullptr,
+                   const cv::Mat* occluder_shade = nullptr);
 
 }  // namespace followd::sim

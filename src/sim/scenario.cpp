@@ -85,8 +85,8 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
   Reader r{path, {}};
   if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
   r.check_keys(root, "",
-               {"version", "name", "description", "duration_s", "target", "person", "occlusions", "gone_at_s",
-                "distractors", "lamps", "loop", "faults"});
+               {"version", "name", "description", "duration_s", "target", "person", "people", "occlusions",
+                "gone_at_s", "distractors", "lamps", "loop", "faults", "walls", "pillars", "bars"});
   Scenario s;
   if (r.text(root, "version", "") != "1")
     r.fail(root["version"] ? root["version"] : root, "version", "must be 1");
@@ -97,30 +97,150 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
   if (s.target != "ir" && s.target != "aruco" && s.target != "both")
     r.fail(root["target"], "target", "expected ir, aruco or both");
   s.gone_at_s = r.number(root, "gone_at_s", -1, -1, 3600);
-  if (root["loop"]) {
-    try {
-      s.loop = root["loop"].as<bool>();
-    } catch (const YAML::Exception&) {
-      r.fail(root["loop"], "loop", "expected true or false");
-    }
-  }
-  const YAML::Node person = root["person"];
-  if (!person || !person.IsMap()) {
-    r.fail(root, "person", "missing: expected start and path");
-  } else {
-    r.check_keys(person, "person.", {"start", "path"});
-    std::tie(s.start_x_m, s.start_y_m) = r.point(person, "start");
-    for (const auto& step : person["path"]) {
+  // A path: where a person starts and the steps they walk (or stand).
+  auto read_path = [&](const YAML::Node& node, const std::string& ctx, double& x, double& y,
+                       std::vector<PathStep>& steps_out) {
+    std::tie(x, y) = r.point(node, "start");
+    const YAML::Node steps = node["path"];
+    if (steps && !steps.IsSequence()) r.fail(steps, ctx + "path", "expected a list of steps");
+    if (!steps || !steps.IsSequence()) return;
+    for (const auto& step : steps) {
       PathStep p;
       if (step["pause_s"]) {
-        r.check_keys(step, "person.path.", {"pause_s"});
+        r.check_keys(step, ctx + "path.", {"pause_s"});
         p.pause_s = r.number(step, "pause_s", 0, 0, 3600);
       } else {
-        r.check_keys(step, "person.path.", {"to", "speed_mps"});
+        r.check_keys(step, ctx + "path.", {"to", "speed_mps"});
         std::tie(p.x_m, p.y_m) = r.point(step, "to");
         p.speed_mps = r.number(step, "speed_mps", 0.5, 0.05, 5);
       }
-      s.path.push_back(p);
+      steps_out.push_back(p);
+    }
+  };
+  auto read_loop = [&](const YAML::Node& node, const std::string& ctx) {
+    if (!node["loop"]) return false;
+    try {
+      return node["loop"].as<bool>();
+    } catch (const YAML::Exception&) {
+      r.fail(node["loop"], ctx + "loop", "expected true or false");
+      return false;
+    }
+  };
+  auto check_loop = [&](bool loop, const YAML::Node& at, const std::string& key, double x, double y,
+                        const std::vector<PathStep>& steps) {
+    if (!loop) return;
+    const PathStep* last = nullptr;
+    for (const PathStep& p : steps) {
+      if (p.speed_mps > 0) last = &p;
+    }
+    if (last == nullptr || std::hypot(last->x_m - x, last->y_m - y) > 1e-6)
+      r.fail(at, key, "a looping path must end at its start");
+  };
+  const YAML::Node person = root["person"];
+  bool have_target = false;
+  if (person) {
+    if (!person.IsMap()) {
+      r.fail(person, "person", "expected start and path");
+    } else {
+      r.check_keys(person, "person.", {"start", "path"});
+      read_path(person, "person.", s.start_x_m, s.start_y_m, s.path);
+      have_target = true;
+    }
+  }
+  if (const YAML::Node people = root["people"]; people && !people.IsSequence()) {
+    r.fail(people, "people", "expected a list of people");
+  } else if (people) {
+    for (const auto& n : people) {
+      if (!n.IsMap()) {
+        r.fail(n, "people", "expected a person: {name, wears, start, path}");
+        continue;
+      }
+      r.check_keys(n, "people.", {"name", "target", "wears", "start", "path", "loop"});
+      bool is_target = false;
+      if (n["target"]) {
+        try {
+          is_target = n["target"].as<bool>();
+        } catch (const YAML::Exception&) {
+          r.fail(n["target"], "people.target", "expected true or false");
+        }
+      }
+      Person p;
+      p.name = r.text(n, "name", "person " + std::to_string(s.people.size() + 2));
+      p.wears = r.text(n, "wears", is_target ? "both" : "none");
+      if (p.wears != "ir" && p.wears != "aruco" && p.wears != "both" && p.wears != "none")
+        r.fail(n["wears"], "people.wears", "expected ir, aruco, both or none");
+      if (is_target) {
+        if (have_target) {
+          r.fail(n["target"], "people.target",
+                 "the scenario has its target already (one person: or target: true)");
+          continue;
+        }
+        if (p.wears == "none") r.fail(n["wears"], "people.wears", "the target wears ir, aruco or both");
+        if (n["loop"]) r.fail(n["loop"], "people.loop", "the target's loop is the scenario's loop: key");
+        if (root["target"] && p.wears != s.target)
+          r.fail(n["wears"] ? n["wears"] : n, "people.wears",
+                 "differs from the scenario's target: " + s.target);
+        read_path(n, "people.", s.start_x_m, s.start_y_m, s.path);
+        s.target = p.wears;
+        s.target_name = p.name;
+        have_target = true;
+        continue;
+      }
+      read_path(n, "people.", p.start_x_m, p.start_y_m, p.path);
+      p.loop = read_loop(n, "people.");
+      check_loop(p.loop, n["loop"], "people.loop", p.start_x_m, p.start_y_m, p.path);
+      s.people.push_back(std::move(p));
+    }
+  }
+  if (!have_target)
+    r.fail(root, "person", "missing: expected person: {start, path}, or a people: entry with target: true");
+  // Geometry: lists of [x, y] points.
+  auto read_points = [&](const YAML::Node& n, const std::string& key, std::size_t min_points) {
+    std::vector<std::pair<double, double>> points;
+    const YAML::Node list = n["points"];
+    if (!list || !list.IsSequence() || list.size() < min_points) {
+      r.fail(list ? list : n, key + ".points",
+             "expected a list of at least " + std::to_string(min_points) + " [x, y] points");
+      return points;
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      YAML::Node holder;
+      holder["p"] = list[i];
+      if (!list[i].IsSequence()) {
+        r.fail(list[i], key + ".points", "expected [x, y] in metres");
+        continue;
+      }
+      points.push_back(r.point(holder, "p"));
+    }
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      if (std::hypot(points[i].first - points[i - 1].first, points[i].second - points[i - 1].second) < 1e-3)
+        r.fail(list[i], key + ".points", "two consecutive points are the same");
+    }
+    return points;
+  };
+  for (const auto& w : root["walls"]) {
+    r.check_keys(w, "walls.", {"points"});
+    s.walls.push_back({read_points(w, "walls", 2)});
+  }
+  for (const auto& n : root["pillars"]) {
+    if (n["radius_m"]) {
+      r.check_keys(n, "pillars.", {"at", "radius_m"});
+      Pillar p;
+      p.points.push_back(r.point(n, "at"));
+      p.radius_m = r.number(n, "radius_m", 0.2, 0.01, 10);
+      s.pillars.push_back(p);
+    } else {
+      r.check_keys(n, "pillars.", {"points"});
+      s.pillars.push_back({read_points(n, "pillars", 3), 0});
+    }
+  }
+  if (const YAML::Node bars = root["bars"]) {
+    if (!bars.IsMap()) {
+      r.fail(bars, "bars", "expected {rms_m, reacquire_s}");
+    } else {
+      r.check_keys(bars, "bars.", {"rms_m", "reacquire_s"});
+      s.bars.rms_m = r.number(bars, "rms_m", 0, 0.01, 5);
+      s.bars.reacquire_s = r.number(bars, "reacquire_s", 0, 0.1, 60);
     }
   }
   for (const auto& o : root["occlusions"]) {
@@ -152,6 +272,7 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
       }
     }
   }
+  s.loop = read_loop(root, "");
   if (s.loop) {
     const PathStep* last = nullptr;
     for (const PathStep& p : s.path) {
@@ -224,26 +345,35 @@ Status check_detector(const Scenario& s, Detector detector) {
                                                 ", or the scenario's target: both)");
 }
 
-Trajectory::Trajectory(const Scenario& s) : scenario_(s) {
-  double x = s.start_x_m, y = s.start_y_m, speed = 0, paused = 0;
+Trajectory::Trajectory(const Scenario& s) : occlusions_(s.occlusions), gone_at_s_(s.gone_at_s) {
+  sample(s.start_x_m, s.start_y_m, s.path, s.loop, s.duration_s);
+}
+
+Trajectory::Trajectory(const Person& p, double duration_s) {
+  sample(p.start_x_m, p.start_y_m, p.path, p.loop, duration_s);
+}
+
+void Trajectory::sample(double start_x, double start_y, const std::vector<PathStep>& path, bool loop,
+                        double duration_s) {
+  double x = start_x, y = start_y, speed = 0, paused = 0;
   std::size_t next = 0;
-  const auto n = static_cast<std::size_t>(s.duration_s / kStepS) + 2;
+  const auto n = static_cast<std::size_t>(duration_s / kStepS) + 2;
   samples_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
-    if (s.loop && next >= s.path.size()) {
+    if (loop && next >= path.size()) {
       cycle_ = i;  // one lap sampled: at() wraps around it
       break;
     }
     bool walking = false;
-    if (next < s.path.size()) {
-      const PathStep& w = s.path[next];
+    if (next < path.size()) {
+      const PathStep& w = path[next];
       if (w.speed_mps <= 0) {
         speed = 0;
         paused += kStepS;
         if (paused >= w.pause_s) ++next, paused = 0;
       } else {
         const double dx = w.x_m - x, dy = w.y_m - y, d = std::hypot(dx, dy);
-        const bool stop_next = next + 1 >= s.path.size() || s.path[next + 1].speed_mps <= 0;
+        const bool stop_next = next + 1 >= path.size() || path[next + 1].speed_mps <= 0;
         const double brake = stop_next ? std::sqrt(2.0 * kPersonAccelMps2 * d) : w.speed_mps;
         speed = std::min({w.speed_mps, speed + kPersonAccelMps2 * kStepS, std::max(brake, 0.05)});
         walking = true;
@@ -276,7 +406,7 @@ double Trajectory::speed_at(double t_s) const {
 
 bool Trajectory::visible(double t_s) const {
   if (gone(t_s)) return false;
-  return std::none_of(scenario_.occlusions.begin(), scenario_.occlusions.end(),
+  return std::none_of(occlusions_.begin(), occlusions_.end(),
                       [&](const Interval& o) { return t_s >= o.from_s && t_s < o.to_s; });
 }
 

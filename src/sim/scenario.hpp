@@ -21,6 +21,32 @@ struct Interval {
   double from_s = 0, to_s = 0;
 };
 
+/// Someone else in the world: a body with a path of its own, wearing a beacon, a marker, both or nothing.
+struct Person {
+  std::string name;
+  std::string wears = "none";  // ir, aruco, both or none
+  bool wears_kind(Detector detector) const { return wears == "both" || wears == detector_name(detector); }
+  double start_x_m = 0, start_y_m = 0;
+  std::vector<PathStep> path;
+  bool loop = false;
+};
+
+/// Static geometry, from the floor to kWallHeightM: a wall is a polyline (a segment or more), a pillar a
+/// closed polygon or, given a radius, a round column around its one point.
+struct Wall {
+  std::vector<std::pair<double, double>> points;
+};
+struct Pillar {
+  std::vector<std::pair<double, double>> points;
+  double radius_m = 0;  // > 0: round, around points[0]
+};
+
+/// Bars a scenario sets for itself (0: the suite's default).
+struct ScenarioBars {
+  double rms_m = 0;
+  double reacquire_s = 0;  // after the person comes back into view, or an occlusion ends
+};
+
 /// A bright lamp in the infrared (a ceiling light, a window): no beacon, but a large bright blob.
 struct Lamp {
   double x_m = 0, y_m = 0, height_m = 2.0;
@@ -40,6 +66,11 @@ struct Scenario {
   std::vector<std::pair<double, double>> distractors;  // second sources standing in the world
   std::vector<Lamp> lamps;                             // seen by the rendered IR cameras
   std::vector<FaultEvent> faults;  // `faults:`, as a fault plan (its occlusions are above too)
+  std::string target_name = "target";
+  std::vector<Person> people;  // everyone besides the target
+  std::vector<Wall> walls;
+  std::vector<Pillar> pillars;
+  ScenarioBars bars;
 };
 
 /// Loads a scenario from a YAML file; errors name FILE:LINE:COLUMN and the key.
@@ -51,10 +82,13 @@ struct Scenario {
 /// An error naming the mismatch when the person does not wear what `detector` (ir, aruco) looks for.
 [[nodiscard]] Status check_detector(const Scenario& s, Detector detector);
 
-/// The person's motion sampled once; positions at any time by interpolation. Immutable: thread-safe.
+/// One person's motion sampled once; positions at any time by interpolation. Immutable: thread-safe.
 class Trajectory {
  public:
+  /// The target's: the scenario's path, its occlusions and when the person is gone.
   explicit Trajectory(const Scenario& s);
+  /// Someone else's, over the scenario's duration.
+  Trajectory(const Person& p, double duration_s);
   struct Sample {
     double x_m, y_m;
     bool walking;
@@ -62,12 +96,14 @@ class Trajectory {
   Sample at(double t_s) const;
   double speed_at(double t_s) const;
   bool visible(double t_s) const;  // not occluded and not gone
-  bool gone(double t_s) const { return scenario_.gone_at_s >= 0 && t_s >= scenario_.gone_at_s; }
-  const Scenario& scenario() const { return scenario_; }
+  bool gone(double t_s) const { return gone_at_s_ >= 0 && t_s >= gone_at_s_; }
 
  private:
   static constexpr double kStepS = 0.01;
-  Scenario scenario_;
+  void sample(double start_x, double start_y, const std::vector<PathStep>& path, bool loop,
+              double duration_s);
+  std::vector<Interval> occlusions_;
+  double gone_at_s_ = -1;
   std::vector<Sample> samples_;
   std::size_t cycle_ = 0;  // samples in one lap of a looping path
 };

@@ -22,6 +22,12 @@ SimulatedDevices::SimulatedDevices(const Config& config, const Scenario& scenari
     : world_(scenario), seed_(seed), stepping_(stepping), clock_(std::move(clock)), real_(config) {
   base_options_.seed = seed_;
   base_options_.slip_fraction = kWheelSlipFraction;
+  // The base meets the world's bodies and walls: it stops against them and its bumpers press.
+  base_options_.clearance = [this](const kobuki::Pose2d& pose, TimeNs now_ns, double& direction_rad) {
+    const World::Clearance c = world_.clearance(pose, world_time_s(now_ns));
+    direction_rad = c.direction_rad;
+    return c.gap_m;
+  };
   kobuki_config_ = config.kobuki;
   chip_address_ = {static_cast<std::uint8_t>(config.imu.address),
                    static_cast<std::uint8_t>(config.lidar.address)};
@@ -194,20 +200,22 @@ Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
   }
   const std::uint32_t seed = seed_ + static_cast<std::uint32_t>(id);
   // The two cameras run unsynchronised: the rear one starts half a frame later.
-  const TimeNs first_frame = t0_ns_ + (id == CameraId::kRear ? static_cast<TimeNs>(0.5e9 / cam.fps_hz) : 0);
+  const TimeNs first_frame =
+      t0_ns_.load() + (id == CameraId::kRear ? static_cast<TimeNs>(0.5e9 / cam.fps_hz) : 0);
   auto truth = [this] { return this->truth(); };
   if (config.sim_cameras == SimCameras::kSynthetic) {
     SyntheticCameraOptions o;
     o.seed = seed;
     o.first_frame_ns = first_frame;
-    auto unit = std::make_unique<SyntheticCamera>(id, cam, world_, truth, t0_ns_, loop, o, clock_);
+    o.detector = config.detector;
+    auto unit = std::make_unique<SyntheticCamera>(id, cam, world_, truth, t0_ns_.load(), loop, o, clock_);
     synthetic_[static_cast<std::size_t>(id)] = unit.get();
     return std::unique_ptr<runtime::CameraUnit>(std::move(unit));
   }
   if (stepping_ == Stepping::kLockstep) {
     auto scene = std::make_unique<CameraScene>(config, cam, intrinsics, world_, seed);
-    auto unit = std::make_unique<RenderedCamera>(id, config, intrinsics, std::move(scene), truth, t0_ns_,
-                                                 first_frame, loop, clock_);
+    auto unit = std::make_unique<RenderedCamera>(id, config, intrinsics, std::move(scene), truth,
+                                                 t0_ns_.load(), first_frame, loop, clock_);
     rendered_[static_cast<std::size_t>(id)] = unit.get();
     return std::unique_ptr<runtime::CameraUnit>(std::move(unit));
   }
@@ -247,7 +255,7 @@ Result<runtime::VideoPort> SimulatedDevices::video(CameraId id, const Config& co
 }
 
 void SimulatedDevices::begin(TimeNs t0_ns, const Mailbox<kobuki::KobukiSnapshot>& base) {
-  t0_ns_ = t0_ns;
+  t0_ns_.store(t0_ns);
   base_snapshot_ = &base;
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,7 +20,7 @@
 #include "sim/fault_plan.hpp"
 #include "sim/i2c_sim.hpp"
 #include "sim/kobuki_sim.hpp"
-#include "sim/scenario.hpp"
+#include "sim/world.hpp"
 
 namespace followd::sim {
 
@@ -46,11 +47,13 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   void service(TimeNs now_ns) override;
   void stop() override;
 
-  const Trajectory& world() const { return world_; }
+  const World& world() const { return world_; }
   /// The robot's true pose in the world: the simulated base's, else the real base's odometry.
   kobuki::Pose2d truth() const;
   /// World time at `now_ns` on the robot's clock.
-  double world_time_s(TimeNs now_ns) const { return ns_to_s(now_ns - t0_ns_); }
+  double world_time_s(TimeNs now_ns) const {
+    return ns_to_s(now_ns - t0_ns_.load(std::memory_order_relaxed));
+  }
   /// The simulated base (null with a real one), for tests and fault injection.
   KobukiSim* base() { return base_.get(); }
   /// The emulated V4L2 devices of rendered cameras in real time ("/emulated/front", "/emulated/rear"), or
@@ -73,7 +76,7 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   bool set_fault(const FaultEvent& e, bool on);
 
  private:
-  Trajectory world_;
+  World world_;
   std::uint32_t seed_;
   Stepping stepping_;
   std::function<TimeNs()> clock_;
@@ -94,7 +97,7 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   std::array<SyntheticCamera*, 2> synthetic_{};
   std::unique_ptr<EmulatedV4l2> emulated_;
   const Mailbox<kobuki::KobukiSnapshot>* base_snapshot_ = nullptr;
-  TimeNs t0_ns_ = 0;
+  std::atomic<TimeNs> t0_ns_{0};  // read by the simulated base's thread
 };
 
 }  // namespace followd::sim

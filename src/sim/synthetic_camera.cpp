@@ -10,9 +10,9 @@
 
 namespace followd::sim {
 
-SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world,
-                                 TruthFn truth, TimeNs t0_ns, runtime::ControlLoop& loop,
-                                 SyntheticCameraOptions options, std::function<TimeNs()> clock)
+SyntheticCamera::SyntheticCamera(CameraId id, const CameraConfig& camera, const World& world, TruthFn truth,
+                                 TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options,
+                                 std::function<TimeNs()> clock)
     : id_(id),
       camera_(camera),
       world_(world),
@@ -91,7 +91,7 @@ void SyntheticCamera::service(TimeNs now_ns) {
 }
 
 bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot, TimeNs stamp,
-                              TargetObservation& out) {
+                              TargetObservation& out, const World::Frame& frame, int wearer) {
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   const double dx = xw - robot.x_m, dy = yw - robot.y_m;
   const double bx = c * dx + s * dy, by = -s * dx + c * dy;  // in the base frame
@@ -101,6 +101,10 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
   const double range = std::hypot(cx, cy);
   if (std::abs(cam_bearing) > options_.half_fov_rad || range > options_.max_range_m || range < 0.2)
     return false;
+  // Nothing may stand between the lens and what is worn on the chest.
+  const Eigen::Vector3d lens(robot.x_m + c * camera_.x_m - s * camera_.y_m,
+                             robot.y_m + s * camera_.x_m + c * camera_.y_m, camera_.z_m);
+  if (frame.blocked(lens, {xw, yw, kChestHeightM}, wearer)) return false;
   std::normal_distribution<double> n01(0, 1);
   const double r = range * (1 + options_.range_noise * n01(rng_));
   const double b = cam_bearing + camera_.yaw_rad + options_.bearing_noise_rad * n01(rng_);
@@ -120,11 +124,21 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
   const kobuki::Pose2d robot = truth_();
   int n = 0;
   const Trajectory::Sample p = world_.at(t);
+  const World::Frame frame = world_.frame(t, {robot.x_m, robot.y_m});
   if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
-      observe(p.x_m, p.y_m, robot, stamp, obs[0]))
+      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0))
     ++n;
   for (const auto& [dx, dy] : world_.scenario().distractors) {
-    if (n < kMaxFrameObservations && observe(dx, dy, robot, stamp, obs[static_cast<std::size_t>(n)])) ++n;
+    if (n < kMaxFrameObservations &&
+        observe(dx, dy, robot, stamp, obs[static_cast<std::size_t>(n)], frame, Hit::kNothing))
+      ++n;
+  }
+  // Anyone else wearing what the detector looks for is detected as the target would be.
+  for (std::size_t i = 1; i < world_.people() && n < kMaxFrameObservations; ++i) {
+    if (!world_.scenario().people[i - 1].wears_kind(options_.detector)) continue;
+    const Eigen::Vector2d c = world_.chest(i, t);
+    if (observe(c.x(), c.y(), robot, stamp, obs[static_cast<std::size_t>(n)], frame, static_cast<int>(i)))
+      ++n;
   }
   for (int i = 0; i < n; ++i) obs[static_cast<std::size_t>(i)].frame_seq = seq;
   frames_.fetch_add(1);

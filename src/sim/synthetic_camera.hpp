@@ -19,7 +19,7 @@
 #include "runtime/camera_unit.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/camera_fault.hpp"
-#include "sim/scenario.hpp"
+#include "sim/world.hpp"
 
 namespace followd::sim {
 
@@ -31,15 +31,16 @@ struct SyntheticCameraOptions {
   double drop_probability = 0.03;
   TimeNs latency_ns = 30 * kNsPerMs;
   std::uint32_t seed = 1;
-  TimeNs first_frame_ns = 0;  // the capture time of the first frame
+  TimeNs first_frame_ns = 0;          // the capture time of the first frame
+  Detector detector = Detector::kIr;  // what it detects on the scenario's other people
 };
 
 class SyntheticCamera final : public runtime::CameraUnit {
  public:
   using TruthFn = std::function<kobuki::Pose2d()>;  // the robot's true pose in the world
   /// `clock`: the time its thread runs on (CLOCK_MONOTONIC in real time).
-  SyntheticCamera(CameraId id, const CameraConfig& camera, const Trajectory& world, TruthFn truth,
-                  TimeNs t0_ns, runtime::ControlLoop& loop, SyntheticCameraOptions options = {},
+  SyntheticCamera(CameraId id, const CameraConfig& camera, const World& world, TruthFn truth, TimeNs t0_ns,
+                  runtime::ControlLoop& loop, SyntheticCameraOptions options = {},
                   std::function<TimeNs()> clock = {});
   ~SyntheticCamera() override;
   CameraId id() const override { return id_; }
@@ -64,10 +65,10 @@ class SyntheticCamera final : public runtime::CameraUnit {
   };
   void run();
   bool observe(double x_world, double y_world, const kobuki::Pose2d& robot, TimeNs stamp,
-               TargetObservation& out);
+               TargetObservation& out, const World::Frame& frame, int wearer);
   CameraId id_;
   CameraConfig camera_;
-  const Trajectory& world_;
+  const World& world_;
   TruthFn truth_;
   TimeNs t0_ns_;
   runtime::ControlLoop& loop_;

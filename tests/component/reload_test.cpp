@@ -46,7 +46,7 @@ Config sim_config(const std::vector<std::string>& overrides) {
   return loader.config();
 }
 
-double distance_to(const sim::Trajectory& world, double t, const kobuki::Pose2d& robot) {
+double distance_to(const sim::World& world, double t, const kobuki::Pose2d& robot) {
   const sim::Trajectory::Sample p = world.at(t);
   return std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
 }

@@ -67,7 +67,7 @@ TEST(Cli, SimRejectsEveryBrokenScenarioNamingFileLineAndKey) {
     EXPECT_NE(r.err.find(want), std::string::npos) << "want: " << want << "\ngot: " << r.err;
     ++n;
   }
-  EXPECT_GE(n, 9);
+  EXPECT_GE(n, 17);
 }
 
 TEST(Cli, ShippedConfigsAreValid) {

@@ -8,7 +8,7 @@ followd_test(unit_kobuki_test
   LIBS followd_drivers LABELS unit)
 followd_test(unit_tracking_test SOURCES tracking/particle_filter_test.cpp LIBS followd_tracking LABELS unit)
 followd_test(unit_control_test
-  SOURCES control/follower_test.cpp control/safety_test.cpp control/limits_test.cpp
+  SOURCES control/follower_test.cpp control/safety_test.cpp control/limits_test.cpp control/trail_test.cpp
   LIBS followd_control LABELS unit)
 followd_test(unit_closed_loop_test
   SOURCES control/closed_loop_test.cpp
@@ -19,3 +19,4 @@ followd_test(unit_no_alloc_test
 followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp runtime/telemetry_test.cpp LIBS followd_runtime LABELS "unit;concurrency")
 followd_test(unit_perception_test SOURCES perception/ir_detector_test.cpp perception/aruco_test.cpp perception/mapping_test.cpp LIBS followd_sim LABELS unit)
 followd_test(unit_fault_plan_test SOURCES sim/fault_plan_test.cpp LIBS followd_app LABELS unit)
+followd_test(unit_world_test SOURCES sim/world_test.cpp sim/camera_scene_test.cpp LIBS followd_sim LABELS unit)

@@ -99,7 +99,7 @@ TEST(Aruco, TheTargetBesideAnotherMarkerInOneFrame) {
 TEST(Aruco, TheDistractorScenarioShowsASecondMarker) {
   auto scenario = sim::load_scenario(std::string(FOLLOWD_SOURCE_DIR) + "/config/scenarios/distractor.yaml");
   ASSERT_TRUE(scenario.ok()) << scenario.error().message;
-  const sim::Trajectory world(*scenario);
+  const sim::World world(*scenario);
   Config config;
   config.detector = Detector::kAruco;
   sim::CameraScene front(config, config.camera(CameraId::kFront), simulated_fisheye(), world, 1);
@@ -131,7 +131,7 @@ TEST(Aruco, APersonWithoutAMarkerShowsNone) {
   cv::Mat frame;
   for (const char* target : {"both", "ir"}) {
     scenario->target = target;
-    const sim::Trajectory world(*scenario);
+    const sim::World world(*scenario);
     sim::CameraScene front(config, config.camera(CameraId::kFront), simulated_fisheye(), world, 1);
     front.render(1.0, {0.0, 0.0, 0.0}, frame);
     EXPECT_EQ(any.detect(frame, {}, found), std::string(target) == "both" ? 1 : 0) << target;

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: Apache-2.0
+// The world's bodies and the rays through them.
+#include "sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace followd::sim {
+namespace {
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// Where the plane ray o + s·d (d not necessarily unit) crosses segment ab: s ≥ 0, or -1.
+double ray_segment(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Eigen::Vector2d& a,
+                   const Eigen::Vector2d& b) {
+  const Eigen::Vector2d e = b - a;
+  const double den = cross2(d, e);
+  if (std::abs(den) < 1e-12) return -1;
+  const Eigen::Vector2d ao = a - o;
+  const double s = cross2(ao, e) / den;
+  const double u = cross2(ao, d) / den;
+  return s >= 0 && u >= 0 && u <= 1 ? s : -1;
+}
+
+// Where the plane ray o + s·d first enters circle (c, r): s ≥ 0 (0 when it starts inside), or -1.
+double ray_circle(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Eigen::Vector2d& c, double r) {
+  const Eigen::Vector2d f = o - c;
+  const double a = d.squaredNorm();
+  if (a < 1e-24) return f.squaredNorm() <= r * r ? 0 : -1;
+  const double b = f.dot(d), cc = f.squaredNorm() - r * r;
+  if (cc <= 0) return 0;
+  const double disc = b * b - a * cc;
+  if (disc < 0) return -1;
+  const double s = (-b - std::sqrt(disc)) / a;
+  return s >= 0 ? s : -1;
+}
+
+// The point of segment ab nearest to p.
+Eigen::Vector2d nearest_on(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d e = b - a;
+  const double l2 = e.squaredNorm();
+  const double u = l2 > 0 ? std::clamp((p - a).dot(e) / l2, 0.0, 1.0) : 0.0;
+  return a + u * e;
+}
+
+Eigen::Vector2d point(const std::pair<double, double>& p) {
+  return {p.first, p.second};
+}
+
+}  // namespace
+
+World::World(const Scenario& scenario) : scenario_(scenario) {
+  people_.emplace_back(scenario);
+  for (const Person& p : scenario.people) people_.emplace_back(p, scenario.duration_s);
+  for (const Wall& w : scenario.walls) {
+    for (std::size_t i = 1; i < w.points.size(); ++i)
+      segments_.push_back({point(w.points[i - 1]), point(w.points[i])});
+  }
+  for (const Pillar& p : scenario.pillars) {
+    if (p.radius_m > 0) {
+      circles_.push_back({point(p.points.front()), p.radius_m, Hit::kWall});
+      continue;
+    }
+    for (std::size_t i = 0; i < p.points.size(); ++i)
+      segments_.push_back({point(p.points[i]), point(p.points[(i + 1) % p.points.size()])});
+  }
+}
+
+Eigen::Vector2d World::chest(std::size_t i, double t_s) const {
+  const Trajectory::Sample s = people_[i].at(t_s);
+  return {s.x_m, s.y_m};
+}
+
+const std::string& World::wears(std::size_t i) const {
+  return i == 0 ? scenario_.target : scenario_.people[i - 1].wears;
+}
+
+const std::string& World::name(std::size_t i) const {
+  return i == 0 ? scenario_.target_name : scenario_.people[i - 1].name;
+}
+
+Eigen::Vector2d World::body_centre(std::size_t i, double t_s, const Eigen::Vector2d& robot_xy) const {
+  const Eigen::Vector2d c = chest(i, t_s);
+  const Eigen::Vector2d away = c - robot_xy;
+  const double n = away.norm();
+  return n > 1e-6 ? Eigen::Vector2d(c + away / n * (kTorsoRadiusM + kChestGapM)) : c;
+}
+
+World::Frame World::frame(double t_s, const Eigen::Vector2d& robot_xy) const {
+  Frame f;
+  f.world_ = this;
+  f.bodies_.reserve(people_.size());
+  for (std::size_t i = 0; i < people_.size(); ++i) {
+    if (present(i, t_s))
+      f.bodies_.push_back({body_centre(i, t_s, robot_xy), kTorsoRadiusM, static_cast<int>(i)});
+  }
+  return f;
+}
+
+Hit World::Frame::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_m,
+                       int skip) const {
+  Hit best;
+  best.distance_m = max_m;
+  const Eigen::Vector2d o = origin.head<2>(), d = dir.head<2>();
+  // A crossing at plane parameter s is at 3D distance s (d is the unit ray's plane part); it counts when
+  // the ray is then between the floor and the top of what it crosses.
+  auto consider = [&](double s, double height, int what) {
+    if (s < 0 || s >= best.distance_m) return;
+    const double z = origin.z() + dir.z() * s;
+    if (z < 0 || z > height) return;
+    best.distance_m = s;
+    best.what = what;
+  };
+  for (const Segment& g : world_->segments_) consider(ray_segment(o, d, g.a, g.b), kWallHeightM, Hit::kWall);
+  for (const Circle& c : world_->circles_) consider(ray_circle(o, d, c.c, c.r), kWallHeightM, Hit::kWall);
+  for (const Circle& c : bodies_) {
+    if (c.what != skip) consider(ray_circle(o, d, c.c, c.r), kPersonHeightM, c.what);
+  }
+  if (best.what == Hit::kNothing) best.distance_m = std::numeric_limits<double>::infinity();
+  return best;
+}
+
+bool World::Frame::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int skip) const {
+  const Eigen::Vector3d d = to - from;
+  const double length = d.norm();
+  if (length < 1e-9) return false;
+  return cast(from, d / length, length, skip).what != Hit::kNothing;
+}
+
+Hit World::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_s,
+                const Eigen::Vector2d& robot_xy, double max_m, int skip) const {
+  return frame(t_s, robot_xy).cast(origin, dir, max_m, skip);
+}
+
+bool World::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double t_s,
+                    const Eigen::Vector2d& robot_xy, int skip) const {
+  return frame(t_s, robot_xy).blocked(from, to, skip);
+}
+
+World::Clearance World::clearance(const kobuki::Pose2d& robot, double t_s) const {
+  const Eigen::Vector2d p(robot.x_m, robot.y_m);
+  Clearance best;
+  auto consider = [&](const Eigen::Vector2d& nearest, double surface_offset, int what) {
+    const Eigen::Vector2d to = nearest - p;
+    const double gap = to.norm() - surface_offset - kRobotRadiusM;
+    if (gap >= best.gap_m) return;
+    best.gap_m = gap;
+    best.direction_rad = std::atan2(to.y(), to.x());
+    best.what = what;
+  };
+  for (const Segment& g : segments_) consider(nearest_on(p, g.a, g.b), 0, Hit::kWall);
+  for (const Circle& c : circles_) consider(c.c, c.r, Hit::kWall);
+  for (std::size_t i = 0; i < people_.size(); ++i) {
+    if (!present(i, t_s)) continue;
+    consider(body_centre(i, t_s, p), kTorsoRadiusM, static_cast<int>(i));
+  }
+  return best;
+}
+
+double forward_lidar_range_m(const World& world, double t_s, const kobuki::Pose2d& robot) {
+  constexpr double kHalfSpreadRad = 0.004;
+  const Eigen::Vector2d xy(robot.x_m, robot.y_m);
+  double nearest = kLidarOpenRangeM;
+  for (const double a : {-kHalfSpreadRad, 0.0, kHalfSpreadRad}) {
+    const Eigen::Vector3d dir(std::cos(robot.yaw_rad + a), std::sin(robot.yaw_rad + a), 0);
+    const Hit h = world.cast({xy.x(), xy.y(), kLidarHeightM}, dir, t_s, xy, kLidarOpenRangeM);
+    nearest = std::min(nearest, h.distance_m);
+  }
+  return nearest;
+}
+
+}  // namespace followd::sim

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: Apache-2.0
+// The simulated world's bodies: every person as a torso-sized cylinder walking their own path (the target
+// first), and the scenario's walls and pillars, with the questions the simulated sensors ask of them: what a
+// ray meets first (the lidar, a camera pixel), whether a line of sight is blocked (an LED, a marker, a
+// lamp), and what the robot's round body touches (the bumpers). Positions are in the world frame (the robot
+// starts at the origin facing +x), heights above the floor. Immutable after construction: thread-safe.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <vector>
+
+#include "drivers/kobuki/odometry.hpp"
+#include "sim/scenario.hpp"
+
+namespace followd::sim {
+
+constexpr double kChestHeightM = 1.1;     // where a person wears the beacon or the marker
+constexpr double kTorsoRadiusM = 0.2;     // a person's body, seen from above
+constexpr double kPersonHeightM = 1.8;    // ...and how tall it stands
+constexpr double kChestGapM = 0.02;       // the beacon or marker stands this far in front of the chest
+constexpr double kWallHeightM = 2.5;      // walls and pillars reach this high
+constexpr double kRobotRadiusM = 0.176;   // the Kobuki's round body
+constexpr double kLidarHeightM = 0.3;     // the forward lidar's beam over the floor
+constexpr double kLidarOpenRangeM = 8.0;  // what the lidar reads when its beam meets nothing nearer
+
+/// What a ray met: the distance along it, and what (kNothing, kWall, or a person's index: 0 the target).
+struct Hit {
+  static constexpr int kNothing = -2, kWall = -1;
+  double distance_m = std::numeric_limits<double>::infinity();
+  int what = kNothing;
+};
+
+class World {
+ public:
+  struct Segment {
+    Eigen::Vector2d a, b;
+  };
+  struct Circle {
+    Eigen::Vector2d c;
+    double r;
+    int what;
+  };
+
+  explicit World(const Scenario& scenario);
+
+  // The target, as the rest of the simulation has always asked for it.
+  Trajectory::Sample at(double t_s) const { return people_[0].at(t_s); }
+  double speed_at(double t_s) const { return people_[0].speed_at(t_s); }
+  bool visible(double t_s) const { return people_[0].visible(t_s); }  // no occlusion interval, not gone
+  bool gone(double t_s) const { return people_[0].gone(t_s); }
+  const Scenario& scenario() const { return scenario_; }
+
+  /// Everyone: 0 is the target, 1.. the scenario's people in order.
+  std::size_t people() const { return people_.size(); }
+  /// Whether person `i` is in the world at `t_s` (the target leaves when gone).
+  bool present(std::size_t i, double t_s) const { return i != 0 || !gone(t_s); }
+  /// Where person `i` wears the beacon or marker (the point the report measures to), in the plane.
+  Eigen::Vector2d chest(std::size_t i, double t_s) const;
+  /// What person `i` wears: ir, aruco, both or none.
+  const std::string& wears(std::size_t i) const;
+  const std::string& name(std::size_t i) const;
+  /// The centre of person `i`'s body: everyone faces the robot (at `robot_xy`), their beacon or marker on
+  /// the chest toward it, the torso behind.
+  Eigen::Vector2d body_centre(std::size_t i, double t_s, const Eigen::Vector2d& robot_xy) const;
+  /// Whether anything besides the target's own body is in the world (walls, pillars, other people).
+  bool has_obstacles() const { return !segments_.empty() || !circles_.empty() || people_.size() > 1; }
+
+  /// The first body or wall a ray from `origin` along unit `dir` meets, within `max_m` (3D: a ray may pass
+  /// over a body or a wall, or under nothing). `skip`: a person's index whose body the ray ignores.
+  Hit cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_s,
+           const Eigen::Vector2d& robot_xy, double max_m, int skip = Hit::kNothing) const;
+  /// Whether a body or a wall stands on the line from `from` to `to` (ignoring person `skip`).
+  bool blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double t_s,
+               const Eigen::Vector2d& robot_xy, int skip = Hit::kNothing) const;
+
+  /// The gap between the robot's round body at `robot` and the nearest body or wall (negative: overlapping),
+  /// and the direction toward it (world frame, radians).
+  struct Clearance {
+    double gap_m = std::numeric_limits<double>::infinity();
+    double direction_rad = 0;
+    int what = Hit::kNothing;
+  };
+  Clearance clearance(const kobuki::Pose2d& robot, double t_s) const;
+
+  /// The world at one moment, its bodies placed once, for many rays (a rendered frame's).
+  class Frame {
+   public:
+    Hit cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_m,
+             int skip = Hit::kNothing) const;
+    bool blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int skip = Hit::kNothing) const;
+
+    /// The people's bodies (what: their index) and the walls' and pillars' outlines, for drawing.
+    const std::vector<Circle>& bodies() const { return bodies_; }
+    const std::vector<Segment>& segments() const { return world_->segments_; }
+    const std::vector<Circle>& round_pillars() const { return world_->circles_; }
+
+   private:
+    friend class World;
+    const World* world_ = nullptr;
+    std::vector<Circle> bodies_;
+  };
+  Frame frame(double t_s, const Eigen::Vector2d& robot_xy) const;
+
+ private:
+  Scenario scenario_;
+  std::vector<Trajectory> people_;
+  std::vector<Segment> segments_;  // walls' and polygon pillars' edges
+  std::vector<Circle> circles_;    // round pillars
+};
+
+/// What the forward lidar's narrow beam (three rays 4 mrad apart) meets first at world time `t_s` with the
+/// robot at `robot`: the nearest body or wall, else kLidarOpenRangeM.
+double forward_lidar_range_m(const World& world, double t_s, const kobuki::Pose2d& robot);
+
+}  // namespace followd::sim

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: Apache-2.0
+// The person's trail: spaced points, dropped as the robot passes them, and the way along it.
+#include "control/trail.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace followd::control {
+namespace {
+
+TEST(Trail, KeepsAPointEverySpacing) {
+  Trail t;
+  for (int i = 0; i <= 100; ++i) t.add(i * 0.01, 0.0);  // a metre in centimetre steps
+  EXPECT_EQ(t.size(), 7u);                              // 0, 0.15, ..., 0.90 (give or take a step)
+  EXPECT_NEAR(t.newest().x_m, 0.9, 0.011);
+  EXPECT_NEAR(t.length_from(-1.0, 0.0), 1.9, 0.011);
+}
+
+TEST(Trail, TheRobotDropsWhatItPassed) {
+  Trail t;
+  // Round a corner: along x to (2, 0), then up y to (2, 2).
+  for (int i = 0; i <= 20; ++i) t.add(i * 0.1, 0.0);
+  for (int i = 1; i <= 20; ++i) t.add(2.0, i * 0.1);
+  t.advance(0.0, 0.0);
+  EXPECT_GT(t.next().x_m, 0.29);  // the points within reach are gone
+  EXPECT_NEAR(t.next().y_m, 0.0, 1e-9);
+  t.advance(1.5, 0.0);  // halfway along the first leg
+  EXPECT_GT(t.next().x_m, 1.5);
+  EXPECT_NEAR(t.length_from(1.5, 0.0), 0.5 + 2.0, 0.16);
+  // Never skips the corner: short of it, the next point is the corner itself.
+  t.advance(1.6, 0.0);
+  EXPECT_NEAR(t.next().x_m, 2.0, 1e-9);
+  EXPECT_NEAR(t.next().y_m, 0.0, 1e-9);
+  t.advance(2.0, 1.0);
+  EXPECT_GT(t.next().y_m, 1.0);
+  EXPECT_NEAR(t.next().x_m, 2.0, 1e-9);
+}
+
+TEST(Trail, AFullTrailForgetsItsOldestPoints) {
+  Trail t;
+  for (std::size_t i = 0; i < Trail::kCapacity + 10; ++i) t.add(static_cast<double>(i), 0.0);
+  EXPECT_EQ(t.size(), Trail::kCapacity);
+  EXPECT_DOUBLE_EQ(t.next().x_m, 10.0);
+  EXPECT_DOUBLE_EQ(t.newest().x_m, static_cast<double>(Trail::kCapacity + 9));
+}
+
+TEST(Trail, IgnoresPointsThatAreNotNumbers) {
+  Trail t;
+  t.add(std::nan(""), 0.0);
+  t.add(0.0, std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(t.empty());
+  t.advance(0, 0);
+  EXPECT_DOUBLE_EQ(t.length_from(1, 1), 0.0);
+}
+
+}  // namespace
+}  // namespace followd::control

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: Apache-2.0
+// The world's bodies: what rays meet, which lines of sight are blocked, what the robot touches, and what the
+// lidar reads through a crowd and a wall.
+#include "sim/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace followd::sim {
+namespace {
+
+Scenario standing(double x, double y) {
+  Scenario s;
+  s.duration_s = 10;
+  s.start_x_m = x, s.start_y_m = y;
+  return s;
+}
+
+Person stranger(double x, double y, const std::string& wears = "none") {
+  Person p;
+  p.name = "stranger";
+  p.wears = wears;
+  p.start_x_m = x, p.start_y_m = y;
+  return p;
+}
+
+TEST(World, TheLidarMeetsTheTargetsChestAsBefore) {
+  const World w(standing(2.0, 0.0));
+  // The torso stands behind the chest, its front kChestGapM behind the beacon.
+  EXPECT_NEAR(forward_lidar_range_m(w, 1.0, {}), 2.0 + kChestGapM, 1e-3);
+  // Off the beam's axis by more than the torso: the open room.
+  EXPECT_DOUBLE_EQ(forward_lidar_range_m(w, 1.0, {0, 0, 0.5}), kLidarOpenRangeM);
+  // Facing away: nothing.
+  EXPECT_DOUBLE_EQ(forward_lidar_range_m(w, 1.0, {0, 0, M_PI}), kLidarOpenRangeM);
+}
+
+TEST(World, TheLidarSeesAStrangerInFrontOfTheTarget) {
+  Scenario s = standing(3.0, 0.0);
+  s.people.push_back(stranger(1.5, 0.05));
+  const World w(s);
+  EXPECT_NEAR(forward_lidar_range_m(w, 1.0, {}), 1.5 + kChestGapM, 0.02);
+}
+
+TEST(World, AWallStopsTheLidarAndTheLineOfSight) {
+  Scenario s = standing(4.0, 0.0);
+  s.walls.push_back({{{2.0, -1.0}, {2.0, 1.0}}});
+  const World w(s);
+  EXPECT_NEAR(forward_lidar_range_m(w, 1.0, {}), 2.0, 1e-9);
+  const Eigen::Vector2d robot(0, 0);
+  EXPECT_TRUE(w.blocked({0, 0, 0.45}, {4.0, 0, kChestHeightM}, 1.0, robot, 0));
+  // Over the wall's top: a lamp high above the far side is hidden only where the ray is below 2.5 m.
+  EXPECT_FALSE(w.blocked({0, 0, 0.45}, {4.0, 0, 10.0}, 1.0, robot));
+  // Beside the wall's end: clear.
+  EXPECT_FALSE(w.blocked({0, 0, 0.45}, {4.0, 3.0, kChestHeightM}, 1.0, robot, 0));
+}
+
+TEST(World, APersonsOwnBodyDoesNotHideWhatTheyWear) {
+  const World w(standing(2.0, 0.5));
+  const Eigen::Vector2d robot(0, 0);
+  EXPECT_FALSE(w.blocked({0.1, 0, 0.45}, {2.0, 0.5, kChestHeightM}, 1.0, robot, 0));
+  // But it hides what stands behind them, up to their height only.
+  EXPECT_TRUE(w.blocked({0.1, 0, 0.45}, {4.0, 1.0, kChestHeightM}, 1.0, robot));
+  EXPECT_FALSE(w.blocked({0.1, 0, 0.45}, {4.0, 1.0, 6.0}, 1.0, robot));
+}
+
+TEST(World, ARoundPillarAndAPolygonPillarBlock) {
+  Scenario s = standing(6.0, 0.0);
+  Pillar round;
+  round.points = {{3.0, 0.0}};
+  round.radius_m = 0.3;
+  s.pillars.push_back(round);
+  s.pillars.push_back({{{3.0, 2.0}, {3.5, 2.0}, {3.5, 2.5}, {3.0, 2.5}}, 0});
+  const World w(s);
+  const Eigen::Vector2d robot(0, 0);
+  EXPECT_NEAR(forward_lidar_range_m(w, 1.0, {}), 2.7, 1e-6);
+  const Hit h = w.cast({0, 2.25, 0.3}, {1, 0, 0}, 1.0, robot, 20);
+  EXPECT_EQ(h.what, Hit::kWall);
+  EXPECT_NEAR(h.distance_m, 3.0, 1e-9);
+  EXPECT_FALSE(w.blocked({0, 1.0, 0.45}, {6.0, 1.0, 1.1}, 1.0, robot, 0));
+}
+
+TEST(World, TheRobotTouchesWhatItsRoundBodyReaches) {
+  Scenario s = standing(5.0, 0.0);
+  s.walls.push_back({{{1.0, -1.0}, {1.0, 1.0}}});
+  const World w(s);
+  const World::Clearance far = w.clearance({0.5, 0.0, 0.0}, 1.0);
+  EXPECT_NEAR(far.gap_m, 0.5 - kRobotRadiusM, 1e-9);
+  EXPECT_EQ(far.what, Hit::kWall);
+  EXPECT_NEAR(far.direction_rad, 0.0, 1e-9);
+  const World::Clearance touching = w.clearance({1.0 - kRobotRadiusM + 0.01, 0.3, 0.0}, 1.0);
+  EXPECT_LT(touching.gap_m, 0);
+  // A person: the gap is to their torso, which stands behind their chest.
+  const World::Clearance person = w.clearance({4.0, 0.0, 0.0}, 1.0);
+  EXPECT_EQ(person.what, 0);
+  EXPECT_NEAR(person.gap_m, 1.0 + kChestGapM - kRobotRadiusM, 1e-9);
+}
+
+TEST(World, EveryPersonWalksTheirOwnPath) {
+  Scenario s = standing(2.0, 0.0);
+  Person p = stranger(0.0, 3.0, "ir");
+  p.path.push_back({0.0, -3.0, 1.2, 0});
+  s.people.push_back(p);
+  const World w(s);
+  ASSERT_EQ(w.people(), 2u);
+  EXPECT_EQ(w.wears(1), "ir");
+  EXPECT_EQ(w.name(1), "stranger");
+  EXPECT_NEAR(w.chest(1, 0.0).y(), 3.0, 1e-3);  // the first sample is one step on
+  EXPECT_LT(w.chest(1, 4.0).y(), 0.0);
+  EXPECT_NEAR(w.chest(0, 4.0).x(), 2.0, 1e-9);
+  // The target leaves the world when gone; the others stay.
+  s.gone_at_s = 2.0;
+  const World g(s);
+  EXPECT_FALSE(g.present(0, 3.0));
+  EXPECT_TRUE(g.present(1, 3.0));
+  EXPECT_DOUBLE_EQ(forward_lidar_range_m(g, 3.0, {}), kLidarOpenRangeM);
+}
+
+}  // namespace
+}  // namespace followd::sim
