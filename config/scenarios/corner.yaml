@@ -5,7 +5,7 @@ version: 1
 name: corner
 description: the target turns a corridor's corner and is out of sight until the robot rounds it
 duration_s: 32
-bars: {reacquire_s: 3.0}
+bars: {reacquire_s: 3.0, rms_m: 0.6, walking_margin_m: 0.6, standing_driven_m: 1.2}
 person:
   start: [1.1, 0.0]
   path:

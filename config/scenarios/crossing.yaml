@@ -17,9 +17,9 @@ people:
       - {pause_s: 3}
   - name: crosser
     wears: none
-    start: [6.2, -3.0]
+    start: [5.6, -3.0]
     path:
-      - {pause_s: 10.5}
-      - {to: [6.2, 3.0], speed_mps: 1.2}
+      - {pause_s: 10.0}
+      - {to: [5.6, 3.0], speed_mps: 1.2}
       - {pause_s: 2}
       - {to: [9.0, 3.5], speed_mps: 1.2}

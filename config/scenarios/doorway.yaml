@@ -6,7 +6,7 @@ version: 1
 name: doorway
 description: the target walks through a 0.9 m door in a wall and turns right behind it
 duration_s: 30
-bars: {reacquire_s: 3.0}
+bars: {reacquire_s: 3.0, rms_m: 0.6, walking_margin_m: 0.6, standing_driven_m: 1.2}
 person:
   start: [1.1, 0.0]
   path:

@@ -351,6 +351,8 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
   BarLimits b;
   if (sc.bars.rms_m > 0) b.rms_m = sc.bars.rms_m;
   if (sc.bars.reacquire_s > 0) b.reacquire_s = sc.bars.reacquire_s;
+  if (sc.bars.walking_margin_m > 0) b.walking_distance_margin_m = sc.bars.walking_margin_m;
+  if (sc.bars.standing_driven_m > 0) b.standing_driven_m = sc.bars.standing_driven_m;
   std::vector<Bar> bars;
   char what[200];
   auto add = [&](const char* name, bool met) { bars.push_back({name, met, what}); };

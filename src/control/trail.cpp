@@ -37,6 +37,16 @@ void Trail::advance(double x_m, double y_m) {
   while (count_ > 0 && distance(next(), x_m, y_m) < kReachedM) pop();
 }
 
+TrailPoint Trail::ahead(double x_m, double y_m, double ahead_m) const {
+  double along = distance(at(0), x_m, y_m);
+  for (std::size_t i = 1; i < count_ && along < ahead_m; ++i) {
+    const TrailPoint a = at(i - 1);
+    along += distance(at(i), a.x_m, a.y_m);
+    if (along >= ahead_m) return at(i);
+  }
+  return along >= ahead_m ? at(0) : newest();
+}
+
 double Trail::length_from(double x_m, double y_m) const {
   if (count_ == 0) return 0;
   double length = distance(at(0), x_m, y_m);

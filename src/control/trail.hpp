@@ -34,6 +34,9 @@ class Trail {
   TrailPoint at(std::size_t i) const { return points_[(head_ + i) % kCapacity]; }
   /// The way from (x, y) to the next point and on along the trail to the newest.
   double length_from(double x_m, double y_m) const;
+  /// The first point at least `ahead_m` along the trail from (x, y) (the newest if the trail is shorter):
+  /// where to steer, so that the robot does not weave from point to point. Not empty.
+  TrailPoint ahead(double x_m, double y_m, double ahead_m) const;
 
  private:
   void pop();

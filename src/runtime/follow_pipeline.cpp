@@ -96,8 +96,14 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   // What the lidar meets besides the person: walls and bodies near the robot.
   constexpr double kObstacleWithinM = 2.5, kPersonM = 0.5, kObstacleMemoryS = 5.0;
   const double now_s = ns_to_s(in.now_ns);
+  // With a track (without one, what the lidar meets may be the person), only what stands nearer than the
+  // person counts (their own body, or what is behind them, is no obstacle on the way), unless the beam looks
+  // well away from them.
+  constexpr double kBeamAwayRad = 0.3;
+  const bool nearer_than_person =
+      est.valid() && (std::abs(est.bearing_rad) > kBeamAwayRad || in.lidar_range_m < est.range_m - kPersonM);
   if (in.lidar_valid && std::isfinite(in.lidar_range_m) && in.lidar_range_m < kObstacleWithinM &&
-      !(est.valid() && std::hypot(in.lidar_range_m - est.x_m, est.y_m) < kPersonM)) {
+      nearer_than_person) {
     obstacles_.add(r.x_m + cs * in.lidar_range_m, r.y_m + sn * in.lidar_range_m, now_s);
   }
   if (!fc.trail_enabled || last_seen_ns_ == 0) {
@@ -107,7 +113,7 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   // Blocked: the lidar, looking ahead where the person is, sees something nearer than them.
   constexpr double kAheadRad = 0.35;
   const bool blocked = fresh && std::abs(est.bearing_rad) < kAheadRad && in.lidar_valid &&
-                       std::isfinite(in.lidar_range_m) &&
+                       in.lidar_range_m < kObstacleWithinM && std::isfinite(in.lidar_range_m) &&
                        in.lidar_range_m < est.range_m - fc.trail_blocked_margin_m;
   if (blocked) last_blocked_ns_ = in.now_ns;
   const bool unseen = !fresh && ns_to_s(in.now_ns - last_seen_ns_) <= fc.trail_max_s;
@@ -122,19 +128,31 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
     const double rest = fresh ? std::hypot(px - end.x_m, py - end.y_m) : 0.0;
     bent = trail_m + rest > std::hypot(ex - r.x_m, ey - r.y_m) + kStraightM;
   }
+  // Sharp: the detour is a good share of the way; on the trail: the robot drives in the person's steps.
+  constexpr double kSharpM = 0.25, kOnTrailM = 0.5;
+  const bool sharp = bent && trail_m > 0 && !trail_.empty() &&
+                     trail_m - std::hypot((fresh ? px : trail_.newest().x_m) - r.x_m,
+                                          (fresh ? py : trail_.newest().y_m) - r.y_m) >
+                         kSharpM;
+  const bool on_trail =
+      !trail_.empty() && std::hypot(trail_.next().x_m - r.x_m, trail_.next().y_m - r.y_m) <= kOnTrailM;
+  const bool among_obstacles = obstacles_.any_within(r.x_m, r.y_m, kObstacleWithinM, now_s, kObstacleMemoryS);
   const bool blocked_recently =
       last_blocked_ns_ != 0 && ns_to_s(in.now_ns - last_blocked_ns_) <= kBlockedRecentlyS;
   if (trail_.empty() || (!fresh && !unseen)) {
     trailing_ = false;  // nothing left to drive, or out of sight too long
-  } else if (blocked || (unseen && (bent || blocked_recently || trailing_))) {
-    trailing_ = true;  // out of sight, the trail is driven to its end
-  } else if (bent && obstacles_.any_within(r.x_m, r.y_m, kObstacleWithinM, now_s, kObstacleMemoryS)) {
-    trailing_ = true;  // not in the open, and the person walked round something: where they walked is clear
+  } else if (blocked || (unseen && ((bent && among_obstacles) || blocked_recently || trailing_))) {
+    trailing_ = true;  // out of sight round something: the trail is driven to its end
+  } else if (bent && (among_obstacles || (sharp && on_trail))) {
+    // The person walked round something, and the robot is among walls or bodies (what the lidar met lately),
+    // or the path turns sharply ahead of a robot on it: where the person walked is clear.
+    trailing_ = true;
   } else if (trailing_ && fresh && !bent) {
     trailing_ = false;  // back on the straight line: nothing the person walked round is left between
   }
   if (!trailing_) return t;
-  const control::TrailPoint next = trail_.next();
+  constexpr double kLookAheadM = 0.45;
+  const control::TrailPoint next = trail_.ahead(r.x_m, r.y_m, kLookAheadM);
   const double dx = next.x_m - r.x_m, dy = next.y_m - r.y_m;
   t.valid = true;
   t.trail = true;

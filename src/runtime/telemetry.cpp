@@ -29,7 +29,7 @@ void write_telemetry_line(JsonWriter& j, const TelemetryRecord& r, TimeNs t0_ns)
   const TickRecord& k = r.tick;
   j.begin_object().field("format", kTelemetryFormat);
   fixed(j, "t_s", ns_to_s(k.now_ns - t0_ns), 3);
-  j.field("seq", k.seq).field("state", control::follower_state_name(k.state));
+  j.field("seq", k.seq).field("state", control::follower_state_name(k.state)).field("trail", k.trailing);
   fixed(j, "x_m", r.robot_x_m);
   fixed(j, "y_m", r.robot_y_m);
   fixed(j, "yaw_rad", r.robot_yaw_rad);

@@ -236,11 +236,13 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
   }
   if (const YAML::Node bars = root["bars"]) {
     if (!bars.IsMap()) {
-      r.fail(bars, "bars", "expected {rms_m, reacquire_s}");
+      r.fail(bars, "bars", "expected {rms_m, reacquire_s, walking_margin_m, standing_driven_m}");
     } else {
-      r.check_keys(bars, "bars.", {"rms_m", "reacquire_s"});
+      r.check_keys(bars, "bars.", {"rms_m", "reacquire_s", "walking_margin_m", "standing_driven_m"});
       s.bars.rms_m = r.number(bars, "rms_m", 0, 0.01, 5);
       s.bars.reacquire_s = r.number(bars, "reacquire_s", 0, 0.1, 60);
+      s.bars.walking_margin_m = r.number(bars, "walking_margin_m", 0, 0.01, 5);
+      s.bars.standing_driven_m = r.number(bars, "standing_driven_m", 0, 0.01, 5);
     }
   }
   for (const auto& o : root["occlusions"]) {

@@ -45,6 +45,10 @@ struct Pillar {
 struct ScenarioBars {
   double rms_m = 0;
   double reacquire_s = 0;  // after the person comes back into view, or an occlusion ends
+  // Round a pillar or a corner the robot takes the person's longer way, so the straight-line distance
+  // understates how far behind it is: a scenario of walls and pillars may allow more.
+  double walking_margin_m = 0;
+  double standing_driven_m = 0;
 };
 
 /// A bright lamp in the infrared (a ceiling light, a window): no beacon, but a large bright blob.

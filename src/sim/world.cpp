@@ -92,9 +92,18 @@ World::Frame World::frame(double t_s, const Eigen::Vector2d& robot_xy) const {
   Frame f;
   f.world_ = this;
   f.bodies_.reserve(people_.size());
+  f.fronts_.reserve(people_.size());
   for (std::size_t i = 0; i < people_.size(); ++i) {
-    if (present(i, t_s))
-      f.bodies_.push_back({body_centre(i, t_s, robot_xy), kTorsoRadiusM, static_cast<int>(i)});
+    if (!present(i, t_s)) continue;
+    const Eigen::Vector2d c = body_centre(i, t_s, robot_xy);
+    f.bodies_.push_back({c, kTorsoRadiusM, static_cast<int>(i)});
+    // The chest, broad and flat toward the robot, just behind what the person wears.
+    const Eigen::Vector2d toward = robot_xy - c;
+    const double n = toward.norm();
+    const Eigen::Vector2d u = n > 1e-9 ? Eigen::Vector2d(toward / n) : Eigen::Vector2d(1, 0);
+    const Eigen::Vector2d front = c + u * kTorsoRadiusM,
+                          across(-u.y() * kTorsoRadiusM, u.x() * kTorsoRadiusM);
+    f.fronts_.push_back({front - across, front + across});
   }
   return f;
 }
@@ -115,8 +124,11 @@ Hit World::Frame::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir
   };
   for (const Segment& g : world_->segments_) consider(ray_segment(o, d, g.a, g.b), kWallHeightM, Hit::kWall);
   for (const Circle& c : world_->circles_) consider(ray_circle(o, d, c.c, c.r), kWallHeightM, Hit::kWall);
-  for (const Circle& c : bodies_) {
-    if (c.what != skip) consider(ray_circle(o, d, c.c, c.r), kPersonHeightM, c.what);
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const Circle& c = bodies_[i];
+    if (c.what == skip) continue;
+    consider(ray_segment(o, d, fronts_[i].a, fronts_[i].b), kPersonHeightM, c.what);
+    consider(ray_circle(o, d, c.c, c.r), kPersonHeightM, c.what);
   }
   if (best.what == Hit::kNothing) best.distance_m = std::numeric_limits<double>::infinity();
   return best;

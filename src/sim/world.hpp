@@ -18,7 +18,7 @@ namespace followd::sim {
 constexpr double kChestHeightM = 1.1;     // where a person wears the beacon or the marker
 constexpr double kTorsoRadiusM = 0.2;     // a person's body, seen from above
 constexpr double kPersonHeightM = 1.8;    // ...and how tall it stands
-constexpr double kChestGapM = 0.02;       // the beacon or marker stands this far in front of the chest
+constexpr double kChestGapM = 0.0;        // the beacon or marker stands this far in front of the chest
 constexpr double kWallHeightM = 2.5;      // walls and pillars reach this high
 constexpr double kRobotRadiusM = 0.176;   // the Kobuki's round body
 constexpr double kLidarHeightM = 0.3;     // the forward lidar's beam over the floor
@@ -99,6 +99,7 @@ class World {
     friend class World;
     const World* world_ = nullptr;
     std::vector<Circle> bodies_;
+    std::vector<Segment> fronts_;  // each body's chest, flat toward the robot
   };
   Frame frame(double t_s, const Eigen::Vector2d& robot_xy) const;
 

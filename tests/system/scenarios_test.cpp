@@ -52,9 +52,42 @@ void expect_met(const YAML::Node& r, std::initializer_list<const char*> names, c
 }
 
 // Bars not met yet, each an open problem: asserting them strictly keeps this list honest, since a bar that
-// starts passing fails here until it is taken off the list. None at present.
-// Keys: variant ("synthetic", "ir", "aruco"), scenario, bar.
-const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {};
+// starts passing fails here until it is taken off the list.
+// Keys: variant ("synthetic", "ir", "aruco", each with "+trail"), scenario, bar.
+//  - pillar, corner with the paper's go-to-human follower (the default): the robot cuts inside the person's
+//    path, touches the pillar or the corridor's corner and stays against it; the "+trail" variants drive the
+//    person's path round them (follower.trail_enabled, not the default yet: in the open it still turns a
+//    walk-around and a too-fast run into trail drives).
+//  - pillar, ArUco on the trail: tracked 0.968 of the time in view (the marker turned away round the pillar).
+//  - side-by-side, synthetic and IR: a companion with the same beacon 0.8 m beside the target draws the track
+//    (the ArUco variant tells them apart by the marker's id).
+const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
+    {"synthetic", "pillar", "collisions"},
+    {"synthetic", "pillar", "rms"},
+    {"synthetic", "pillar", "walking_distance"},
+    {"ir", "pillar", "collisions"},
+    {"ir", "pillar", "rms"},
+    {"ir", "pillar", "walking_distance"},
+    {"aruco", "pillar", "collisions"},
+    {"aruco", "pillar", "rms"},
+    {"aruco", "pillar", "tracked"},
+    {"aruco", "pillar", "walking_distance"},
+    {"synthetic", "corner", "collisions"},
+    {"synthetic", "corner", "rms"},
+    {"synthetic", "corner", "tracked"},
+    {"synthetic", "corner", "walking_distance"},
+    {"ir", "corner", "collisions"},
+    {"ir", "corner", "rms"},
+    {"ir", "corner", "walking_distance"},
+    {"aruco", "corner", "tracked"},
+    {"aruco+trail", "pillar", "tracked"},
+    {"synthetic", "side-by-side", "followed_target"},
+    {"synthetic", "side-by-side", "rms"},
+    {"synthetic", "side-by-side", "standing_motion"},
+    {"synthetic", "side-by-side", "walking_distance"},
+    {"ir", "side-by-side", "followed_target"},
+    {"ir", "side-by-side", "rms"},
+    {"ir", "side-by-side", "walking_distance"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
 //  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
@@ -88,8 +121,14 @@ YAML::Node run_sim(const std::string& scenario, const std::string& tag, std::uin
                                    "--report", dir.string()};
   if (lockstep) args.push_back("--lockstep");
   if (duration_s > 0) args.insert(args.end(), {"--duration", std::to_string(duration_s)});
-  if (cameras != "synthetic") {
-    args.insert(args.end(), {"--set", "sim_cameras=rendered", "--set", "detector=" + cameras});
+  // "KIND+trail": the follower drives the person's trail (follower.trail_enabled, off by default).
+  std::string kind = cameras;
+  if (kind.ends_with("+trail")) {
+    kind.resize(kind.size() - 6);
+    args.insert(args.end(), {"--set", "follower.trail_enabled=true"});
+  }
+  if (kind != "synthetic") {
+    args.insert(args.end(), {"--set", "sim_cameras=rendered", "--set", "detector=" + kind});
   }
   const ProcessResult r = run_followd(args, 280.0);
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -167,23 +206,33 @@ TEST_P(Scenario, MeetsItsBarsInLockstep) {
 
 INSTANTIATE_TEST_SUITE_P(
     Lockstep, Scenario,
-    ::testing::Values(Variant{"straight", "synthetic"}, Variant{"zigzag", "synthetic"},
-                      Variant{"stop-and-go", "synthetic"}, Variant{"walk-around", "synthetic"},
-                      Variant{"occlusion", "synthetic"}, Variant{"distractor", "synthetic"},
-                      Variant{"gone", "synthetic"}, Variant{"too-fast", "synthetic"},
-                      Variant{"reflections", "synthetic"},
-                      // Rendered frames through the IR detector and the pose solver...
-                      Variant{"straight", "ir"}, Variant{"zigzag", "ir"}, Variant{"stop-and-go", "ir"},
-                      Variant{"walk-around", "ir"}, Variant{"occlusion", "ir"}, Variant{"distractor", "ir"},
-                      Variant{"gone", "ir"}, Variant{"reflections", "ir"}, Variant{"too-fast", "ir"},
-                      // ...and through the ArUco detector (the distractors wear a marker with another id).
-                      Variant{"straight", "aruco"}, Variant{"zigzag", "aruco"},
-                      Variant{"stop-and-go", "aruco"}, Variant{"walk-around", "aruco"},
-                      Variant{"occlusion", "aruco"}, Variant{"distractor", "aruco"}, Variant{"gone", "aruco"},
-                      Variant{"reflections", "aruco"}, Variant{"too-fast", "aruco"}),
+    ::testing::Values(
+        Variant{"straight", "synthetic"}, Variant{"zigzag", "synthetic"}, Variant{"stop-and-go", "synthetic"},
+        Variant{"walk-around", "synthetic"}, Variant{"occlusion", "synthetic"},
+        Variant{"distractor", "synthetic"}, Variant{"gone", "synthetic"}, Variant{"too-fast", "synthetic"},
+        Variant{"reflections", "synthetic"},
+        // The world's bodies: people who cross or walk beside, a pillar, a corner, a door.
+        Variant{"crossing", "synthetic"}, Variant{"side-by-side", "synthetic"},
+        Variant{"pillar", "synthetic"}, Variant{"corner", "synthetic"}, Variant{"doorway", "synthetic"},
+        Variant{"crossing", "ir"}, Variant{"side-by-side", "ir"}, Variant{"pillar", "ir"},
+        Variant{"corner", "ir"}, Variant{"doorway", "ir"}, Variant{"crossing", "aruco"},
+        Variant{"side-by-side", "aruco"}, Variant{"pillar", "aruco"}, Variant{"corner", "aruco"},
+        Variant{"doorway", "aruco"},
+        // ...and with the follower on the person's trail where its line to them is blocked.
+        Variant{"pillar", "synthetic+trail"}, Variant{"corner", "synthetic+trail"},
+        Variant{"doorway", "synthetic+trail"}, Variant{"pillar", "ir+trail"}, Variant{"corner", "ir+trail"},
+        Variant{"pillar", "aruco+trail"}, Variant{"corner", "aruco+trail"},
+        // Rendered frames through the IR detector and the pose solver...
+        Variant{"straight", "ir"}, Variant{"zigzag", "ir"}, Variant{"stop-and-go", "ir"},
+        Variant{"walk-around", "ir"}, Variant{"occlusion", "ir"}, Variant{"distractor", "ir"},
+        Variant{"gone", "ir"}, Variant{"reflections", "ir"}, Variant{"too-fast", "ir"},
+        // ...and through the ArUco detector (the distractors wear a marker with another id).
+        Variant{"straight", "aruco"}, Variant{"zigzag", "aruco"}, Variant{"stop-and-go", "aruco"},
+        Variant{"walk-around", "aruco"}, Variant{"occlusion", "aruco"}, Variant{"distractor", "aruco"},
+        Variant{"gone", "aruco"}, Variant{"reflections", "aruco"}, Variant{"too-fast", "aruco"}),
     [](const auto& p) {
       std::string n = p.param.cameras + "_" + p.param.scenario;
-      for (char& c : n) c = c == '-' ? '_' : c;
+      for (char& c : n) c = c == '-' || c == '+' ? '_' : c;
       return n;
     });
 

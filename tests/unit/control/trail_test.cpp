@@ -38,6 +38,14 @@ TEST(Trail, TheRobotDropsWhatItPassed) {
   EXPECT_NEAR(t.next().x_m, 2.0, 1e-9);
 }
 
+TEST(Trail, SteersAtAPointAhead) {
+  Trail t;
+  for (int i = 0; i <= 10; ++i) t.add(i * 0.2, 0.0);  // 0, 0.2, ..., 2.0
+  EXPECT_NEAR(t.ahead(0.0, 0.0, 0.45).x_m, 0.6, 1e-9);
+  EXPECT_NEAR(t.ahead(-1.0, 0.0, 0.45).x_m, 0.0, 1e-9);  // the first point is far enough already
+  EXPECT_NEAR(t.ahead(0.0, 0.0, 5.0).x_m, 2.0, 1e-9);    // shorter than asked: the newest
+}
+
 TEST(Trail, AFullTrailForgetsItsOldestPoints) {
   Trail t;
   for (std::size_t i = 0; i < Trail::kCapacity + 10; ++i) t.add(static_cast<double>(i), 0.0);
