@@ -83,6 +83,14 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
                          .vx_mps = est.vx_mps,
                          .vy_mps = est.vy_mps,
                          .position_sigma_m = est.position_sigma_m};
+  if (!fc.trail_enabled) {
+    // No trail kept: the control tick does none of its work (a reload that enables it starts afresh).
+    trail_.clear();
+    obstacles_.clear();
+    last_seen_ns_ = last_blocked_ns_ = 0;
+    trailing_ = false;
+    return t;
+  }
   const tracking::RobotPose& r = in.robot;
   const double cs = std::cos(r.yaw_rad), sn = std::sin(r.yaw_rad);
   const bool fresh = est.valid() && age_s <= fc.target_timeout_s;
@@ -93,54 +101,43 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
     last_seen_ns_ = in.now_ns;
   }
   trail_.advance(r.x_m, r.y_m);
-  // What the lidar meets besides the person: walls and bodies near the robot.
-  constexpr double kObstacleWithinM = 2.5, kPersonM = 0.5, kObstacleMemoryS = 5.0;
+  // What the lidar meets besides the person: walls and bodies near the robot. With a track (without one,
+  // what the lidar meets may be the person), only what stands nearer than the person counts (their own body,
+  // or what is behind them, is no obstacle on the way), unless the beam looks well away from them.
+  constexpr double kObstacleWithinM = 2.5, kPersonM = 0.5, kObstacleMemoryS = 5.0, kBeamAwayRad = 0.3;
   const double now_s = ns_to_s(in.now_ns);
-  // With a track (without one, what the lidar meets may be the person), only what stands nearer than the
-  // person counts (their own body, or what is behind them, is no obstacle on the way), unless the beam looks
-  // well away from them.
-  constexpr double kBeamAwayRad = 0.3;
-  const bool nearer_than_person =
-      est.valid() && (std::abs(est.bearing_rad) > kBeamAwayRad || in.lidar_range_m < est.range_m - kPersonM);
-  if (in.lidar_valid && std::isfinite(in.lidar_range_m) && in.lidar_range_m < kObstacleWithinM &&
-      nearer_than_person) {
+  const bool lidar_near =
+      in.lidar_valid && std::isfinite(in.lidar_range_m) && in.lidar_range_m < kObstacleWithinM;
+  if (lidar_near && est.valid() &&
+      (std::abs(est.bearing_rad) > kBeamAwayRad || in.lidar_range_m < est.range_m - kPersonM)) {
     obstacles_.add(r.x_m + cs * in.lidar_range_m, r.y_m + sn * in.lidar_range_m, now_s);
   }
-  if (!fc.trail_enabled || last_seen_ns_ == 0) {
-    trailing_ = false;
+  if (last_seen_ns_ == 0 || trail_.empty()) {
+    trailing_ = false;  // nobody seen yet, or nothing left to drive
     return t;
   }
   // Blocked: the lidar, looking ahead where the person is, sees something nearer than them.
   constexpr double kAheadRad = 0.35;
-  const bool blocked = fresh && std::abs(est.bearing_rad) < kAheadRad && in.lidar_valid &&
-                       in.lidar_range_m < kObstacleWithinM && std::isfinite(in.lidar_range_m) &&
+  const bool blocked = fresh && lidar_near && std::abs(est.bearing_rad) < kAheadRad &&
                        in.lidar_range_m < est.range_m - fc.trail_blocked_margin_m;
   if (blocked) last_blocked_ns_ = in.now_ns;
   const bool unseen = !fresh && ns_to_s(in.now_ns - last_seen_ns_) <= fc.trail_max_s;
-  // Bent: the trail from here to the person (or to where they were last seen) runs well longer than the
-  // straight line, so the person walked round something between: in the open it runs nearly straight.
-  constexpr double kStraightM = 0.1, kBlockedRecentlyS = 1.0;
-  bool bent = false;
-  const double trail_m = trail_.empty() ? 0.0 : trail_.length_from(r.x_m, r.y_m);
-  if (!trail_.empty()) {
-    const control::TrailPoint end = trail_.newest();
-    const double ex = fresh ? px : end.x_m, ey = fresh ? py : end.y_m;
-    const double rest = fresh ? std::hypot(px - end.x_m, py - end.y_m) : 0.0;
-    bent = trail_m + rest > std::hypot(ex - r.x_m, ey - r.y_m) + kStraightM;
-  }
-  // Sharp: the detour is a good share of the way; on the trail: the robot drives in the person's steps.
-  constexpr double kSharpM = 0.25, kOnTrailM = 0.5;
-  const bool sharp = bent && trail_m > 0 && !trail_.empty() &&
-                     trail_m - std::hypot((fresh ? px : trail_.newest().x_m) - r.x_m,
-                                          (fresh ? py : trail_.newest().y_m) - r.y_m) >
-                         kSharpM;
-  const bool on_trail =
-      !trail_.empty() && std::hypot(trail_.next().x_m - r.x_m, trail_.next().y_m - r.y_m) <= kOnTrailM;
+  // Bent: the way along the trail to the person (or to where they were last seen) runs well longer than the
+  // straight line, so the person walked round something between (in the open the trail runs nearly
+  // straight). Sharp: the trail up to its newest point alone is a good deal longer than the straight line.
+  constexpr double kBentM = 0.1, kSharpM = 0.25, kOnTrailM = 0.5, kBlockedRecentlyS = 1.0;
+  const TrailPoint end = trail_.newest(), next = trail_.next();
+  const double trail_m = trail_.length_from(r.x_m, r.y_m);
+  const double to_person_m = fresh ? trail_m + std::hypot(px - end.x_m, py - end.y_m) : trail_m;
+  const double straight_m =
+      fresh ? std::hypot(px - r.x_m, py - r.y_m) : std::hypot(end.x_m - r.x_m, end.y_m - r.y_m);
+  const bool bent = to_person_m - straight_m > kBentM, sharp = trail_m - straight_m > kSharpM;
+  const bool on_trail = std::hypot(next.x_m - r.x_m, next.y_m - r.y_m) <= kOnTrailM;
   const bool among_obstacles = obstacles_.any_within(r.x_m, r.y_m, kObstacleWithinM, now_s, kObstacleMemoryS);
   const bool blocked_recently =
       last_blocked_ns_ != 0 && ns_to_s(in.now_ns - last_blocked_ns_) <= kBlockedRecentlyS;
-  if (trail_.empty() || (!fresh && !unseen)) {
-    trailing_ = false;  // nothing left to drive, or out of sight too long
+  if (!fresh && !unseen) {
+    trailing_ = false;  // out of sight too long
   } else if (blocked || (unseen && ((bent && among_obstacles) || blocked_recently || trailing_))) {
     trailing_ = true;  // out of sight round something: the trail is driven to its end
   } else if (bent && (among_obstacles || (sharp && on_trail))) {
@@ -152,21 +149,16 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   }
   if (!trailing_) return t;
   constexpr double kLookAheadM = 0.45;
-  const control::TrailPoint next = trail_.ahead(r.x_m, r.y_m, kLookAheadM);
-  const double dx = next.x_m - r.x_m, dy = next.y_m - r.y_m;
+  const TrailPoint aim = trail_.ahead(r.x_m, r.y_m, kLookAheadM);
+  const double dx = aim.x_m - r.x_m, dy = aim.y_m - r.y_m;
   t.valid = true;
   t.trail = true;
   t.age_s = 0;
   t.bearing_rad = std::atan2(-sn * dx + cs * dy, cs * dx + sn * dy);
-  if (fresh) {
-    const control::TrailPoint end = trail_.newest();
-    t.range_m = trail_m + std::hypot(px - end.x_m, py - end.y_m);
-  } else {
-    // Out of sight: on toward where they were last seen (the standoff short of it), as slowly as the
-    // safety supervisor allows on an old sighting.
-    t.range_m = trail_m;
-    t.vx_mps = t.vy_mps = 0;
-  }
+  // The way along the trail to the person; out of sight, to where they were last seen (the standoff short of
+  // it), as slowly as the safety supervisor allows on an old sighting.
+  t.range_m = to_person_m;
+  if (!fresh) t.vx_mps = t.vy_mps = 0;
   t.position_sigma_m = 0;
   return t;
 }

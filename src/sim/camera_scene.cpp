@@ -39,19 +39,17 @@ CameraScene::CameraScene(const Config& config, const CameraConfig& camera,
   }
 }
 
-Eigen::Vector3d CameraScene::camera_in_world(const kobuki::Pose2d& robot) const {
-  const Eigen::Vector3d c = model_.base_from_camera().translation();
-  const double cs = std::cos(robot.yaw_rad), sn = std::sin(robot.yaw_rad);
-  return {robot.x_m + cs * c.x() - sn * c.y(), robot.y_m + sn * c.x() + cs * c.y(), c.z()};
-}
-
 namespace {
-// Base frame → world frame, for a point and for a direction.
+// Base frame → world frame.
 Eigen::Vector3d to_world(const Eigen::Vector3d& p, const kobuki::Pose2d& r) {
   const double cs = std::cos(r.yaw_rad), sn = std::sin(r.yaw_rad);
   return {r.x_m + cs * p.x() - sn * p.y(), r.y_m + sn * p.x() + cs * p.y(), p.z()};
 }
 }  // namespace
+
+Eigen::Vector3d CameraScene::camera_in_world(const kobuki::Pose2d& robot) const {
+  return to_world(model_.base_from_camera().translation(), robot);
+}
 
 void CameraScene::draw_occluders(const World::Frame& frame, const kobuki::Pose2d& robot) {
   const perception::Intrinsics& k = model_.intrinsics();
@@ -161,8 +159,7 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
   // Everyone else who wears what this camera's detector looks for, facing the robot as the target does.
   std::vector<std::pair<int, Eigen::Isometry3d>> others;
   for (std::size_t i = 1; i < world_.people(); ++i) {
-    const std::string& w = world_.wears(i);
-    if (w != "both" && w != (aruco_ ? "aruco" : "ir")) continue;
+    if (!world_.wears(i, aruco_ ? Detector::kAruco : Detector::kIr)) continue;
     const Eigen::Vector2d c = world_.chest(i, t_s);
     const Eigen::Vector2d o = to_base(c.x(), c.y(), robot);
     others.emplace_back(static_cast<int>(i), beacon_facing(o.x(), o.y(), kChestHeightM, 0.0));

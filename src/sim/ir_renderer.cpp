@@ -91,9 +91,7 @@ void IrRenderer::render(const IrScene& scene, cv::Mat& out) {
     level.copyTo(accum_, *scene.silhouettes);
   }
   if (scene.beacon_visible) {
-    unsigned hidden = scene.hidden;
-    if (scene.occluded_led >= 0 && scene.occluded_led < 3) hidden |= (1u | 8u) << scene.occluded_led;
-    beacon(scene.beacon_in_base, hidden, scene.floor_reflections, scene.floor_reflectance);
+    beacon(scene.beacon_in_base, scene.hidden, scene.floor_reflections, scene.floor_reflectance);
   }
   for (const auto& [pose, hidden] : scene.other_beacons)
     beacon(pose, hidden, scene.floor_reflections, scene.floor_reflectance);

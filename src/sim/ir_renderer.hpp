@@ -24,8 +24,8 @@ struct IrScene {
   std::vector<Eigen::Vector3d> point_sources;  // LED-like distractors (base frame)
   double noise_sigma = 3.0;
   double background = 8.0;
-  int occluded_led = -1;  // 0..2: that LED is hidden (partial occlusion)
-  /// What stands between: bit i hides LED i (apex, left, right), bit 3 + i its reflection in the floor.
+  /// What stands between (partial occlusion): bit i hides LED i (apex, left, right), bit 3 + i its
+  /// reflection in the floor.
   unsigned hidden = 0;
   /// More beacons in view (other people wearing one), each with its own hidden bits.
   std::vector<std::pair<Eigen::Isometry3d, unsigned>> other_beacons;

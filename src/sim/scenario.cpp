@@ -275,15 +275,7 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
     }
   }
   s.loop = read_loop(root, "");
-  if (s.loop) {
-    const PathStep* last = nullptr;
-    for (const PathStep& p : s.path) {
-      if (p.speed_mps > 0) last = &p;
-    }
-    if (last == nullptr || std::hypot(last->x_m - s.start_x_m, last->y_m - s.start_y_m) > 1e-6) {
-      r.fail(root["loop"], "loop", "a looping path must end at person.start");
-    }
-  }
+  check_loop(s.loop, root["loop"], "loop", s.start_x_m, s.start_y_m, s.path);
   if (!r.error.empty()) return make_error(Errc::kInvalidArgument, r.error);
   return s;
 }

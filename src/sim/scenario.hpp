@@ -25,7 +25,6 @@ struct Interval {
 struct Person {
   std::string name;
   std::string wears = "none";  // ir, aruco, both or none
-  bool wears_kind(Detector detector) const { return wears == "both" || wears == detector_name(detector); }
   double start_x_m = 0, start_y_m = 0;
   std::vector<PathStep> path;
   bool loop = false;

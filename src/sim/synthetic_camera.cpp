@@ -135,7 +135,7 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
   }
   // Anyone else wearing what the detector looks for is detected as the target would be.
   for (std::size_t i = 1; i < world_.people() && n < kMaxFrameObservations; ++i) {
-    if (!world_.scenario().people[i - 1].wears_kind(options_.detector)) continue;
+    if (!world_.wears(i, options_.detector)) continue;
     const Eigen::Vector2d c = world_.chest(i, t);
     if (observe(c.x(), c.y(), robot, stamp, obs[static_cast<std::size_t>(n)], frame, static_cast<int>(i)))
       ++n;

@@ -174,11 +174,12 @@ World::Clearance World::clearance(const kobuki::Pose2d& robot, double t_s) const
 double forward_lidar_range_m(const World& world, double t_s, const kobuki::Pose2d& robot) {
   constexpr double kHalfSpreadRad = 0.004;
   const Eigen::Vector2d xy(robot.x_m, robot.y_m);
+  const World::Frame frame = world.frame(t_s, xy);  // the bodies placed once for the beam's three rays
   double nearest = kLidarOpenRangeM;
   for (const double a : {-kHalfSpreadRad, 0.0, kHalfSpreadRad}) {
     const Eigen::Vector3d dir(std::cos(robot.yaw_rad + a), std::sin(robot.yaw_rad + a), 0);
-    const Hit h = world.cast({xy.x(), xy.y(), kLidarHeightM}, dir, t_s, xy, kLidarOpenRangeM);
-    nearest = std::min(nearest, h.distance_m);
+    nearest =
+        std::min(nearest, frame.cast({xy.x(), xy.y(), kLidarHeightM}, dir, kLidarOpenRangeM).distance_m);
   }
   return nearest;
 }

@@ -57,8 +57,12 @@ class World {
   bool present(std::size_t i, double t_s) const { return i != 0 || !gone(t_s); }
   /// Where person `i` wears the beacon or marker (the point the report measures to), in the plane.
   Eigen::Vector2d chest(std::size_t i, double t_s) const;
-  /// What person `i` wears: ir, aruco, both or none.
+  /// What person `i` wears: ir, aruco, both or none; and whether it is what `detector` looks for.
   const std::string& wears(std::size_t i) const;
+  bool wears(std::size_t i, Detector detector) const {
+    const std::string& w = wears(i);
+    return w == "both" || w == detector_name(detector);
+  }
   const std::string& name(std::size_t i) const;
   /// The centre of person `i`'s body: everyone faces the robot (at `robot_xy`), their beacon or marker on
   /// the chest toward it, the torso behind.

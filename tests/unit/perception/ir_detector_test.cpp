@@ -202,10 +202,10 @@ TEST(IrDetector, AHiddenLedGivesNoDetectionRatherThanAWrongOne) {
   Rig rig;
   sim::IrScene scene;
   scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, kChestM, 0.0);
-  scene.occluded_led = 1;
+  scene.hidden = (1u | 8u) << 1;  // the left LED and its reflection
   Eigen::Vector3d est;
   EXPECT_FALSE(rig.run(scene, est));
-  scene.occluded_led = -1;
+  scene.hidden = 0;
   scene.beacon_visible = false;
   EXPECT_FALSE(rig.run(scene, est));
   cv::Mat wrong(10, 10, CV_8UC3);

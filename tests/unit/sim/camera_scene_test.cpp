@@ -10,16 +10,13 @@
 
 #include "perception/aruco_detector.hpp"
 #include "perception/ir_detector.hpp"
+#include "world_fixtures.hpp"
 
 namespace followd::sim {
 namespace {
 
-Scenario standing(double x, double y) {
-  Scenario s;
-  s.duration_s = 10;
-  s.start_x_m = x, s.start_y_m = y;
-  return s;
-}
+using test::standing;
+using test::stranger;
 
 // Saves the frame for a look when FOLLOWD_SAVE_FRAMES names a directory.
 void save(const cv::Mat& frame, const std::string& name) {
@@ -27,45 +24,32 @@ void save(const cv::Mat& frame, const std::string& name) {
     cv::imwrite(std::string(dir) + "/" + name + ".png", frame);
 }
 
-int ir_beacons(const Scenario& s, const std::string& name) {
+// What the front camera's detector finds at t = 1 s with the robot at the origin: beacons or markers.
+int detections(const Scenario& s, Detector detector, const std::string& name) {
   Config config;
+  config.detector = detector;
   const World world(s);
   CameraScene front(config, config.camera(CameraId::kFront), perception::simulated_fisheye(), world, 1);
-  perception::IrBeaconDetector detector(config.beacon, front.model());
   cv::Mat frame;
   front.render(1.0, {}, frame);
   save(frame, name);
+  if (detector == Detector::kAruco) {
+    perception::ArucoDetector aruco(config.aruco, front.model());
+    std::vector<perception::MarkerDetection> found;
+    return aruco.detect(frame, {}, found);
+  }
+  perception::IrBeaconDetector ir(config.beacon, front.model());
   std::vector<perception::BeaconDetection> found;
-  return detector.detect(frame, {}, found);
-}
-
-int markers(const Scenario& s, const std::string& name) {
-  Config config;
-  config.detector = Detector::kAruco;
-  const World world(s);
-  CameraScene front(config, config.camera(CameraId::kFront), perception::simulated_fisheye(), world, 1);
-  perception::ArucoDetector detector(config.aruco, front.model());
-  cv::Mat frame;
-  front.render(1.0, {}, frame);
-  save(frame, name);
-  std::vector<perception::MarkerDetection> found;
-  return detector.detect(frame, {}, found);
-}
-
-Person stranger(double x, double y) {
-  Person p;
-  p.name = "stranger";
-  p.start_x_m = x, p.start_y_m = y;
-  return p;
+  return ir.detect(frame, {}, found);
 }
 
 TEST(CameraScene, APersonInBetweenHidesTheBeaconAndTheMarker) {
   Scenario s = standing(2.5, 0.0);
-  EXPECT_GE(ir_beacons(s, "ir-open"), 1);
-  EXPECT_EQ(markers(s, "aruco-open"), 1);
+  EXPECT_GE(detections(s, Detector::kIr, "ir-open"), 1);
+  EXPECT_EQ(detections(s, Detector::kAruco, "aruco-open"), 1);
   s.people.push_back(stranger(1.3, 0.0));
-  EXPECT_EQ(ir_beacons(s, "ir-crosser"), 0);
-  EXPECT_EQ(markers(s, "aruco-crosser"), 0);
+  EXPECT_EQ(detections(s, Detector::kIr, "ir-crosser"), 0);
+  EXPECT_EQ(detections(s, Detector::kAruco, "aruco-crosser"), 0);
 }
 
 TEST(CameraScene, ADoorFrameCutsTheMarkerAndHidesSomeLeds) {
@@ -98,7 +82,8 @@ TEST(CameraScene, ADoorFrameCutsTheMarkerAndHidesSomeLeds) {
   }
   EXPECT_GE(lit, 1);
   EXPECT_GE(dark, 1);
-  EXPECT_EQ(markers(s, "aruco-door-frame"), 0);  // a marker cut by the frame loses corners
+  EXPECT_EQ(detections(s, Detector::kAruco, "aruco-door-frame"),
+            0);  // a marker cut by the frame loses corners
 }
 
 TEST(CameraScene, BodiesAndWallsAreDrawn) {

@@ -7,23 +7,13 @@
 
 #include <cmath>
 
+#include "world_fixtures.hpp"
+
 namespace followd::sim {
 namespace {
 
-Scenario standing(double x, double y) {
-  Scenario s;
-  s.duration_s = 10;
-  s.start_x_m = x, s.start_y_m = y;
-  return s;
-}
-
-Person stranger(double x, double y, const std::string& wears = "none") {
-  Person p;
-  p.name = "stranger";
-  p.wears = wears;
-  p.start_x_m = x, p.start_y_m = y;
-  return p;
-}
+using test::standing;
+using test::stranger;
 
 TEST(World, TheLidarMeetsTheTargetsChestAsBefore) {
   const World w(standing(2.0, 0.0));
