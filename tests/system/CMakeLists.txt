@@ -37,12 +37,18 @@ if(FOLLOWD_SANITIZE)
 else()
   set(FOLLOWD_SANITIZED 0)
 endif()
+if("address" IN_LIST FOLLOWD_SANITIZE)
+  set(FOLLOWD_ASAN 1)
+else()
+  set(FOLLOWD_ASAN 0)
+endif()
 add_executable(system_soak_test soak_test.cpp run_process.cpp)
 target_compile_options(system_soak_test PRIVATE ${FOLLOWD_WARNINGS})
 target_link_libraries(system_soak_test PRIVATE followd_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(system_soak_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                     FOLLOWD_BINARY="$<TARGET_FILE:followd>"
-                                                    FOLLOWD_SANITIZED=${FOLLOWD_SANITIZED})
+                                                    FOLLOWD_SANITIZED=${FOLLOWD_SANITIZED}
+                                                    FOLLOWD_ASAN=${FOLLOWD_ASAN})
 add_dependencies(system_soak_test followd)
 # (One label each: gtest_discover_tests splits a list given to PROPERTIES. A high cost starts them first, so that
 # the rest of the suite runs beside them.)

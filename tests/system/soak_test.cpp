@@ -2,9 +2,10 @@
 // The soak: the patrol in lockstep with rendered IR frames and the soak's fault plan (a fault every simulated
 // minute, every kind in turn). `followd sim --check-bars` holds the process to its bars: every fault noticed
 // and recovered from within its bound, no command above the limits, the following bars in the minutes
-// without faults, no telemetry dropped, resident memory after the first minute grown by at most 1 MB. The
-// test checks the process ends (no crash, no hang), its exit status, and that the report covers every kind.
-// An hour in the dev suite (label soak), ten minutes under the sanitizers (label soak-short).
+// without faults, no telemetry dropped, resident memory after the first minute grown by at most 1 MB (not
+// under ASan, below). The test checks the process ends (no crash, no hang), its exit status, and that the
+// report covers every kind. An hour in the dev suite (label soak), ten minutes under the sanitizers (label
+// soak-short).
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -54,6 +55,10 @@ void soak(int minutes, double timeout_s) {
     // At the limit in the patrol with or without faults (0.891 and 0.894 m against 0.90 m after an hour and
     // ten minutes of it): the approach after the person stops at a corner. Reported, not asserted.
     if (bar == "closest_after_stop") continue;
+    // Under ASan the resident set is the sanitizer's allocator as much as the program's: its quarantine
+    // (256 MB) fills in the first minute and its recycling then grows the resident set by about 2 MB a
+    // minute (with ASAN_OPTIONS=quarantine_size_mb=0 the same run shrinks). The dev run's hour holds the bar.
+    if (bar == "memory" && FOLLOWD_ASAN) continue;
     EXPECT_TRUE(b["met"].as<bool>()) << bar << ": " << b["what"].as<std::string>();
   }
   fs::remove_all(dir);
