@@ -27,11 +27,35 @@ void FollowPipeline::begin_tick(const TickInputs& in) {
 }
 
 void FollowPipeline::observe(const TargetObservation& obs) {
-  tracker_.update(obs);
+  if (pending_count_ == kPending) apply_observations();
+  pending_[pending_count_++] = obs;
   ++record_.observations;
 }
 
+void FollowPipeline::apply_observations() {
+  // The observations of one frame share its camera, sequence number and capture time. They come one after
+  // the other from the frame's thread, but another camera's may come between.
+  std::array<bool, kPending> done{};
+  std::array<TargetObservation, kPending> frame;
+  for (std::size_t i = 0; i < pending_count_; ++i) {
+    if (done[i]) continue;
+    const TargetObservation& first = pending_[i];
+    std::size_t n = 0;
+    for (std::size_t j = i; j < pending_count_; ++j) {
+      const TargetObservation& o = pending_[j];
+      if (!done[j] && o.camera == first.camera && o.frame_seq == first.frame_seq &&
+          o.stamp_ns == first.stamp_ns) {
+        frame[n++] = o;
+        done[j] = true;
+      }
+    }
+    tracker_.update_frame(frame.data(), n);
+  }
+  pending_count_ = 0;
+}
+
 const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
+  apply_observations();
   if (in.lidar_valid) tracker_.update_lidar(in.lidar_stamp_ns, in.lidar_range_m);
   const tracking::TrackEstimate est = tracker_.estimate();
   const control::FollowerOutput f = follower_.update(target_input(est, in), in.dt_s, stopping_);

@@ -4,6 +4,7 @@
 // Thread-bound; no allocation and no lock.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "control/follower.hpp"
@@ -58,7 +59,12 @@ class FollowPipeline {
   // The follower's view of the person: the track, or the way along their trail where the line to them is
   // blocked or they went out of sight.
   control::TargetInput target_input(const tracking::TrackEstimate& est, const TickInputs& in);
+  // Hands the tick's observations to the tracker a camera frame at a time, in the order they came.
+  void apply_observations();
   tracking::TargetTracker tracker_;
+  static constexpr std::size_t kPending = 16;
+  std::array<TargetObservation, kPending> pending_{};
+  std::size_t pending_count_ = 0;
   FollowerConfig follower_config_;
   control::Trail trail_;
   control::ObstacleMemory obstacles_;

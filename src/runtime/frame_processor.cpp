@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace followd::runtime {
 namespace {
@@ -21,6 +22,17 @@ cv::Rect tracking_window(const std::array<cv::Point2f, N>& points, double margin
   return cv::Rect(
       cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
       cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1, static_cast<int>(std::ceil(y1 + m)) + 1));
+}
+
+// Whether two triangles of image points have a point (a blob) in common.
+bool shares_blob(const std::array<cv::Point2f, 3>& a, const std::array<cv::Point2f, 3>& b) {
+  constexpr float kSamePx = 0.5f;
+  for (const cv::Point2f& p : a) {
+    for (const cv::Point2f& q : b) {
+      if (std::abs(p.x - q.x) <= kSamePx && std::abs(p.y - q.y) <= kSamePx) return true;
+    }
+  }
+  return false;
 }
 
 bool same_aruco(const ArucoConfig& a, const ArucoConfig& b) {
@@ -70,7 +82,8 @@ bool FrameProcessor::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t
 bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence) {
   take_tunables();
   loop_.note_frame(id_, stamp_ns);
-  TargetObservation obs;
+  std::array<TargetObservation, kMaxFrameBeacons> obs;
+  std::size_t found_count = 0;
   bool found = false;
   // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
   // and warm-start the beacon's pose from the last one.
@@ -89,17 +102,39 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   auto detect = [&](const cv::Mat& gray, const cv::Rect& roi, bool fallback) {
     if (detector_ == Detector::kIr) {
       ir_.set_prior(tracking ? &last_pose_ : nullptr);
-      const bool hit =
-          ir_.detect(gray, roi, beacons_, fallback) > 0 && builder_.from_beacon(beacons_[0], stamp_ns, obs);
-      if (hit) {
-        if (ir_.stats().used_roi) ++stats_.tracked;
-        window_ = tracking_window(beacons_[0].points_px, roi_margin_px_);
-        last_pose_ = beacons_[0].poses[0];
+      const int n = ir_.detect(gray, roi, beacons_, fallback);
+      // Every beacon in view goes to the tracker, which tells the person's from another's; the tracking
+      // window follows the one nearest the track, or while there is none the one nearest the robot (the
+      // tracker acquires the nearest person).
+      const tracking::TrackEstimate est = loop_.records().load().estimate;
+      const double to_x = est.valid() ? est.x_m : 0.0, to_y = est.valid() ? est.y_m : 0.0;
+      std::size_t window_beacon = 0;
+      double nearest = std::numeric_limits<double>::infinity();
+      std::array<std::size_t, kMaxFrameBeacons> taken{};
+      for (int i = 0; i < n && found_count < kMaxFrameBeacons; ++i) {
+        // Another beacon has LEDs of its own: a triangle that borrows a blob from a better one is a ghost
+        // of it (a LED and a lamp), not a second person.
+        const perception::BeaconDetection& b = beacons_[static_cast<std::size_t>(i)];
+        const bool ghost = std::any_of(taken.begin(), taken.begin() + found_count, [&](std::size_t k) {
+          return shares_blob(b.points_px, beacons_[k].points_px);
+        });
+        TargetObservation& o = obs[found_count];
+        if (ghost || !builder_.from_beacon(b, stamp_ns, o)) continue;
+        taken[found_count] = static_cast<std::size_t>(i);
+        const double d = std::hypot(o.candidates[0].x_m - to_x, o.candidates[0].y_m - to_y);
+        if (d < nearest) nearest = d, window_beacon = static_cast<std::size_t>(i);
+        ++found_count;
       }
-      return hit;
+      if (found_count > 0) {
+        if (ir_.stats().used_roi) ++stats_.tracked;
+        window_ = tracking_window(beacons_[window_beacon].points_px, roi_margin_px_);
+        last_pose_ = beacons_[window_beacon].poses[0];
+      }
+      return found_count > 0;
     }
-    const bool hit =
-        aruco_.detect(gray, roi, markers_, fallback) > 0 && builder_.from_marker(markers_[0], stamp_ns, obs);
+    const bool hit = aruco_.detect(gray, roi, markers_, fallback) > 0 &&
+                     builder_.from_marker(markers_[0], stamp_ns, obs[0]);
+    found_count = hit ? 1 : 0;
     if (hit) {
       if (aruco_.used_roi()) ++stats_.tracked;
       window_ = tracking_window(markers_[0].corners_px, roi_margin_px_);
@@ -136,8 +171,10 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   if (corrupt) ++stats_.corrupt;
   if (found) {
     last_found_ns_ = stamp_ns;
-    obs.frame_seq = sequence;
-    (void)loop_.detections().push(obs);
+    for (std::size_t i = 0; i < found_count; ++i) {
+      obs[i].frame_seq = sequence;
+      (void)loop_.detections().push(obs[i]);
+    }
     ++stats_.detections;
   }
   ++stats_.frames;

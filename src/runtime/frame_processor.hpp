@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // One camera's frame processing: the configured detector on a grey frame (inside the tracking window around
 // the last detection first, the beacon's pose warm-started from the last one), the idle-camera rule, and the
-// observation pushed to the control loop's queue. It takes the published tunables before each frame, so a
-// reload reaches the detector on the next frame. The camera thread calls it for every captured frame, the
-// lockstep simulation for every rendered one. Thread-bound.
+// observations pushed to the control loop's queue (every beacon in view, as one frame's alternatives). It
+// takes the published tunables before each frame, so a reload reaches the detector on the next frame. The
+// camera thread calls it for every captured frame, the lockstep simulation for every rendered one.
+// Thread-bound.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -48,6 +50,7 @@ class FrameProcessor {
   std::uint64_t revision() const { return revision_; }
 
  private:
+  static constexpr std::size_t kMaxFrameBeacons = 3;  // beacons of one frame passed on, best first
   void take_tunables();
   CameraId id_;
   Detector detector_;

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <utility>
 
 namespace followd::tracking {
 namespace {
@@ -18,6 +20,11 @@ constexpr double kTorsoHalfWidthM = 0.2;        // the narrow beam hits the pers
 constexpr double kLidarAcrossSigmaM = 0.1;      // how sharply that bounds the person sideways
 constexpr TimeNs kTentativeStaleNs = 300 * kNsPerMs;  // an acquiring track unseen this long gives way
 constexpr double kMinRangeSigmaM = 0.02;
+constexpr TimeNs kChallengeUnsupportedNs = 250 * kNsPerMs;  // unseen this long, a track may be replaced
+// An observation within the gate updates the track only if some particle explains it within this many
+// sigmas: one farther off belongs to someone else (a second person beside the target), and pulling the
+// cloud toward it a frame at a time would walk the track over to them.
+constexpr double kConsistentSigmas = 4.0;
 
 double wrap(double a) {
   return std::remainder(a, 2.0 * std::numbers::pi);
@@ -136,6 +143,23 @@ void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
     }
   }
   refresh_estimate();
+}
+
+bool TargetTracker::consistent(const Point& candidate, const TargetObservation& obs, double dt_back_s) const {
+  // As weigh(): the observation's distance from the nearest particle, in range and bearing sigmas.
+  const RobotPose at = poses_.at(obs.stamp_ns);
+  const auto back = static_cast<float>(dt_back_s);
+  const double cr = std::hypot(candidate.x - at.x_m, candidate.y - at.y_m);
+  const double cb = std::atan2(candidate.y - at.y_m, candidate.x - at.x_m);
+  const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, cr));
+  const double limit = kConsistentSigmas * kConsistentSigmas;
+  for (const Particle& p : particles_) {
+    const double px = p.x - p.vx * back, py = p.y - p.vy * back;
+    const double er = (std::hypot(px - at.x_m, py - at.y_m) - cr) / sr;
+    const double eb = wrap(std::atan2(py - at.y_m, px - at.x_m) - cb) / config_.bearing_sigma_rad;
+    if (er * er + eb * eb <= limit) return true;
+  }
+  return false;
 }
 
 bool TargetTracker::weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s) {
@@ -270,7 +294,7 @@ void TargetTracker::update(const TargetObservation& obs) {
       const Point mean = mean_position();
       const std::size_t c = nearest(mean);
       const double gate = config_.gate_m + 2.0 * estimate_.position_sigma_m;
-      if (distance(odom[c], mean) <= gate) {
+      if (distance(odom[c], mean) <= gate && consistent(odom[c], obs, dt_back)) {
         // Only the candidate the track's prior favours updates it: the mirror solution is never mixed in.
         if (weigh(odom[c], obs, dt_back)) {
           normalise_and_resample();
@@ -293,7 +317,10 @@ void TargetTracker::update(const TargetObservation& obs) {
           challenger_hits_ = 1;
           challenger_first_ns_ = obs.stamp_ns;
         }
-        const bool track_unsupported = last_update_ns_ < challenger_first_ns_;
+        // A track a camera saw a moment ago is not given up for someone else: it may be one frame or three
+        // of the person missed while another person stays in view (the rear camera sees one walk away).
+        const bool track_unsupported = last_update_ns_ < challenger_first_ns_ &&
+                                       obs.stamp_ns - last_update_ns_ >= kChallengeUnsupportedNs;
         if (challenger_hits_ >= config_.confirm_observations && track_unsupported) {
           initialise(challenger_, 0.15);
           last_update_ns_ = obs.stamp_ns;
@@ -305,6 +332,71 @@ void TargetTracker::update(const TargetObservation& obs) {
     }
   }
   refresh_estimate();
+}
+
+void TargetTracker::update_frame(const TargetObservation* frame, std::size_t count) {
+  if (count == 0) return;
+  if (count == 1 || poses_.empty()) {
+    update(frame[0]);
+    return;
+  }
+  // The observation nearest a point (over its candidates), in the odometry frame at its capture time.
+  auto distance_to = [&](const TargetObservation& obs, const Point& to) {
+    const RobotPose at = poses_.at(obs.stamp_ns);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < std::min<std::size_t>(obs.count, kMaxCandidates); ++c) {
+      const Point p = to_odom(obs.candidates[c], at);
+      const double d = std::hypot(p.x - to.x, p.y - to.y);
+      if (std::isfinite(d)) best = std::min(best, d);
+    }
+    return best;
+  };
+  auto nearest_to = [&](auto&& where) {
+    std::size_t best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < count; ++i) {
+      const double d = distance_to(frame[i], where(frame[i]));
+      if (d < best_d) best = i, best_d = d;
+    }
+    return std::pair{best, best_d};
+  };
+  const auto robot_at = [&](const TargetObservation& obs) {
+    const RobotPose at = poses_.at(obs.stamp_ns);
+    return Point{at.x_m, at.y_m};
+  };
+  Point reference{0, 0};
+  double gate = -1;  // none: nothing is the track's
+  switch (state_) {
+    case TrackState::kTracking:
+      reference = mean_position();
+      gate = config_.gate_m + 2.0 * estimate_.position_sigma_m;
+      break;
+    case TrackState::kLost:
+      reference = mean_position();
+      gate = kReacquireGateFactor * config_.gate_m;
+      break;
+    case TrackState::kTentative:
+      reference = tentative_;
+      gate = config_.gate_m;
+      break;
+    case TrackState::kNone:
+      break;
+  }
+  const auto [track, track_d] = nearest_to([&](const TargetObservation&) { return reference; });
+  if (gate >= 0 && track_d <= gate) {
+    update(frame[track]);  // the track's own; the others in the frame are someone or something else
+    return;
+  }
+  // None is the track's: the one to acquire (or to challenge the track with) stands nearest the robot, or
+  // continues the challenger already seen.
+  if (state_ == TrackState::kTracking && challenger_hits_ > 0) {
+    const auto [next, next_d] = nearest_to([&](const TargetObservation&) { return challenger_; });
+    if (next_d <= config_.gate_m) {
+      update(frame[next]);
+      return;
+    }
+  }
+  update(frame[nearest_to(robot_at).first]);
 }
 
 void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {

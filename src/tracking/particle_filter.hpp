@@ -73,6 +73,11 @@ class TargetTracker {
   void predict(TimeNs now_ns, const RobotPose& robot);
   /// Applies a detector's observation at its capture time.
   void update(const TargetObservation& observation);
+  /// Applies the observations of one camera frame (two beacons, or a beacon and a lamp, in view): they are
+  /// alternatives, so only one of them is applied, the one the track's state favours (nearest the track, or
+  /// nearest the robot while there is none to speak of). Applying each in turn would pull the track between
+  /// two people walking side by side.
+  void update_frame(const TargetObservation* frame, std::size_t count);
   /// Applies the forward lidar's range when the track lies in its beam.
   void update_lidar(TimeNs stamp_ns, double range_m);
   /// The estimate in the base frame at the last predict time.
@@ -88,6 +93,7 @@ class TargetTracker {
   };
   void initialise(const Point& at_odom, double spread_m);
   bool weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s);
+  bool consistent(const Point& candidate, const TargetObservation& obs, double dt_back_s) const;
   void normalise_and_resample();
   void refresh_estimate();
   Point mean_position() const;

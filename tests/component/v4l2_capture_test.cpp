@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <linux/videodev2.h>
 
+#include <algorithm>
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
@@ -248,6 +249,45 @@ TEST(CameraThread, AnIdleCameraLooksAtOneFrameInN) {
     EXPECT_LT(until, every) << "idle_detect_every " << every;
     for (int i = 0; i < 4; ++i) EXPECT_TRUE(rear.process(frame, now - 60 * kNsPerMs, seq++));
   }
+}
+
+// Two people in view, each wearing a beacon: both go to the tracker as observations of one frame (it tells
+// the person's from the other's), the tracking window follows the nearer while there is no track, and a
+// triangle that borrows an LED from a beacon and an LED-like source beside it is no third beacon.
+TEST(CameraThread, EveryBeaconOfAFrameIsPassedOnAndTheWindowTakesTheNearer) {
+  Config config;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(2.2, 0.9, 1.1, 0.0);  // the farther one, first
+  scene.other_beacons.push_back({sim::beacon_facing(1.4, -0.1, 1.1, 0.0), 0u});
+  scene.point_sources.push_back({1.4, -0.4, 1.0});  // an LED-like source beside the nearer one
+  cv::Mat frame;
+  renderer.render(scene, frame);
+  ASSERT_TRUE(front.process(frame, rig.now, 7));
+  std::vector<TargetObservation> got;
+  TargetObservation o;
+  while (rig.loop.detections().pop(o)) got.push_back(o);
+  ASSERT_EQ(got.size(), 2u);
+  for (const TargetObservation& g : got) {
+    EXPECT_EQ(g.frame_seq, 7u);
+    EXPECT_EQ(g.stamp_ns, rig.now);
+  }
+  const auto near = std::find_if(got.begin(), got.end(), [](const TargetObservation& g) {
+    return std::abs(g.candidates[0].x_m - 1.4f) < 0.2f && std::abs(g.candidates[0].y_m + 0.1f) < 0.15f;
+  });
+  EXPECT_NE(near, got.end()) << "the nearer beacon";
+  // The next frames are searched in the window around the nearer beacon only.
+  for (std::uint64_t seq = 8; seq < 12; ++seq) {
+    ASSERT_TRUE(front.process(frame, rig.now, seq));
+    ASSERT_TRUE(rig.loop.detections().pop(o));
+    EXPECT_NEAR(o.candidates[0].x_m, 1.4, 0.2);
+    EXPECT_NEAR(o.candidates[0].y_m, -0.1, 0.15);
+    EXPECT_FALSE(rig.loop.detections().pop(o)) << "one beacon in the window";
+  }
+  EXPECT_EQ(front.stats().tracked, 4u);
 }
 
 // The frame processor decodes what it looks at: an MJPEG frame of an idle camera not at all, a tracked one

@@ -59,8 +59,6 @@ void expect_met(const YAML::Node& r, std::initializer_list<const char*> names, c
 //    person's path round them (follower.trail_enabled, not the default yet: in the open it still turns a
 //    walk-around and a too-fast run into trail drives).
 //  - pillar, ArUco on the trail: tracked 0.968 of the time in view (the marker turned away round the pillar).
-//  - side-by-side, synthetic and IR: a companion with the same beacon 0.8 m beside the target draws the track
-//    (the ArUco variant tells them apart by the marker's id).
 const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"synthetic", "pillar", "collisions"},
     {"synthetic", "pillar", "rms"},
@@ -80,14 +78,7 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"ir", "corner", "rms"},
     {"ir", "corner", "walking_distance"},
     {"aruco", "corner", "tracked"},
-    {"aruco+trail", "pillar", "tracked"},
-    {"synthetic", "side-by-side", "followed_target"},
-    {"synthetic", "side-by-side", "rms"},
-    {"synthetic", "side-by-side", "standing_motion"},
-    {"synthetic", "side-by-side", "walking_distance"},
-    {"ir", "side-by-side", "followed_target"},
-    {"ir", "side-by-side", "rms"},
-    {"ir", "side-by-side", "walking_distance"}};
+    {"aruco+trail", "pillar", "tracked"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
 //  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a

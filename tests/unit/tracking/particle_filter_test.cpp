@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -181,6 +182,61 @@ TEST(Tracker, UnsupportedTrackIsReplacedByAConfirmedNewTarget) {
   run(t, now, 0.3, [](double) { return std::pair{3.0, -1.5}; });
   EXPECT_EQ(t.estimate().replaced, 1u);
   EXPECT_NEAR(t.estimate().x_m, 3.0, 0.1);
+}
+
+// Two people walk side by side, 0.8 m apart (inside the gate), both wearing a beacon: every frame shows both.
+// The track stays on the one it has; applied one after the other, each frame would pull it toward the other.
+TEST(Tracker, SideBySideFramesKeepTheTrackOnItsPerson) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 400; ++i) {  // 8 s at 0.5 m/s
+    now += kTick;
+    const double x = 1.5 + 0.5 * ns_to_s(now - kNsPerSecond);
+    t.predict(now, {x - 1.5, 0.0, 0.0});  // the robot keeps 1.5 m behind
+    std::array<TargetObservation, 2> frame = {obs_at(now, 1.5, 0.8), obs_at(now, 1.5, 0.0)};
+    for (TargetObservation& o : frame) o.frame_seq = seq;
+    ++seq;
+    // Now and then a frame misses the person: only the companion is in it.
+    t.update_frame(frame.data(), i % 9 == 4 ? 1 : 2);
+  }
+  ASSERT_TRUE(t.estimate().valid());
+  EXPECT_NEAR(t.estimate().y_m, 0.0, 0.1);
+  EXPECT_NEAR(t.estimate().x_m, 1.5, 0.15);
+  EXPECT_EQ(t.estimate().replaced, 0u);
+}
+
+// Acquisition with two beacons in one frame: the nearer person is the one acquired, whichever comes first.
+TEST(Tracker, AFrameWithTwoBeaconsAcquiresTheNearer) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  for (std::uint64_t seq = 0; seq < 10; ++seq) {
+    now += kTick;
+    t.predict(now, {});
+    std::array<TargetObservation, 2> frame = {obs_at(now, 1.1, 0.8), obs_at(now, 1.1, 0.0)};
+    for (TargetObservation& o : frame) o.frame_seq = seq;
+    t.update_frame(frame.data(), frame.size());
+  }
+  ASSERT_TRUE(t.estimate().valid());
+  EXPECT_NEAR(t.estimate().y_m, 0.0, 0.1);
+}
+
+// A track seen a moment ago is not given up for another person in view (three frames of the person missed):
+// only one unseen for a while is.
+TEST(Tracker, ATrackSeenAMomentAgoIsNotReplaced) {
+  TargetTracker t(test_config());
+  TimeNs now = kNsPerSecond;
+  run(t, now, 1.0, [](double) { return std::pair{1.5, 0.0}; });
+  for (int gap = 0; gap < 20; ++gap) {
+    for (int i = 0; i < 5; ++i) {  // 0.1 s of the other person alone
+      now += kTick;
+      t.predict(now, {});
+      t.update(obs_at(now, 1.5, -2.5, CameraId::kRear));
+    }
+    run(t, now, 0.1, [](double) { return std::pair{1.5, 0.0}; });
+  }
+  EXPECT_EQ(t.estimate().replaced, 0u);
+  EXPECT_NEAR(t.estimate().y_m, 0.0, 0.1);
 }
 
 TEST(Tracker, LostAfterStalenessAndRelocksNearby) {
