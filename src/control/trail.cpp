@@ -25,8 +25,8 @@ void Trail::pop() {
   --count_;
 }
 
-void Trail::advance(double x_m, double y_m) {
-  if (count_ == 0) return;
+std::size_t Trail::advance(double x_m, double y_m) {
+  if (count_ == 0) return 0;
   std::size_t nearest = 0;
   double best = distance(at(0), x_m, y_m);
   for (std::size_t i = 1; i < count_ && i < kLookAhead; ++i) {
@@ -34,7 +34,9 @@ void Trail::advance(double x_m, double y_m) {
     if (d < best) best = d, nearest = i;
   }
   for (std::size_t i = 0; i < nearest; ++i) pop();
-  while (count_ > 0 && distance(next(), x_m, y_m) < kReachedM) pop();
+  std::size_t reached = 0;
+  while (count_ > 0 && distance(next(), x_m, y_m) < kReachedM) pop(), ++reached;
+  return reached;
 }
 
 TrailPoint Trail::ahead(double x_m, double y_m, double ahead_m) const {

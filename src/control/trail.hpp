@@ -26,8 +26,8 @@ class Trail {
   /// full).
   void add(double x_m, double y_m);
   /// Drops the points the robot at (x, y) has passed: those before the nearest of the next few, and those
-  /// within kReachedM.
-  void advance(double x_m, double y_m);
+  /// within kReachedM. Returns how many of them it reached (came within kReachedM of).
+  std::size_t advance(double x_m, double y_m);
   /// The next point to drive to, and the newest (where the person was last seen). Not empty.
   TrailPoint next() const { return at(0); }
   TrailPoint newest() const { return at(count_ - 1); }

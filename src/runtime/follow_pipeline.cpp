@@ -111,7 +111,7 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
     // No trail kept: the control tick does none of its work (a reload that enables it starts afresh).
     trail_.clear();
     obstacles_.clear();
-    last_seen_ns_ = last_blocked_ns_ = 0;
+    last_seen_ns_ = last_blocked_ns_ = last_reached_ns_ = last_hold_ns_ = 0;
     trailing_ = false;
     return t;
   }
@@ -124,17 +124,21 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
     trail_.add(px, py);
     last_seen_ns_ = in.now_ns;
   }
-  trail_.advance(r.x_m, r.y_m);
+  if (trail_.advance(r.x_m, r.y_m) > 0) last_reached_ns_ = in.now_ns;
   // What the lidar meets besides the person: walls and bodies near the robot. With a track (without one,
   // what the lidar meets may be the person), only what stands nearer than the person counts (their own body,
-  // or what is behind them, is no obstacle on the way), unless the beam looks well away from them.
+  // or what is behind them, is no obstacle on the way), unless the beam looks well away from them; and
+  // never a return near the track, which may be the person where a lagging track has not caught up yet (a
+  // marker seen late while they walk round the robot).
   constexpr double kObstacleWithinM = 2.5, kPersonM = 0.5, kObstacleMemoryS = 5.0, kBeamAwayRad = 0.3;
+  constexpr double kMaybePersonM = 0.7;
   const double now_s = ns_to_s(in.now_ns);
   const bool lidar_near =
       in.lidar_valid && std::isfinite(in.lidar_range_m) && in.lidar_range_m < kObstacleWithinM;
   if (lidar_near && est.valid() &&
       (std::abs(est.bearing_rad) > kBeamAwayRad || in.lidar_range_m < est.range_m - kPersonM)) {
-    obstacles_.add(r.x_m + cs * in.lidar_range_m, r.y_m + sn * in.lidar_range_m, now_s);
+    const double hx = r.x_m + cs * in.lidar_range_m, hy = r.y_m + sn * in.lidar_range_m;
+    if (std::hypot(hx - px, hy - py) > kMaybePersonM) obstacles_.add(hx, hy, now_s);
   }
   if (last_seen_ns_ == 0 || trail_.empty()) {
     trailing_ = false;  // nobody seen yet, or nothing left to drive
@@ -150,13 +154,21 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   // straight line, so the person walked round something between (in the open the trail runs nearly
   // straight). Sharp: the trail up to its newest point alone is a good deal longer than the straight line.
   constexpr double kBentM = 0.1, kSharpM = 0.25, kOnTrailM = 0.5, kBlockedRecentlyS = 1.0;
+  constexpr double kReachedRecentlyS = 2.0, kAfterHoldS = 3.0;
   const TrailPoint end = trail_.newest(), next = trail_.next();
   const double trail_m = trail_.length_from(r.x_m, r.y_m);
   const double to_person_m = fresh ? trail_m + std::hypot(px - end.x_m, py - end.y_m) : trail_m;
   const double straight_m =
       fresh ? std::hypot(px - r.x_m, py - r.y_m) : std::hypot(end.x_m - r.x_m, end.y_m - r.y_m);
   const bool bent = to_person_m - straight_m > kBentM, sharp = trail_m - straight_m > kSharpM;
-  const bool on_trail = std::hypot(next.x_m - r.x_m, next.y_m - r.y_m) <= kOnTrailM;
+  // On the trail: near it, and driving along it (it reached a point of it lately). A robot that stands
+  // while the person walks round it is near their path but not on it.
+  const bool on_trail = std::hypot(next.x_m - r.x_m, next.y_m - r.y_m) <= kOnTrailM &&
+                        last_reached_ns_ != 0 && ns_to_s(in.now_ns - last_reached_ns_) <= kReachedRecentlyS;
+  // The turn walked without a stop: a person who stopped and sets off another way walked round nothing, and
+  // the robot, which held behind them, turns toward them.
+  if (record_.state == control::FollowerState::kHold) last_hold_ns_ = in.now_ns;
+  const bool walked_on = last_hold_ns_ == 0 || ns_to_s(in.now_ns - last_hold_ns_) > kAfterHoldS;
   const bool among_obstacles = obstacles_.any_within(r.x_m, r.y_m, kObstacleWithinM, now_s, kObstacleMemoryS);
   const bool blocked_recently =
       last_blocked_ns_ != 0 && ns_to_s(in.now_ns - last_blocked_ns_) <= kBlockedRecentlyS;
@@ -164,7 +176,7 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
     trailing_ = false;  // out of sight too long
   } else if (blocked || (unseen && ((bent && among_obstacles) || blocked_recently || trailing_))) {
     trailing_ = true;  // out of sight round something: the trail is driven to its end
-  } else if (bent && (among_obstacles || (sharp && on_trail))) {
+  } else if (bent && (among_obstacles || (sharp && on_trail && walked_on))) {
     // The person walked round something, and the robot is among walls or bodies (what the lidar met lately),
     // or the path turns sharply ahead of a robot on it: where the person walked is clear.
     trailing_ = true;

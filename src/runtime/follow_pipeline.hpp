@@ -70,6 +70,8 @@ class FollowPipeline {
   control::ObstacleMemory obstacles_;
   TimeNs last_seen_ns_ = 0;     // the newest tick with a fresh estimate
   TimeNs last_blocked_ns_ = 0;  // ...and with the line to the person blocked
+  TimeNs last_reached_ns_ = 0;  // the newest tick the robot reached a point of the trail
+  TimeNs last_hold_ns_ = 0;     // ...and the follower held
   bool trailing_ = false;
   control::Follower follower_;
   control::SafetySupervisor safety_;

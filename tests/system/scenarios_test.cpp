@@ -56,8 +56,8 @@ void expect_met(const YAML::Node& r, std::initializer_list<const char*> names, c
 // Keys: variant ("synthetic", "ir", "aruco", each with "+trail"), scenario, bar.
 //  - pillar, corner with the paper's go-to-human follower (the default): the robot cuts inside the person's
 //    path, touches the pillar or the corridor's corner and stays against it; the "+trail" variants drive the
-//    person's path round them (follower.trail_enabled, not the default yet: in the open it still turns a
-//    walk-around and a too-fast run into trail drives).
+//    person's path round them (follower.trail_enabled, not the default yet: at the patrol's corners, where
+//    the person stops and sets off another way, the robot comes to 0.79 m after a stop against 0.90 m).
 //  - pillar, ArUco on the trail: tracked 0.968 of the time in view (the marker turned away round the pillar).
 const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"synthetic", "pillar", "collisions"},
@@ -213,6 +213,9 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"pillar", "synthetic+trail"}, Variant{"corner", "synthetic+trail"},
         Variant{"doorway", "synthetic+trail"}, Variant{"pillar", "ir+trail"}, Variant{"corner", "ir+trail"},
         Variant{"pillar", "aruco+trail"}, Variant{"corner", "aruco+trail"},
+        // ...and in the open, where the person walks round the robot: the trail stays unused.
+        Variant{"walk-around", "synthetic+trail"}, Variant{"walk-around", "ir+trail"},
+        Variant{"walk-around", "aruco+trail"},
         // Rendered frames through the IR detector and the pose solver...
         Variant{"straight", "ir"}, Variant{"zigzag", "ir"}, Variant{"stop-and-go", "ir"},
         Variant{"walk-around", "ir"}, Variant{"occlusion", "ir"}, Variant{"distractor", "ir"},

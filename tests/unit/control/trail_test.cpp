@@ -38,6 +38,17 @@ TEST(Trail, TheRobotDropsWhatItPassed) {
   EXPECT_NEAR(t.next().x_m, 2.0, 1e-9);
 }
 
+// What the robot reached (came within reach of) is counted; what it dropped from afar is not: a robot that
+// stands while the person walks round it is near their path, not on it.
+TEST(Trail, CountsThePointsTheRobotReached) {
+  Trail t;
+  for (int i = 0; i <= 20; ++i) t.add(i * 0.1, 0.0);  // points every 0.15 m from 0 to 2
+  EXPECT_EQ(t.advance(0.0, 0.0), 2u);                 // 0 and 0.15 are within 0.3 m
+  EXPECT_EQ(t.advance(0.0, 0.0), 0u);                 // nothing more within reach
+  EXPECT_EQ(t.advance(1.0, 0.6), 0u);  // beside the path, 0.6 m off: some dropped, none reached
+  EXPECT_EQ(t.advance(1.5, 0.0), 2u);  // back on it
+}
+
 TEST(Trail, SteersAtAPointAhead) {
   Trail t;
   for (int i = 0; i <= 10; ++i) t.add(i * 0.2, 0.0);  // 0, 0.2, ..., 2.0
