@@ -91,8 +91,10 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   // Idle: the person is tracked through the other camera and this one has not seen them lately. It looks at
   // one frame in cameras.*.idle_detect_every, enough to notice them coming round.
   bool idle = false;
+  // The track as the control loop last published it, read once per frame: for the idle rule and for the
+  // beacon the tracking window follows.
+  const tracking::TrackEstimate est = loop_.records().load().estimate;
   if (!tracking && idle_detect_every_ > 1) {
-    const tracking::TrackEstimate est = loop_.records().load().estimate;
     const bool elsewhere =
         est.valid() && est.last_camera != id_ && stamp_ns - est.last_update_ns <= kTrackWindowNs;
     idle = elsewhere && idle_frames_++ % static_cast<std::uint64_t>(idle_detect_every_) != 0;
@@ -106,7 +108,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       // Every beacon in view goes to the tracker, which tells the person's from another's; the tracking
       // window follows the one nearest the track, or while there is none the one nearest the robot (the
       // tracker acquires the nearest person).
-      const tracking::TrackEstimate est = loop_.records().load().estimate;
+      found_count = 0;
       const double to_x = est.valid() ? est.x_m : 0.0, to_y = est.valid() ? est.y_m : 0.0;
       std::size_t window_beacon = 0;
       double nearest = std::numeric_limits<double>::infinity();
