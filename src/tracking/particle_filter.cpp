@@ -78,6 +78,7 @@ TargetTracker::TargetTracker(const TrackerConfig& config)
   const auto n = static_cast<std::size_t>(std::max<std::int64_t>(config.particles, 16));
   particles_.resize(n);
   scratch_.resize(n);
+  errors_.resize(n);
   weights_.assign(n, 1.0 / static_cast<double>(n));
 }
 
@@ -145,41 +146,32 @@ void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   refresh_estimate();
 }
 
-bool TargetTracker::consistent(const Point& candidate, const TargetObservation& obs, double dt_back_s) const {
-  // As weigh(): the observation's distance from the nearest particle, in range and bearing sigmas.
+TargetTracker::Weighed TargetTracker::weigh(const Point& candidate, const TargetObservation& obs,
+                                            double dt_back_s, double max_sigmas) {
+  // Likelihood of each particle in range and bearing from where the robot was at capture time. With
+  // max_sigmas, an observation no particle explains within that many sigmas leaves the weights as they are.
   const RobotPose at = poses_.at(obs.stamp_ns);
   const auto back = static_cast<float>(dt_back_s);
   const double cr = std::hypot(candidate.x - at.x_m, candidate.y - at.y_m);
   const double cb = std::atan2(candidate.y - at.y_m, candidate.x - at.x_m);
   const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, cr));
-  const double limit = kConsistentSigmas * kConsistentSigmas;
-  for (const Particle& p : particles_) {
-    const double px = p.x - p.vx * back, py = p.y - p.vy * back;
-    const double er = (std::hypot(px - at.x_m, py - at.y_m) - cr) / sr;
-    const double eb = wrap(std::atan2(py - at.y_m, px - at.x_m) - cb) / config_.bearing_sigma_rad;
-    if (er * er + eb * eb <= limit) return true;
-  }
-  return false;
-}
-
-bool TargetTracker::weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s) {
-  // Likelihood of each particle in range and bearing from where the robot was at capture time.
-  const RobotPose at = poses_.at(obs.stamp_ns);
-  const auto back = static_cast<float>(dt_back_s);
-  const double cr = std::hypot(candidate.x - at.x_m, candidate.y - at.y_m);
-  const double cb = std::atan2(candidate.y - at.y_m, candidate.x - at.x_m);
-  const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, cr));
-  double total = 0;
+  double nearest = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const Particle& p = particles_[i];
     const double px = p.x - p.vx * back, py = p.y - p.vy * back;  // where this particle was at capture time
     const double pr = std::hypot(px - at.x_m, py - at.y_m);
     const double pb = std::atan2(py - at.y_m, px - at.x_m);
     const double er = (pr - cr) / sr, eb = wrap(pb - cb) / config_.bearing_sigma_rad;
-    weights_[i] *= std::exp(-0.5 * (er * er + eb * eb)) + 1e-300;
+    errors_[i] = er * er + eb * eb;
+    nearest = std::min(nearest, errors_[i]);
+  }
+  if (max_sigmas > 0 && !(nearest <= max_sigmas * max_sigmas)) return Weighed::kInconsistent;
+  double total = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    weights_[i] *= std::exp(-0.5 * errors_[i]) + 1e-300;
     total += weights_[i];
   }
-  return total > 0 && std::isfinite(total);
+  return total > 0 && std::isfinite(total) ? Weighed::kApplied : Weighed::kDegenerate;
 }
 
 void TargetTracker::normalise_and_resample() {
@@ -251,7 +243,7 @@ void TargetTracker::update(const TargetObservation& obs) {
           state_ = TrackState::kTracking;
           last_update_ns_ = obs.stamp_ns;
           ++estimate_.updates;
-          (void)weigh(odom[c], obs, 0.0);
+          (void)weigh(odom[c], obs, 0.0, 0.0);
           normalise_and_resample();
           refresh_estimate();
           return;
@@ -272,7 +264,7 @@ void TargetTracker::update(const TargetObservation& obs) {
           initialise(tentative_, 0.15);
           state_ = TrackState::kTracking;
           last_update_ns_ = obs.stamp_ns;
-          (void)weigh(odom[c], obs, 0.0);
+          (void)weigh(odom[c], obs, 0.0, 0.0);
           normalise_and_resample();
         }
       } else {
@@ -294,9 +286,12 @@ void TargetTracker::update(const TargetObservation& obs) {
       const Point mean = mean_position();
       const std::size_t c = nearest(mean);
       const double gate = config_.gate_m + 2.0 * estimate_.position_sigma_m;
-      if (distance(odom[c], mean) <= gate && consistent(odom[c], obs, dt_back)) {
-        // Only the candidate the track's prior favours updates it: the mirror solution is never mixed in.
-        if (weigh(odom[c], obs, dt_back)) {
+      // Only the candidate the track's prior favours updates it: the mirror solution is never mixed in.
+      const Weighed weighed = distance(odom[c], mean) <= gate
+                                  ? weigh(odom[c], obs, dt_back, kConsistentSigmas)
+                                  : Weighed::kInconsistent;
+      if (weighed != Weighed::kInconsistent) {
+        if (weighed == Weighed::kApplied) {
           normalise_and_resample();
           last_update_ns_ = std::max(last_update_ns_, obs.stamp_ns);
           if (lidar_refuted_ns_ != 0 && obs.stamp_ns >= lidar_refuted_ns_) lidar_refuted_ns_ = 0;

@@ -92,8 +92,8 @@ class TargetTracker {
     double x, y;
   };
   void initialise(const Point& at_odom, double spread_m);
-  bool weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s);
-  bool consistent(const Point& candidate, const TargetObservation& obs, double dt_back_s) const;
+  enum class Weighed : std::uint8_t { kApplied, kInconsistent, kDegenerate };
+  Weighed weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s, double max_sigmas);
   void normalise_and_resample();
   void refresh_estimate();
   Point mean_position() const;
@@ -104,6 +104,7 @@ class TargetTracker {
   std::normal_distribution<float> normal_{0.0f, 1.0f};
   std::vector<Particle> particles_, scratch_;
   std::vector<double> weights_;
+  std::vector<double> errors_;  // weigh()'s squared normalised errors, one per particle
   PoseHistory poses_;
   RobotPose robot_;
   TimeNs now_ns_ = 0;
