@@ -198,6 +198,11 @@ Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
     }
     return real_.camera(id, config, intrinsics, loop);
   }
+  if (t0_ns_.load() == kNotBegun) {
+    return make_error(Errc::kInvalidArgument,
+                      std::string("cameras.") + camera_key_name(id) +
+                          ": a simulated camera is asked for before the world begins");
+  }
   const std::uint32_t seed = seed_ + static_cast<std::uint32_t>(id);
   // The two cameras run unsynchronised: the rear one starts half a frame later.
   const TimeNs first_frame =

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,9 +51,11 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   const World& world() const { return world_; }
   /// The robot's true pose in the world: the simulated base's, else the real base's odometry.
   kobuki::Pose2d truth() const;
-  /// World time at `now_ns` on the robot's clock.
+  /// World time at `now_ns` on the robot's clock. Before begin() the world has not started: the people stand
+  /// where the scenario starts them (the base is opened, and its sensors read, before the robot's t0).
   double world_time_s(TimeNs now_ns) const {
-    return ns_to_s(now_ns - t0_ns_.load(std::memory_order_relaxed));
+    const TimeNs t0 = t0_ns_.load(std::memory_order_relaxed);
+    return t0 == kNotBegun ? 0.0 : ns_to_s(now_ns - t0);
   }
   /// The simulated base (null with a real one), for tests and fault injection.
   KobukiSim* base() { return base_.get(); }
@@ -97,7 +100,8 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   std::array<SyntheticCamera*, 2> synthetic_{};
   std::unique_ptr<EmulatedV4l2> emulated_;
   const Mailbox<kobuki::KobukiSnapshot>* base_snapshot_ = nullptr;
-  std::atomic<TimeNs> t0_ns_{0};  // read by the simulated base's thread
+  static constexpr TimeNs kNotBegun = std::numeric_limits<TimeNs>::min();
+  std::atomic<TimeNs> t0_ns_{kNotBegun};  // read by the simulated base's thread
 };
 
 }  // namespace followd::sim

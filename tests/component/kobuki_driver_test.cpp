@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -101,6 +102,38 @@ TEST_F(KobukiDriverTest, BumperReachesTheSnapshotWithinOneFeedbackPeriod) {
   // The first packet the base sent after the press already carried it: at most one period plus transit.
   EXPECT_LE(driver_->latest().packets, packets_before + (sim_->feedback_packets() - sim_packets) + 1);
   EXPECT_LE(sim_->feedback_packets() - sim_packets, 2u);
+}
+
+// The world's hook: driven into a wall the base stops against it, its wheels slip (the encoders count on) and
+// the bumper on the side of the contact presses; backing off releases it.
+TEST_F(KobukiDriverTest, AWallStopsTheBaseAndPressesTheBumperOnItsSide) {
+  constexpr double kWallX = 0.5, kRadius = 0.176;
+  std::atomic<double> side{0.0};  // where the wall is, relative to +x (the base's heading stays ~0 here)
+  sim::KobukiSimOptions options;
+  options.clearance = [&](const kobuki::Pose2d& pose, TimeNs, double& direction_rad) {
+    direction_rad = side.load();
+    return kWallX - pose.x_m - kRadius;  // the gap measured along x, whatever the side
+  };
+  make(options);
+  ASSERT_TRUE(link_up());
+  drive(0.2, 0.0, 3.0);
+  drive(0.0, 0.0, 0.3);
+  const auto truth = sim_->truth();
+  EXPECT_LE(truth.pose.x_m, kWallX - kRadius + 1e-3);
+  EXPECT_GT(truth.pose.x_m, kWallX - kRadius - 0.01);
+  EXPECT_GT(driver_->latest().pose.x_m, truth.pose.x_m + 0.1) << "the wheels slip against the wall";
+  EXPECT_EQ(driver_->latest().bumper, kobuki::kBumperCentre);
+  side = 1.2;
+  EXPECT_TRUE(wait_until([&] { return driver_->latest().bumper == kobuki::kBumperLeft; }, 1.0));
+  side = -1.2;
+  EXPECT_TRUE(wait_until([&] { return driver_->latest().bumper == kobuki::kBumperRight; }, 1.0));
+  side = M_PI;  // behind the base: the bumper ring covers only the front half
+  EXPECT_TRUE(wait_until([&] { return driver_->latest().bumper == 0; }, 1.0));
+  side = 0.0;
+  EXPECT_TRUE(wait_until([&] { return driver_->latest().bumper == kobuki::kBumperCentre; }, 1.0));
+  drive(-0.1, 0.0, 1.0);
+  EXPECT_EQ(driver_->latest().bumper, 0);
+  EXPECT_LT(sim_->truth().pose.x_m, kWallX - kRadius - 0.05);
 }
 
 TEST_F(KobukiDriverTest, OnePercentCorruptedBytesLoseOnlyTheCorruptedPackets) {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "sim/simulated_devices.hpp"
 #include "world_fixtures.hpp"
 
 namespace followd::sim {
@@ -84,6 +85,28 @@ TEST(World, TheRobotTouchesWhatItsRoundBodyReaches) {
   const World::Clearance person = w.clearance({4.0, 0.0, 0.0}, 1.0);
   EXPECT_EQ(person.what, 0);
   EXPECT_NEAR(person.gap_m, 1.0 + kChestGapM - kRobotRadiusM, 1e-9);
+}
+
+// The base is opened, and its sensors read, before the robot's t0: until then the world stands at its start,
+// whatever the clock reads. (Timed from the clock's zero instead, a person whose path crosses the robot's
+// start stood on it, and the simulated base's bumper pressed, on a machine up at the wrong moment.)
+TEST(World, TheSimulatedBaseMeetsTheWorldAsItStartsUntilTheRobotBegins) {
+  Scenario s = standing(-1.0, 0.0);
+  s.path.push_back({1.1, 0.0, 0.5, 0});  // through the robot's start: at it 2 s in
+  SimulatedDevices devices(Config{}, s, 1, Stepping::kRealTime, monotonic_now_ns);
+  const auto& clearance = devices.base_options().clearance;
+  ASSERT_TRUE(clearance);
+  const kobuki::Pose2d origin{0, 0, 0};
+  double toward = 0;
+  const TimeNs two_s = 2 * kNsPerSecond;
+  for (const TimeNs now : {TimeNs{0}, two_s, 1000 * kNsPerSecond + two_s}) {
+    EXPECT_NEAR(clearance(origin, now, toward), 1.0 + kChestGapM - kRobotRadiusM, 1e-3) << now;
+    EXPECT_NEAR(std::abs(toward), M_PI, 1e-9);
+  }
+  Mailbox<kobuki::KobukiSnapshot> base;
+  devices.begin(1000 * kNsPerSecond, base);
+  EXPECT_LT(clearance(origin, 1000 * kNsPerSecond + two_s, toward), 0);
+  EXPECT_NEAR(clearance(origin, 1000 * kNsPerSecond, toward), 1.0 + kChestGapM - kRobotRadiusM, 1e-3);
 }
 
 TEST(World, EveryPersonWalksTheirOwnPath) {
