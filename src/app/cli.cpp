@@ -70,7 +70,7 @@ const Command kCommands[] = {
      "the\n"
      "  simulated lens is used; without --marker-id every marker is reported.\n"},
     {"plot", cmd_plot, "draw the picture of a run from its telemetry log",
-     "followd plot [--output PNG] [--csv CSV] [--standoff-m M] TELEMETRY...\n"
+     "followd plot [--output PNG] [--csv CSV] [--standoff-m M] [--scenario NAME|FILE] TELEMETRY...\n"
      "  Reads telemetry logs (STATE_DIR/telemetry.jsonl and its rotated predecessors, oldest first) and\n"
      "  draws the robot's path in its odometry frame, the person as tracked, the search and lost segments\n"
      "  and the tracked distance over time (default PNG: the last file's name + .png). Torn or foreign "
@@ -78,7 +78,9 @@ const Command kCommands[] = {
      "  are reported and skipped. --csv writes the tick records as one flat CSV instead (a column per "
      "field,\n"
      "  nested ones joined with '.', units in the headers: PlotJuggler and spreadsheets open it as it "
-     "is).\n"},
+     "is).\n"
+     "  --scenario draws that simulated world beneath a simulated run (its walls, pillars and the other\n"
+     "  people's paths; the run's odometry frame is the world's).\n"},
     {"doctor", cmd_doctor, "probe every device the config names and say what is wrong",
      "followd doctor [--config FILE] [--set KEY=VALUE]... [--seconds S] [--json] [--scenario NAME]\n"
      "  Checks, without driving the base: the config; this process's groups against each device node's;\n"

@@ -18,6 +18,8 @@
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "runtime/telemetry.hpp"
+#include "sim/scenario.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 namespace {
@@ -237,7 +239,7 @@ int write_csv(const std::vector<std::string>& files, const std::string& output) 
 
 int cmd_plot(const Args& args) {
   std::vector<std::string> files;
-  std::string output, csv;
+  std::string output, csv, scenario_name;
   double standoff_m = Config{}.follower.standoff_m;
   for (std::size_t i = 0; i < args.rest.size(); ++i) {
     const std::string& w = args.rest[i];
@@ -246,6 +248,8 @@ int cmd_plot(const Args& args) {
       output = args.rest[++i];
     } else if (w == "--csv" && v) {
       csv = args.rest[++i];
+    } else if (w == "--scenario" && v) {
+      scenario_name = args.rest[++i];
     } else if (w == "--standoff-m" && v) {
       char* end = nullptr;
       standoff_m = std::strtod(args.rest[++i].c_str(), &end);
@@ -266,6 +270,16 @@ int cmd_plot(const Args& args) {
                  "followd plot: give the telemetry file(s), oldest first, e.g. "
                  "/var/lib/followd/telemetry.jsonl.1 /var/lib/followd/telemetry.jsonl\n");
     return kExitUsage;
+  }
+  // A simulated run's world (its odometry frame is the world's): walls, pillars and the other people.
+  std::optional<sim::World> world;
+  if (!scenario_name.empty()) {
+    auto scenario = sim::find_scenario(scenario_name);
+    if (!scenario) {
+      std::fprintf(stderr, "followd plot: --scenario: %s\n", scenario.error().message.c_str());
+      return kExitNoInput;
+    }
+    world.emplace(*scenario);
   }
   if (!csv.empty()) {
     const int rc = write_csv(files, csv);
@@ -301,8 +315,10 @@ int cmd_plot(const Args& args) {
   char title[256];
   std::snprintf(title, sizeof title, "telemetry: %.1f s, person tracked %.1f %% of ticks, closest %.2f m",
                 span, 100 * tracked_fraction, min_range < 1e9 ? min_range : std::nan(""));
-  if (auto st =
-          draw_trajectory(parsed.samples, standoff_m, title, "person as tracked (odometry frame)", output);
+  const PlotWorld drawn =
+      world ? plot_world(*world, parsed.samples.front().t_s, parsed.samples.back().t_s) : PlotWorld{};
+  if (auto st = draw_trajectory(parsed.samples, standoff_m, title, "person as tracked (odometry frame)",
+                                output, drawn);
       !st) {
     std::fprintf(stderr, "followd plot: %s\n", st.error().message.c_str());
     return kExitIoErr;

@@ -789,7 +789,8 @@ int cmd_sim(const Args& args) {
   char title[256];
   std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
                 scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
-  if (auto st = draw_trajectory(samples, config.follower.standoff_m, title, "person (pale: hidden)", picture);
+  if (auto st = draw_trajectory(samples, config.follower.standoff_m, title, "person (pale: hidden)", picture,
+                                plot_world(report_world, 0, ran_s));
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }

@@ -31,7 +31,7 @@ std::string label(double v, double step) {
 
 const cv::Scalar kInk(40, 40, 40), kGrid(232, 232, 232), kPerson(200, 120, 30), kPersonPale(220, 200, 170),
     kRobot(30, 140, 255), kLost(0, 0, 230), kHoldBand(238, 238, 238), kLostBand(225, 225, 255),
-    kFaultBand(120, 200, 255);
+    kFaultBand(120, 200, 255), kWall(110, 110, 110), kOther(190, 140, 190);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const cv::Scalar& colour,
@@ -45,8 +45,26 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const c
 
 }  // namespace
 
+PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s) {
+  PlotWorld w;
+  const sim::World::Frame f = world.frame(t0_s, {0, 0});
+  for (const sim::World::Segment& g : f.segments()) w.walls.push_back({g.a.x(), g.a.y(), g.b.x(), g.b.y()});
+  for (const sim::World::Circle& c : f.round_pillars()) w.pillars.push_back({c.c.x(), c.c.y(), c.r});
+  constexpr double kStepS = 0.1;
+  for (std::size_t i = 1; i < world.people(); ++i) {
+    PlotWorld::Walker p{world.name(i), {}};
+    for (double t = t0_s; t <= t1_s + 1e-9; t += kStepS) {
+      const Eigen::Vector2d c = world.chest(i, t);
+      p.points.emplace_back(c.x(), c.y());
+    }
+    w.others.push_back(std::move(p));
+  }
+  return w;
+}
+
 Status draw_trajectory(const std::vector<TrajectorySample>& samples, double standoff_m,
-                       const std::string& title, const std::string& person_label, const std::string& path) {
+                       const std::string& title, const std::string& person_label, const std::string& path,
+                       const PlotWorld& world) {
   constexpr int kW = 900, kHeader = 60, kStrip = 220;
   // The top view, fitted to the data with equal aspect: the box [minx, maxx] x [miny, maxy] plus half a
   // metre.
@@ -58,6 +76,11 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   for (const TrajectorySample& s : samples) {
     take(s.robot_x, s.robot_y);
     if (s.person_known) take(s.person_x, s.person_y);
+  }
+  // The walls may run on out of the picture; a pillar and the people who walked are in it.
+  for (const PlotWorld::Disc& d : world.pillars) take(d.x - d.r, d.y - d.r), take(d.x + d.r, d.y + d.r);
+  for (const PlotWorld::Walker& p : world.others) {
+    for (const auto& [x, y] : p.points) take(x, y);
   }
   if (minx > maxx) minx = -1, maxx = 1, miny = -1, maxy = 1;
   const double pad = 0.5 + standoff_m;
@@ -89,6 +112,28 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   text(img, "x [m] (odometry frame; the robot starts at 0, 0 facing +x)",
        {left + (right - left) / 2, bottom + 36}, 0.42, kInk, false, true);
   cv::putText(img, "y [m]", {8, top - 2}, kFont, 0.42, kInk, 1, cv::LINE_AA);
+  // The world beneath the run: walls and pillars filled dark, other people's paths pale with their names
+  // where they ended. Lines leaving the plot area are clipped to it.
+  cv::Mat map = img(cv::Rect(left, top, right - left + 1, bottom - top + 1));
+  auto mp = [&](double x, double y) { return px(x, y) - cv::Point(left, top); };
+  for (const PlotWorld::Segment& g : world.walls) {
+    cv::line(map, mp(g.ax, g.ay), mp(g.bx, g.by), kWall, 4, cv::LINE_AA);
+  }
+  for (const PlotWorld::Disc& d : world.pillars) {
+    cv::circle(map, mp(d.x, d.y), std::max(2, static_cast<int>(std::lround(d.r * scale))), kWall, cv::FILLED,
+               cv::LINE_AA);
+  }
+  for (const PlotWorld::Walker& p : world.others) {
+    for (std::size_t i = 1; i < p.points.size(); ++i) {
+      cv::line(map, mp(p.points[i - 1].first, p.points[i - 1].second),
+               mp(p.points[i].first, p.points[i].second), kOther, 2, cv::LINE_AA);
+    }
+    if (!p.points.empty()) {
+      const cv::Point at = mp(p.points.back().first, p.points.back().second);
+      cv::circle(map, at, 4, kOther, cv::FILLED);
+      text(map, p.name, at + cv::Point(7, -5), 0.4, kOther);
+    }
+  }
   for (std::size_t i = 1; i < samples.size(); ++i) {
     const TrajectorySample& a = samples[i - 1];
     const TrajectorySample& b = samples[i];
@@ -141,6 +186,8 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   legend("robot searching or lost", kLost, false);
   legend("hold", kHoldBand, true);
   legend("search / lost", kLostBand, true);
+  if (!world.walls.empty() || !world.pillars.empty()) legend("obstacles", kWall, false);
+  if (!world.others.empty()) legend("others", kOther, false);
   const bool any_fault =
       std::any_of(samples.begin(), samples.end(), [](const TrajectorySample& s) { return s.faulted; });
   if (any_fault) legend("fault", kFaultBand, true);

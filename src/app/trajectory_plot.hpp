@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
 // The top-view picture of a run: person and robot paths, the standoff circle, search/lost segments, and the
-// distance over time. Drawn from the simulation's ground truth (`followd sim`) or from the telemetry log of a
-// run on the robot (`followd plot`).
+// distance over time; for a simulated world, its walls, pillars and other people beneath. Drawn from the
+// simulation's ground truth (`followd sim`) or from the telemetry log of a run on the robot (`followd plot`).
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/follower.hpp"
 #include "core/result.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 
@@ -30,9 +32,31 @@ struct TrajectorySample {
   int followed = -2;     // whom the track sits on: -2 nobody, else a person (0 the target)
 };
 
+/// What stands and walks in a simulated world, drawn beneath the run (world frame: the odometry frame of a
+/// simulated run, whose robot starts at the origin facing +x).
+struct PlotWorld {
+  struct Segment {
+    double ax, ay, bx, by;
+  };
+  struct Disc {
+    double x, y, r;
+  };
+  struct Walker {
+    std::string name;
+    std::vector<std::pair<double, double>> points;  // where they walked, in time order
+  };
+  std::vector<Segment> walls;  // walls' and polygon pillars' edges
+  std::vector<Disc> pillars;   // round pillars
+  std::vector<Walker> others;  // everyone besides the target
+  bool empty() const { return walls.empty() && pillars.empty() && others.empty(); }
+};
+
+/// The walls, pillars and other people's paths of `world` from `t0_s` to `t1_s` (world time).
+PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s);
+
 /// Writes a PNG (atomically); an error names the path.
 [[nodiscard]] Status draw_trajectory(const std::vector<TrajectorySample>& samples, double standoff_m,
                                      const std::string& title, const std::string& person_label,
-                                     const std::string& path);
+                                     const std::string& path, const PlotWorld& world = {});
 
 }  // namespace followd::app

@@ -369,6 +369,59 @@ TEST(Cli, PlotSkipsTornLinesAndRefusesAnEmptyLog) {
   fs::remove_all(dir);
 }
 
+// With --scenario the picture of a simulated run shows that world beneath it: the walls and pillars filled
+// dark grey, the other people's paths pale violet. Without it, neither.
+TEST(Cli, PlotDrawsTheSimulatedWorldBeneathTheRun) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-plot-world-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string log = "{\"t\":0.000,\"event\":\"start\",\"wall\":\"2026-01-01T00:00:00Z\"}\n";
+  for (int k = 0; k < 100; ++k) {
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "{\"t\":%.3f,\"seq\":%d,\"state\":\"follow\",\"x\":%.4f,\"y\":0.0,\"yaw\":0.0,\"target\":"
+                  "{\"x\":1.0,\"y\":0.0,\"range\":1.0,\"bearing\":0.0,\"sigma\":0.05,\"confidence\":0.9,"
+                  "\"camera\":\"front\"},\"v\":0.5,\"w\":0.0,\"v_wanted\":0.5,\"w_wanted\":0.0,"
+                  "\"safety\":\"none\",\"observations\":1}\n",
+                  0.02 * k, k, 0.01 * k);
+    log += line;
+  }
+  const fs::path telemetry = dir / "telemetry.jsonl";
+  std::ofstream(telemetry) << log;
+  const fs::path world = dir / "world.yaml";
+  std::ofstream(world) << "version: 1\nname: plotted\nduration_s: 2\n"
+                          "person: {start: [1.0, 0.0], path: [{to: [2.0, 0.0], speed_mps: 0.5}]}\n"
+                          "people:\n  - {name: walker, start: [0.0, 2.0], path: [{to: [2.0, 2.0], "
+                          "speed_mps: 1.0}]}\n"
+                          "walls:\n  - {points: [[-1.0, -1.0], [3.0, -1.0]]}\n"
+                          "pillars:\n  - {at: [1.5, 1.0], radius_m: 0.3}\n";
+  auto count = [](const fs::path& png_path, const cv::Vec3b& bgr) {
+    const cv::Mat png = cv::imread(png_path.string());
+    int n = 0;
+    for (int y = 60; y < png.rows - 220; ++y) {  // the map, between the header and the distance strip
+      for (int x = 0; x < png.cols; ++x) n += png.at<cv::Vec3b>(y, x) == bgr ? 1 : 0;
+    }
+    return n;
+  };
+  const cv::Vec3b wall(110, 110, 110), other(190, 140, 190);
+  const ProcessResult r = run_followd(
+      {"plot", "--scenario", world.string(), "--output", (dir / "world.png").string(), telemetry.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(count(dir / "world.png", wall), 500) << "the wall and the pillar";
+  EXPECT_GT(count(dir / "world.png", other), 50) << "the walker's path";
+  ASSERT_EQ(run_followd({"plot", "--output", (dir / "bare.png").string(), telemetry.string()}).exit_code, 0);
+  EXPECT_LT(count(dir / "bare.png", wall), 20);  // (a grey of the labels' anti-aliasing may match)
+  EXPECT_LT(count(dir / "bare.png", other), 20);
+  const ProcessResult missing = run_followd({"plot", "--scenario", "no-such-world", telemetry.string()});
+  EXPECT_EQ(missing.exit_code, 66);
+  EXPECT_NE(missing.err.find("no scenario named 'no-such-world'"), std::string::npos) << missing.err;
+  std::ofstream(world) << "version: 1\nname: broken\nwalls: [{points: [[0, 0]]}]\n";
+  const ProcessResult broken = run_followd({"plot", "--scenario", world.string(), telemetry.string()});
+  EXPECT_EQ(broken.exit_code, 66);
+  EXPECT_NE(broken.err.find(world.string()), std::string::npos) << broken.err;
+  fs::remove_all(dir);
+}
+
 // --csv: the tick records as one flat table that PlotJuggler and spreadsheets open as it is.
 TEST(Cli, PlotCsvIsOneFlatTableWithUnitsInTheHeaders) {
   const fs::path dir = fs::temp_directory_path() / ("followd-csv-" + std::to_string(::getpid()));
