@@ -25,6 +25,11 @@ bool is_upright(const CameraModel& camera, const PoseSolution& pose) {
   return up.z() > kMinUprightCos;
 }
 
+bool is_below_floor(const CameraModel& camera, const PoseSolution& pose) {
+  constexpr double kBelowFloorM = 0.1;  // the base frame's z = 0 is the floor; beyond a mounting error
+  return (camera.base_from_camera() * pose.translation).z() < -kBelowFloorM;
+}
+
 IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera)
     : config_(config),
       camera_(camera),
@@ -247,6 +252,7 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
       const PoseSolution& p = poses[static_cast<std::size_t>(i)];
       if (p.error_rad * f > config_.max_reprojection_px) continue;
       if (config_.upright_only && !is_upright(camera_, p)) continue;
+      if (is_below_floor(camera_, p)) continue;  // the LEDs' reflection in a shiny floor
       d.poses[static_cast<std::size_t>(d.pose_count++)] = p;
     }
     if (debug_)

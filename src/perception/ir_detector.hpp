@@ -107,5 +107,8 @@ class IrBeaconDetector {
 
 /// The beacon's up axis in the base frame is up (not a reflection in the floor).
 bool is_upright(const CameraModel& camera, const PoseSolution& pose);
+/// The beacon stands below the floor (the base frame's z = 0): the LEDs' mirror image in a shiny floor,
+/// which an upright solution of its flipped triangle can still match.
+bool is_below_floor(const CameraModel& camera, const PoseSolution& pose);
 
 }  // namespace followd::perception

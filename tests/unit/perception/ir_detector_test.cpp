@@ -193,7 +193,10 @@ TEST(IrDetector, FloorReflectionsLampsAndASecondSourceDoNotWin) {
   EXPECT_NEAR(est.z(), kChestM, 0.1) << "the reflection below the floor must not be taken";
   for (const BeaconDetection& d : rig.found) {
     for (int i = 0; i < d.pose_count; ++i) {
-      EXPECT_TRUE(is_upright(rig.camera, d.poses[static_cast<std::size_t>(i)]));
+      const PoseSolution& p = d.poses[static_cast<std::size_t>(i)];
+      EXPECT_TRUE(is_upright(rig.camera, p));
+      // Nor among the others: a tracking window that followed it would track the floor.
+      EXPECT_GT((rig.camera.base_from_camera() * p.translation).z(), 0.0) << "a beacon below the floor";
     }
   }
 }
