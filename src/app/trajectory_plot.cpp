@@ -50,10 +50,11 @@ PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s) {
   const sim::World::Frame f = world.frame(t0_s, {0, 0});
   for (const sim::World::Segment& g : f.segments()) w.walls.push_back({g.a.x(), g.a.y(), g.b.x(), g.b.y()});
   for (const sim::World::Circle& c : f.round_pillars()) w.pillars.push_back({c.c.x(), c.c.y(), c.r});
-  constexpr double kStepS = 0.1;
+  // Every 0.1 s, or coarser over a long run: at most 20 000 points a person.
+  const double step_s = std::max(0.1, (t1_s - t0_s) / 20000);
   for (std::size_t i = 1; i < world.people(); ++i) {
     PlotWorld::Walker p{world.name(i), {}};
-    for (double t = t0_s; t <= t1_s + 1e-9; t += kStepS) {
+    for (double t = t0_s; t <= t1_s + 1e-9; t += step_s) {
       const Eigen::Vector2d c = world.chest(i, t);
       p.points.emplace_back(c.x(), c.y());
     }
