@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 namespace {
@@ -47,9 +48,9 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const c
 
 PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s) {
   PlotWorld w;
-  const sim::World::Frame f = world.frame(t0_s, {0, 0});
-  for (const sim::World::Segment& g : f.segments()) w.walls.push_back({g.a.x(), g.a.y(), g.b.x(), g.b.y()});
-  for (const sim::World::Circle& c : f.round_pillars()) w.pillars.push_back({c.c.x(), c.c.y(), c.r});
+  for (const sim::World::Segment& g : world.segments())
+    w.walls.push_back({g.a.x(), g.a.y(), g.b.x(), g.b.y()});
+  for (const sim::World::Circle& c : world.round_pillars()) w.pillars.push_back({c.c.x(), c.c.y(), c.r});
   // Every 0.1 s, or coarser over a long run: at most 20 000 points a person.
   const double step_s = std::max(0.1, (t1_s - t0_s) / 20000);
   for (std::size_t i = 1; i < world.people(); ++i) {

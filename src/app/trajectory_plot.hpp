@@ -10,7 +10,10 @@
 
 #include "control/follower.hpp"
 #include "core/result.hpp"
-#include "sim/world.hpp"
+
+namespace followd::sim {
+class World;
+}  // namespace followd::sim
 
 namespace followd::app {
 
@@ -48,7 +51,6 @@ struct PlotWorld {
   std::vector<Segment> walls;  // walls' and polygon pillars' edges
   std::vector<Disc> pillars;   // round pillars
   std::vector<Walker> others;  // everyone besides the target
-  bool empty() const { return walls.empty() && pillars.empty() && others.empty(); }
 };
 
 /// The walls, pillars and other people's paths of `world` from `t0_s` to `t1_s` (world time).

@@ -67,6 +67,9 @@ class World {
   /// The centre of person `i`'s body: everyone faces the robot (at `robot_xy`), their beacon or marker on
   /// the chest toward it, the torso behind.
   Eigen::Vector2d body_centre(std::size_t i, double t_s, const Eigen::Vector2d& robot_xy) const;
+  /// The walls' and polygon pillars' edges, and the round pillars.
+  const std::vector<Segment>& segments() const { return segments_; }
+  const std::vector<Circle>& round_pillars() const { return circles_; }
   /// Whether anything besides the target's own body is in the world (walls, pillars, other people).
   bool has_obstacles() const { return !segments_.empty() || !circles_.empty() || people_.size() > 1; }
 
