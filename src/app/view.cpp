@@ -489,7 +489,21 @@ Status run_view(const Config& config, runtime::DeviceFactory& devices, const Vie
              options.host.c_str());
   }
   for (auto& c : cameras) c->start();
-  std::thread listener([&server] { server.listen_after_bind(); });
+  std::atomic<bool> listen_returned{false};
+  std::thread listener([&server, &listen_returned] {
+    server.listen_after_bind();
+    listen_returned = true;
+  });
+  // Server::stop() does nothing until the listener runs: a stop asked for before then (a short --duration, a
+  // signal at once) would leave it listening for ever.
+  while (!server.is_running() && !listen_returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (!server.is_running()) {
+    listener.join();
+    for (auto& c : cameras) c->stop();
+    devices.stop();
+    return make_error(Errc::kIo, "the HTTP server on " + options.host + ":" + std::to_string(port) +
+                                     " stopped as it started");
+  }
   const bool v6 = options.host.find(':') != std::string::npos;
   std::string url = "http://";
   if (v6) url += "[";

@@ -95,6 +95,27 @@ TEST(V4l2Capture, TheNewestFrameWinsAndSkippedFramesAreCounted) {
   EXPECT_LT(monotonic_now_ns() - (*f)->stamp_ns, 70 * kNsPerMs);
 }
 
+// A device that fills each buffer as soon as it is given back (here: a renderer slower than the frame
+// period, which fills every buffer it is handed) must not keep next() taking frames for ever.
+TEST(V4l2Capture, ADriverThatRefillsEveryBufferAtOnceStillYieldsAFrame) {
+  sim::EmulatedV4l2 video;
+  int renders = 0;  // the capture and the emulated device run on this thread
+  video.add_device("/dev/video0", {}, [&renders](TimeNs stamp, cv::Mat& gray) {
+    // 60 ms a frame at 30 Hz, for the first 40 frames; then fast, so that a capture that loops still returns.
+    if (++renders <= 40) std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    pattern(stamp, gray);
+  });
+  v4l2::V4l2Capture cap(video, "/dev/video0", camera("grey", 3));
+  ASSERT_TRUE(cap.open());
+  for (int i = 0; i < 3; ++i) {
+    const int before = renders;
+    ASSERT_TRUE(cap.next(1000));
+    // Each buffer filled at most twice: once before the poll returns, once while it is taken.
+    EXPECT_LE(renders - before, 6) << "frame " << i
+                                   << ": the capture kept taking buffers the device refilled";
+  }
+}
+
 TEST(V4l2Capture, UnplugMidStreamIsNoDeviceAndReopenWorks) {
   sim::EmulatedV4l2 video;
   video.add_device("/dev/video0", {}, pattern);

@@ -225,5 +225,18 @@ TEST_F(View, ReadOnlyAndRobustAgainstBadRequests) {
   EXPECT_NE(status.find("\"key\":\"beacon.threshold\",\"value\":\"200\""), std::string::npos) << status;
 }
 
+// A stop asked for before the HTTP server's listener runs (here, --duration ends at once) still stops it.
+TEST(ViewDuration, AViewThatEndsAtOnceStopsItsServer) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-view-short-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (int i = 0; i < 5; ++i) {
+    const ProcessResult r = run_followd(
+        {"view", "--bind", "127.0.0.1:0", "--duration", "0.000001", "--set", "state_dir=" + dir.string()},
+        20);
+    EXPECT_EQ(r.exit_code, 0) << "run " << i << ": " << r.out << r.err;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace followd::test

@@ -148,10 +148,12 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
     errno = ENODEV;
     return fail("the device went away");
   }
-  // Take every filled buffer; keep the newest, give the others back at once.
+  // Take every filled buffer; keep the newest, give the others back at once. At most as many as the driver
+  // holds: one more could only be a frame filled into a buffer given back during this loop, and a driver that
+  // fills them as fast as they come back would keep the loop from ever ending.
   v4l2_buffer newest{};
   bool have = false;
-  for (;;) {
+  for (std::size_t taken = 0; taken < buffers_.size(); ++taken) {
     v4l2_buffer buf{};
     buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     buf.memory = V4L2_MEMORY_MMAP;
