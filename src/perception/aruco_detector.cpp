@@ -3,6 +3,8 @@
 #include "perception/aruco_detector.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 
 namespace followd::perception {
@@ -33,25 +35,53 @@ void ArucoDetector::set_config(const ArucoConfig& config) {
     params_->useAruco3Detection = true;
     params_->minSideLengthCanonicalImg = 16;
   }
+  sized_params_ = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
+  module_px_ = 0;
+}
+
+void ArucoDetector::note_found(const std::vector<MarkerDetection>& out) {
+  module_px_ = 0;
+  if (out.empty()) return;
+  double side = 0;
+  for (std::size_t c = 0; c < 4; ++c) side += cv::norm(out[0].corners_px[c] - out[0].corners_px[(c + 1) % 4]);
+  module_px_ = side / 4 / (dictionary_->markerSize + 2);
 }
 
 int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
                           bool fallback) {
   out.clear();
-  used_roi_ = false;
+  used_roi_ = used_sized_ = false;
   if (gray.empty() || gray.type() != CV_8UC1) return 0;
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   const cv::Rect area = roi & frame;
   if (area.area() > 0) {
     used_roi_ = true;
-    if (detect_in(gray, area, out) > 0 || !fallback) return static_cast<int>(out.size());
+    if (module_px_ > 0) {
+      // An odd window about one module wide: the border and the bits stand out of the mean around them.
+      const int w = std::clamp(2 * static_cast<int>(std::lround(module_px_ / 2)) + 1, 3, 23);
+      sized_params_->adaptiveThreshWinSizeMin = sized_params_->adaptiveThreshWinSizeMax = w;
+      if (detect_in(gray, area, sized_params_, out) > 0) {
+        used_sized_ = true;
+        note_found(out);
+        return static_cast<int>(out.size());
+      }
+    }
+    if (detect_in(gray, area, params_, out) > 0 || !fallback) {
+      note_found(out);
+      return static_cast<int>(out.size());
+    }
   }
   used_roi_ = false;
-  return detect_in(gray, frame, out);
+  detect_in(gray, frame, params_, out);
+  note_found(out);
+  return static_cast<int>(out.size());
 }
 
-int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out) {
-  cv::aruco::detectMarkers(gray(area), dictionary_, corners_, ids_, params_, rejected_);
+int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
+                             const cv::Ptr<cv::aruco::DetectorParameters>& params,
+                             std::vector<MarkerDetection>& out) {
+  out.clear();
+  cv::aruco::detectMarkers(gray(area), dictionary_, corners_, ids_, params, rejected_);
   rejected_origin_ = cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
   const double half = config_.marker_length_m / 2;
   const std::vector<cv::Point3f> object = {{static_cast<float>(-half), static_cast<float>(half), 0},

@@ -34,6 +34,8 @@ class ArucoDetector {
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
              bool fallback = true);
   bool used_roi() const { return used_roi_; }
+  /// The last detection came from the window's one threshold sized to the marker found before.
+  bool used_sized() const { return used_sized_; }
   /// Takes a reloaded config (allocates: dictionary and parameters are rebuilt, between frames only).
   void set_config(const ArucoConfig& config);
   const ArucoConfig& config() const { return config_; }
@@ -43,16 +45,22 @@ class ArucoDetector {
   cv::Point2f rejected_origin() const { return rejected_origin_; }
 
  private:
-  int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<MarkerDetection>& out);
+  int detect_in(const cv::Mat& gray, const cv::Rect& area,
+                const cv::Ptr<cv::aruco::DetectorParameters>& params, std::vector<MarkerDetection>& out);
+  void note_found(const std::vector<MarkerDetection>& out);
   ArucoConfig config_;
   const CameraModel& camera_;
   bool any_id_;
   cv::Ptr<cv::aruco::Dictionary> dictionary_;
   cv::Ptr<cv::aruco::DetectorParameters> params_;
+  // A window around a marker found in the frame before: one adaptive threshold sized to that marker's modules
+  // instead of OpenCV's three (3, 13 and 23 px, for a marker of any size), the three when it finds none.
+  cv::Ptr<cv::aruco::DetectorParameters> sized_params_;
+  double module_px_ = 0;  // the last marker's side over its modules (bits and border); 0: none found
   std::vector<std::vector<cv::Point2f>> corners_, rejected_;
   std::vector<int> ids_;
   cv::Point2f rejected_origin_;
-  bool used_roi_ = false;
+  bool used_roi_ = false, used_sized_ = false;
 };
 
 }  // namespace followd::perception

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "perception/aruco_detector.hpp"
 #include "sim/camera_scene.hpp"
@@ -199,6 +201,58 @@ TEST(Aruco, TheTutorialPhotoKeepsItsSmallMarkers) {
   cv::aruco::detectMarkers(photo, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250), corners, ids,
                            params);
   EXPECT_LT(ids.size(), all.size()) << "OpenCV's ArUco3 defaults no longer lose markers here";
+}
+
+// A window around the marker found in the frame before is searched with one adaptive threshold sized to the
+// marker's modules; it finds the same marker, with the same corners, as OpenCV's three thresholds do.
+TEST(Aruco, AWindowAfterAFindUsesOneThresholdSizedToTheMarker) {
+  Config config;
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
+  ArucoDetector detector(config.aruco, camera);
+  cv::Mat frame;
+  std::vector<MarkerDetection> whole, windowed;
+  auto window = [](const MarkerDetection& m) {
+    std::vector<cv::Point2f> corners(m.corners_px.begin(), m.corners_px.end());
+    cv::Rect r = cv::boundingRect(corners);
+    return cv::Rect(r.x - 40, r.y - 40, r.width + 80, r.height + 80);
+  };
+  auto check = [&](const cv::Mat& image, const std::string& what) {
+    ASSERT_GE(detector.detect(image, {}, whole), 1) << what;
+    EXPECT_FALSE(detector.used_sized()) << what;
+    const cv::Rect roi = window(whole[0]);
+    ASSERT_GE(detector.detect(image, roi, windowed), 1) << what;
+    EXPECT_TRUE(detector.used_roi()) << what;
+    EXPECT_TRUE(detector.used_sized()) << what << ": the window needed OpenCV's three thresholds";
+    EXPECT_EQ(windowed[0].id, whole[0].id) << what;
+    for (std::size_t c = 0; c < 4; ++c) {
+      EXPECT_LT(cv::norm(windowed[0].corners_px[c] - whole[0].corners_px[c]), 0.1) << what << " corner " << c;
+    }
+  };
+  for (double range : {0.6, 1.0, 1.5, 2.5, 3.5}) {
+    for (double bearing_deg : {0.0, 50.0}) {
+      const double b = bearing_deg * std::numbers::pi / 180;
+      sim::MarkerScene scene;
+      scene.id = static_cast<int>(config.aruco.marker_id);
+      scene.length_m = config.aruco.marker_length_m;
+      scene.marker_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), 0.6, 0.0);
+      sim::render_marker(camera, scene, frame);
+      check(frame, std::to_string(range) + " m, " + std::to_string(bearing_deg) + "°");
+    }
+  }
+  // The tutorial photo's marker 23 (6x6), with its real blur and lighting.
+  const cv::Mat photo = cv::imread(
+      std::string(FOLLOWD_SOURCE_DIR) + "/tests/data/aruco/singlemarkersoriginal.jpg", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(photo.empty());
+  ArucoConfig aruco = config.aruco;
+  aruco.dictionary = ArucoDictionary::k6x6_250;
+  aruco.marker_id = 23;
+  detector.set_config(aruco);
+  check(photo, "the photo's marker 23");
+  // Nothing in the window: the three thresholds are tried there before the whole frame.
+  detector.detect(photo, {}, whole);
+  ASSERT_EQ(detector.detect(photo, cv::Rect(0, 0, 40, 40), windowed), 1);
+  EXPECT_FALSE(detector.used_roi());
+  EXPECT_FALSE(detector.used_sized());
 }
 
 TEST(Aruco, DictionaryChoicesAreOpenCvsDictionaries) {
