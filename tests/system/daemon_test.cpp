@@ -134,7 +134,16 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
   daemon.signal(SIGHUP);
   const std::string reloaded = notify.wait_for("READY=1", 5);
   EXPECT_NE(reloaded.find("RELOADING=1"), std::string::npos);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // a status period
+  // The control loop takes the reload on its next tick, and the status says so within a status period (on a
+  // loaded machine, a few): from then on the robot brakes to a stop and stays stopped.
+  const std::regex applied(R"("applied_revision": 1\b)");
+  bool taken = false;
+  for (int i = 0; i < 100 && !taken; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    taken = std::regex_search(slurp(status), applied);
+  }
+  EXPECT_TRUE(taken) << "the control loop never applied the reload: " << slurp(status);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // braking, and a status period
   double after = 0;
   for (int i = 0; i < 10; ++i) {
     after = std::max(after, std::abs(commanded_speed()));
