@@ -489,6 +489,10 @@ Status run_view(const Config& config, runtime::DeviceFactory& devices, const Vie
              options.host.c_str());
   }
   for (auto& c : cameras) c->start();
+  const auto stop_devices = [&] {
+    for (auto& c : cameras) c->stop();
+    devices.stop();
+  };
   std::atomic<bool> listen_returned{false};
   std::thread listener([&server, &listen_returned] {
     server.listen_after_bind();
@@ -499,8 +503,7 @@ Status run_view(const Config& config, runtime::DeviceFactory& devices, const Vie
   while (!server.is_running() && !listen_returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   if (!server.is_running()) {
     listener.join();
-    for (auto& c : cameras) c->stop();
-    devices.stop();
+    stop_devices();
     return make_error(Errc::kIo, "the HTTP server on " + options.host + ":" + std::to_string(port) +
                                      " stopped as it started");
   }
@@ -516,8 +519,7 @@ Status run_view(const Config& config, runtime::DeviceFactory& devices, const Vie
   while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   server.stop();
   listener.join();
-  for (auto& c : cameras) c->stop();
-  devices.stop();
+  stop_devices();
   return {};
 }
 

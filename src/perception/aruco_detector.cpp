@@ -60,19 +60,12 @@ int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<
       // An odd window about one module wide: the border and the bits stand out of the mean around them.
       const int w = std::clamp(2 * static_cast<int>(std::lround(module_px_ / 2)) + 1, 3, 23);
       sized_params_->adaptiveThreshWinSizeMin = sized_params_->adaptiveThreshWinSizeMax = w;
-      if (detect_in(gray, area, sized_params_, out) > 0) {
-        used_sized_ = true;
-        note_found(out);
-        return static_cast<int>(out.size());
-      }
+      used_sized_ = detect_in(gray, area, sized_params_, out) > 0;
     }
-    if (detect_in(gray, area, params_, out) > 0 || !fallback) {
-      note_found(out);
-      return static_cast<int>(out.size());
-    }
+    // Then OpenCV's three thresholds in the window, and when that finds none either, the whole frame.
+    if (!used_sized_ && detect_in(gray, area, params_, out) == 0 && fallback) used_roi_ = false;
   }
-  used_roi_ = false;
-  detect_in(gray, frame, params_, out);
+  if (!used_roi_) detect_in(gray, frame, params_, out);
   note_found(out);
   return static_cast<int>(out.size());
 }

@@ -18,6 +18,16 @@
 namespace followd::perception {
 namespace {
 
+/// The config's marker, facing the robot at chest height, `range` ahead at `bearing_deg`.
+sim::MarkerScene marker_at(const Config& config, double range, double bearing_deg) {
+  const double b = bearing_deg * std::numbers::pi / 180;
+  sim::MarkerScene scene;
+  scene.id = static_cast<int>(config.aruco.marker_id);
+  scene.length_m = config.aruco.marker_length_m;
+  scene.marker_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), 0.6, 0.0);
+  return scene;
+}
+
 TEST(Aruco, FindsTheMarkerAcrossRangeAndBearing) {
   Config config;
   const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
@@ -28,10 +38,7 @@ TEST(Aruco, FindsTheMarkerAcrossRangeAndBearing) {
   for (double range : {0.8, 1.4, 2.0}) {
     for (double bearing_deg : {-60.0, 0.0, 45.0}) {
       const double b = bearing_deg * std::numbers::pi / 180;
-      sim::MarkerScene scene;
-      scene.id = static_cast<int>(config.aruco.marker_id);
-      scene.length_m = config.aruco.marker_length_m;
-      scene.marker_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), 0.6, 0.0);
+      const sim::MarkerScene scene = marker_at(config, range, bearing_deg);
       sim::render_marker(camera, scene, frame);
       ASSERT_EQ(detector.detect(frame, {}, found), 1) << range << " m, " << bearing_deg << "°";
       const Eigen::Vector3d est = camera.base_from_camera() * found[0].t_cam;
@@ -230,12 +237,7 @@ TEST(Aruco, AWindowAfterAFindUsesOneThresholdSizedToTheMarker) {
   };
   for (double range : {0.6, 1.0, 1.5, 2.5, 3.5}) {
     for (double bearing_deg : {0.0, 50.0}) {
-      const double b = bearing_deg * std::numbers::pi / 180;
-      sim::MarkerScene scene;
-      scene.id = static_cast<int>(config.aruco.marker_id);
-      scene.length_m = config.aruco.marker_length_m;
-      scene.marker_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), 0.6, 0.0);
-      sim::render_marker(camera, scene, frame);
+      sim::render_marker(camera, marker_at(config, range, bearing_deg), frame);
       check(frame, std::to_string(range) + " m, " + std::to_string(bearing_deg) + "°");
     }
   }
