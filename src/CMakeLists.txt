@@ -29,6 +29,7 @@ followd_layer(drivers
   SOURCES drivers/kobuki/protocol.cpp drivers/kobuki/parser.cpp drivers/kobuki/diff_drive.cpp
           drivers/kobuki/odometry.cpp drivers/kobuki/driver.cpp drivers/bno055/bno055.cpp drivers/lidarlite/lidarlite.cpp
           drivers/v4l2/capture.cpp drivers/v4l2/frame_decoder.cpp
+          drivers/v4l2/jpeg_restart.cpp
   DEPS followd_hal ${OpenCV_LIBS} JPEG::JPEG)
 target_include_directories(followd_drivers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

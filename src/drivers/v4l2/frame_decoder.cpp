@@ -28,6 +28,8 @@ bool EncodedFrame::reset(std::uint32_t fourcc, int width, int height, std::uint3
   have_ = {};
   failed_ = false;
   decoded_px_ = 0;
+  cut_decodes_ = 0;
+  restart_.reset(data, size);
   if (gray_.rows != height || gray_.cols != width) gray_.create(height, width, CV_8UC1);
   const auto w = static_cast<std::size_t>(width), h = static_cast<std::size_t>(height);
   switch (fourcc) {
@@ -161,6 +163,17 @@ bool decode_jpeg_rows(const std::uint8_t* data, std::size_t size, int width, int
 
 bool EncodedFrame::decode_jpeg(const cv::Rect& area, cv::Rect& decoded) {
   int x0 = 0, x1 = 0;
+  // A window of a frame with restart markers: only the intervals that cover it. Should that JPEG not decode,
+  // the frame itself is decoded below and decides whether the frame is corrupt.
+  cv::Rect placed;
+  if (area != cv::Rect(0, 0, width_, height_) && restart_.cut(area, cut_, placed) &&
+      decode_jpeg_rows(cut_.data(), cut_.size(), placed.width, placed.height, area.x - placed.x,
+                       area.y - placed.y, area.x + area.width - placed.x, area.y + area.height - placed.y,
+                       gray_.ptr(placed.y) + placed.x, gray_.step, &x0, &x1)) {
+    ++cut_decodes_;
+    decoded = cv::Rect(placed.x + x0, area.y, x1 - x0, area.height);
+    return true;
+  }
   if (!decode_jpeg_rows(data_, size_, width_, height_, area.x, area.y, area.x + area.width,
                         area.y + area.height, gray_.data, gray_.step, &x0, &x1)) {
     return false;

@@ -1,13 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
 // Frames decoded on demand to 8-bit grey: all of a frame, a window of it, or nothing. A camera's frame
 // processing asks for what it looks at: an idle frame is never decoded, a tracked frame decodes the window
-// around the target (for MJPEG through libjpeg-turbo's crop and skip API, widened to the JPEG's MCU grid),
-// and the whole frame only when the window holds nothing. Thread-bound (the camera's thread).
+// around the target (for MJPEG through libjpeg-turbo's crop and skip API, widened to the JPEG's MCU grid;
+// when the JPEG has restart markers, only the restart intervals that cover the window are decoded), and the
+// whole frame only when the window holds nothing. Thread-bound (the camera's thread).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
+
+#include "drivers/v4l2/jpeg_restart.hpp"
 
 namespace followd::v4l2 {
 
@@ -54,6 +58,8 @@ class EncodedFrame final : public FrameSource {
   std::uint64_t decoded_px() const override { return decoded_px_; }
   std::uint32_t fourcc() const { return fourcc_; }
   std::size_t size() const { return size_; }
+  /// Windows decoded from their restart intervals alone since this frame's reset (0 or 1).
+  std::uint64_t cut_decodes() const { return cut_decodes_; }
 
  private:
   bool decode(const cv::Rect& area, cv::Rect& decoded);
@@ -63,6 +69,9 @@ class EncodedFrame final : public FrameSource {
   std::size_t stride_ = 0;
   const std::uint8_t* data_ = nullptr;
   std::size_t size_ = 0;
+  JpegRestartIndex restart_;
+  std::vector<std::uint8_t> cut_;  // the window's restart intervals as a JPEG of their own
+  std::uint64_t cut_decodes_ = 0;
   cv::Mat gray_;
   cv::Rect have_;  // the part of gray_ that holds this frame
   bool failed_ = false;
