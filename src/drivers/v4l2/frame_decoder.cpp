@@ -29,7 +29,7 @@ bool EncodedFrame::reset(std::uint32_t fourcc, int width, int height, std::uint3
   failed_ = false;
   decoded_px_ = 0;
   cut_decodes_ = 0;
-  restart_.reset(data, size);
+  restart_.reset(data, size, width, height);
   if (gray_.rows != height || gray_.cols != width) gray_.create(height, width, CV_8UC1);
   const auto w = static_cast<std::size_t>(width), h = static_cast<std::size_t>(height);
   switch (fourcc) {

@@ -24,8 +24,9 @@ int div_up(int a, int b) {
 
 }  // namespace
 
-void JpegRestartIndex::reset(const std::uint8_t* data, std::size_t size) {
+void JpegRestartIndex::reset(const std::uint8_t* data, std::size_t size, int width, int height) {
   data_ = data, size_ = size;
+  expect_w_ = width, expect_h_ = height;
   parsed_ = usable_ = false;
   sof_ = scan_ = 0;
   interval_ = 0;
@@ -53,7 +54,8 @@ bool JpegRestartIndex::parse() {
     if (marker == 0xC0 || marker == 0xC1) {  // baseline or extended sequential, Huffman-coded
       if (n < 6 || s[0] != 8) return false;
       height_ = be16(s + 1), width_ = be16(s + 3), components = s[5];
-      if (height_ == 0 || width_ == 0 || components < 1 || n < 6 + 3 * static_cast<std::size_t>(components))
+      if (height_ != expect_h_ || width_ != expect_w_ || height_ == 0 || width_ == 0 || components < 1 ||
+          n < 6 + 3 * static_cast<std::size_t>(components))
         return false;
       for (int c = 0; c < components; ++c) {
         const int h = s[7 + 3 * c] >> 4, v = s[7 + 3 * c] & 0x0f;

@@ -17,8 +17,9 @@ namespace followd::v4l2 {
 /// Where the restart intervals of one JPEG frame are: parsed once per frame, on first use.
 class JpegRestartIndex {
  public:
-  /// Forgets the last frame; `data` stays the caller's until the next reset.
-  void reset(const std::uint8_t* data, std::size_t size);
+  /// Forgets the last frame; `data` stays the caller's until the next reset. A JPEG whose own size is not
+  /// `width` x `height` (what the camera said it sends) is never cut.
+  void reset(const std::uint8_t* data, std::size_t size, int width, int height);
   /// Writes into `out` a JPEG holding the restart intervals that cover `area` (clipped to the frame) and
   /// sets `placed` to where that JPEG's pixels lie in the frame. False when the frame cannot be cut this way:
   /// no restart markers, intervals that do not line up with the MCU rows (an interval must divide a row of
@@ -34,6 +35,7 @@ class JpegRestartIndex {
   bool parsed_ = false, usable_ = false;
   std::size_t sof_ = 0;   // offset of the frame header's height field
   std::size_t scan_ = 0;  // first byte of the entropy-coded data
+  int expect_w_ = 0, expect_h_ = 0;
   int width_ = 0, height_ = 0, mcu_w_ = 0, mcu_h_ = 0, mcus_per_row_ = 0, mcu_rows_ = 0, interval_ = 0;
   std::size_t intervals_ = 0;
   // starts_[k]: interval k's first byte; ends_[k]: the byte after its data (its RSTn marker or the EOI).

@@ -166,6 +166,12 @@ TEST(FrameDecoder, AJpegWhoseRestartMarkersAreWrongIsRefusedInItsWindow) {
   ASSERT_LT(from + 4, to);
   for (std::size_t i = from; i < to; ++i) broken[i] = 0xFF;
   EXPECT_TRUE(refused(broken)) << "an interval of the window broken";
+  // A JPEG larger than the camera said: refused, its intervals never placed outside the frame.
+  EncodedFrame small;
+  ASSERT_TRUE(small.reset(V4L2_PIX_FMT_MJPEG, 320, 240, 0, good.data(), good.size()));
+  cv::Rect got;
+  EXPECT_EQ(small.window({200, 200, 60, 30}, got), nullptr);
+  EXPECT_EQ(small.cut_decodes(), 0u);
 }
 
 TEST(FrameDecoder, RawWindowsCopyOnlyTheWindow) {
