@@ -104,6 +104,8 @@ cameras:
     pixel_format: "mjpeg"
     # mmap buffers; few keep frames fresh [2, 8]
     buffers: 2
+    # the simulated camera's MJPEG restart interval (0 = no restart markers); a tracked window of a frame with restart markers decodes only the intervals that cover it [0, 65535] MCUs
+    sim_restart_mcus: 0
     # V4L2 absolute exposure; -1 keeps the driver's setting [-1, 1e+05] 100us
     exposure: -1
     # V4L2 gain; -1 keeps the driver's setting [-1, 1e+05]
@@ -146,6 +148,8 @@ cameras:
     pixel_format: "mjpeg"
     # mmap buffers; few keep frames fresh [2, 8]
     buffers: 2
+    # the simulated camera's MJPEG restart interval (0 = no restart markers); a tracked window of a frame with restart markers decodes only the intervals that cover it [0, 65535] MCUs
+    sim_restart_mcus: 0
     # V4L2 absolute exposure; -1 keeps the driver's setting [-1, 1e+05] 100us
     exposure: -1
     # V4L2 gain; -1 keeps the driver's setting [-1, 1e+05]

@@ -69,6 +69,7 @@ struct CameraConfig {
   double fps_hz = 30.0;
   std::string pixel_format = "mjpeg";
   std::int64_t buffers = 2;
+  std::int64_t sim_restart_mcus = 0;  // the emulated device's MJPEG restart interval; 0 = none
   std::int64_t exposure = -1;  // V4L2 exposure_time_absolute (100 µs units); -1 leaves the driver's value
   std::int64_t gain = -1;
   double stall_timeout_s = 1.0;

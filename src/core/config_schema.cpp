@@ -132,6 +132,10 @@ void add_camera(Builder& b, CameraId id) {
   b.choice(p + "pixel_format", {"mjpeg", "yuyv", "grey"}, "pixel format to negotiate",
            ref(&CameraConfig::pixel_format));
   b.add(p + "buffers", "", 2, 8, "mmap buffers; few keep frames fresh", ref(&CameraConfig::buffers));
+  b.add(p + "sim_restart_mcus", "MCUs", 0, 65535,
+        "the simulated camera's MJPEG restart interval (0 = no restart markers); a tracked window of a frame "
+        "with restart markers decodes only the intervals that cover it",
+        ref(&CameraConfig::sim_restart_mcus));
   b.add(p + "exposure", "100us", -1, 100000, "V4L2 absolute exposure; -1 keeps the driver's setting",
         ref(&CameraConfig::exposure));
   b.add(p + "gain", "", -1, 100000, "V4L2 gain; -1 keeps the driver's setting", ref(&CameraConfig::gain));

@@ -151,7 +151,9 @@ void EmulatedV4l2::produce(Device& d, TimeNs now) {
     std::vector<std::uint8_t>& buf = d.buffers[i];
     std::uint32_t used = 0;
     if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
-      cv::imencode(".jpg", d.render, d.encoded, {cv::IMWRITE_JPEG_QUALITY, 90});
+      cv::imencode(
+          ".jpg", d.render, d.encoded,
+          {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_RST_INTERVAL, d.options.jpeg_restart_mcus});
       used = static_cast<std::uint32_t>(std::min(d.encoded.size(), buf.size()));
       if (used > 0) std::memcpy(buf.data(), d.encoded.data(), used);
       if (d.corrupt > 0) {

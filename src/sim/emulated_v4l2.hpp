@@ -24,6 +24,7 @@ struct EmulatedCameraOptions {
   std::vector<std::uint32_t> formats;  // empty: MJPEG, YUYV, GREY
   std::vector<double> frame_rates;     // the rates it enumerates; empty: 60, 30 and 15 Hz
   std::uint32_t max_buffers = 4;
+  int jpeg_restart_mcus = 0;  // the MJPEG frames' restart interval in MCUs; 0 = no restart markers
 };
 
 class EmulatedV4l2 final : public hal::VideoDevice {

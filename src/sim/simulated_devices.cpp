@@ -242,6 +242,7 @@ runtime::VideoPort SimulatedDevices::add_emulated(CameraId id, const Config& con
   o.height = intrinsics.height;
   o.fps = cam.fps_hz;
   o.formats = camera_formats_[static_cast<std::size_t>(id)];
+  o.jpeg_restart_mcus = static_cast<int>(cam.sim_restart_mcus);
   emulated_->add_device(emulated_path(id), o, [this, scene](TimeNs stamp, cv::Mat& gray) {
     scene->render(world_time_s(stamp), this->truth(), gray);
   });

@@ -78,6 +78,28 @@ TEST(V4l2Capture, EveryFormatDecodesToGreyWithMonotonicTimestamps) {
   }
 }
 
+// A device that sends restart markers: a window of its frames is decoded from the intervals that cover it,
+// to the pixels of the whole frame.
+TEST(V4l2Capture, AWindowOfAFrameWithRestartMarkersIsCutFromItsIntervals) {
+  sim::EmulatedV4l2 video;
+  sim::EmulatedCameraOptions o;
+  o.jpeg_restart_mcus = 4;
+  video.add_device("/dev/video0", o, pattern);
+  v4l2::V4l2Capture cap(video, "/dev/video0", camera("mjpeg"));
+  ASSERT_TRUE(cap.open());
+  for (int i = 0; i < 3; ++i) {
+    auto f = cap.next(1000);
+    ASSERT_TRUE(f) << f.error().message;
+    cv::Rect got;
+    const cv::Mat* win = (*f)->pixels.window({300, 200, 50, 30}, got);
+    ASSERT_NE(win, nullptr);
+    EXPECT_EQ((*f)->pixels.cut_decodes(), 1u);
+    const cv::Mat part = (*win)(got).clone();
+    ASSERT_TRUE((*f)->gray());
+    EXPECT_EQ(cv::norm(part, (*(*f)->gray())(got), cv::NORM_INF), 0);
+  }
+}
+
 TEST(V4l2Capture, TheNewestFrameWinsAndSkippedFramesAreCounted) {
   sim::EmulatedV4l2 video;
   video.add_device("/dev/video0", {}, pattern);
