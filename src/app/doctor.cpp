@@ -577,6 +577,7 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
   }
   const TimeNs t0 = monotonic_now_ns();
   std::uint64_t frames = 0, corrupt = 0;
+  std::string restart;  // an MJPEG camera's restart markers, as the first frame has them
   TimeNs first_stamp = 0, last_stamp = 0;
   double brightness = 0, bright_fraction_max = 0;
   std::string error;
@@ -596,7 +597,20 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
       ++corrupt;
       continue;
     }
-    if (frames == 0) first_stamp = (*frame)->stamp_ns;
+    if (frames == 0) {
+      first_stamp = (*frame)->stamp_ns;
+      if ((*frame)->pixels.fourcc() == V4L2_PIX_FMT_MJPEG) {
+        const int interval = (*frame)->pixels.restart().interval_mcus();
+        restart =
+            interval == 0 ? ", no restart markers (a window decodes every row above it)"
+            : (*frame)->pixels.restart().cuttable()
+                ? fmt(", restart markers every %d MCUs (a window decodes only the intervals that cover it)",
+                      interval)
+                : fmt(", restart markers every %d MCUs, not on the rows of MCUs (a window decodes every "
+                      "row above it)",
+                      interval);
+      }
+    }
     last_stamp = (*frame)->stamp_ns;
     ++frames;
     brightness += cv::mean(*gray)[0];
@@ -617,10 +631,11 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
   brightness /= static_cast<double>(frames);
   const double fps = frames > 1 ? static_cast<double>(frames - 1) / ns_to_s(last_stamp - first_stamp) : 0.0;
   const std::string stream =
-      fmt("%llu frames of %s %dx%d in %.1f s: %.1f Hz, mean brightness %.0f of 255%s",
+      fmt("%llu frames of %s %dx%d in %.1f s: %.1f Hz, mean brightness %.0f of 255%s%s",
           static_cast<unsigned long long>(frames), fourcc_name(stats.fourcc).c_str(), stats.width,
           stats.height, o.sample_s, fps, brightness,
-          corrupt ? fmt(", %llu corrupt", static_cast<unsigned long long>(corrupt)).c_str() : "");
+          corrupt ? fmt(", %llu corrupt", static_cast<unsigned long long>(corrupt)).c_str() : "",
+          restart.c_str());
   if (fps < 0.8 * cam.fps_hz || corrupt > 0) {
     c.warn(key + ".stream", stream,
            "frames slower than fps_hz or corrupt: exposure too long for the rate (exposure), or a USB link "

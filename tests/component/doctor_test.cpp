@@ -195,6 +195,19 @@ TEST_F(Doctor, TheSavedCalibrationProfileIsReadAndACorruptOneFails) {
   EXPECT_EQ(status(r, "imu.profile"), CheckStatus::kFail) << message(r, "imu.profile");
 }
 
+// Whether a camera's MJPEG frames carry restart markers, and so whether a tracked window can be decoded
+// alone.
+TEST_F(Doctor, TheStreamSaysWhetherTheFramesHaveRestartMarkers) {
+  config_.camera(CameraId::kRear).sim_restart_mcus = 4;
+  const DoctorReport r = run();
+  EXPECT_NE(message(r, "cameras.front.stream").find("no restart markers"), std::string::npos)
+      << message(r, "cameras.front.stream");
+  EXPECT_NE(message(r, "cameras.rear.stream")
+                .find("restart markers every 4 MCUs (a window decodes only the intervals that cover it)"),
+            std::string::npos)
+      << message(r, "cameras.rear.stream");
+}
+
 TEST_F(Doctor, ANodeThatIsNotADeviceFailsAndItsDeviceIsNotProbed) {
   const std::string file = dir_.string() + "/not-a-tty";
   std::ofstream(file) << "x";

@@ -58,6 +58,8 @@ class EncodedFrame final : public FrameSource {
   std::uint64_t decoded_px() const override { return decoded_px_; }
   std::uint32_t fourcc() const { return fourcc_; }
   std::size_t size() const { return size_; }
+  /// An MJPEG frame's restart markers: their interval and whether windows are cut from them.
+  JpegRestartIndex& restart() { return restart_; }
   /// Windows decoded from their restart intervals alone since this frame's reset (0 or 1).
   std::uint64_t cut_decodes() const { return cut_decodes_; }
 

@@ -88,6 +88,16 @@ bool JpegRestartIndex::parse() {
   return true;
 }
 
+int JpegRestartIndex::interval_mcus() {
+  if (!parsed_) (void)parse();
+  return interval_;
+}
+
+bool JpegRestartIndex::cuttable() {
+  if (!parsed_) (void)parse();
+  return usable_;
+}
+
 bool JpegRestartIndex::find_intervals(std::size_t upto) {
   if (starts_.empty()) {
     starts_.push_back(scan_);

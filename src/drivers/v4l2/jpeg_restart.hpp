@@ -26,6 +26,9 @@ class JpegRestartIndex {
   /// MCUs or be whole rows of them), a progressive or multi-scan JPEG, or markers that are not where the
   /// interval count puts them (corrupt data: decoding the frame as it is will refuse it).
   bool cut(const cv::Rect& area, std::vector<std::uint8_t>& out, cv::Rect& placed);
+  /// The frame's restart interval in MCUs (0: no restart markers) and whether windows can be cut from it.
+  int interval_mcus();
+  bool cuttable();
 
  private:
   bool parse();
