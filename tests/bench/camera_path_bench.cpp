@@ -3,13 +3,17 @@
 // the capture's frame decoder and the camera's frame processor (detector, tracking window, idle rule), for IR
 // and ArUco; a whole-frame search (nothing tracked), a tracked frame, and an idle frame. The frames are
 // rendered and encoded as the emulated camera encodes them (grey JPEG, quality 90); the ArUco path also runs
-// on a real colour photo (OpenCV's marker photo, 4:2:0). The baseline is today's path before decoding on
-// demand: every frame decoded whole by OpenCV's imdecode, then processed.
+// on a real colour photo (OpenCV's marker photo, 4:2:0). The tracked paths also run on the same frames
+// encoded with restart markers, as many UVC cameras send them: every 4 MCUs ("Restart4") and once a row of
+// MCUs ("RestartRow"). The baseline is today's path before decoding on demand: every frame decoded whole by
+// OpenCV's imdecode, then processed.
 #include <benchmark/benchmark.h>
 #include <linux/videodev2.h>
 
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drivers/v4l2/frame_decoder.hpp"
@@ -22,14 +26,32 @@
 namespace followd {
 namespace {
 
-std::vector<std::uint8_t> encode(const cv::Mat& gray) {
+// Restart intervals: none, every 4 MCUs, or once per row of MCUs (80 grey MCUs, 40 colour ones of 16 px).
+constexpr int kNoRestart = 0, kRestart4 = 4, kRestartRow = -1;
+
+std::vector<std::uint8_t> encode(const cv::Mat& image, int restart) {
+  if (restart == kRestartRow) restart = image.channels() == 1 ? image.cols / 8 : image.cols / 16;
   std::vector<std::uint8_t> out;
-  cv::imencode(".jpg", gray, out, {cv::IMWRITE_JPEG_QUALITY, 90});
+  cv::imencode(".jpg", image, out, {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_RST_INTERVAL, restart});
   return out;
 }
 
+enum class Frame { kIr, kDark, kMarker, kPhoto };
+
 struct Jpegs {
-  std::vector<std::uint8_t> ir, marker, photo, dark;
+  cv::Mat ir, marker, photo, dark;  // as rendered (the photo as read: colour)
+  std::map<std::pair<Frame, int>, std::vector<std::uint8_t>> encoded;
+  const std::vector<std::uint8_t>& get(Frame f, int restart) {
+    std::vector<std::uint8_t>& out = encoded[{f, restart}];
+    if (out.empty()) {
+      const cv::Mat& image = f == Frame::kIr       ? ir
+                             : f == Frame::kDark   ? dark
+                             : f == Frame::kMarker ? marker
+                                                   : photo;
+      out = encode(image, restart);
+    }
+    return out;
+  }
   Jpegs() {
     Config config;
     const perception::CameraModel camera(perception::simulated_fisheye(), config.camera(CameraId::kFront));
@@ -37,24 +59,19 @@ struct Jpegs {
     sim::IrScene scene;
     scene.beacon_in_base = sim::beacon_facing(2.0, 0.3, 1.1, 0.0);
     scene.floor_reflections = true;
-    cv::Mat frame;
-    renderer.render(scene, frame);
-    ir = encode(frame);
-    renderer.render(sim::IrScene{}, frame);
-    dark = encode(frame);
+    renderer.render(scene, ir);
+    renderer.render(sim::IrScene{}, dark);
     sim::MarkerScene ms;
     ms.id = static_cast<int>(config.aruco.marker_id);
     ms.length_m = config.aruco.marker_length_m;
     ms.marker_in_base = sim::beacon_facing(1.5, 0.2, 0.6, 0.0);
-    sim::render_marker(camera, ms, frame);
-    marker = encode(frame);
-    const cv::Mat photo_bgr = cv::imread(FOLLOWD_SOURCE_DIR "/tests/data/aruco/singlemarkersoriginal.jpg");
-    cv::imencode(".jpg", photo_bgr, photo, {cv::IMWRITE_JPEG_QUALITY, 90});
+    sim::render_marker(camera, ms, marker);
+    photo = cv::imread(FOLLOWD_SOURCE_DIR "/tests/data/aruco/singlemarkersoriginal.jpg");
   }
 };
 
-const Jpegs& jpegs() {
-  static const Jpegs j;
+Jpegs& jpegs() {
+  static Jpegs j;
   return j;
 }
 
@@ -114,16 +131,16 @@ TimeNs stamp_for(Mode mode, Path& p, std::uint64_t i) {
   return p.now - 10 * kNsPerMs;
 }
 
-const std::vector<std::uint8_t>& bytes_for(Detector detector, Mode mode, bool photo) {
-  const Jpegs& j = jpegs();
-  if (mode == Mode::kIdle) return j.dark;
-  if (detector == Detector::kIr) return j.ir;
-  return photo ? j.photo : j.marker;
+const std::vector<std::uint8_t>& bytes_for(Detector detector, Mode mode, bool photo, int restart) {
+  Jpegs& j = jpegs();
+  if (mode == Mode::kIdle) return j.get(Frame::kDark, restart);
+  if (detector == Detector::kIr) return j.get(Frame::kIr, restart);
+  return j.get(photo ? Frame::kPhoto : Frame::kMarker, restart);
 }
 
-void run_path(benchmark::State& state, Detector detector, Mode mode, bool photo) {
+void run_path(benchmark::State& state, Detector detector, Mode mode, bool photo, int restart) {
   Path p(detector, mode, photo);
-  const std::vector<std::uint8_t>& bytes = bytes_for(detector, mode, photo);
+  const std::vector<std::uint8_t>& bytes = bytes_for(detector, mode, photo, restart);
   v4l2::EncodedFrame frame;
   std::uint64_t i = 0, found = 0;
   if (mode == Mode::kTracked) {  // the first frame finds the target; the timed ones track it
@@ -141,9 +158,9 @@ void run_path(benchmark::State& state, Detector detector, Mode mode, bool photo)
 }
 
 // Before decoding on demand: every frame decoded whole by imdecode, then processed.
-void run_whole_decode_path(benchmark::State& state, Detector detector, Mode mode, bool photo) {
+void run_whole_decode_path(benchmark::State& state, Detector detector, Mode mode, bool photo, int restart) {
   Path p(detector, mode, photo);
-  const std::vector<std::uint8_t>& bytes = bytes_for(detector, mode, photo);
+  const std::vector<std::uint8_t>& bytes = bytes_for(detector, mode, photo, restart);
   cv::Mat gray(480, 640, CV_8UC1);
   std::uint64_t i = 0, found = 0;
   auto one = [&] {
@@ -159,12 +176,12 @@ void run_whole_decode_path(benchmark::State& state, Detector detector, Mode mode
   state.counters["decoded_px"] = 640.0 * 480.0;
 }
 
-#define FOLLOWD_PATH(name, detector, mode, photo)                                                     \
+#define FOLLOWD_PATH(name, detector, mode, photo, restart)                                            \
   void BM_Path##name(benchmark::State& s) {                                                           \
-    run_path(s, detector, mode, photo);                                                               \
+    run_path(s, detector, mode, photo, restart);                                                      \
   }                                                                                                   \
   void BM_PathWholeDecode##name(benchmark::State& s) {                                                \
-    run_whole_decode_path(s, detector, mode, photo);                                                  \
+    run_whole_decode_path(s, detector, mode, photo, restart);                                         \
   }                                                                                                   \
   BENCHMARK(BM_Path##name)->Unit(benchmark::kMicrosecond);                                            \
   BENCHMARK(BM_PathWholeDecode##name)->Unit(benchmark::kMicrosecond);                                 \
@@ -173,13 +190,19 @@ void run_whole_decode_path(benchmark::State& state, Detector detector, Mode mode
   BENCHMARK(BM_PathWholeDecode##name)->Name("Callgrind_PathWholeDecode" #name "/20")->Iterations(20); \
   BENCHMARK(BM_PathWholeDecode##name)->Name("Callgrind_PathWholeDecode" #name "/120")->Iterations(120)
 
-FOLLOWD_PATH(IrSearch, Detector::kIr, Mode::kSearch, false);
-FOLLOWD_PATH(IrTracked, Detector::kIr, Mode::kTracked, false);
-FOLLOWD_PATH(IrIdle, Detector::kIr, Mode::kIdle, false);
-FOLLOWD_PATH(ArucoSearch, Detector::kAruco, Mode::kSearch, false);
-FOLLOWD_PATH(ArucoTracked, Detector::kAruco, Mode::kTracked, false);
-FOLLOWD_PATH(ArucoPhotoSearch, Detector::kAruco, Mode::kSearch, true);
-FOLLOWD_PATH(ArucoPhotoTracked, Detector::kAruco, Mode::kTracked, true);
+FOLLOWD_PATH(IrSearch, Detector::kIr, Mode::kSearch, false, kNoRestart);
+FOLLOWD_PATH(IrTracked, Detector::kIr, Mode::kTracked, false, kNoRestart);
+FOLLOWD_PATH(IrIdle, Detector::kIr, Mode::kIdle, false, kNoRestart);
+FOLLOWD_PATH(ArucoSearch, Detector::kAruco, Mode::kSearch, false, kNoRestart);
+FOLLOWD_PATH(ArucoTracked, Detector::kAruco, Mode::kTracked, false, kNoRestart);
+FOLLOWD_PATH(ArucoPhotoSearch, Detector::kAruco, Mode::kSearch, true, kNoRestart);
+FOLLOWD_PATH(ArucoPhotoTracked, Detector::kAruco, Mode::kTracked, true, kNoRestart);
+FOLLOWD_PATH(IrTrackedRestart4, Detector::kIr, Mode::kTracked, false, kRestart4);
+FOLLOWD_PATH(IrTrackedRestartRow, Detector::kIr, Mode::kTracked, false, kRestartRow);
+FOLLOWD_PATH(IrSearchRestart4, Detector::kIr, Mode::kSearch, false, kRestart4);
+FOLLOWD_PATH(ArucoTrackedRestart4, Detector::kAruco, Mode::kTracked, false, kRestart4);
+FOLLOWD_PATH(ArucoTrackedRestartRow, Detector::kAruco, Mode::kTracked, false, kRestartRow);
+FOLLOWD_PATH(ArucoPhotoTrackedRestart4, Detector::kAruco, Mode::kTracked, true, kRestart4);
 
 }  // namespace
 }  // namespace followd
