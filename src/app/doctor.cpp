@@ -507,6 +507,18 @@ std::string describe(const std::vector<Mode>& modes) {
   return out;
 }
 
+// An MJPEG frame's restart markers, as the stream line says them.
+std::string describe(v4l2::JpegRestartIndex& restart) {
+  const int interval = restart.interval_mcus();
+  if (interval == 0) return ", no restart markers (a window decodes every row above it)";
+  if (restart.cuttable()) {
+    return fmt(", restart markers every %d MCUs (a window decodes only the intervals that cover it)",
+               interval);
+  }
+  return fmt(", restart markers every %d MCUs, not on the rows of MCUs (a window decodes every row above it)",
+             interval);
+}
+
 void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& bad,
                   runtime::DeviceFactory& devices, const DoctorOptions& o) {
   const std::string key = std::string("cameras.") + camera_key_name(id);
@@ -599,17 +611,7 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
     }
     if (frames == 0) {
       first_stamp = (*frame)->stamp_ns;
-      if ((*frame)->pixels.fourcc() == V4L2_PIX_FMT_MJPEG) {
-        const int interval = (*frame)->pixels.restart().interval_mcus();
-        restart =
-            interval == 0 ? ", no restart markers (a window decodes every row above it)"
-            : (*frame)->pixels.restart().cuttable()
-                ? fmt(", restart markers every %d MCUs (a window decodes only the intervals that cover it)",
-                      interval)
-                : fmt(", restart markers every %d MCUs, not on the rows of MCUs (a window decodes every "
-                      "row above it)",
-                      interval);
-      }
+      if ((*frame)->pixels.fourcc() == V4L2_PIX_FMT_MJPEG) restart = describe((*frame)->pixels.restart());
     }
     last_stamp = (*frame)->stamp_ns;
     ++frames;

@@ -26,11 +26,10 @@ int div_up(int a, int b) {
 
 void JpegRestartIndex::reset(const std::uint8_t* data, std::size_t size, int width, int height) {
   data_ = data, size_ = size;
-  expect_w_ = width, expect_h_ = height;
+  width_ = width, height_ = height;
   parsed_ = usable_ = false;
   sof_ = scan_ = 0;
   interval_ = 0;
-  starts_.clear();
   ends_.clear();
   scanned_ = 0;
 }
@@ -53,8 +52,8 @@ bool JpegRestartIndex::parse() {
     const std::size_t n = length - 2;
     if (marker == 0xC0 || marker == 0xC1) {  // baseline or extended sequential, Huffman-coded
       if (n < 6 || s[0] != 8) return false;
-      height_ = be16(s + 1), width_ = be16(s + 3), components = s[5];
-      if (height_ != expect_h_ || width_ != expect_w_ || height_ == 0 || width_ == 0 || components < 1 ||
+      components = s[5];
+      if (be16(s + 1) != height_ || be16(s + 3) != width_ || height_ == 0 || width_ == 0 || components < 1 ||
           n < 6 + 3 * static_cast<std::size_t>(components))
         return false;
       for (int c = 0; c < components; ++c) {
@@ -81,9 +80,8 @@ bool JpegRestartIndex::parse() {
   mcu_w_ = components == 1 ? 8 : 8 * hmax;
   mcu_h_ = components == 1 ? 8 : 8 * vmax;
   mcus_per_row_ = div_up(width_, mcu_w_);
-  mcu_rows_ = div_up(height_, mcu_h_);
   if (mcus_per_row_ % interval_ != 0 && interval_ % mcus_per_row_ != 0) return false;
-  intervals_ = static_cast<std::size_t>(div_up(mcus_per_row_ * mcu_rows_, interval_));
+  intervals_ = static_cast<std::size_t>(div_up(mcus_per_row_ * div_up(height_, mcu_h_), interval_));
   usable_ = true;
   return true;
 }
@@ -99,10 +97,7 @@ bool JpegRestartIndex::cuttable() {
 }
 
 bool JpegRestartIndex::find_intervals(std::size_t upto) {
-  if (starts_.empty()) {
-    starts_.push_back(scan_);
-    scanned_ = scan_;
-  }
+  if (ends_.empty()) scanned_ = scan_;
   while (ends_.size() <= upto) {
     const void* hit = scanned_ < size_ ? std::memchr(data_ + scanned_, 0xFF, size_ - scanned_) : nullptr;
     if (hit == nullptr) return false;
@@ -122,7 +117,6 @@ bool JpegRestartIndex::find_intervals(std::size_t upto) {
       // RSTn ends interval k; it must be numbered k mod 8 and there must be an interval after it.
       if (static_cast<std::size_t>(next - 0xD0) != k % 8 || k + 1 >= intervals_) return false;
       ends_.push_back(at);
-      starts_.push_back(at + 2);
       scanned_ = at + 2;
       continue;
     }
@@ -170,7 +164,7 @@ bool JpegRestartIndex::cut(const cv::Rect& window, std::vector<std::uint8_t>& ou
         out.push_back(0xFF);
         out.push_back(static_cast<std::uint8_t>(0xD0 + (copied - 1) % 8));
       }
-      out.insert(out.end(), data_ + starts_[k], data_ + ends_[k]);
+      out.insert(out.end(), data_ + (k == 0 ? scan_ : ends_[k - 1] + 2), data_ + ends_[k]);
       ++copied;
     }
   }

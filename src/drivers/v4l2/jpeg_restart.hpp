@@ -36,13 +36,14 @@ class JpegRestartIndex {
   const std::uint8_t* data_ = nullptr;
   std::size_t size_ = 0;
   bool parsed_ = false, usable_ = false;
-  std::size_t sof_ = 0;   // offset of the frame header's height field
-  std::size_t scan_ = 0;  // first byte of the entropy-coded data
-  int expect_w_ = 0, expect_h_ = 0;
-  int width_ = 0, height_ = 0, mcu_w_ = 0, mcu_h_ = 0, mcus_per_row_ = 0, mcu_rows_ = 0, interval_ = 0;
+  std::size_t sof_ = 0;         // offset of the frame header's height field
+  std::size_t scan_ = 0;        // first byte of the entropy-coded data
+  int width_ = 0, height_ = 0;  // the camera's: the JPEG's own must match
+  int mcu_w_ = 0, mcu_h_ = 0, mcus_per_row_ = 0, interval_ = 0;
   std::size_t intervals_ = 0;
-  // starts_[k]: interval k's first byte; ends_[k]: the byte after its data (its RSTn marker or the EOI).
-  std::vector<std::size_t> starts_, ends_;
+  // ends_[k]: the byte after interval k's data (its RSTn marker or the EOI). Interval k starts at the scan's
+  // first byte (k = 0) or after the marker that ends interval k - 1.
+  std::vector<std::size_t> ends_;
   std::size_t scanned_ = 0;  // where the marker search goes on
 };
 
