@@ -2,6 +2,7 @@
 // The person's trail.
 #include "control/trail.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace followd::control {
@@ -57,6 +58,20 @@ double Trail::length_from(double x_m, double y_m) const {
     length += distance(at(i), a.x_m, a.y_m);
   }
   return length;
+}
+
+double Trail::bend_to(double x_m, double y_m) const {
+  if (count_ == 0) return 0;
+  const TrailPoint a = at(0);
+  const double cx = x_m - a.x_m, cy = y_m - a.y_m, chord2 = cx * cx + cy * cy;
+  double bend = 0;
+  for (std::size_t i = 1; i < count_; ++i) {
+    const TrailPoint p = at(i);
+    const double px = p.x_m - a.x_m, py = p.y_m - a.y_m;
+    const double s = chord2 > 0 ? std::clamp((px * cx + py * cy) / chord2, 0.0, 1.0) : 0.0;
+    bend = std::max(bend, std::hypot(px - s * cx, py - s * cy));
+  }
+  return bend;
 }
 
 void ObstacleMemory::add(double x_m, double y_m, double now_s) {

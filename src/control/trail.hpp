@@ -37,6 +37,10 @@ class Trail {
   /// The first point at least `ahead_m` along the trail from (x, y) (the newest if the trail is shorter):
   /// where to steer, so that the robot does not weave from point to point. Not empty.
   TrailPoint ahead(double x_m, double y_m, double ahead_m) const;
+  /// How far the trail ahead bends: the largest distance of a point from the chord between the next point
+  /// and (x, y), where the person is. A robot beside a straight trail (having cut the corner the person
+  /// turned) has nothing ahead of it to walk round, however far it is from the trail's next point.
+  double bend_to(double x_m, double y_m) const;
 
  private:
   void pop();

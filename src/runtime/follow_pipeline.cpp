@@ -152,15 +152,19 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   const bool unseen = !fresh && ns_to_s(in.now_ns - last_seen_ns_) <= fc.trail_max_s;
   // Bent: the way along the trail to the person (or to where they were last seen) runs well longer than the
   // straight line, so the person walked round something between (in the open the trail runs nearly
-  // straight). Sharp: the trail up to its newest point alone is a good deal longer than the straight line.
-  constexpr double kBentM = 0.1, kSharpM = 0.25, kOnTrailM = 0.5, kBlockedRecentlyS = 1.0;
+  // straight). Sharp: the trail up to its newest point alone is a good deal longer than the straight line,
+  // and it bends ahead of the robot (a robot that cut the corner the person turned in the open, and comes
+  // to their path from the side, has a long way to the trail's next point but a straight trail ahead).
+  constexpr double kBentM = 0.1, kSharpM = 0.25, kSharpBendM = 0.3, kOnTrailM = 0.5, kBlockedRecentlyS = 1.0;
   constexpr double kReachedRecentlyS = 2.0, kAfterHoldS = 3.0;
   const TrailPoint end = trail_.newest(), next = trail_.next();
   const double trail_m = trail_.length_from(r.x_m, r.y_m);
   const double to_person_m = fresh ? trail_m + std::hypot(px - end.x_m, py - end.y_m) : trail_m;
   const double straight_m =
       fresh ? std::hypot(px - r.x_m, py - r.y_m) : std::hypot(end.x_m - r.x_m, end.y_m - r.y_m);
-  const bool bent = to_person_m - straight_m > kBentM, sharp = trail_m - straight_m > kSharpM;
+  const bool bent = to_person_m - straight_m > kBentM;
+  const bool sharp = trail_m - straight_m > kSharpM &&
+                     (fresh ? trail_.bend_to(px, py) : trail_.bend_to(end.x_m, end.y_m)) > kSharpBendM;
   // On the trail: near it, and driving along it (it reached a point of it lately). A robot that stands
   // while the person walks round it is near their path but not on it.
   const bool on_trail = std::hypot(next.x_m - r.x_m, next.y_m - r.y_m) <= kOnTrailM &&

@@ -57,6 +57,27 @@ TEST(Trail, SteersAtAPointAhead) {
   EXPECT_NEAR(t.ahead(0.0, 0.0, 5.0).x_m, 2.0, 1e-9);    // shorter than asked: the newest
 }
 
+TEST(Trail, TheBendIsHowFarTheTrailAheadLeavesItsChord) {
+  Trail t;
+  EXPECT_DOUBLE_EQ(t.bend_to(1, 1), 0.0);
+  // Round a corner: along x to (2, 0), then up y to (2, 2); the person at (2, 2).
+  for (int i = 0; i <= 20; ++i) t.add(i * 0.1, 0.0);
+  for (int i = 1; i <= 20; ++i) t.add(2.0, i * 0.1);
+  EXPECT_NEAR(t.bend_to(2.0, 2.0), std::sqrt(2.0), 0.01);  // the corner, off the diagonal from (0, 0)
+  // Past the corner, the trail ahead is straight, wherever the robot is.
+  for (const double y : {0.0, 0.3, 0.6, 0.9}) t.advance(y == 0.0 ? 1.9 : 2.0, y);
+  ASSERT_NEAR(t.next().x_m, 2.0, 1e-9);
+  EXPECT_NEAR(t.bend_to(2.0, 2.0), 0.0, 1e-9);
+  // Beside a straight trail, having cut the corner: the way to the next point is long, the bend none.
+  Trail beside;
+  for (int i = 0; i <= 20; ++i) beside.add(i * 0.1, 0.01 * ((i % 3) - 1));  // a wobble of a centimetre
+  beside.advance(0.5, 0.4);
+  EXPECT_GT(beside.length_from(0.5, 0.4) - std::hypot(1.5, 0.4), 0.25);
+  EXPECT_LT(beside.bend_to(2.0, 0.0), 0.02);
+  // A person beyond the trail's end: the chord runs to them, and points behind its start count from it.
+  EXPECT_NEAR(beside.bend_to(beside.next().x_m, 1.0), 2.0 - beside.next().x_m, 0.02);
+}
+
 TEST(Trail, AFullTrailForgetsItsOldestPoints) {
   Trail t;
   for (std::size_t i = 0; i < Trail::kCapacity + 10; ++i) t.add(static_cast<double>(i), 0.0);
