@@ -2,6 +2,7 @@
 // One control tick: tracker, follower, safety.
 #include "runtime/follow_pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace followd::runtime {
@@ -195,6 +196,13 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   t.trail = true;
   t.age_s = 0;
   t.bearing_rad = std::atan2(-sn * dx + cs * dy, cs * dx + sn * dy);
+  // In the open (the trail taken for its sharp turn alone), the robot turns no further from the person in
+  // view than this: driven exactly round a right-angled turn, it would see them at 1.3-1.5 rad, near the edge
+  // of the fisheye where a marker is lost.
+  constexpr double kInViewRad = 1.1;
+  if (fresh && !among_obstacles && !blocked_recently) {
+    t.bearing_rad = std::clamp(t.bearing_rad, est.bearing_rad - kInViewRad, est.bearing_rad + kInViewRad);
+  }
   // The way along the trail to the person; out of sight, to where they were last seen (the standoff short of
   // it), as slowly as the safety supervisor allows on an old sighting.
   t.range_m = to_person_m;
