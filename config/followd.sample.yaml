@@ -300,7 +300,7 @@ follower:
   # turn rate while searching [0.05, 3] rad/s; reloaded by SIGHUP
   search_yaw_rate_radps: 0.8
   # where the line to the person is blocked or they went out of sight, drive along their path (true/false); reloaded by SIGHUP
-  trail_enabled: false
+  trail_enabled: true
   # the line is blocked when the lidar sees something ahead nearer than the person by this much [0.05, 5] m; reloaded by SIGHUP
   trail_blocked_margin_m: 0.4
   # speed limit on the trail once the person is out of sight [0.05, 2] m/s; reloaded by SIGHUP

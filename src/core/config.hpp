@@ -195,7 +195,8 @@ struct FollowerConfig {
   // The trail: where the straight line to the person is blocked (the lidar sees something nearer than them
   // by trail_blocked_margin_m, ahead) or they went out of sight, the robot drives along the path it saw them
   // walk, at most trail_speed_mps on an old sighting and for trail_max_s after it.
-  bool trail_enabled = false;  // opt-in: at the patrol's corners it still comes nearer after a stop
+  // Off: the paper's go-to-human rule alone, which cuts inside the person's path round a pillar or a corner.
+  bool trail_enabled = true;
   double trail_blocked_margin_m = 0.4;
   double trail_speed_mps = 0.45;
   double trail_max_s = 8.0;

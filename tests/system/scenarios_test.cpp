@@ -53,32 +53,18 @@ void expect_met(const YAML::Node& r, std::initializer_list<const char*> names, c
 
 // Bars not met yet, each an open problem: asserting them strictly keeps this list honest, since a bar that
 // starts passing fails here until it is taken off the list.
-// Keys: variant ("synthetic", "ir", "aruco", each with "+trail"), scenario, bar.
-//  - pillar, corner with the paper's go-to-human follower (the default): the robot cuts inside the person's
-//    path, touches the pillar or the corridor's corner and stays against it; the "+trail" variants drive the
-//    person's path round them (follower.trail_enabled, not the default yet: at the patrol's corners, where
-//    the person stops and sets off another way, the robot comes to 0.79 m after a stop against 0.90 m).
-//  - pillar, ArUco on the trail: tracked 0.968 of the time in view (the marker turned away round the pillar).
+// Keys: variant ("synthetic", "ir", "aruco", each with "+direct"), scenario, bar.
+//  - pillar, corner with the paper's go-to-human follower alone ("+direct": follower.trail_enabled off): the
+//    robot cuts inside the person's path, touches the pillar or the corridor's corner and stays against it.
+//    The default follower drives the person's trail round them.
 const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
-    {"synthetic", "pillar", "collisions"},
-    {"synthetic", "pillar", "rms"},
-    {"synthetic", "pillar", "walking_distance"},
-    {"ir", "pillar", "collisions"},
-    {"ir", "pillar", "rms"},
-    {"ir", "pillar", "walking_distance"},
-    {"aruco", "pillar", "collisions"},
-    {"aruco", "pillar", "rms"},
-    {"aruco", "pillar", "tracked"},
-    {"aruco", "pillar", "walking_distance"},
-    {"synthetic", "corner", "collisions"},
-    {"synthetic", "corner", "rms"},
-    {"synthetic", "corner", "tracked"},
-    {"synthetic", "corner", "walking_distance"},
-    {"ir", "corner", "collisions"},
-    {"ir", "corner", "rms"},
-    {"ir", "corner", "walking_distance"},
-    {"aruco", "corner", "tracked"},
-    {"aruco+trail", "pillar", "tracked"}};
+    {"synthetic+direct", "pillar", "collisions"},
+    {"synthetic+direct", "pillar", "rms"},
+    {"synthetic+direct", "pillar", "walking_distance"},
+    {"synthetic+direct", "corner", "collisions"},
+    {"synthetic+direct", "corner", "rms"},
+    {"synthetic+direct", "corner", "tracked"},
+    {"synthetic+direct", "corner", "walking_distance"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
 //  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
@@ -112,11 +98,11 @@ YAML::Node run_sim(const std::string& scenario, const std::string& tag, std::uin
                                    "--report", dir.string()};
   if (lockstep) args.push_back("--lockstep");
   if (duration_s > 0) args.insert(args.end(), {"--duration", std::to_string(duration_s)});
-  // "KIND+trail": the follower drives the person's trail (follower.trail_enabled, off by default).
+  // "KIND+direct": the paper's go-to-human follower alone, without the person's trail.
   std::string kind = cameras;
-  if (kind.ends_with("+trail")) {
-    kind.resize(kind.size() - 6);
-    args.insert(args.end(), {"--set", "follower.trail_enabled=true"});
+  if (kind.ends_with("+direct")) {
+    kind.resize(kind.size() - 7);
+    args.insert(args.end(), {"--set", "follower.trail_enabled=false"});
   }
   if (kind != "synthetic") {
     args.insert(args.end(), {"--set", "sim_cameras=rendered", "--set", "detector=" + kind});
@@ -209,13 +195,8 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"corner", "ir"}, Variant{"doorway", "ir"}, Variant{"crossing", "aruco"},
         Variant{"side-by-side", "aruco"}, Variant{"pillar", "aruco"}, Variant{"corner", "aruco"},
         Variant{"doorway", "aruco"},
-        // ...and with the follower on the person's trail where its line to them is blocked.
-        Variant{"pillar", "synthetic+trail"}, Variant{"corner", "synthetic+trail"},
-        Variant{"doorway", "synthetic+trail"}, Variant{"pillar", "ir+trail"}, Variant{"corner", "ir+trail"},
-        Variant{"pillar", "aruco+trail"}, Variant{"corner", "aruco+trail"},
-        // ...and in the open, where the person walks round the robot: the trail stays unused.
-        Variant{"walk-around", "synthetic+trail"}, Variant{"walk-around", "ir+trail"},
-        Variant{"walk-around", "aruco+trail"},
+        // ...and with the paper's go-to-human follower alone, which does not drive the person's trail.
+        Variant{"pillar", "synthetic+direct"}, Variant{"corner", "synthetic+direct"},
         // Rendered frames through the IR detector and the pose solver...
         Variant{"straight", "ir"}, Variant{"zigzag", "ir"}, Variant{"stop-and-go", "ir"},
         Variant{"walk-around", "ir"}, Variant{"occlusion", "ir"}, Variant{"distractor", "ir"},
@@ -251,6 +232,16 @@ TEST(Lockstep, CalmAcrossSeeds) {
 // Labelled rendered with the rendered scenarios (left out of the sanitizer runs).
 TEST(Lockstep, CalmAcrossSeedsRendered) {
   expect_calm_across_seeds("ir");
+}
+
+// The patrol's corners, where the person stops, then sets off another way: the robot that held behind them
+// cuts the corner toward them in the open and meets their new path from the side. That is no trail to drive
+// (seed 1 stops 2.1 m on, at 373 s, with the robot on the straight line 0.91 m from them; driven back
+// along the trail, 0.88 m).
+TEST(Lockstep, ThePatrolsCornersAreCutInTheOpen) {
+  const YAML::Node r = run_sim("patrol", "patrol-corners", 1, "synthetic", true, 400);
+  ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();
+  expect_met(r, {"closest_after_stop", "collisions", "rms", "standing_motion"}, "patrol, 400 s");
 }
 
 TEST(Lockstep, IsDeterministicForASeed) {
