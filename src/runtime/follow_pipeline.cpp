@@ -196,12 +196,13 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   t.trail = true;
   t.age_s = 0;
   t.bearing_rad = std::atan2(-sn * dx + cs * dy, cs * dx + sn * dy);
-  // In the open (the trail taken for its sharp turn alone), the robot turns no further from the person in
+  // In the open (the trail taken for its sharp turn alone), the robot steers no further from the person in
   // view than this: driven exactly round a right-angled turn, it would see them at 1.3-1.5 rad, near the edge
-  // of the fisheye where a marker is lost.
-  constexpr double kInViewRad = 1.1;
+  // of the fisheye where a marker is lost, and fall behind (the heading lags the aim by 0.2-0.3 rad).
+  constexpr double kInViewRad = 0.9;
   if (fresh && !among_obstacles && !blocked_recently) {
-    t.bearing_rad = std::clamp(t.bearing_rad, est.bearing_rad - kInViewRad, est.bearing_rad + kInViewRad);
+    const double off = std::remainder(t.bearing_rad - est.bearing_rad, 2 * M_PI);
+    t.bearing_rad = std::remainder(est.bearing_rad + std::clamp(off, -kInViewRad, kInViewRad), 2 * M_PI);
   }
   // The way along the trail to the person; out of sight, to where they were last seen (the standoff short of
   // it), as slowly as the safety supervisor allows on an old sighting.

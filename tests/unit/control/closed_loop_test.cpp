@@ -88,6 +88,8 @@ struct Metrics {
   bool exceeded_limit = false;
   bool searched = false;
   double reacquired_after_search_s = -1;
+  double trailed_s = 0;              // on the person's trail with them in view...
+  double max_trail_bearing_rad = 0;  // ...and how far they were off the robot's heading then
 };
 
 Metrics simulate(const Scenario& sc, std::uint32_t seed = 3) {
@@ -196,6 +198,10 @@ Metrics simulate(const Scenario& sc, std::uint32_t seed = 3) {
     if (search_started >= 0 && m.reacquired_after_search_s < 0 && rec.state == FollowerState::kFollow) {
       m.reacquired_after_search_s = t - search_started;
     }
+    if (rec.trailing && visible_now) {
+      m.trailed_s += kDt;
+      m.max_trail_bearing_rad = std::max(m.max_trail_bearing_rad, std::abs(bearing));
+    }
     m.final_abs_bearing_rad = std::abs(bearing);
     m.final_distance_m = range;
   }
@@ -229,6 +235,19 @@ TEST(ClosedLoop, Zigzag) {
                 0,
                 {{1.1, 0, 0, 2}, {3, 1, 0.5}, {5, -1, 0.5}, {7, 1, 0.5}, {9, -1, 0.5}, {11, 0, 0.5}},
                 27}));
+}
+
+TEST(ClosedLoop, RightAngledTurnsInTheOpenKeepThePersonInView) {
+  // The trail turns sharply ahead of the robot, which drives it; driven exactly, a right angle puts the
+  // person 1.42 rad off its heading, where a marker is lost at the fisheye's edge, and the robot falls behind
+  // (RMS 0.30 m).
+  const Metrics m = simulate(
+      {"right-angles", 1.1, 0, {{1.1, 0, 0, 2}, {4, 0, 0.6}, {4, 3, 0.6}, {1, 3, 0.6}, {1, 6, 0.6}}, 22});
+  expect_good_follow(m);
+  std::printf("on the trail %.1f s, the person at most %.2f rad off the heading\n", m.trailed_s,
+              m.max_trail_bearing_rad);
+  EXPECT_GT(m.trailed_s, 1.0) << "the robot never drove the trail";
+  EXPECT_LE(m.max_trail_bearing_rad, 1.25);
 }
 
 TEST(ClosedLoop, StopAndGo) {
