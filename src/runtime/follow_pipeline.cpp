@@ -161,11 +161,11 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   const TrailPoint end = trail_.newest(), next = trail_.next();
   const double trail_m = trail_.length_from(r.x_m, r.y_m);
   const double to_person_m = fresh ? trail_m + std::hypot(px - end.x_m, py - end.y_m) : trail_m;
-  const double straight_m =
-      fresh ? std::hypot(px - r.x_m, py - r.y_m) : std::hypot(end.x_m - r.x_m, end.y_m - r.y_m);
+  // The person, or where they were last seen.
+  const double gx = fresh ? px : end.x_m, gy = fresh ? py : end.y_m;
+  const double straight_m = std::hypot(gx - r.x_m, gy - r.y_m);
   const bool bent = to_person_m - straight_m > kBentM;
-  const bool sharp = trail_m - straight_m > kSharpM &&
-                     (fresh ? trail_.bend_to(px, py) : trail_.bend_to(end.x_m, end.y_m)) > kSharpBendM;
+  const bool sharp = trail_m - straight_m > kSharpM && trail_.bend_to(gx, gy) > kSharpBendM;
   // On the trail: near it, and driving along it (it reached a point of it lately). A robot that stands
   // while the person walks round it is near their path but not on it.
   const bool on_trail = std::hypot(next.x_m - r.x_m, next.y_m - r.y_m) <= kOnTrailM &&

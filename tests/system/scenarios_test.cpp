@@ -236,8 +236,8 @@ TEST(Lockstep, CalmAcrossSeedsRendered) {
 
 // The patrol's corners, where the person stops, then sets off another way: the robot that held behind them
 // cuts the corner toward them in the open and meets their new path from the side. That is no trail to drive
-// (seed 1 stops 2.1 m on, at 373 s, with the robot on the straight line 0.91 m from them; driven back
-// along the trail, 0.88 m).
+// (seed 1: the person stops again 2.1 m on, at 373 s; the robot stays on the straight line and comes to
+// 0.94 m of them, as the go-to-human follower does; turned back toward the trail, it came to 0.88 m).
 TEST(Lockstep, ThePatrolsCornersAreCutInTheOpen) {
   const YAML::Node r = run_sim("patrol", "patrol-corners", 1, "synthetic", true, 400);
   ASSERT_TRUE(r["mode"]) << r["_out"].as<std::string>();

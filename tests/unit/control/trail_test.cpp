@@ -74,7 +74,8 @@ TEST(Trail, TheBendIsHowFarTheTrailAheadLeavesItsChord) {
   beside.advance(0.5, 0.4);
   EXPECT_GT(beside.length_from(0.5, 0.4) - std::hypot(1.5, 0.4), 0.25);
   EXPECT_LT(beside.bend_to(2.0, 0.0), 0.02);
-  // A person beyond the trail's end: the chord runs to them, and points behind its start count from it.
+  // A person off to the side of the trail's next point: the chord runs up to them, and the trail runs away
+  // from it, its end the farthest.
   EXPECT_NEAR(beside.bend_to(beside.next().x_m, 1.0), 2.0 - beside.next().x_m, 0.02);
 }
 
