@@ -8,6 +8,16 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# Rebuilds come from Debian's ccache when it is installed (scripts/setup-deps installs it), across build trees and
+# clean clones: paths under the source tree are hashed relative to it and the working directory is left out of the
+# hash, so a clone elsewhere hits the same entries. FOLLOWD_CCACHE=OFF builds without it.
+option(FOLLOWD_CCACHE "Compile through ccache when it is installed" ON)
+find_program(FOLLOWD_CCACHE_PROGRAM ccache)
+if(FOLLOWD_CCACHE AND FOLLOWD_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+                                  ${FOLLOWD_CCACHE_PROGRAM})
+endif()
+
 option(FOLLOWD_BUILD_TESTS "Build the test suite" ON)
 option(FOLLOWD_BUILD_BENCH "Build the benchmarks" ON)
 option(FOLLOWD_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)

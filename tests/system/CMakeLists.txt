@@ -51,8 +51,12 @@ target_compile_definitions(system_soak_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_
                                                     FOLLOWD_ASAN=${FOLLOWD_ASAN})
 add_dependencies(system_soak_test followd)
 # (One label each: gtest_discover_tests splits a list given to PROPERTIES. A high cost starts them first, so that
-# the rest of the suite runs beside them.)
+# the rest of the suite runs beside them.) The soaks take minutes each: label long, which the quick suite
+# (`scripts/test`) leaves out and `scripts/test --long` runs; the hour is long-hour, which the sanitizer runs leave
+# out too (they run the ten minutes).
 gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*AnHour*"
-                     PROPERTIES LABELS soak TIMEOUT 1500 COST 100000)
-gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "*TenMinutes*:*RealTime*" PROPERTIES LABELS "soak-short" TIMEOUT 1500 COST 10000)
+                     PROPERTIES LABELS long-hour TIMEOUT 1500 COST 100000)
+gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*TenMinutes*"
+                     PROPERTIES LABELS long TIMEOUT 1500 COST 10000)
+gtest_discover_tests(system_soak_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "*RealTime*"
+                     PROPERTIES LABELS soak-short TIMEOUT 300 COST 10000)
