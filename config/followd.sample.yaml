@@ -211,6 +211,10 @@ beacon:
   newton_max_iterations: 30
   # margin of the tracking window around the predicted beacon [0, 1000] px; reloaded by SIGHUP
   roi_margin_px: 40.0
+  # while tracking, one frame in this many is searched whole instead of the tracking window, so that other wearers of a beacon are seen (and tracked) before they come near the person; 1 = every frame [1, 1000]; reloaded by SIGHUP
+  search_every: 10
+  # ...and one in this many while someone else is tracked (a beacon outside the window would go unseen) [1, 1000]; reloaded by SIGHUP
+  others_search_every: 2
 
 aruco:
   # ArUco dictionary of the person's marker (one of: DICT_4X4_50 DICT_4X4_100 DICT_4X4_250 DICT_4X4_1000 DICT_5X5_50 DICT_5X5_100 DICT_5X5_250 DICT_5X5_1000 DICT_6X6_50 DICT_6X6_100 DICT_6X6_250 DICT_6X6_1000 DICT_7X7_50 DICT_7X7_100 DICT_7X7_250 DICT_7X7_1000 DICT_ARUCO_ORIGINAL); reloaded by SIGHUP
@@ -253,6 +257,10 @@ tracker:
   confirm_observations: 3
   # resample when effective sample size / N drops below [0.01, 1]; reloaded by SIGHUP
   resample_threshold: 0.5
+  # the followed person's track is kept this long unseen (its prediction coasting, the velocity decaying); it is never handed to another person's track for going unseen [0.1, 30] s; reloaded by SIGHUP
+  hidden_hold_s: 3.0
+  # once the followed person's track has ended, only evidence makes a track the person (where they were predicted to reappear, their marker id); after this long the nearest person is followed again [1, 3600] s; reloaded by SIGHUP
+  forget_after_s: 10.0
 
 follower:
   # distance d held from the person [0.3, 5] m; reloaded by SIGHUP

@@ -47,8 +47,9 @@ struct Report {
   int collisions = 0;
   int contacts = 0;  // the robot's body touching anything: a person, a wall, a pillar
   std::vector<std::string> contact_with;
-  double followed_other_s = 0;  // the robot following someone else than the target
-  double hidden_s = 0;          // the person out of every camera's sight behind a body or a wall
+  std::uint64_t identity_switches = 0;  // the tracker's: times the followed track id changed
+  double followed_other_s = 0;          // the robot following someone else than the target
+  double hidden_s = 0;                  // the person out of every camera's sight behind a body or a wall
   struct Followed {
     double from_s = 0, to_s = 0;
     int who = -2;
@@ -157,6 +158,7 @@ Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRec
   s.command_v_mps = rec.command.v_mps;
   s.command_w_radps = rec.command.w_radps;
   s.follow_hold_changes = rec.follow_hold_changes;
+  s.identity_switches = rec.identity_switches;
   if (s.distance_m > 1e-6 && t >= kSampleS) {
     const sim::Trajectory::Sample before = world.at(t - kSampleS);
     const double vx = (p.x_m - before.x_m) / kSampleS, vy = (p.y_m - before.y_m) / kSampleS;
@@ -269,6 +271,7 @@ Report compute(const std::vector<Sample>& samples, const sim::World& world, cons
     }
   }
   measure_stops(samples, r);
+  if (!samples.empty()) r.identity_switches = samples.back().identity_switches;
   r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
   for (const sim::Interval& o : sc.occlusions) {
     for (const Sample& s : samples) {
@@ -368,6 +371,9 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
   if (!sc.people.empty()) {
     std::snprintf(what, sizeof what, "followed someone else for %.2f s (never)", r.followed_other_s);
     add("followed_target", r.followed_other_s <= 0);
+    std::snprintf(what, sizeof what, "the followed track changed %llu times (never)",
+                  static_cast<unsigned long long>(r.identity_switches));
+    add("identity_switches", r.identity_switches == 0);
   }
   std::snprintf(what, sizeof what, "closest %.3f m (at least %.3f m)", r.min_distance_m,
                 b.min_distance_factor * f.standoff_m);
@@ -476,7 +482,8 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.field("distance_error_rms_m", r.distance_error_rms_m).field("min_distance_m", r.min_distance_m);
   j.field("tracked_fraction", r.tracked_fraction).field("max_reacquire_s", r.max_reacquire_s);
   j.field("collisions", r.collisions).field("time_lost_s", r.time_lost_s);
-  j.field("contacts", r.contacts).field("followed_other_s", r.followed_other_s).field("hidden_s", r.hidden_s);
+  j.field("contacts", r.contacts).field("identity_switches", r.identity_switches);
+  j.field("followed_other_s", r.followed_other_s).field("hidden_s", r.hidden_s);
   j.key("contact_with").begin_array();
   for (const std::string& c : r.contact_with) j.value(c);
   j.end_array();
@@ -818,6 +825,8 @@ int cmd_sim(const Args& args) {
       r.follow_hold_changes, r.stops.size(), r.max_standing_driven_m, r.max_standing_turned_rad,
       r.min_closest_after_stop_m);
   std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);
+  std::printf("  identity             followed someone else %.2f s, %llu identity switches\n",
+              r.followed_other_s, static_cast<unsigned long long>(r.identity_switches));
   std::printf("  tracked fraction     %.3f, max reacquire %.2f s, time lost %.1f s\n", r.tracked_fraction,
               r.max_reacquire_s, r.time_lost_s);
   if (scenario->gone_at_s >= 0) {

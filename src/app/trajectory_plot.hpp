@@ -30,6 +30,7 @@ struct TrajectorySample {
   double command_v_mps = 0, command_w_radps = 0;  // what went to the base
   double person_away_mps = 0;                     // the person's speed away from the robot (ground truth)
   std::uint32_t follow_hold_changes = 0;          // the follower's switches between follow and hold so far
+  std::uint64_t identity_switches = 0;            // the tracker's changes of the followed track id so far
   bool faulted = false;  // in a device fault's window (an injected fault, or a safety stop for a device)
   int touching = -2;     // what the robot touches: -2 nothing, -1 a wall or pillar, else a person (0 target)
   int followed = -2;     // whom the track sits on: -2 nobody, else a person (0 the target)

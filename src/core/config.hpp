@@ -130,6 +130,8 @@ struct BeaconConfig {
   double newton_tolerance = 1e-10;
   std::int64_t newton_max_iterations = 30;
   double roi_margin_px = 40.0;
+  std::int64_t search_every = 10;
+  std::int64_t others_search_every = 2;
 };
 
 struct ArucoConfig {
@@ -155,6 +157,8 @@ struct TrackerConfig {
   double gate_m = 1.0;
   std::int64_t confirm_observations = 3;
   double resample_threshold = 0.5;
+  double hidden_hold_s = 3.0;
+  double forget_after_s = 10.0;
 };
 
 struct FollowerConfig {

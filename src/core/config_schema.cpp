@@ -341,6 +341,15 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "beacon.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted beacon",
       [](Config & c) -> auto& { return c.beacon.roi_margin_px; });
+  b.add(
+      "beacon.search_every", "", 1, 1000,
+      "while tracking, one frame in this many is searched whole instead of the tracking window, so that "
+      "other wearers of a beacon are seen (and tracked) before they come near the person; 1 = every frame",
+      [](Config & c) -> auto& { return c.beacon.search_every; });
+  b.add(
+      "beacon.others_search_every", "", 1, 1000,
+      "...and one in this many while someone else is tracked (a beacon outside the window would go unseen)",
+      [](Config & c) -> auto& { return c.beacon.others_search_every; });
 
   b.choice_enum(
       "aruco.dictionary", aruco_dictionary_names(), "ArUco dictionary of the person's marker",
@@ -407,6 +416,17 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "tracker.resample_threshold", "", 0.01, 1, "resample when effective sample size / N drops below",
       [](Config & c) -> auto& { return c.tracker.resample_threshold; });
+  b.add(
+      "tracker.hidden_hold_s", "s", 0.1, 30,
+      "the followed person's track is kept this long unseen (its prediction coasting, the velocity "
+      "decaying); "
+      "it is never handed to another person's track for going unseen",
+      [](Config & c) -> auto& { return c.tracker.hidden_hold_s; });
+  b.add(
+      "tracker.forget_after_s", "s", 1, 3600,
+      "once the followed person's track has ended, only evidence makes a track the person (where they were "
+      "predicted to reappear, their marker id); after this long the nearest person is followed again",
+      [](Config & c) -> auto& { return c.tracker.forget_after_s; });
 
   b.add(
       "follower.standoff_m", "m", 0.3, 5, "distance d held from the person",

@@ -21,6 +21,8 @@ struct TargetCandidate {
 };
 
 constexpr std::size_t kMaxCandidates = 4;
+/// An observation whose source cannot be told from another of its kind (an IR beacon without a code).
+constexpr std::int32_t kNoIdentity = -1;
 
 struct TargetObservation {
   TimeNs stamp_ns = 0;  // the frame's capture time (monotonic)
@@ -30,6 +32,8 @@ struct TargetObservation {
   std::uint8_t count = 0;  // candidates in use, best first
   std::array<TargetCandidate, kMaxCandidates> candidates{};
   std::uint64_t frame_seq = 0;
+  // Who wears it, where the hardware says: the ArUco marker's id; kNoIdentity for the IR beacon.
+  std::int32_t identity = kNoIdentity;
 };
 
 }  // namespace followd

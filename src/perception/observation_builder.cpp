@@ -49,6 +49,7 @@ bool ObservationBuilder::from_marker(const MarkerDetection& d, TimeNs stamp_ns,
   out.stamp_ns = stamp_ns;
   out.camera = id_;
   out.detector = DetectorKind::kAruco;
+  out.identity = d.id;
   out.quality = static_cast<float>(std::exp(-d.reprojection_px));
   const Eigen::Vector2d xy = to_base(d.t_cam);
   out.candidates[out.count++] = {static_cast<float>(xy.x()), static_cast<float>(xy.y()),

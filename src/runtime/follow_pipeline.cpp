@@ -10,13 +10,17 @@ namespace followd::runtime {
 using control::TrailPoint;
 
 FollowPipeline::FollowPipeline(const Config& config)
-    : tracker_(config.tracker),
+    : tracker_(config.tracker, config.detector == Detector::kAruco
+                                   ? static_cast<std::int32_t>(config.aruco.marker_id)
+                                   : kNoIdentity),
+      aruco_(config.detector == Detector::kAruco),
       follower_config_(config.follower),
       follower_(config.follower),
       safety_(config.safety, config.follower) {}
 
 void FollowPipeline::reconfigure(const Tunables& tunables) {
   tracker_.set_config(tunables.tracker);
+  if (aruco_) tracker_.set_person_identity(static_cast<std::int32_t>(tunables.aruco.marker_id));
   follower_.set_config(tunables.follower);
   follower_config_ = tunables.follower;
   safety_.set_config(tunables.safety, tunables.follower);
@@ -95,6 +99,8 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   record_.command = out.command;
   record_.safety_reasons = out.reasons;
   record_.trailing = trailing_;
+  record_.tracks = tracker_.tracks();
+  record_.identity_switches = tracker_.identity_switches();
   return record_;
 }
 

@@ -13,7 +13,7 @@
 #include "core/config.hpp"
 #include "core/observation.hpp"
 #include "runtime/log_queue.hpp"
-#include "tracking/particle_filter.hpp"
+#include "tracking/people_tracker.hpp"
 
 namespace followd::runtime {
 
@@ -40,6 +40,8 @@ struct TickRecord {
   std::uint32_t observations = 0;         // applied this tick
   std::uint32_t follow_hold_changes = 0;  // since start: switches between follow and hold
   bool trailing = false;                  // the follower drives along the person's trail
+  tracking::TrackList tracks;             // everyone tracked, the followed person marked
+  std::uint64_t identity_switches = 0;    // since start: times the followed track id changed
 };
 
 class FollowPipeline {
@@ -61,7 +63,8 @@ class FollowPipeline {
   control::TargetInput target_input(const tracking::TrackEstimate& est, const TickInputs& in);
   // Hands the tick's observations to the tracker a camera frame at a time, in the order they came.
   void apply_observations();
-  tracking::TargetTracker tracker_;
+  tracking::PeopleTracker tracker_;
+  bool aruco_ = false;  // the marker's id tells the person from other wearers
   static constexpr std::size_t kPending = 16;
   std::array<TargetObservation, kPending> pending_{};
   std::size_t pending_count_ = 0;

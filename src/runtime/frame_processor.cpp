@@ -64,6 +64,8 @@ void FrameProcessor::take_tunables() {
   if (detector_ == Detector::kIr) {
     ir_.set_config(t.beacon);
     roi_margin_px_ = t.beacon.roi_margin_px;
+    search_every_ = t.beacon.search_every;
+    others_search_every_ = t.beacon.others_search_every;
     reach_px_ = static_cast<int>(std::ceil(t.beacon.max_blob_radius_px)) + 3;  // the LED centre's refinement
   } else {
     // A new dictionary or marker rebuilds OpenCV's detector (it allocates; only on a reload).
@@ -87,13 +89,23 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   bool found = false;
   // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
   // and warm-start the beacon's pose from the last one.
-  const bool tracking = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
+  bool tracking = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
   // Idle: the person is tracked through the other camera and this one has not seen them lately. It looks at
   // one frame in cameras.*.idle_detect_every, enough to notice them coming round.
   bool idle = false;
   // The track as the control loop last published it, read once per frame: for the idle rule and for the
   // beacon the tracking window follows.
-  const tracking::TrackEstimate est = loop_.records().load().estimate;
+  const TickRecord published = loop_.records().load();
+  const tracking::TrackEstimate& est = published.estimate;
+  // The beacon's window holds the person; other wearers (a stranger coming to cross in front) are seen on
+  // the frames searched whole, more often while someone else is tracked, so that each keeps a track of
+  // their own and none is taken for the person when it passes through the window. (Only the configured
+  // marker is ever detected: the ArUco window needs none.)
+  if (tracking && detector_ == Detector::kIr) {
+    const std::int64_t every = published.tracks.others > 0 ? others_search_every_ : search_every_;
+    if (++since_whole_ >= every) tracking = false;
+  }
+  if (!tracking) since_whole_ = 0;
   if (!tracking && idle_detect_every_ > 1) {
     const bool elsewhere =
         est.valid() && est.last_camera != id_ && stamp_ns - est.last_update_ns <= kTrackWindowNs;

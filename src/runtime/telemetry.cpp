@@ -45,6 +45,7 @@ void write_telemetry_line(JsonWriter& j, const TelemetryRecord& r, TimeNs t0_ns)
     fixed(j, "sigma_m", k.estimate.position_sigma_m);
     fixed(j, "velocity_sigma_mps", k.estimate.velocity_sigma_mps);
     fixed(j, "confidence", k.estimate.confidence, 3);
+    j.field("track_id", static_cast<std::uint64_t>(k.estimate.track_id));
     j.field("camera", camera_key_name(k.estimate.last_camera)).end_object();
   } else {
     j.null();
@@ -54,6 +55,21 @@ void write_telemetry_line(JsonWriter& j, const TelemetryRecord& r, TimeNs t0_ns)
   fixed(j, "v_wanted_mps", k.wanted.v_mps);
   fixed(j, "w_wanted_radps", k.wanted.w_radps);
   j.field("safety", control::safety_reason_text(k.safety_reasons)).field("observations", k.observations);
+  // Everyone tracked, in the base frame, the followed person marked; and the tracker's identity switches.
+  j.key("tracks").begin_array();
+  for (std::size_t i = 0; i < k.tracks.count; ++i) {
+    const tracking::PersonTrack& t = k.tracks.tracks[i];
+    j.begin_object().field("id", static_cast<std::uint64_t>(t.id));
+    fixed(j, "x_m", t.x_m);
+    fixed(j, "y_m", t.y_m);
+    fixed(j, "vx_mps", t.vx_mps);
+    fixed(j, "vy_mps", t.vy_mps);
+    fixed(j, "sigma_m", t.sigma_m);
+    if (t.identity != kNoIdentity) j.field("identity", static_cast<std::int64_t>(t.identity));
+    j.field("followed", t.followed).end_object();
+  }
+  j.end_array();
+  j.field("identity_switches", k.identity_switches);
   j.end_object();
 }
 

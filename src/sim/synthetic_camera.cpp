@@ -91,7 +91,8 @@ void SyntheticCamera::service(TimeNs now_ns) {
 }
 
 bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot, TimeNs stamp,
-                              TargetObservation& out, const World::Frame& frame, int wearer) {
+                              TargetObservation& out, const World::Frame& frame, int wearer,
+                              std::int32_t identity) {
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   const double dx = xw - robot.x_m, dy = yw - robot.y_m;
   const double bx = c * dx + s * dy, by = -s * dx + c * dy;  // in the base frame
@@ -112,6 +113,7 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
   out.camera = id_;
   out.quality = 0.9f;
   out.count = 1;
+  out.identity = options_.detector == Detector::kAruco ? identity : kNoIdentity;
   out.candidates[0] = {static_cast<float>(camera_.x_m + r * std::cos(b)),
                        static_cast<float>(camera_.y_m + r * std::sin(b)), 0.3f};
   return true;
@@ -126,18 +128,19 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
   const Trajectory::Sample p = world_.at(t);
   const World::Frame frame = world_.frame(t, {robot.x_m, robot.y_m});
   if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
-      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0))
+      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0, options_.marker_id))
     ++n;
   for (const auto& [dx, dy] : world_.scenario().distractors) {
-    if (n < kMaxFrameObservations &&
-        observe(dx, dy, robot, stamp, obs[static_cast<std::size_t>(n)], frame, Hit::kNothing))
+    if (n < kMaxFrameObservations && observe(dx, dy, robot, stamp, obs[static_cast<std::size_t>(n)], frame,
+                                             Hit::kNothing, options_.marker_id + 1))
       ++n;
   }
   // Anyone else wearing what the detector looks for is detected as the target would be.
   for (std::size_t i = 1; i < world_.people() && n < kMaxFrameObservations; ++i) {
     if (!world_.wears(i, options_.detector)) continue;
     const Eigen::Vector2d c = world_.chest(i, t);
-    if (observe(c.x(), c.y(), robot, stamp, obs[static_cast<std::size_t>(n)], frame, static_cast<int>(i)))
+    if (observe(c.x(), c.y(), robot, stamp, obs[static_cast<std::size_t>(n)], frame, static_cast<int>(i),
+                options_.marker_id + static_cast<std::int32_t>(i)))
       ++n;
   }
   for (int i = 0; i < n; ++i) obs[static_cast<std::size_t>(i)].frame_seq = seq;

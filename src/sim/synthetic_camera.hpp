@@ -33,6 +33,9 @@ struct SyntheticCameraOptions {
   std::uint32_t seed = 1;
   TimeNs first_frame_ns = 0;          // the capture time of the first frame
   Detector detector = Detector::kIr;  // what it detects on the scenario's other people
+  // The person's marker id (aruco): everyone else's marker has another id, as CameraScene draws them. The
+  // IR beacon carries no identity.
+  std::int32_t marker_id = 7;
 };
 
 class SyntheticCamera final : public runtime::CameraUnit {
@@ -65,7 +68,7 @@ class SyntheticCamera final : public runtime::CameraUnit {
   };
   void run();
   bool observe(double x_world, double y_world, const kobuki::Pose2d& robot, TimeNs stamp,
-               TargetObservation& out, const World::Frame& frame, int wearer);
+               TargetObservation& out, const World::Frame& frame, int wearer, std::int32_t identity);
   CameraId id_;
   CameraConfig camera_;
   const World& world_;

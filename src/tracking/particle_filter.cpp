@@ -25,6 +25,7 @@ constexpr TimeNs kChallengeUnsupportedNs = 250 * kNsPerMs;  // unseen this long,
 // sigmas: one farther off belongs to someone else (a second person beside the target), and pulling the
 // cloud toward it a frame at a time would walk the track over to them.
 constexpr double kConsistentSigmas = 4.0;
+constexpr double kStartSpreadM = 0.15;  // a confirmed target's particles start this spread
 
 double wrap(double a) {
   return std::remainder(a, 2.0 * std::numbers::pi);
@@ -102,12 +103,13 @@ TargetTracker::Point TargetTracker::to_odom(const TargetCandidate& c, const Robo
   return {robot.x_m + cs * c.x_m - sn * c.y_m, robot.y_m + sn * c.x_m + cs * c.y_m};
 }
 
-void TargetTracker::initialise(const Point& at, double spread_m) {
+void TargetTracker::initialise(const Point& at, double spread_m, double vx_mps, double vy_mps) {
   lidar_support_ns_ = lidar_refuted_ns_ = 0;
   const auto spread = static_cast<float>(spread_m);
+  const auto vx = static_cast<float>(vx_mps), vy = static_cast<float>(vy_mps);
   for (Particle& p : particles_) {
     p = {static_cast<float>(at.x) + spread * normal_(rng_), static_cast<float>(at.y) + spread * normal_(rng_),
-         0.3f * normal_(rng_), 0.3f * normal_(rng_)};
+         vx + 0.3f * normal_(rng_), vy + 0.3f * normal_(rng_)};
   }
   std::fill(weights_.begin(), weights_.end(), 1.0 / static_cast<double>(weights_.size()));
 }
@@ -261,7 +263,7 @@ void TargetTracker::update(const TargetObservation& obs) {
         tentative_ = odom[c];
         tentative_ns_ = std::max(tentative_ns_, obs.stamp_ns);
         if (++tentative_hits_ >= config_.confirm_observations) {
-          initialise(tentative_, 0.15);
+          initialise(tentative_, kStartSpreadM);
           state_ = TrackState::kTracking;
           last_update_ns_ = obs.stamp_ns;
           (void)weigh(odom[c], obs, 0.0, 0.0);
@@ -317,7 +319,7 @@ void TargetTracker::update(const TargetObservation& obs) {
         const bool track_unsupported = last_update_ns_ < challenger_first_ns_ &&
                                        obs.stamp_ns - last_update_ns_ >= kChallengeUnsupportedNs;
         if (challenger_hits_ >= config_.confirm_observations && track_unsupported) {
-          initialise(challenger_, 0.15);
+          initialise(challenger_, kStartSpreadM);
           last_update_ns_ = obs.stamp_ns;
           challenger_hits_ = 0;
           ++estimate_.replaced;
@@ -392,6 +394,83 @@ void TargetTracker::update_frame(const TargetObservation* frame, std::size_t cou
     }
   }
   update(frame[nearest_to(robot_at).first]);
+}
+
+bool TargetTracker::apply_assigned(const TargetObservation& obs, double vx_mps, double vy_mps) {
+  if (obs.count == 0 || obs.count > kMaxCandidates || obs.stamp_ns <= 0 || poses_.empty()) return false;
+  for (std::size_t c = 0; c < obs.count; ++c) {
+    if (!std::isfinite(obs.candidates[c].x_m) || !std::isfinite(obs.candidates[c].y_m)) return false;
+  }
+  const RobotPose at = poses_.at(obs.stamp_ns);
+  std::array<Point, kMaxCandidates> odom{};
+  for (std::size_t c = 0; c < obs.count; ++c) odom[c] = to_odom(obs.candidates[c], at);
+  const bool tracking = state_ == TrackState::kTracking;
+  const Point reference = tracking || state_ == TrackState::kLost ? mean_position() : odom[0];
+  std::size_t c = 0;
+  for (std::size_t k = 1; k < obs.count; ++k) {
+    if (std::hypot(odom[k].x - reference.x, odom[k].y - reference.y) <
+        std::hypot(odom[c].x - reference.x, odom[c].y - reference.y))
+      c = k;
+  }
+  bool applied = false;
+  if (tracking) {
+    const double dt_back = std::max(0.0, ns_to_s(now_ns_ - obs.stamp_ns));
+    const Weighed weighed = weigh(odom[c], obs, dt_back, kConsistentSigmas);
+    if (weighed == Weighed::kApplied) {
+      normalise_and_resample();
+      applied = true;
+    } else if (weighed == Weighed::kDegenerate) {
+      std::fill(weights_.begin(), weights_.end(), 1.0 / static_cast<double>(weights_.size()));
+    }
+  } else {
+    initialise(odom[c], 0.1, vx_mps, vy_mps);
+    state_ = TrackState::kTracking;
+    (void)weigh(odom[c], obs, 0.0, 0.0);
+    normalise_and_resample();
+    applied = true;
+  }
+  if (applied) {
+    last_update_ns_ = std::max(last_update_ns_, obs.stamp_ns);
+    if (lidar_refuted_ns_ != 0 && obs.stamp_ns >= lidar_refuted_ns_) lidar_refuted_ns_ = 0;
+    estimate_.last_camera = obs.camera;
+    ++estimate_.updates;
+  } else {
+    ++estimate_.rejected;
+  }
+  refresh_estimate();
+  return applied;
+}
+
+void TargetTracker::start_at(const TargetObservation& obs) {
+  if (obs.count == 0 || obs.count > kMaxCandidates || poses_.empty() ||
+      !std::isfinite(obs.candidates[0].x_m) || !std::isfinite(obs.candidates[0].y_m))
+    return;
+  const Point at = to_odom(obs.candidates[0], poses_.at(obs.stamp_ns));
+  initialise(at, kStartSpreadM);
+  state_ = TrackState::kTracking;
+  last_update_ns_ = obs.stamp_ns;
+  tentative_hits_ = challenger_hits_ = 0;
+  (void)weigh(at, obs, 0.0, 0.0);
+  normalise_and_resample();
+  refresh_estimate();
+}
+
+OdomState TargetTracker::odom_state() const {
+  OdomState o;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const double w = weights_[i];
+    o.x_m += w * particles_[i].x;
+    o.y_m += w * particles_[i].y;
+    o.vx_mps += w * particles_[i].vx;
+    o.vy_mps += w * particles_[i].vy;
+  }
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const double w = weights_[i], dx = particles_[i].x - o.x_m, dy = particles_[i].y - o.y_m;
+    o.cov_xx += w * dx * dx;
+    o.cov_xy += w * dx * dy;
+    o.cov_yy += w * dy * dy;
+  }
+  return o;
 }
 
 void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {

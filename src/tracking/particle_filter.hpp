@@ -61,6 +61,13 @@ struct TrackEstimate {
   double confidence = 0;  // 0..1
   CameraId last_camera = CameraId::kFront;
   std::uint64_t updates = 0, rejected = 0, replaced = 0;
+  std::uint32_t track_id = 0;  // the followed person's track (PeopleTracker); 0: none
+};
+
+/// The filter's state in the odometry frame: the mean and the position covariance.
+struct OdomState {
+  double x_m = 0, y_m = 0, vx_mps = 0, vy_mps = 0;
+  double cov_xx = 0, cov_xy = 0, cov_yy = 0;
 };
 
 class TargetTracker {
@@ -78,6 +85,15 @@ class TargetTracker {
   /// nearest the robot while there is none to speak of). Applying each in turn would pull the track between
   /// two people walking side by side.
   void update_frame(const TargetObservation* frame, std::size_t count);
+  /// Applies an observation that the association has already given to this person (PeopleTracker): no
+  /// acquisition and no challenger, only the candidate the track's prior favours. A filter that is not
+  /// tracking starts at that candidate, moving at (vx, vy) in the odometry frame. Returns whether it applied.
+  bool apply_assigned(const TargetObservation& observation, double vx_mps = 0, double vy_mps = 0);
+  /// Starts tracking on an observation the association made the person's (PeopleTracker): as a confirmed
+  /// target starts, at its first candidate, standing.
+  void start_at(const TargetObservation& observation);
+  /// The mean and covariance in the odometry frame (valid while tracking or lost).
+  OdomState odom_state() const;
   /// Applies the forward lidar's range when the track lies in its beam.
   void update_lidar(TimeNs stamp_ns, double range_m);
   /// The estimate in the base frame at the last predict time.
@@ -91,7 +107,7 @@ class TargetTracker {
   struct Point {
     double x, y;
   };
-  void initialise(const Point& at_odom, double spread_m);
+  void initialise(const Point& at_odom, double spread_m, double vx_mps = 0, double vy_mps = 0);
   enum class Weighed : std::uint8_t { kApplied, kInconsistent, kDegenerate };
   Weighed weigh(const Point& candidate, const TargetObservation& obs, double dt_back_s, double max_sigmas);
   void normalise_and_resample();

@@ -25,7 +25,10 @@ add_dependencies(system_scenarios_test followd)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      TEST_FILTER "-*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS scenario)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS rendered)
+                     TEST_FILTER "*/ir_*:*/aruco_*:*Rendered:-Identity.*" PROPERTIES LABELS rendered)
+# Minutes on their own: the long runs (`scripts/test --long`), rendered (not under the sanitizers).
+gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "Identity.*" PROPERTIES LABELS long-rendered TIMEOUT 1500 COST 50000)
 
 # followd view in a real browser (headless Chromium, installed by scripts/setup-deps).
 followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd_sim LABELS "system;browser")

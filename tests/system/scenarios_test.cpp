@@ -64,7 +64,23 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"synthetic+direct", "corner", "collisions"},
     {"synthetic+direct", "corner", "rms"},
     {"synthetic+direct", "corner", "tracked"},
-    {"synthetic+direct", "corner", "walking_distance"}};
+    {"synthetic+direct", "corner", "walking_distance"},
+    // Several wearers, rendered frames. ArUco: the stranger's marker (another id) is never detected, so the
+    // stranger has no track of their own; while they pass in front and hide the person, the person's coasting
+    // estimate sits nearer the stranger for 0.1-0.25 s. IR: where one hides the other at a crossing, a ghost
+    // triangle at a wrong range takes the hidden person's track over (swap), or the person's track takes the
+    // other's observations (group-split).
+    {"aruco", "stranger-crossing-near", "followed_target"},
+    {"aruco", "swap", "followed_target"},
+    {"aruco", "overtake", "followed_target"},
+    {"ir", "swap", "followed_target"},
+    {"ir", "group-split", "followed_target"},
+    {"ir", "group-split", "rms"},
+    {"ir", "group-split", "walking_distance"},
+    // too-fast, ArUco: the people tracker keeps the outpacing person's track while their marker is seen now
+    // and then at long range (tracked 0.71 of the time where the single-target filter had 0.35), so the
+    // follower never reports them lost for more than a second.
+    {"aruco", "too-fast", "reported_lost"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
 //  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
@@ -195,6 +211,18 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"corner", "ir"}, Variant{"doorway", "ir"}, Variant{"crossing", "aruco"},
         Variant{"side-by-side", "aruco"}, Variant{"pillar", "aruco"}, Variant{"corner", "aruco"},
         Variant{"doorway", "aruco"},
+        // Strangers who wear the same beacon (and markers of other ids): crossing in front at 0.3, 0.6 and
+        // 0.9 m, diagonals that cross, an overtaker, a group that splits, a stranger at a wall's corner.
+        Variant{"stranger-crossing", "synthetic"}, Variant{"stranger-crossing-near", "synthetic"},
+        Variant{"stranger-crossing-far", "synthetic"}, Variant{"swap", "synthetic"},
+        Variant{"overtake", "synthetic"}, Variant{"group-split", "synthetic"},
+        Variant{"corner-stranger", "synthetic"}, Variant{"stranger-crossing", "ir"},
+        Variant{"stranger-crossing-near", "ir"}, Variant{"stranger-crossing-far", "ir"},
+        Variant{"swap", "ir"}, Variant{"overtake", "ir"}, Variant{"group-split", "ir"},
+        Variant{"corner-stranger", "ir"}, Variant{"stranger-crossing", "aruco"},
+        Variant{"stranger-crossing-near", "aruco"}, Variant{"stranger-crossing-far", "aruco"},
+        Variant{"swap", "aruco"}, Variant{"overtake", "aruco"}, Variant{"group-split", "aruco"},
+        Variant{"corner-stranger", "aruco"},
         // ...and with the paper's go-to-human follower alone, which does not drive the person's trail.
         Variant{"pillar", "synthetic+direct"}, Variant{"corner", "synthetic+direct"},
         // Rendered frames through the IR detector and the pose solver...
@@ -210,6 +238,49 @@ INSTANTIATE_TEST_SUITE_P(
       for (char& c : n) c = c == '-' || c == '+' ? '_' : c;
       return n;
     });
+
+// The scenarios of several wearers on four more seeds: the robot follows its person and nobody else, the
+// followed track id never changes, and it follows well. Synthetic cameras: the rendered ones still miss
+// bars on seed 1 (kKnownGaps). (Label long-rendered: `scripts/test --long` in the dev build.)
+// Open problems, asserted strictly so that the list stays honest. Where the person bears right across the
+// path of the one who walked on their right (group-split), one hides the other at the crossing and on seeds
+// 3 and 5 the person's track takes the other's observations; the swap's crossing leaves the robot a little
+// behind on some seeds (0.257-0.292 m) and on seed 5 the estimate sits nearer the stranger for 0.1 s where
+// the two pass 0.5 m apart.
+const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGaps = {
+    {"group-split", 3, "followed_target"},
+    {"group-split", 3, "rms"},
+    {"group-split", 5, "followed_target"},
+    {"group-split", 5, "rms"},
+    {"swap", 2, "rms"},
+    {"swap", 3, "rms"},
+    {"swap", 4, "rms"},
+    {"swap", 5, "rms"},
+    {"swap", 5, "followed_target"}};
+
+TEST(Identity, KeptAcrossSeedsRendered) {
+  for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
+                               "overtake", "group-split", "corner-stranger", "side-by-side", "crossing"}) {
+    for (const char* cameras : {"synthetic"}) {
+      for (const std::uint32_t seed : {2u, 3u, 4u, 5u}) {
+        const std::string what = std::string(cameras) + " " + scenario + " seed " + std::to_string(seed);
+        const YAML::Node r =
+            run_lockstep(scenario, "identity-" + std::string(cameras) + std::to_string(seed), seed, cameras);
+        ASSERT_TRUE(r["mode"]) << what << r["_out"].as<std::string>();
+        const auto bars = bars_of(r);
+        for (const char* bar : {"followed_target", "identity_switches", "rms", "collisions"}) {
+          const auto it = bars.find(bar);
+          ASSERT_NE(it, bars.end()) << what << ": no bar " << bar;
+          if (kIdentityGaps.count({scenario, seed, bar})) {
+            EXPECT_FALSE(it->second.met) << what << ": " << bar << " is met now: take it off kIdentityGaps";
+          } else {
+            EXPECT_TRUE(it->second.met) << what << ": " << bar << ": " << it->second.what;
+          }
+        }
+      }
+    }
+  }
+}
 
 // The calm-following bars hold for other seeds too, where the person stops most.
 void expect_calm_across_seeds(const std::string& cameras) {

@@ -4,8 +4,8 @@
 // and recovered from within its bound, no command above the limits, the following bars in the minutes
 // without faults, no telemetry dropped, resident memory after the first minute grown by at most 1 MB (not
 // under ASan, below). The test checks the process ends (no crash, no hang), its exit status, and that the
-// report covers every kind. An hour in the dev build (label long-hour), ten minutes in every build (label long):
-// `scripts/test --long` runs them, the quick suite does not.
+// report covers every kind. An hour in the dev build (label long-hour), ten minutes in every build (label
+// long): `scripts/test --long` runs them, the quick suite does not.
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>

@@ -6,7 +6,8 @@ followd_test(unit_kobuki_test
   SOURCES drivers/kobuki_protocol_test.cpp drivers/kobuki_parser_test.cpp drivers/kobuki_diff_drive_test.cpp
           drivers/kobuki_odometry_test.cpp drivers/frame_decoder_test.cpp drivers/open_error_test.cpp
   LIBS followd_drivers LABELS unit)
-followd_test(unit_tracking_test SOURCES tracking/particle_filter_test.cpp LIBS followd_tracking LABELS unit)
+followd_test(unit_tracking_test SOURCES tracking/particle_filter_test.cpp tracking/people_tracker_test.cpp
+  LIBS followd_tracking LABELS unit)
 followd_test(unit_control_test
   SOURCES control/follower_test.cpp control/safety_test.cpp control/limits_test.cpp control/trail_test.cpp
   LIBS followd_control LABELS unit)

@@ -4,6 +4,7 @@
 // backwards-in-time inputs never yields a command beyond a limit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -106,6 +107,40 @@ TEST(NoAllocation, ControlTickDoesNotAllocate) {
   EXPECT_EQ(g_allocations.load(), 0u);
   EXPECT_GE(changes, 20u) << "the state changes (and their log lines) were part of the measured ticks";
   EXPECT_EQ(t.loop->applied_revision(), 1u);
+}
+
+// Six wearers of the same beacon in view, each a track of their own, who come and go (tracks born, confirmed
+// and ended) and cross: the tick still allocates nothing.
+TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
+  Tick t;
+  std::uint64_t frame = 0;
+  auto tick = [&](int i) {
+    const double ts = 0.02 * i;
+    for (int k = 0; k < 6; ++k) {
+      // One of them walks out of view for 1.5 s in every 4, so tracks end and are born again.
+      if (k == (i / 200) % 6 && i % 200 < 75) continue;
+      TargetObservation o;
+      o.count = 1;
+      o.camera = CameraId::kFront;
+      o.stamp_ns = t.now;
+      o.frame_seq = frame;
+      o.candidates[0] = {static_cast<float>(1.5 + 0.6 * k + 0.2 * std::sin(ts + k)),
+                         static_cast<float>(-1.5 + 0.6 * k + 0.4 * std::sin(0.5 * ts * (k + 1))), 0.3f};
+      ASSERT_TRUE(t.loop->detections().push(o));
+    }
+    ++frame;
+    t.loop->note_frame(CameraId::kFront, t.now);
+    t.step();
+  };
+  for (int i = 0; i < 100; ++i) tick(i);
+  g_allocations.store(0);
+  std::size_t most = 0;
+  for (int i = 100; i < 3100; ++i) {
+    tick(i);
+    most = std::max<std::size_t>(most, t.loop->records().load().tracks.count);
+  }
+  EXPECT_EQ(g_allocations.load(), 0u);
+  EXPECT_GE(most, 6u) << "six tracks at once were part of the measured ticks";
 }
 
 // The follow pipeline alone, for inputs no device would send.

@@ -1,0 +1,437 @@
+// SPDX-License-Identifier: Apache-2.0
+// Tracks for everyone in view, the followed identity among them.
+#include "tracking/people_tracker.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace followd::tracking {
+namespace {
+
+constexpr double kGateChi2 = 13.8;  // 99.9 % of a true match in two dimensions
+// An observation the person's by a likelihood ratio below 4 (2 ln 4 in negative log-likelihood) against
+// someone else's could be either's.
+constexpr double kAmbiguousNll = 2.77;
+constexpr TimeNs kTentativeStaleNs = 300 * kNsPerMs;  // an unconfirmed track unseen this long was nothing
+constexpr double kMinLifeS = 0.5;                     // a confirmed track unseen this long ends...
+constexpr double kLifePerSeenS = 0.5;  // ...plus this much per second it was seen (at most hidden_hold_s)
+constexpr double kCoastAfterS = 0.3;   // unseen this long, a track's velocity starts to decay...
+constexpr double kCoastDecayS = 1.0;   // ...with this time constant
+constexpr TimeNs kBesideNs = 200 * kNsPerMs;  // observed this close in time to the person: someone else
+constexpr TimeNs kReappearAfterNs = 300 * kNsPerMs;  // a hidden person may reappear as a new track
+constexpr double kReappearMps = 1.0;           // where they may be grows this fast while they are hidden...
+constexpr double kMaxReappearM = 3.0;          // ...up to this far beyond the gate
+constexpr double kLidarBeamHalfWidthM = 0.25;  // someone this near the beam's axis returns it
+constexpr double kLidarMatchM = 0.5;
+constexpr double kMinRangeSigmaM = 0.02;
+constexpr double kMaxGateSigmaM = 0.5;  // someone else's gate grows with their uncertainty up to this
+constexpr double kRelockGates = 2.0;    // the person's lost track takes an observation this many gates off
+constexpr double kInitialVelocitySigmaMps = 1.0;
+constexpr double kInitialPositionSigmaM = 0.3;
+
+}  // namespace
+
+PeopleTracker::PeopleTracker(const TrackerConfig& config, std::int32_t person_identity)
+    : config_(config), person_identity_(person_identity), pf_(config) {}
+
+void PeopleTracker::set_config(const TrackerConfig& config) {
+  pf_.set_config(config);
+  const std::int64_t particles = config_.particles, seed = config_.seed;
+  config_ = config;
+  config_.particles = particles;
+  config_.seed = seed;
+}
+
+void PeopleTracker::reset() {
+  pf_.reset();
+  for (Track& t : tracks_) t = {};
+  followed_ = -1;
+  person_known_ = false;
+  published_ = {};
+}
+
+Eigen::Matrix2d PeopleTracker::observation_noise(const Eigen::Vector2d& z,
+                                                 const Eigen::Vector2d& robot) const {
+  const Eigen::Vector2d d = z - robot;
+  const double r = d.norm();
+  const double sr = std::max(kMinRangeSigmaM, config_.range_sigma_m * std::max(1.0, r));
+  const double st = config_.bearing_sigma_rad * std::max(r, 0.3);
+  const double b = std::atan2(d.y(), d.x()), c = std::cos(b), s = std::sin(b);
+  Eigen::Matrix2d rot;
+  rot << c, -s, s, c;
+  return rot * Eigen::Vector2d(sr * sr, st * st).asDiagonal() * rot.transpose();
+}
+
+double PeopleTracker::cost(const Track& t, bool followed, const Eigen::Vector2d& c,
+                           const Eigen::Vector2d& robot, double dt_back_s, double* nll) const {
+  const Eigen::Vector2d predicted = t.x.head<2>() - t.x.tail<2>() * dt_back_s;
+  const Eigen::Vector2d e = c - predicted;
+  const Eigen::Matrix2d pos = t.p.topLeftCorner<2, 2>();
+  const Eigen::Matrix2d s = pos + observation_noise(c, robot);
+  const double det = s.determinant();
+  if (!(det > 0) || !e.allFinite()) return AssignmentProblem::kForbidden;
+  const double d2 = e.dot(s.inverse() * e);
+  const double tr = pos.trace(), det_pos = pos.determinant();
+  const double sigma = std::sqrt(std::max(0.0, tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det_pos))));
+  // The gate in metres too: however uncertain a track has grown, it does not reach across the room. The
+  // person's is the single-target filter's: the gate and two sigmas while tracked, twice the gate once lost.
+  double reach = config_.gate_m + 2.0 * std::min(sigma, kMaxGateSigmaM);
+  if (followed) {
+    reach = pf_.estimate().state == TrackState::kTracking
+                ? config_.gate_m + 2.0 * pf_.estimate().position_sigma_m
+                : kRelockGates * config_.gate_m;
+  }
+  // The person's own track is gated in metres alone, as the single-target filter was (its particles may be
+  // more certain than the detector's errors at the fisheye's edge, and its filter still refuses what no
+  // particle explains); someone else's must also fit the prediction.
+  if ((!followed && !(d2 <= kGateChi2)) || !(e.norm() <= reach)) return AssignmentProblem::kForbidden;
+  if (nll != nullptr) *nll = d2 + std::log(det);
+  return d2;
+}
+
+void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
+  if (!std::isfinite(robot.x_m) || !std::isfinite(robot.y_m) || !std::isfinite(robot.yaw_rad)) return;
+  if (now_ns_ != 0 && now_ns < now_ns_) return;
+  const double dt = now_ns_ == 0 ? 0.0 : ns_to_s(now_ns - now_ns_);
+  now_ns_ = now_ns;
+  robot_ = robot;
+  poses_.push(now_ns, robot);
+  pf_.predict(now_ns, robot);
+  const double q_pos = config_.position_noise_mps * config_.position_noise_mps * dt;
+  const double q_vel = config_.velocity_noise_mps2 * config_.velocity_noise_mps2 * dt;
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    Track& t = tracks_[i];
+    if (!t.used || static_cast<int>(i) == followed_ || dt <= 0) continue;
+    if (ns_to_s(now_ns - t.last_ns) > kCoastAfterS) t.x.tail<2>() *= std::exp(-dt / kCoastDecayS);
+    Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+    f(0, 2) = f(1, 3) = dt;
+    t.x = f * t.x;
+    t.p = f * t.p * f.transpose();
+    t.p.diagonal() += Eigen::Vector4d(q_pos, q_pos, q_vel, q_vel);
+    t.at_ns = now_ns;
+  }
+  sync_followed();
+  // Tracks end: an unconfirmed one soon, someone else's after a time that grows with how long they were
+  // seen, the person's after tracker.hidden_hold_s.
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    Track& t = tracks_[i];
+    if (!t.used) continue;
+    const double unseen_s = ns_to_s(now_ns - t.last_ns);
+    if (static_cast<int>(i) == followed_) {
+      if (unseen_s > config_.hidden_hold_s) {
+        person_ended_ns_ = now_ns;
+        t.used = false;
+        followed_ = -1;
+      }
+    } else if (!t.confirmed) {
+      if (now_ns - t.last_ns > kTentativeStaleNs) t.used = false;
+    } else {
+      const double life_s = std::clamp(kMinLifeS + kLifePerSeenS * ns_to_s(t.last_ns - t.first_ns), kMinLifeS,
+                                       std::max(kMinLifeS, config_.hidden_hold_s));
+      if (unseen_s > life_s) t.used = false;
+    }
+  }
+  choose_person();
+  publish();
+}
+
+void PeopleTracker::sync_followed() {
+  if (followed_ < 0) return;
+  Track& t = tracks_[idx(followed_)];
+  const OdomState o = pf_.odom_state();
+  const TrackEstimate e = pf_.estimate();
+  t.x << o.x_m, o.y_m, o.vx_mps, o.vy_mps;
+  t.p.setZero();
+  t.p(0, 0) = o.cov_xx;
+  t.p(0, 1) = t.p(1, 0) = o.cov_xy;
+  t.p(1, 1) = o.cov_yy;
+  t.p(2, 2) = t.p(3, 3) = std::max(1e-4, e.velocity_sigma_mps * e.velocity_sigma_mps);
+  t.at_ns = now_ns_;
+}
+
+void PeopleTracker::kf_update(Track& t, const Eigen::Vector2d& z, const Eigen::Vector2d& robot,
+                              double dt_back_s) {
+  // The observation is of the past (its capture time): compared with the prediction moved back, and the
+  // correction applied to the present state.
+  Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
+  h(0, 0) = h(1, 1) = 1.0;
+  h(0, 2) = h(1, 3) = -dt_back_s;
+  const Eigen::Matrix2d s = h * t.p * h.transpose() + observation_noise(z, robot);
+  const Eigen::Matrix<double, 4, 2> k = t.p * h.transpose() * s.inverse();
+  t.x += k * (z - h * t.x);
+  t.p = (Eigen::Matrix4d::Identity() - k * h) * t.p;
+}
+
+int PeopleTracker::birth(const TargetObservation& obs, const Eigen::Vector2d& at) {
+  // A free slot, else the stalest unconfirmed track's; someone confirmed is never pushed out.
+  int slot = -1;
+  for (std::size_t i = 0; i < kMaxTracks && slot < 0; ++i) {
+    if (!tracks_[i].used) slot = static_cast<int>(i);
+  }
+  for (std::size_t i = 0; i < kMaxTracks && slot < 0; ++i) {
+    if (!tracks_[i].confirmed) slot = static_cast<int>(i);
+  }
+  if (slot < 0) return -1;
+  Track& t = tracks_[idx(slot)];
+  t = {};
+  t.used = true;
+  t.id = next_id_++;
+  if (next_id_ == 0) next_id_ = 1;
+  t.hits = 1;
+  t.confirmed = config_.confirm_observations <= 1;
+  t.first_ns = t.last_ns = obs.stamp_ns;
+  t.at_ns = now_ns_;
+  t.identity = obs.identity;
+  t.born_at = at;
+  t.newest = obs;
+  t.x << at.x(), at.y(), 0.0, 0.0;
+  t.p = Eigen::Vector4d(kInitialPositionSigmaM * kInitialPositionSigmaM,
+                        kInitialPositionSigmaM * kInitialPositionSigmaM,
+                        kInitialVelocitySigmaMps * kInitialVelocitySigmaMps,
+                        kInitialVelocitySigmaMps * kInitialVelocitySigmaMps)
+            .asDiagonal();
+  return slot;
+}
+
+void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t count) {
+  if (count == 0 || poses_.empty()) return;
+  const std::size_t rows = std::min(count, AssignmentProblem::kCapacity);
+  std::array<int, kMaxTracks> column_track{};
+  std::size_t cols = 0;
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    if (tracks_[i].used) column_track[cols++] = static_cast<int>(i);
+  }
+  problem_.reset(rows, cols);
+  std::array<bool, AssignmentProblem::kCapacity> valid{};
+  std::array<std::array<Eigen::Vector2d, kMaxCandidates>, AssignmentProblem::kCapacity> odom{};
+  std::array<Eigen::Vector2d, AssignmentProblem::kCapacity> robot_at{};
+  std::array<double, AssignmentProblem::kCapacity> dt_back{};
+  for (std::size_t r = 0; r < rows; ++r) {
+    const TargetObservation& obs = frame[r];
+    valid[r] = obs.count > 0 && obs.count <= kMaxCandidates && obs.stamp_ns > 0;
+    for (std::size_t c = 0; valid[r] && c < obs.count; ++c) {
+      valid[r] = std::isfinite(obs.candidates[c].x_m) && std::isfinite(obs.candidates[c].y_m);
+    }
+    if (!valid[r]) continue;
+    const RobotPose at = poses_.at(obs.stamp_ns);
+    const double cs = std::cos(at.yaw_rad), sn = std::sin(at.yaw_rad);
+    robot_at[r] = {at.x_m, at.y_m};
+    dt_back[r] = std::max(0.0, ns_to_s(now_ns_ - obs.stamp_ns));
+    for (std::size_t c = 0; c < obs.count; ++c) {
+      const double bx = obs.candidates[c].x_m, by = obs.candidates[c].y_m;
+      odom[r][c] = {at.x_m + cs * bx - sn * by, at.y_m + sn * bx + cs * by};
+    }
+    for (std::size_t col = 0; col < cols; ++col) {
+      const Track& t = tracks_[idx(column_track[col])];
+      const bool followed = column_track[col] == followed_;
+      // Another marker id is someone else: never the person's observation, nor another wearer's.
+      if (obs.identity != kNoIdentity && t.identity != kNoIdentity && obs.identity != t.identity) continue;
+      if (followed && person_identity_ != kNoIdentity && obs.identity != person_identity_) continue;
+      double best = AssignmentProblem::kForbidden;
+      for (std::size_t c = 0; c < obs.count; ++c) {
+        double nll = 0;
+        const double d2 = cost(t, followed, odom[r][c], robot_at[r], dt_back[r], &nll);
+        if (d2 < best) {
+          best = d2;
+          best_candidate_[r][col] = static_cast<std::uint8_t>(c);
+          nll_[r][col] = nll;
+        }
+      }
+      problem_.set(r, col, best);
+    }
+  }
+  (void)problem_.solve();
+  std::array<bool, kMaxTracks> taken{};  // the tracks given an observation in this frame
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (valid[r] && problem_.column_of(r) >= 0) taken[idx(problem_.column_of(r))] = true;
+  }
+  std::array<bool, AssignmentProblem::kCapacity> born{};
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (!valid[r]) continue;
+    const TargetObservation& obs = frame[r];
+    const int col = problem_.column_of(r);
+    if (col < 0) {
+      born[r] = true;  // nobody's: someone new, once confirmed
+      continue;
+    }
+    const int ti = column_track[idx(col)];
+    Track& t = tracks_[idx(ti)];
+    if (ti == followed_) {
+      // Nearly as likely someone else's who has no observation of their own in this frame: the two overlap
+      // in view (one may hide the other), and the observation could be either's. The person's track coasts
+      // rather than be pulled over.
+      bool ambiguous = false;
+      for (std::size_t other = 0; other < cols; ++other) {
+        const Track& o = tracks_[idx(column_track[other])];
+        if (static_cast<int>(other) == col || !o.confirmed || taken[other]) continue;
+        if (problem_.cost(r, other) < AssignmentProblem::kForbidden &&
+            nll_[r][other] < nll_[r][idx(col)] + kAmbiguousNll)
+          ambiguous = true;
+      }
+      if (ambiguous || !pf_.apply_assigned(obs)) continue;
+      t.last_ns = std::max(t.last_ns, obs.stamp_ns);
+      ++t.hits;
+      if (obs.identity != kNoIdentity) t.identity = obs.identity;
+      sync_followed();
+      person_seen_ns_ = t.last_ns;
+      person_at_ = t.x.head<2>();
+      person_v_ = t.x.tail<2>();
+    } else {
+      kf_update(t, odom[r][best_candidate_[r][idx(col)]], robot_at[r], dt_back[r]);
+      t.last_ns = std::max(t.last_ns, obs.stamp_ns);
+      t.newest = obs;
+      if (++t.hits >= config_.confirm_observations) t.confirmed = true;
+      if (obs.identity != kNoIdentity) t.identity = obs.identity;
+    }
+  }
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (!born[r]) continue;
+    // The person's own marker seen away from where their lost track coasts: that is where they are. The
+    // coasting track ends, and the new one becomes them once confirmed (as the single-target filter started
+    // anew on it).
+    if (followed_ >= 0 && person_identity_ != kNoIdentity && frame[r].identity == person_identity_ &&
+        pf_.estimate().state != TrackState::kTracking) {
+      person_ended_ns_ = now_ns_;
+      tracks_[idx(followed_)].used = false;
+      followed_ = -1;
+    }
+    (void)birth(frame[r], odom[r][0]);
+  }
+  // Seen at the same time as the person: someone else, for as long as their track lives.
+  if (followed_ >= 0) {
+    const Track& person = tracks_[idx(followed_)];
+    for (std::size_t i = 0; i < kMaxTracks; ++i) {
+      Track& t = tracks_[i];
+      if (!t.used || static_cast<int>(i) == followed_ || !t.confirmed) continue;
+      if (t.first_ns < person.last_ns && std::abs(t.last_ns - person.last_ns) <= kBesideNs)
+        t.beside_person = true;
+    }
+  }
+  choose_person();
+  publish();
+}
+
+void PeopleTracker::choose_person() {
+  if (followed_ >= 0 && now_ns_ - tracks_[idx(followed_)].last_ns < kReappearAfterNs) return;
+  auto eligible = [&](const Track& t) {
+    if (!t.used || !t.confirmed || t.beside_person) return false;
+    return person_identity_ == kNoIdentity || t.identity == person_identity_;
+  };
+  const bool fresh_start =
+      !person_known_ || (followed_ < 0 && ns_to_s(now_ns_ - person_ended_ns_) > config_.forget_after_s);
+  int best = -1;
+  double best_d = 0;
+  if (fresh_start) {
+    if (followed_ >= 0) return;
+    // Nobody followed yet, or the person is long gone: whoever stands nearest the robot is the person now
+    // (someone seen beside the one before too).
+    for (Track& t : tracks_) t.beside_person = false;
+    const Eigen::Vector2d robot(robot_.x_m, robot_.y_m);
+    // A nearer track still being confirmed (the person's frames dropped while a farther source's came) is
+    // waited for.
+    bool nearest_confirmed = false;
+    for (std::size_t i = 0; i < kMaxTracks; ++i) {
+      const Track& t = tracks_[i];
+      const bool waiting = t.used && !t.confirmed;
+      if (!waiting && !eligible(t)) continue;
+      const double d = (t.x.head<2>() - robot).norm();
+      if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d, nearest_confirmed = !waiting;
+    }
+    if (best >= 0 && nearest_confirmed) adopt(best, false);
+    return;
+  }
+  // The person vanished a moment ago (hidden, or their track ended): a track becomes them only on
+  // evidence. Their marker id; or a track first seen after they vanished, where they would have reappeared
+  // by then (their last velocity decaying, the region growing with the time hidden).
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    const Track& t = tracks_[i];
+    if (static_cast<int>(i) == followed_ || !eligible(t)) continue;
+    double d = 0;
+    if (person_identity_ == kNoIdentity || t.identity != person_identity_) {
+      if (t.first_ns < person_seen_ns_) continue;
+      const double hidden_s = ns_to_s(t.first_ns - person_seen_ns_);
+      const Eigen::Vector2d predicted =
+          person_at_ + person_v_ * kCoastDecayS * (1.0 - std::exp(-hidden_s / kCoastDecayS));
+      d = (t.born_at - predicted).norm();
+      if (d > config_.gate_m + std::min(kMaxReappearM, kReappearMps * hidden_s)) continue;
+    }
+    if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d;
+  }
+  if (best >= 0) adopt(best, true);
+}
+
+void PeopleTracker::adopt(int i, bool keep_person_id) {
+  Track& t = tracks_[idx(i)];
+  if (keep_person_id && person_known_) {
+    // The person, reappeared: the hidden track (if it still coasts) gives way, and the new one is theirs.
+    if (followed_ >= 0 && followed_ != i) tracks_[idx(followed_)].used = false;
+    t.id = person_id_;
+  } else if (person_known_ && t.id != person_id_) {
+    ++identity_switches_;
+  }
+  followed_ = i;
+  person_known_ = true;
+  person_id_ = t.id;
+  t.beside_person = false;
+  // The filter starts at the track's newest observation, standing, as the single-target filter started on
+  // a confirmed target (a velocity from a few frames is mostly noise).
+  pf_.start_at(t.newest);
+  person_seen_ns_ = t.last_ns;
+  person_at_ = t.x.head<2>();
+  person_v_ = t.x.tail<2>();
+  sync_followed();
+}
+
+void PeopleTracker::update_lidar(TimeNs stamp_ns, double range_m) {
+  if (followed_ < 0 || !std::isfinite(range_m) || range_m <= 0) return;
+  // The return is someone else's when another person stands in the beam nearer that range than the person
+  // (passing between them and the robot): it neither holds nor pulls the person's track.
+  const TrackEstimate person = pf_.estimate();
+  const double cs = std::cos(robot_.yaw_rad), sn = std::sin(robot_.yaw_rad);
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    const Track& t = tracks_[i];
+    if (!t.used || !t.confirmed || static_cast<int>(i) == followed_) continue;
+    const double dx = t.x(0) - robot_.x_m, dy = t.x(1) - robot_.y_m;
+    const double bx = cs * dx + sn * dy, by = -sn * dx + cs * dy;
+    const double off_m = std::abs(bx - range_m);
+    if (bx > 0 && std::abs(by) <= kLidarBeamHalfWidthM && off_m <= kLidarMatchM &&
+        off_m < std::abs(person.range_m - range_m))
+      return;
+  }
+  pf_.update_lidar(stamp_ns, range_m);
+  sync_followed();
+  publish();
+}
+
+TrackEstimate PeopleTracker::estimate() const {
+  TrackEstimate e = pf_.estimate();
+  e.track_id = followed_id();
+  if (followed_ < 0 && e.state == TrackState::kTracking) e.state = TrackState::kLost;
+  if (followed_ < 0) e.confidence = 0;
+  return e;
+}
+
+void PeopleTracker::publish() {
+  published_.count = 0;
+  published_.others = 0;
+  const double cs = std::cos(robot_.yaw_rad), sn = std::sin(robot_.yaw_rad);
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    const Track& t = tracks_[i];
+    const bool followed = static_cast<int>(i) == followed_;
+    if (t.used && !followed) ++published_.others;
+    if (!t.used || (!t.confirmed && !followed)) continue;
+    PersonTrack& p = published_.tracks[published_.count++];
+    const double dx = t.x(0) - robot_.x_m, dy = t.x(1) - robot_.y_m;
+    p.id = t.id;
+    p.x_m = static_cast<float>(cs * dx + sn * dy);
+    p.y_m = static_cast<float>(-sn * dx + cs * dy);
+    p.vx_mps = static_cast<float>(cs * t.x(2) + sn * t.x(3));
+    p.vy_mps = static_cast<float>(-sn * t.x(2) + cs * t.x(3));
+    p.sigma_m = static_cast<float>(std::sqrt(std::max(0.0, std::max(t.p(0, 0), t.p(1, 1)))));
+    p.identity = t.identity;
+    p.followed = followed;
+  }
+}
+
+}  // namespace followd::tracking

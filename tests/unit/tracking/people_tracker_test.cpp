@@ -1,0 +1,254 @@
+// SPDX-License-Identifier: Apache-2.0
+// A track for every person: the global assignment, births and deaths, and the followed identity kept through
+// crossings, hidden stretches and strangers who wear the same beacon.
+#include "tracking/people_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+namespace followd::tracking {
+namespace {
+
+constexpr TimeNs kFrame = 33 * kNsPerMs;  // 30 fps
+constexpr std::int32_t kMarker = 7;
+
+TEST(Assignment, FindsTheCheapestWholeAssignmentNotTheNearestFirst) {
+  AssignmentProblem p;
+  // Nearest-first gives row 0 column 0 (1.0), then row 1 column 1 (10.0): 11. The whole optimum is 2 + 3.
+  p.reset(2, 2);
+  p.set(0, 0, 1.0);
+  p.set(0, 1, 2.0);
+  p.set(1, 0, 3.0);
+  p.set(1, 1, 10.0);
+  EXPECT_EQ(p.solve(), 2u);
+  EXPECT_EQ(p.column_of(0), 1);
+  EXPECT_EQ(p.column_of(1), 0);
+}
+
+TEST(Assignment, ForbiddenPairsAreNeverAssignedAndRowsMayStayAlone) {
+  AssignmentProblem p;
+  p.reset(3, 2);
+  p.set(0, 0, 5.0);  // row 0 may only take column 0
+  p.set(1, 0, 1.0);  // ...which row 1 wants too; row 1 could also take column 1
+  p.set(1, 1, 4.0);
+  // row 2: everything forbidden
+  EXPECT_EQ(p.solve(), 2u);  // as many as the gates allow: rows 0 and 1, though row 1 pays more
+  EXPECT_EQ(p.column_of(0), 0);
+  EXPECT_EQ(p.column_of(1), 1);
+  EXPECT_EQ(p.column_of(2), AssignmentProblem::kUnassigned);
+  p.reset(1, 1);
+  EXPECT_EQ(p.solve(), 0u);
+  EXPECT_EQ(p.column_of(0), AssignmentProblem::kUnassigned);
+}
+
+TrackerConfig test_config() {
+  TrackerConfig c;
+  c.seed = 7;
+  return c;
+}
+
+/// Someone in the world (the robot's odometry frame = the world here): where they are at t, and whether a
+/// camera sees them then.
+struct Walker {
+  std::function<std::pair<double, double>(double)> at;
+  std::function<bool(double)> seen = [](double) { return true; };
+  std::int32_t identity = kNoIdentity;
+};
+
+TargetObservation observe(TimeNs stamp, std::uint64_t seq, double x, double y, std::int32_t identity) {
+  TargetObservation o;
+  o.stamp_ns = stamp;
+  o.count = 1;
+  o.frame_seq = seq;
+  o.identity = identity;
+  o.candidates[0] = {static_cast<float>(x), static_cast<float>(y), 0.3f};
+  return o;
+}
+
+struct Outcome {
+  std::uint32_t first_followed = 0;
+  std::vector<std::pair<double, std::uint32_t>> followed;  // (t, id) each frame
+  double worst_error_m = 0;  // the followed estimate's distance from walker 0 while it was seen, after 1 s
+};
+
+/// Frames at 30 fps for `seconds`, the robot standing at the origin, the ticks at 50 Hz between them.
+Outcome simulate(PeopleTracker& t, const std::vector<Walker>& walkers, double seconds) {
+  Outcome run;
+  TimeNs now = kNsPerSecond;
+  TimeNs next_frame = now;
+  std::uint64_t seq = 0;
+  const TimeNs end = now + static_cast<TimeNs>(seconds * 1e9);
+  while (now < end) {
+    now += 20 * kNsPerMs;
+    t.predict(now, {});
+    if (now < next_frame) continue;
+    next_frame += kFrame;
+    const double ts = ns_to_s(now - kNsPerSecond);
+    std::vector<TargetObservation> frame;
+    for (const Walker& w : walkers) {
+      if (!w.seen(ts)) continue;
+      const auto [x, y] = w.at(ts);
+      frame.push_back(observe(now, seq, x, y, w.identity));
+    }
+    ++seq;
+    t.update_frame(frame.data(), frame.size());
+    const TrackEstimate e = t.estimate();
+    if (run.first_followed == 0) run.first_followed = e.track_id;
+    run.followed.emplace_back(ts, e.track_id);
+    if (ts > 1.0 && e.valid() && walkers[0].seen(ts)) {
+      const auto [x, y] = walkers[0].at(ts);
+      run.worst_error_m = std::max(run.worst_error_m, std::hypot(e.x_m - x, e.y_m - y));
+    }
+  }
+  return run;
+}
+
+// The person walks away along x; a stranger with the same beacon crosses between them and the robot
+// 0.6 m in front of the person at 1 m/s, hiding the person for 0.4 s.
+std::vector<Walker> crossing(double ahead_m, double speed_mps, double side) {
+  Walker person{[](double ts) { return std::pair{1.5 + 0.5 * ts, 0.0}; }};
+  const double cross_t = 4.0;  // the stranger is on the person's line then
+  const double x_cross = 1.5 + 0.5 * cross_t - ahead_m;
+  Walker stranger{[=](double ts) { return std::pair{x_cross, side * speed_mps * (cross_t - ts)}; }};
+  const double hidden = 0.2 + 0.2 / speed_mps;  // the stranger's body in front of the person
+  person.seen = [=](double ts) { return std::abs(ts - cross_t) > hidden / 2; };
+  stranger.seen = [=](double ts) { return std::abs(side * speed_mps * (cross_t - ts)) < 3.0; };
+  return {person, stranger};
+}
+
+TEST(PeopleTracker, AStrangerWithTheSameBeaconCrossingInFrontIsNeverFollowed) {
+  for (double ahead : {0.3, 0.6, 1.0}) {
+    for (double speed : {0.8, 1.5}) {
+      for (double side : {-1.0, 1.0}) {
+        PeopleTracker t(test_config(), kNoIdentity);
+        const Outcome run = simulate(t, crossing(ahead, speed, side), 8.0);
+        ASSERT_NE(run.first_followed, 0u);
+        for (const auto& [ts, id] : run.followed) {
+          if (ts > 0.5) {
+            ASSERT_EQ(id, run.first_followed)
+                << "ahead " << ahead << " speed " << speed << " side " << side << " at " << ts << " s";
+          }
+        }
+        EXPECT_EQ(t.identity_switches(), 0u);
+        EXPECT_LT(run.worst_error_m, 0.5) << ahead << " " << speed << " " << side;
+        EXPECT_TRUE(t.estimate().valid());
+      }
+    }
+  }
+}
+
+TEST(PeopleTracker, EveryoneInViewHasATrackOfTheirOwn) {
+  std::vector<Walker> six;
+  for (int i = 0; i < 6; ++i) {
+    six.push_back({[i](double ts) { return std::pair{1.5 + 0.7 * i, -2.0 + 0.8 * i + 0.1 * ts}; }});
+  }
+  PeopleTracker t(test_config(), kNoIdentity);
+  (void)simulate(t, six, 2.0);
+  ASSERT_EQ(t.tracks().count, 6u);
+  int followed = 0;
+  for (std::size_t i = 0; i < t.tracks().count; ++i) followed += t.tracks().tracks[i].followed ? 1 : 0;
+  EXPECT_EQ(followed, 1);
+  // The nearest became the person.
+  EXPECT_NEAR(t.estimate().x_m, 1.5, 0.2);
+  EXPECT_NEAR(t.estimate().y_m, -2.0 + 0.2, 0.2);
+}
+
+TEST(PeopleTracker, AHiddenPersonIsKeptAndNotHandedToTheOneInView) {
+  // The person stands at 2 m and is hidden from 2 s to 4 s; a stranger stands in view 1 m beside them the
+  // whole time. The old single-target tracker replaced the track with the stranger after 250 ms.
+  Walker person{[](double) { return std::pair{2.0, 0.0}; }, [](double ts) { return ts < 2.0 || ts > 4.0; }};
+  Walker stranger{[](double) { return std::pair{2.0, 1.0}; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  const Outcome run = simulate(t, {person, stranger}, 6.0);
+  for (const auto& [ts, id] : run.followed) {
+    if (ts > 0.5) {
+      ASSERT_EQ(id, run.first_followed) << ts;
+    }
+  }
+  EXPECT_NEAR(t.estimate().y_m, 0.0, 0.2);
+  EXPECT_TRUE(t.estimate().valid());
+}
+
+TEST(PeopleTracker, AfterTheTrackEndsOnlyEvidenceMakesSomeoneThePerson) {
+  TrackerConfig c = test_config();
+  c.hidden_hold_s = 1.0;
+  c.forget_after_s = 5.0;
+  // The person walks out of view at 2 s; a stranger who was in view all along stays; nobody is followed
+  // until the forget time has passed, then the nearest (the stranger) is.
+  Walker person{[](double ts) { return std::pair{2.0, 0.3 * ts}; }, [](double ts) { return ts < 2.0; }};
+  Walker stranger{[](double) { return std::pair{2.5, -1.0}; }};
+  PeopleTracker t(c, kNoIdentity);
+  const Outcome run = simulate(t, {person, stranger}, 9.0);
+  bool followed_nobody = false;
+  for (const auto& [ts, id] : run.followed) {
+    if (ts > 0.5 && ts < 2.0 + c.hidden_hold_s + c.forget_after_s - 0.1) {
+      ASSERT_TRUE(id == run.first_followed || id == 0) << ts;
+      followed_nobody |= id == 0;
+    }
+  }
+  EXPECT_TRUE(followed_nobody);
+  EXPECT_NE(t.estimate().track_id, 0u);
+  EXPECT_EQ(t.identity_switches(), 1u);  // the robot, forgetting, follows a new person
+}
+
+TEST(PeopleTracker, APersonReappearingWhereTheyWereHeadingIsThemAgain) {
+  TrackerConfig c = test_config();
+  // Hidden for 2 s while walking on at 0.5 m/s: they come back 1 m on, outside the hidden track's gate.
+  Walker person{[](double ts) {
+                  return std::pair{2.0, -1.0 + 0.5 * ts};
+                },
+                [](double ts) { return ts < 2.0 || ts > 4.0; }};
+  Walker stranger{[](double) { return std::pair{3.5, -1.5}; }};
+  PeopleTracker t(c, kNoIdentity);
+  const Outcome run = simulate(t, {person, stranger}, 6.0);
+  EXPECT_EQ(t.estimate().track_id, run.first_followed);
+  EXPECT_TRUE(t.estimate().valid());
+  EXPECT_NEAR(t.estimate().y_m, -1.0 + 0.5 * 6.0, 0.3);
+  EXPECT_EQ(t.identity_switches(), 0u);
+}
+
+TEST(PeopleTracker, AnotherMarkerIdIsNeverThePersonAndTheirOwnIsAnywhere) {
+  TrackerConfig c = test_config();
+  c.hidden_hold_s = 0.5;
+  // The person (marker 7) stands at 3 m and is hidden from 1 s on; someone with marker 8 stands nearer, in
+  // view all the time; the person comes back 2 m away at 3 s.
+  Walker person{[](double ts) {
+                  return ts < 2.0 ? std::pair{3.0, 0.0} : std::pair{3.0, 2.0};
+                },
+                [](double ts) { return ts < 1.0 || ts > 3.0; }, kMarker};
+  Walker other{[](double) { return std::pair{1.5, 0.0}; }, [](double) { return true; }, kMarker + 1};
+  PeopleTracker t(c, kMarker);
+  const Outcome run = simulate(t, {person, other}, 5.0);
+  for (const auto& [ts, id] : run.followed) {
+    if (ts > 0.5) {
+      ASSERT_TRUE(id == run.first_followed || id == 0) << ts;
+    }
+  }
+  EXPECT_TRUE(t.estimate().valid());
+  EXPECT_NEAR(t.estimate().y_m, 2.0, 0.2);
+  EXPECT_NEAR(t.estimate().x_m, 3.0, 0.2);
+}
+
+TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
+  // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam at 1.5 m, in view: their lidar
+  // return must not hold the person's track (it would with the single-target tracker only if at the range).
+  Walker person{[](double) { return std::pair{3.0, 0.0}; }, [](double ts) { return ts < 1.0; }};
+  Walker stranger{[](double) { return std::pair{2.4, 0.05}; }, [](double ts) { return ts > 0.5; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  (void)simulate(t, {person, stranger}, 1.0);
+  ASSERT_TRUE(t.estimate().valid());
+  ASSERT_NEAR(t.estimate().x_m, 3.0, 0.1);
+  TimeNs now = kNsPerSecond + 1000 * kNsPerMs;
+  for (int i = 0; i < 75; ++i) {  // 1.5 s of ticks: the stranger's return at 2.4 m, within the gate of 3 m
+    now += 20 * kNsPerMs;
+    t.predict(now, {});
+    t.update_lidar(now, 2.4);
+  }
+  EXPECT_FALSE(t.estimate().valid());
+}
+
+}  // namespace
+}  // namespace followd::tracking
