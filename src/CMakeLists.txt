@@ -44,7 +44,7 @@ followd_layer(tracking
   DEPS followd_core)
 
 followd_layer(control
-  SOURCES control/follower.cpp control/safety.cpp control/limits.cpp control/trail.cpp
+  SOURCES control/follower.cpp control/safety.cpp control/limits.cpp control/trail.cpp control/trail_planner.cpp
   DEPS followd_core)
 
 followd_layer(runtime

@@ -68,7 +68,8 @@ const Command kCommands[] = {
      "(atan2(-x, z)),\n"
      "  reprojection_px, points_px (apex first, or the marker's corners) and marker_id. Without --camera "
      "the\n"
-     "  simulated lens is used; without --marker-id every marker is reported.\n"},
+     "  simulated lens is used; without --marker-id every marker is reported. No mount is known, so the\n"
+     "  floor-reflection rule of the daemon is not applied: beacons below the camera's axis are reported.\n"},
     {"plot", cmd_plot, "draw the picture of a run from its telemetry log",
      "followd plot [--output PNG] [--csv CSV] [--standoff-m M] [--scenario NAME|FILE] TELEMETRY...\n"
      "  Reads telemetry logs (STATE_DIR/telemetry.jsonl and its rotated predecessors, oldest first) and\n"

@@ -90,6 +90,9 @@ int cmd_detect(const Args& args) {
   // Positions are reported in the camera's own optical frame.
   const perception::CameraModel camera(k, CameraConfig{});
   perception::IrBeaconDetector ir(config.beacon, camera);
+  // No mount is given with an image (the camera stands at the optical frame's origin), so there is no floor
+  // to tell a reflection by: every beacon the pose solver accepts is reported, below the axis too.
+  ir.set_floor_known(false);
   perception::ArucoDetector aruco(config.aruco, camera, any_marker);
   std::vector<perception::BeaconDetection> beacons;
   std::vector<perception::MarkerDetection> markers;

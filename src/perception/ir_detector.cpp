@@ -252,7 +252,7 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
       const PoseSolution& p = poses[static_cast<std::size_t>(i)];
       if (p.error_rad * f > config_.max_reprojection_px) continue;
       if (config_.upright_only && !is_upright(camera_, p)) continue;
-      if (is_below_floor(camera_, p)) continue;  // the LEDs' reflection in a shiny floor
+      if (floor_known_ && is_below_floor(camera_, p)) continue;  // the LEDs' reflection in a shiny floor
       d.poses[static_cast<std::size_t>(d.pose_count++)] = p;
     }
     if (debug_)

@@ -78,6 +78,10 @@ class IrBeaconDetector {
   void set_prior(const PoseSolution* prior);
   const IrStats& stats() const { return stats_; }
   const std::vector<Blob>& blobs() const { return blobs_; }
+  /// Whether the camera's mount is known, so that a beacon solved below the floor is taken for the LEDs'
+  /// reflection in it and dropped (default). Without a mount (`followd detect` on an image) the floor is
+  /// nowhere in particular, and nothing is dropped for it.
+  void set_floor_known(bool known) { floor_known_ = known; }
   /// Records what each frame's search looked at into `debug` (null: nothing recorded, the default).
   void set_debug(IrDebug* debug) { debug_ = debug; }
 
@@ -87,6 +91,7 @@ class IrBeaconDetector {
   cv::Point2f refine(const cv::Mat& gray, std::size_t index) const;
   BeaconConfig config_;
   const CameraModel& camera_;
+  bool floor_known_ = true;
   NewtonPoseSolver solver_;
   cv::Mat binary_;
   std::vector<std::vector<cv::Point>> contours_;

@@ -76,7 +76,7 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   s.now_ns = in.now_ns;
   s.last_detection_ns = est.supported_ns;
   s.searching = f.state == control::FollowerState::kSearch;
-  s.trailing = trailing_ && f.state == control::FollowerState::kFollow;
+  s.trailing = planner_.trailing() && f.state == control::FollowerState::kFollow;
   const control::SafetyOutput out = safety_.apply(f.command, s, in.dt_s);
   // The follower gives up its state only for a real stop, not for a stale detection, which it handles itself.
   const std::uint32_t stop_reasons = out.reasons & ~static_cast<std::uint32_t>(control::kStaleDetection);
@@ -98,7 +98,7 @@ const TickRecord& FollowPipeline::end_tick(const TickInputs& in) {
   record_.wanted = f.command;
   record_.command = out.command;
   record_.safety_reasons = out.reasons;
-  record_.trailing = trailing_;
+  record_.trailing = planner_.trailing();
   record_.tracks = tracker_.tracks();
   record_.identity_switches = tracker_.identity_switches();
   return record_;
@@ -119,7 +119,7 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
     trail_.clear();
     obstacles_.clear();
     last_seen_ns_ = last_blocked_ns_ = last_reached_ns_ = last_hold_ns_ = 0;
-    trailing_ = false;
+    planner_.reset();
     return t;
   }
   const tracking::RobotPose& r = in.robot;
@@ -142,13 +142,20 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   const double now_s = ns_to_s(in.now_ns);
   const bool lidar_near =
       in.lidar_valid && std::isfinite(in.lidar_range_m) && in.lidar_range_m < kObstacleWithinM;
-  if (lidar_near && est.valid() &&
+  // Nor a return on someone else's track: a person passing is a body that moves on, not a wall to drive
+  // round.
+  const tracking::TrackList& people = tracker_.tracks();
+  const bool on_someone = std::any_of(
+      people.tracks.begin(), people.tracks.begin() + people.count, [&](const tracking::PersonTrack& p) {
+        return !p.followed && std::hypot(p.x_m - in.lidar_range_m, p.y_m) <= kMaybePersonM;
+      });
+  if (lidar_near && est.valid() && !on_someone &&
       (std::abs(est.bearing_rad) > kBeamAwayRad || in.lidar_range_m < est.range_m - kPersonM)) {
     const double hx = r.x_m + cs * in.lidar_range_m, hy = r.y_m + sn * in.lidar_range_m;
     if (std::hypot(hx - px, hy - py) > kMaybePersonM) obstacles_.add(hx, hy, now_s);
   }
   if (last_seen_ns_ == 0 || trail_.empty()) {
-    trailing_ = false;  // nobody seen yet, or nothing left to drive
+    planner_.reset();  // nobody seen yet, or nothing left to drive
     return t;
   }
   // Blocked: the lidar, looking ahead where the person is, sees something nearer than them.
@@ -183,18 +190,22 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   const bool among_obstacles = obstacles_.any_within(r.x_m, r.y_m, kObstacleWithinM, now_s, kObstacleMemoryS);
   const bool blocked_recently =
       last_blocked_ns_ != 0 && ns_to_s(in.now_ns - last_blocked_ns_) <= kBlockedRecentlyS;
-  if (!fresh && !unseen) {
-    trailing_ = false;  // out of sight too long
-  } else if (blocked || (unseen && ((bent && among_obstacles) || blocked_recently || trailing_))) {
-    trailing_ = true;  // out of sight round something: the trail is driven to its end
-  } else if (bent && (among_obstacles || (sharp && on_trail && walked_on))) {
-    // The person walked round something, and the robot is among walls or bodies (what the lidar met lately),
-    // or the path turns sharply ahead of a robot on it: where the person walked is clear.
-    trailing_ = true;
-  } else if (trailing_ && fresh && !bent) {
-    trailing_ = false;  // back on the straight line: nothing the person walked round is left between
+  const control::TrailMode was = planner_.mode();
+  planner_.update({.fresh = fresh,
+                   .unseen = unseen,
+                   .blocked = blocked,
+                   .blocked_recently = blocked_recently,
+                   .bent = bent,
+                   .sharp = sharp,
+                   .on_trail = on_trail,
+                   .walked_on = walked_on,
+                   .among_obstacles = among_obstacles});
+  if (planner_.changed()) {
+    (void)log_.push(LogLevel::kInfo, "control", in.now_ns, "trail: %s -> %s: %s",
+                    control::trail_mode_name(was), control::trail_mode_name(planner_.mode()),
+                    planner_.reason());
   }
-  if (!trailing_) return t;
+  if (!planner_.trailing()) return t;
   constexpr double kLookAheadM = 0.45;
   const TrailPoint aim = trail_.ahead(r.x_m, r.y_m, kLookAheadM);
   const double dx = aim.x_m - r.x_m, dy = aim.y_m - r.y_m;

@@ -10,6 +10,7 @@
 #include "control/follower.hpp"
 #include "control/safety.hpp"
 #include "control/trail.hpp"
+#include "control/trail_planner.hpp"
 #include "core/config.hpp"
 #include "core/observation.hpp"
 #include "runtime/log_queue.hpp"
@@ -75,7 +76,7 @@ class FollowPipeline {
   TimeNs last_blocked_ns_ = 0;  // ...and with the line to the person blocked
   TimeNs last_reached_ns_ = 0;  // the newest tick the robot reached a point of the trail
   TimeNs last_hold_ns_ = 0;     // ...and the follower held
-  bool trailing_ = false;
+  control::TrailPlanner planner_;
   control::Follower follower_;
   control::SafetySupervisor safety_;
   std::uint32_t last_reasons_ = 0;

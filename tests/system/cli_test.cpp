@@ -231,6 +231,15 @@ TEST(Cli, DetectPrintsOneJsonObjectPerImage) {
   EXPECT_NEAR(std::stod(m[2]), 0.0, 0.02);
   EXPECT_NE(r.out.find("missing.png\", \"error\": \"cannot read the image\""), std::string::npos) << r.out;
   EXPECT_EQ(run_followd({"detect", "--detector", "laser", image}).exit_code, 64);
+  // An image comes with no mount: a beacon well below the camera's axis is no reflection in a floor that
+  // detect knows nothing of, and is reported (the daemon's rule for its mounted cameras dropped it).
+  scene.beacon_in_base = sim::beacon_facing(2.0, 0.3, -0.6, 0.0);
+  renderer.render(scene, frame);
+  const std::string below = (dir / "below.png").string();
+  ASSERT_TRUE(cv::imwrite(below, frame));
+  const ProcessResult b = run_followd({"detect", "--detector", "ir", below});
+  EXPECT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.out.find("\"range_m\""), std::string::npos) << "no beacon 0.6 m below the axis: " << b.out;
   fs::remove_all(dir);
 }
 

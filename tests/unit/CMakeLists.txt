@@ -10,6 +10,7 @@ followd_test(unit_tracking_test SOURCES tracking/particle_filter_test.cpp tracki
   LIBS followd_tracking LABELS unit)
 followd_test(unit_control_test
   SOURCES control/follower_test.cpp control/safety_test.cpp control/limits_test.cpp control/trail_test.cpp
+          control/trail_planner_test.cpp
   LIBS followd_control LABELS unit)
 followd_test(unit_closed_loop_test
   SOURCES control/closed_loop_test.cpp
