@@ -233,19 +233,20 @@ TEST(PeopleTracker, AnotherMarkerIdIsNeverThePersonAndTheirOwnIsAnywhere) {
 }
 
 TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
-  // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam at 1.5 m, in view: their lidar
-  // return must not hold the person's track (it would with the single-target tracker only if at the range).
+  // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam 0.4 m nearer, in view: their
+  // lidar return, within the single-target filter's 0.5 m of the person's range, must not hold the person's
+  // track.
   Walker person{[](double) { return std::pair{3.0, 0.0}; }, [](double ts) { return ts < 1.0; }};
-  Walker stranger{[](double) { return std::pair{2.4, 0.05}; }, [](double ts) { return ts > 0.5; }};
+  Walker stranger{[](double) { return std::pair{2.6, 0.05}; }, [](double ts) { return ts > 0.5; }};
   PeopleTracker t(test_config(), kNoIdentity);
   (void)simulate(t, {person, stranger}, 1.0);
   ASSERT_TRUE(t.estimate().valid());
   ASSERT_NEAR(t.estimate().x_m, 3.0, 0.1);
   TimeNs now = kNsPerSecond + 1000 * kNsPerMs;
-  for (int i = 0; i < 75; ++i) {  // 1.5 s of ticks: the stranger's return at 2.4 m, within the gate of 3 m
+  for (int i = 0; i < 75; ++i) {  // 1.5 s of ticks: the stranger's return at 2.6 m
     now += 20 * kNsPerMs;
     t.predict(now, {});
-    t.update_lidar(now, 2.4);
+    t.update_lidar(now, 2.6);
   }
   EXPECT_FALSE(t.estimate().valid());
 }
