@@ -67,9 +67,9 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"synthetic+direct", "corner", "walking_distance"},
     // Several wearers, rendered frames. ArUco: the stranger's marker (another id) is never detected, so the
     // stranger has no track of their own; while they pass in front and hide the person, the person's coasting
-    // estimate sits nearer the stranger for 0.1-0.25 s. IR: where one hides the other at a crossing, a ghost
-    // triangle at a wrong range takes the hidden person's track over (swap), or the person's track takes the
-    // other's observations (group-split).
+    // estimate sits nearer the stranger for 0.1-0.25 s. IR: where one hides the other at a crossing, the
+    // estimate sits nearer the stranger for 0.2 s (swap), or the person's track takes the other's
+    // observations (group-split).
     {"aruco", "stranger-crossing-near", "followed_target"},
     {"aruco", "swap", "followed_target"},
     {"aruco", "overtake", "followed_target"},
