@@ -97,7 +97,7 @@ class TargetTracker {
   /// Applies the forward lidar's range when the track lies in its beam.
   void update_lidar(TimeNs stamp_ns, double range_m);
   /// The estimate in the base frame at the last predict time.
-  TrackEstimate estimate() const { return estimate_; }
+  const TrackEstimate& estimate() const { return estimate_; }
   void reset();
 
  private:

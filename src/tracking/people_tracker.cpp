@@ -78,9 +78,9 @@ double PeopleTracker::cost(const Track& t, bool followed, const Eigen::Vector2d&
   // person's is the single-target filter's: the gate and two sigmas while tracked, twice the gate once lost.
   double reach = config_.gate_m + 2.0 * std::min(sigma, kMaxGateSigmaM);
   if (followed) {
-    reach = pf_.estimate().state == TrackState::kTracking
-                ? config_.gate_m + 2.0 * pf_.estimate().position_sigma_m
-                : kRelockGates * config_.gate_m;
+    const TrackEstimate& person = pf_.estimate();
+    reach = person.state == TrackState::kTracking ? config_.gate_m + 2.0 * person.position_sigma_m
+                                                  : kRelockGates * config_.gate_m;
   }
   // The person's own track is gated in metres alone, as the single-target filter was (its particles may be
   // more certain than the detector's errors at the fisheye's edge, and its filter still refuses what no
@@ -140,7 +140,7 @@ void PeopleTracker::sync_followed() {
   if (followed_ < 0) return;
   Track& t = tracks_[idx(followed_)];
   const OdomState o = pf_.odom_state();
-  const TrackEstimate e = pf_.estimate();
+  const TrackEstimate& e = pf_.estimate();
   t.x << o.x_m, o.y_m, o.vx_mps, o.vy_mps;
   t.p.setZero();
   t.p(0, 0) = o.cov_xx;
@@ -387,7 +387,7 @@ void PeopleTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   if (followed_ < 0 || !std::isfinite(range_m) || range_m <= 0) return;
   // The return is someone else's when another person stands in the beam nearer that range than the person
   // (passing between them and the robot): it neither holds nor pulls the person's track.
-  const TrackEstimate person = pf_.estimate();
+  const TrackEstimate& person = pf_.estimate();
   const double cs = std::cos(robot_.yaw_rad), sn = std::sin(robot_.yaw_rad);
   for (std::size_t i = 0; i < kMaxTracks; ++i) {
     const Track& t = tracks_[i];
