@@ -215,6 +215,10 @@ beacon:
   search_every: 10
   # ...and one in this many while someone else is tracked (a beacon outside the window would go unseen) [1, 1000]; reloaded by SIGHUP
   others_search_every: 2
+  # the person's beacon code: its apex LED goes dark for blink_dark_s once every this long, and a beacon that blinks otherwise, or not at all, is someone else's; 0 = a steady beacon (no code: wearers are told apart by their motion alone) [0, 10] s; reloaded by SIGHUP
+  blink_period_s: 0.0
+  # how long the coded beacon's apex LED stays dark each period (at least three frame times) [0.02, 1] s; reloaded by SIGHUP
+  blink_dark_s: 0.1
 
 aruco:
   # ArUco dictionary of the person's marker (one of: DICT_4X4_50 DICT_4X4_100 DICT_4X4_250 DICT_4X4_1000 DICT_5X5_50 DICT_5X5_100 DICT_5X5_250 DICT_5X5_1000 DICT_6X6_50 DICT_6X6_100 DICT_6X6_250 DICT_6X6_1000 DICT_7X7_50 DICT_7X7_100 DICT_7X7_250 DICT_7X7_1000 DICT_ARUCO_ORIGINAL); reloaded by SIGHUP
@@ -261,6 +265,8 @@ tracker:
   hidden_hold_s: 3.0
   # once the followed person's track has ended, only evidence makes a track the person (where they were predicted to reappear, their marker id); after this long the nearest person is followed again [1, 3600] s; reloaded by SIGHUP
   forget_after_s: 10.0
+  # a coded beacon's dark pulses fit the person's code when they fall within this of its period's multiples (frame quantisation: about two frame times) [0.005, 0.5] s; reloaded by SIGHUP
+  blink_tolerance_s: 0.07
 
 follower:
   # distance d held from the person [0.3, 5] m; reloaded by SIGHUP

@@ -40,7 +40,8 @@ followd_layer(perception
 target_include_directories(followd_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 followd_layer(tracking
-  SOURCES tracking/particle_filter.cpp tracking/assignment.cpp tracking/people_tracker.cpp
+  SOURCES tracking/particle_filter.cpp tracking/assignment.cpp tracking/blink_decoder.cpp
+  tracking/people_tracker.cpp
   DEPS followd_core)
 
 followd_layer(control

@@ -448,6 +448,14 @@ void ConfigLoader::finish() {
   if (config_.beacon.min_side_px >= config_.beacon.max_side_px) {
     error_at_key("beacon.min_side_px", "must be smaller than beacon.max_side_px");
   }
+  const BeaconConfig& bc = config_.beacon;
+  if (bc.blink_period_s > 0 &&
+      bc.blink_period_s < 2 * bc.blink_dark_s + 2 * config_.tracker.blink_tolerance_s) {
+    error_at_key("beacon.blink_period_s",
+                 "must be 0 (a steady beacon) or at least twice beacon.blink_dark_s and "
+                 "tracker.blink_tolerance_s (" +
+                     format_number(2 * bc.blink_dark_s + 2 * config_.tracker.blink_tolerance_s) + " s)");
+  }
 }
 
 ConfigLoader load_config(const std::string& file, const std::vector<std::string>& overrides,

@@ -132,6 +132,10 @@ struct BeaconConfig {
   double roi_margin_px = 40.0;
   std::int64_t search_every = 10;
   std::int64_t others_search_every = 2;
+  // The person's beacon code: the apex LED dark for blink_dark_s once every blink_period_s (0: a steady
+  // beacon, no code).
+  double blink_period_s = 0.0;
+  double blink_dark_s = 0.1;
 };
 
 struct ArucoConfig {
@@ -159,6 +163,7 @@ struct TrackerConfig {
   double resample_threshold = 0.5;
   double hidden_hold_s = 3.0;
   double forget_after_s = 10.0;
+  double blink_tolerance_s = 0.07;
 };
 
 struct FollowerConfig {

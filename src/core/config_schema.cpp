@@ -350,6 +350,16 @@ std::vector<KeySpec> build_schema() {
       "beacon.others_search_every", "", 1, 1000,
       "...and one in this many while someone else is tracked (a beacon outside the window would go unseen)",
       [](Config & c) -> auto& { return c.beacon.others_search_every; });
+  b.add(
+      "beacon.blink_period_s", "s", 0, 10,
+      "the person's beacon code: its apex LED goes dark for blink_dark_s once every this long, and a beacon "
+      "that blinks otherwise, or not at all, is someone else's; 0 = a steady beacon (no code: wearers are "
+      "told apart by their motion alone)",
+      [](Config & c) -> auto& { return c.beacon.blink_period_s; });
+  b.add(
+      "beacon.blink_dark_s", "s", 0.02, 1,
+      "how long the coded beacon's apex LED stays dark each period (at least three frame times)",
+      [](Config & c) -> auto& { return c.beacon.blink_dark_s; });
 
   b.choice_enum(
       "aruco.dictionary", aruco_dictionary_names(), "ArUco dictionary of the person's marker",
@@ -427,6 +437,11 @@ std::vector<KeySpec> build_schema() {
       "once the followed person's track has ended, only evidence makes a track the person (where they were "
       "predicted to reappear, their marker id); after this long the nearest person is followed again",
       [](Config & c) -> auto& { return c.tracker.forget_after_s; });
+  b.add(
+      "tracker.blink_tolerance_s", "s", 0.005, 0.5,
+      "a coded beacon's dark pulses fit the person's code when they fall within this of its period's "
+      "multiples (frame quantisation: about two frame times)",
+      [](Config & c) -> auto& { return c.tracker.blink_tolerance_s; });
 
   b.add(
       "follower.standoff_m", "m", 0.3, 5, "distance d held from the person",

@@ -34,6 +34,9 @@ struct TargetObservation {
   std::uint64_t frame_seq = 0;
   // Who wears it, where the hardware says: the ArUco marker's id; kNoIdentity for the IR beacon.
   std::int32_t identity = kNoIdentity;
+  // A coded beacon seen with its apex LED dark (its code's pulse): two base LEDs where the beacon stands,
+  // placed as if the puck faced the camera. It moves its track as any observation does, but starts none.
+  bool apex_dark = false;
 };
 
 }  // namespace followd

@@ -12,7 +12,12 @@ namespace {
 constexpr double kApproxEpsilonPx = 1.0;  // polygon approximation tolerance
 constexpr std::size_t kMaxBlobs = 24;     // the brightest candidates kept; the rest is glare
 constexpr std::size_t kMaxTrianglesSolved = 4;
-constexpr double kMinUprightCos = 0.2;  // the puck's up axis at least this much above horizontal
+constexpr double kMinUprightCos = 0.2;   // the puck's up axis at least this much above horizontal
+constexpr std::size_t kMaxDarkApex = 3;  // pairs of base LEDs reported per search
+constexpr double kMinPairHeightM = 0.4;  // a beacon seen by its base alone is worn at least this high
+constexpr double kLevelOfBase = 0.25;  // the base LEDs' elevations differ by at most this part of their angle
+constexpr double kLevelSlackRad = 0.01;
+constexpr double kApexClearOfBase = 0.25;  // no blob this near (in base lengths) the dark apex's place
 
 double dist(cv::Point2f a, cv::Point2f b) {
   return std::hypot(a.x - b.x, a.y - b.y);
@@ -40,6 +45,7 @@ IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel
   refined_.reserve(kMaxBlobs);
   triangles_.reserve(1024);
   polygon_.reserve(64);
+  in_beacon_.reserve(kMaxBlobs);
 }
 
 void IrBeaconDetector::set_config(const BeaconConfig& config) {
@@ -266,7 +272,124 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
   }
   std::sort(out.begin(), out.end(),
             [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
+  if (config_.blink_period_s > 0) {
+    // The blobs of the beacons found, best first; a triangle that borrows a better one's blob is its
+    // ghost (the frame processing drops it) and leaves its other blobs to a pair.
+    in_beacon_.assign(blobs_.size(), 0);
+    for (const BeaconDetection& d : out) {
+      std::array<std::size_t, 3> at{};
+      bool ghost = false;
+      for (std::size_t i = 0; i < 3; ++i) {
+        at[i] = blobs_.size();
+        for (std::size_t b = 0; b < blobs_.size(); ++b) {
+          if (blobs_[b].centre == d.points_px[i]) at[i] = b;
+        }
+        ghost = ghost || at[i] == blobs_.size() || in_beacon_[at[i]];
+      }
+      if (!ghost) {
+        for (const std::size_t b : at) in_beacon_[b] = 1;
+      }
+    }
+    find_dark_apex(gray, area, out);
+    std::stable_sort(out.begin(), out.end(), [](const BeaconDetection& a, const BeaconDetection& b) {
+      return a.quality > b.quality;
+    });
+  }
   return static_cast<int>(out.size());
+}
+
+void IrBeaconDetector::find_dark_apex(const cv::Mat& gray, const cv::Rect& area,
+                                      std::vector<BeaconDetection>& out) {
+  // A coded beacon in its pulse shows two LEDs: the base, level (the puck is worn upright), as far apart
+  // as the beacon's width at the range their angle gives, with the puck dark between them and nothing lit
+  // where the apex stands above them (so never a lit beacon's base). Only blobs that no beacon found in
+  // this search has taken, nor another pair.
+  const Eigen::Matrix3d base_rot = camera_.base_from_camera().linear();
+  const Eigen::Vector3d up_cam = base_rot.transpose() * Eigen::Vector3d::UnitZ();
+  const double w = config_.width_m, h = config_.height_m;
+  const double f = camera_.focal_px();
+  std::size_t found = 0;
+  const std::size_t n = blobs_.size();
+  for (std::size_t j = 0; j < n && found < kMaxDarkApex; ++j) {
+    if (in_beacon_[j]) continue;
+    for (std::size_t k = j + 1; k < n && found < kMaxDarkApex; ++k) {
+      if (in_beacon_[k]) continue;
+      const Blob& bj = blobs_[j];
+      const Blob& bk = blobs_[k];
+      const double base_px = dist(bj.centre, bk.centre);
+      if (base_px > config_.max_side_px || base_px < config_.min_side_px) continue;
+      const float rmax = std::max(bj.radius, bk.radius);
+      if ((rmax - std::min(bj.radius, bk.radius)) / rmax > 0.5f) continue;
+      const Eigen::Vector3d rj = camera_.unproject({bj.centre.x, bj.centre.y});
+      const Eigen::Vector3d rk = camera_.unproject({bk.centre.x, bk.centre.y});
+      if (!rj.allFinite() || !rk.allFinite()) continue;
+      const double angle = std::acos(std::clamp(rj.dot(rk), -1.0, 1.0));
+      if (!(angle > 1e-4)) continue;
+      const double ej = std::asin(std::clamp(up_cam.dot(rj), -1.0, 1.0));
+      const double ek = std::asin(std::clamp(up_cam.dot(rk), -1.0, 1.0));
+      if (std::abs(ej - ek) > kLevelOfBase * angle + kLevelSlackRad) continue;
+      // Each LED half the width off the base's midpoint, at the range their angle gives.
+      const double led_range = 0.5 * w / std::sin(0.5 * angle);
+      Eigen::Vector3d left = rj * led_range, right = rk * led_range;
+      const Eigen::Vector3d mid = 0.5 * (left + right);
+      Eigen::Vector3d x_axis = (right - left).normalized();
+      Eigen::Vector3d y_axis = (up_cam - up_cam.dot(x_axis) * x_axis);
+      if (y_axis.norm() < 0.5) continue;  // a base standing on end is no base
+      y_axis.normalize();
+      Eigen::Vector3d z_axis = x_axis.cross(y_axis);
+      if (z_axis.dot(-mid) < 0) {  // the puck faces the camera: left and right as it sees them
+        std::swap(left, right);
+        x_axis = -x_axis;
+        z_axis = -z_axis;
+      }
+      PoseSolution pose;
+      pose.rotation.col(0) = x_axis;
+      pose.rotation.col(1) = y_axis;
+      pose.rotation.col(2) = z_axis;
+      pose.translation = mid + y_axis * (h / 3.0);
+      pose.converged = true;
+      // The base's reflection in the floor, or two reflections of different beacons (whose angle puts
+      // them near the lens and low).
+      if (floor_known_ && (camera_.base_from_camera() * pose.translation).z() < kMinPairHeightM) continue;
+      Eigen::Vector2d apex_px, mid_px, centre_px;
+      if (!camera_.project(mid + y_axis * h, apex_px) || !camera_.project(mid, mid_px) ||
+          !camera_.project(pose.translation, centre_px))
+        continue;
+      const cv::Point2f apex(static_cast<float>(apex_px.x()), static_cast<float>(apex_px.y()));
+      if (!area.contains(cv::Point(static_cast<int>(apex.x), static_cast<int>(apex.y)))) continue;
+      // Where the apex stands: dark, and no blob near it (a lit apex would have made a triangle).
+      bool dark = true;
+      const int ax = static_cast<int>(std::lround(apex.x)), ay = static_cast<int>(std::lround(apex.y));
+      for (int y = std::max(0, ay - 2); y <= std::min(gray.rows - 1, ay + 2) && dark; ++y) {
+        for (int x = std::max(0, ax - 2); x <= std::min(gray.cols - 1, ax + 2) && dark; ++x) {
+          dark = gray.at<std::uint8_t>(y, x) < config_.threshold;
+        }
+      }
+      for (std::size_t b = 0; b < n && dark; ++b) {
+        dark = dist(blobs_[b].centre, apex) > kApexClearOfBase * base_px;
+      }
+      if (!dark) continue;
+      const cv::Point2f m(static_cast<float>(mid_px.x()), static_cast<float>(mid_px.y()));
+      const cv::Point2f c(static_cast<float>(centre_px.x()), static_cast<float>(centre_px.y()));
+      if (!pixel_test(gray, m, config_.side_midpoint_threshold) ||
+          !pixel_test(gray, c, config_.centre_threshold))
+        continue;
+      BeaconDetection d;
+      d.apex_lit = false;
+      Eigen::Vector2d lp, rp;
+      (void)camera_.project(left, lp);
+      (void)camera_.project(right, rp);
+      d.points_px = {apex, cv::Point2f(static_cast<float>(lp.x()), static_cast<float>(lp.y())),
+                     cv::Point2f(static_cast<float>(rp.x()), static_cast<float>(rp.y()))};
+      d.poses[0] = pose;
+      d.pose_count = 1;
+      d.reprojection_px = 0;
+      d.quality = 0.5 * std::exp(-static_cast<double>(std::abs(ej - ek)) * f / std::max(base_px, 1.0));
+      in_beacon_[j] = in_beacon_[k] = 1;
+      out.push_back(d);
+      ++found;
+    }
+  }
 }
 
 }  // namespace followd::perception

@@ -27,6 +27,10 @@ struct BeaconDetection {
   int pose_count = 0;
   double reprojection_px = 0;  // of the best pose
   double quality = 0;          // 0..1
+  // False: a coded beacon with its apex LED dark (beacon.blink_period_s > 0): its two base LEDs, level and
+  // as far apart as the beacon's width makes them at some range, the apex's place above them dark. One
+  // pose (the puck upright, facing the camera), points_px[0] where the apex would be.
+  bool apex_lit = true;
 };
 
 struct IrStats {
@@ -87,6 +91,7 @@ class IrBeaconDetector {
 
  private:
   int detect_in(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out);
+  void find_dark_apex(const cv::Mat& gray, const cv::Rect& area, std::vector<BeaconDetection>& out);
   bool pixel_test(const cv::Mat& gray, cv::Point2f p, std::int64_t threshold) const;
   cv::Point2f refine(const cv::Mat& gray, std::size_t index) const;
   BeaconConfig config_;
@@ -103,6 +108,7 @@ class IrBeaconDetector {
     double score;
   };
   std::vector<Triangle> triangles_;
+  std::vector<std::uint8_t> in_beacon_;  // per blob: in a pair reported already
   void note(int a, int j, int k, TriangleVerdict v);
   IrDebug* debug_ = nullptr;
   bool have_prior_ = false;

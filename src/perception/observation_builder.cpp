@@ -34,6 +34,7 @@ bool ObservationBuilder::from_beacon(const BeaconDetection& d, TimeNs stamp_ns,
   out.camera = id_;
   out.detector = DetectorKind::kIrBeacon;
   out.quality = static_cast<float>(d.quality);
+  out.apex_dark = !d.apex_lit;
   for (int i = 0; i < d.pose_count && i < static_cast<int>(kMaxCandidates); ++i) {
     const PoseSolution& p = d.poses[static_cast<std::size_t>(i)];
     const Eigen::Vector2d xy = to_base(p.translation);

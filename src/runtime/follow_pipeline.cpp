@@ -9,6 +9,12 @@ namespace followd::runtime {
 
 using control::TrailPoint;
 
+namespace {
+tracking::BlinkParams person_code(const BeaconConfig& beacon, const TrackerConfig& tracker) {
+  return {beacon.blink_period_s, beacon.blink_dark_s, tracker.blink_tolerance_s};
+}
+}  // namespace
+
 FollowPipeline::FollowPipeline(const Config& config)
     : tracker_(config.tracker, config.detector == Detector::kAruco
                                    ? static_cast<std::int32_t>(config.aruco.marker_id)
@@ -16,11 +22,14 @@ FollowPipeline::FollowPipeline(const Config& config)
       aruco_(config.detector == Detector::kAruco),
       follower_config_(config.follower),
       follower_(config.follower),
-      safety_(config.safety, config.follower) {}
+      safety_(config.safety, config.follower) {
+  if (!aruco_) tracker_.set_person_code(person_code(config.beacon, config.tracker));
+}
 
 void FollowPipeline::reconfigure(const Tunables& tunables) {
   tracker_.set_config(tunables.tracker);
   if (aruco_) tracker_.set_person_identity(static_cast<std::int32_t>(tunables.aruco.marker_id));
+  if (!aruco_) tracker_.set_person_code(person_code(tunables.beacon, tunables.tracker));
   follower_.set_config(tunables.follower);
   follower_config_ = tunables.follower;
   safety_.set_config(tunables.safety, tunables.follower);

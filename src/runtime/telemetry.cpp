@@ -66,6 +66,7 @@ void write_telemetry_line(JsonWriter& j, const TelemetryRecord& r, TimeNs t0_ns)
     fixed(j, "vy_mps", t.vy_mps);
     fixed(j, "sigma_m", t.sigma_m);
     if (t.identity != kNoIdentity) j.field("identity", static_cast<std::int64_t>(t.identity));
+    if (t.code != tracking::BeaconCode::kUnknown) j.field("code", tracking::beacon_code_name(t.code));
     j.field("followed", t.followed).end_object();
   }
   j.end_array();

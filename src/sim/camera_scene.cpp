@@ -30,6 +30,7 @@ CameraScene::CameraScene(const Config& config, const CameraConfig& camera,
       aruco_(config.detector == Detector::kAruco),
       shows_target_(world.scenario().wears(config.detector)),
       aruco_config_(config.aruco),
+      beacon_config_(config.beacon),
       ir_geometry_{config.beacon.width_m, config.beacon.height_m},
       ir_(model_, ir_geometry_, seed) {
   dictionary_ = perception::to_opencv(config.aruco.dictionary);
@@ -186,8 +187,12 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
   scene.beacon_in_base = beacon_facing(b.x(), b.y(), kChestHeightM, 0.0);
   scene.beacon_visible = visible;
   if (visible) scene.hidden = hidden_leds(frame, scene.beacon_in_base, robot, 0);
-  for (const auto& [who, pose] : others)
-    scene.other_beacons.emplace_back(pose, hidden_leds(frame, pose, robot, who));
+  scene.apex_level = world_.beacon_code(0, beacon_config_).lit_fraction(t_s, kExposureS);
+  for (const auto& [who, pose] : others) {
+    const double apex =
+        world_.beacon_code(static_cast<std::size_t>(who), beacon_config_).lit_fraction(t_s, kExposureS);
+    scene.other_beacons.push_back({pose, hidden_leds(frame, pose, robot, who), apex});
+  }
   scene.floor_reflections = true;
   scene.point_sources = std::move(distractors);
   scene.lamps = std::move(lamps);

@@ -47,6 +47,7 @@ class CameraScene {
   bool aruco_;
   bool shows_target_;  // the person wears what this camera looks for
   ArucoConfig aruco_config_;
+  BeaconConfig beacon_config_;
   int dictionary_ = 0;
   int distractor_id_ = 0;  // the id a distractor's marker wears: the next after the person's
   perception::BeaconGeometry ir_geometry_;

@@ -64,7 +64,7 @@ bool IrRenderer::led_pixels(const IrScene& scene, std::array<Eigen::Vector2d, 3>
   return true;
 }
 
-void IrRenderer::beacon(const Eigen::Isometry3d& pose, unsigned hidden, bool reflections,
+void IrRenderer::beacon(const Eigen::Isometry3d& pose, unsigned hidden, double apex_level, bool reflections,
                         double reflectance) {
   const auto leds = geometry_.leds();
   const Eigen::Vector3d normal = pose.linear().col(2);
@@ -73,10 +73,12 @@ void IrRenderer::beacon(const Eigen::Isometry3d& pose, unsigned hidden, bool ref
     const Eigen::Vector3d to_camera = (camera_.base_from_camera().translation() - p).normalized();
     const double facing = normal.dot(to_camera);
     if (facing < kEmissionCos) continue;
-    if ((hidden & (1u << i)) == 0) blob(accum_, p, kLedRadiusM, kLedPeak * facing, 1.0);
+    const double level = i == 0 ? std::clamp(apex_level, 0.0, 1.0) : 1.0;
+    if (level <= 0) continue;
+    if ((hidden & (1u << i)) == 0) blob(accum_, p, kLedRadiusM, kLedPeak * facing * level, 1.0);
     if (reflections && (hidden & (8u << i)) == 0) {
       const Eigen::Vector3d mirror(p.x(), p.y(), -p.z());  // the floor is the plane z = 0
-      blob(accum_, mirror, 2 * kLedRadiusM, kLedPeak * facing * reflectance, 1.5);
+      blob(accum_, mirror, 2 * kLedRadiusM, kLedPeak * facing * level * reflectance, 1.5);
     }
   }
 }
@@ -91,10 +93,11 @@ void IrRenderer::render(const IrScene& scene, cv::Mat& out) {
     level.copyTo(accum_, *scene.silhouettes);
   }
   if (scene.beacon_visible) {
-    beacon(scene.beacon_in_base, scene.hidden, scene.floor_reflections, scene.floor_reflectance);
+    beacon(scene.beacon_in_base, scene.hidden, scene.apex_level, scene.floor_reflections,
+           scene.floor_reflectance);
   }
-  for (const auto& [pose, hidden] : scene.other_beacons)
-    beacon(pose, hidden, scene.floor_reflections, scene.floor_reflectance);
+  for (const IrScene::OtherBeacon& o : scene.other_beacons)
+    beacon(o.pose, o.hidden, o.apex_level, scene.floor_reflections, scene.floor_reflectance);
   for (const Eigen::Vector3d& lamp : scene.lamps) blob(accum_, lamp, kLampRadiusM, 2000.0, 3.0);
   for (const Eigen::Vector3d& src : scene.point_sources) blob(accum_, src, kLedRadiusM, kLedPeak, 1.0);
   if (scene.noise_sigma > 0) {

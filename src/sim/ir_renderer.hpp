@@ -27,8 +27,15 @@ struct IrScene {
   /// What stands between (partial occlusion): bit i hides LED i (apex, left, right), bit 3 + i its
   /// reflection in the floor.
   unsigned hidden = 0;
-  /// More beacons in view (other people wearing one), each with its own hidden bits.
-  std::vector<std::pair<Eigen::Isometry3d, unsigned>> other_beacons;
+  /// How lit the beacon's apex LED is over the exposure (a coded beacon's pulse: 0 dark, 1 lit).
+  double apex_level = 1.0;
+  /// More beacons in view (other people wearing one), each with its own hidden bits and apex level.
+  struct OtherBeacon {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    unsigned hidden = 0;
+    double apex_level = 1.0;
+  };
+  std::vector<OtherBeacon> other_beacons;
   /// Bodies and walls in view: where non-zero, the level the scene shows instead of the background
   /// (8-bit, the camera's size); null: none.
   const cv::Mat* silhouettes = nullptr;
@@ -48,7 +55,8 @@ class IrRenderer {
   bool led_pixels(const IrScene& scene, std::array<Eigen::Vector2d, 3>& px) const;
 
  private:
-  void beacon(const Eigen::Isometry3d& pose, unsigned hidden, bool reflections, double reflectance);
+  void beacon(const Eigen::Isometry3d& pose, unsigned hidden, double apex_level, bool reflections,
+              double reflectance);
   void blob(cv::Mat& img, const Eigen::Vector3d& p_base, double radius_m, double intensity,
             double min_sigma_px) const;
   const perception::CameraModel& camera_;

@@ -155,7 +155,7 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
         r.fail(n, "people", "expected a person: {name, wears, start, path}");
         continue;
       }
-      r.check_keys(n, "people.", {"name", "target", "wears", "start", "path", "loop"});
+      r.check_keys(n, "people.", {"name", "target", "wears", "start", "path", "loop", "blink_period_s"});
       bool is_target = false;
       if (n["target"]) {
         try {
@@ -177,6 +177,9 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
         }
         if (p.wears == "none") r.fail(n["wears"], "people.wears", "the target wears ir, aruco or both");
         if (n["loop"]) r.fail(n["loop"], "people.loop", "the target's loop is the scenario's loop: key");
+        if (n["blink_period_s"])
+          r.fail(n["blink_period_s"], "people.blink_period_s",
+                 "the target's beacon code is the robot's config (beacon.blink_period_s)");
         if (root["target"] && p.wears != s.target)
           r.fail(n["wears"] ? n["wears"] : n, "people.wears",
                  "differs from the scenario's target: " + s.target);
@@ -188,6 +191,7 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
       }
       read_path(n, "people.", p.start_x_m, p.start_y_m, p.path);
       p.loop = read_loop(n, "people.");
+      p.blink_period_s = r.number(n, "blink_period_s", 0, 0, 10);
       check_loop(p.loop, n["loop"], "people.loop", p.start_x_m, p.start_y_m, p.path);
       s.people.push_back(std::move(p));
     }

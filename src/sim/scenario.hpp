@@ -28,6 +28,7 @@ struct Person {
   double start_x_m = 0, start_y_m = 0;
   std::vector<PathStep> path;
   bool loop = false;
+  double blink_period_s = 0;  // their IR beacon's code (0: steady); the target's is beacon.blink_period_s
 };
 
 /// Static geometry, from the floor to kWallHeightM: a wall is a polyline (a segment or more), a pillar a

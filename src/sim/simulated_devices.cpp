@@ -214,6 +214,7 @@ Result<std::unique_ptr<runtime::CameraUnit>> SimulatedDevices::camera(
     o.first_frame_ns = first_frame;
     o.detector = config.detector;
     o.marker_id = static_cast<std::int32_t>(config.aruco.marker_id);
+    o.beacon = config.beacon;
     auto unit = std::make_unique<SyntheticCamera>(id, cam, world_, truth, t0_ns_.load(), loop, o, clock_);
     synthetic_[static_cast<std::size_t>(id)] = unit.get();
     return std::unique_ptr<runtime::CameraUnit>(std::move(unit));

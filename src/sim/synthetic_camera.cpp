@@ -92,7 +92,7 @@ void SyntheticCamera::service(TimeNs now_ns) {
 
 bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot, TimeNs stamp,
                               TargetObservation& out, const World::Frame& frame, int wearer,
-                              std::int32_t identity) {
+                              std::int32_t identity, double apex_lit) {
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   const double dx = xw - robot.x_m, dy = yw - robot.y_m;
   const double bx = c * dx + s * dy, by = -s * dx + c * dy;  // in the base frame
@@ -106,6 +106,10 @@ bool SyntheticCamera::observe(double xw, double yw, const kobuki::Pose2d& robot,
   const Eigen::Vector3d lens(robot.x_m + c * camera_.x_m - s * camera_.y_m,
                              robot.y_m + s * camera_.x_m + c * camera_.y_m, camera_.z_m);
   if (frame.blocked(lens, {xw, yw, kChestHeightM}, wearer)) return false;
+  // A coded beacon in its pulse: two LEDs, which only a detector looking for the code reports.
+  const bool dark = options_.detector == Detector::kIr && apex_lit < kApexSeenFraction;
+  if (dark && options_.beacon.blink_period_s <= 0) return false;
+  out.apex_dark = dark;
   std::normal_distribution<double> n01(0, 1);
   const double r = range * (1 + options_.range_noise * n01(rng_));
   const double b = cam_bearing + camera_.yaw_rad + options_.bearing_noise_rad * n01(rng_);
@@ -128,7 +132,8 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
   const Trajectory::Sample p = world_.at(t);
   const World::Frame frame = world_.frame(t, {robot.x_m, robot.y_m});
   if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
-      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0, options_.marker_id))
+      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0, options_.marker_id,
+              world_.beacon_code(0, options_.beacon).lit_fraction(t, kExposureS)))
     ++n;
   for (const auto& [dx, dy] : world_.scenario().distractors) {
     if (n < kMaxFrameObservations && observe(dx, dy, robot, stamp, obs[static_cast<std::size_t>(n)], frame,
@@ -140,7 +145,8 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
     if (!world_.wears(i, options_.detector)) continue;
     const Eigen::Vector2d c = world_.chest(i, t);
     if (observe(c.x(), c.y(), robot, stamp, obs[static_cast<std::size_t>(n)], frame, static_cast<int>(i),
-                options_.marker_id + static_cast<std::int32_t>(i)))
+                options_.marker_id + static_cast<std::int32_t>(i),
+                world_.beacon_code(i, options_.beacon).lit_fraction(t, kExposureS)))
       ++n;
   }
   for (int i = 0; i < n; ++i) obs[static_cast<std::size_t>(i)].frame_seq = seq;

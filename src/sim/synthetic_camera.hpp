@@ -36,6 +36,9 @@ struct SyntheticCameraOptions {
   // The person's marker id (aruco): everyone else's marker has another id, as CameraScene draws them. The
   // IR beacon carries no identity.
   std::int32_t marker_id = 7;
+  // The robot's beacon config: the target's code (everyone else's is their scenario's), and whether the
+  // detector reports a coded beacon in its pulse (apex dark) or, with no code configured, nothing.
+  BeaconConfig beacon;
 };
 
 class SyntheticCamera final : public runtime::CameraUnit {
@@ -68,7 +71,8 @@ class SyntheticCamera final : public runtime::CameraUnit {
   };
   void run();
   bool observe(double x_world, double y_world, const kobuki::Pose2d& robot, TimeNs stamp,
-               TargetObservation& out, const World::Frame& frame, int wearer, std::int32_t identity);
+               TargetObservation& out, const World::Frame& frame, int wearer, std::int32_t identity,
+               double apex_lit = 1.0);
   CameraId id_;
   CameraConfig camera_;
   const World& world_;

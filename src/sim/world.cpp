@@ -77,6 +77,14 @@ const std::string& World::wears(std::size_t i) const {
   return i == 0 ? scenario_.target : scenario_.people[i - 1].wears;
 }
 
+BlinkCode World::beacon_code(std::size_t i, const BeaconConfig& robot_beacon) const {
+  BlinkCode c;
+  c.dark_s = robot_beacon.blink_dark_s;
+  c.period_s = i == 0 ? robot_beacon.blink_period_s : scenario_.people[i - 1].blink_period_s;
+  c.phase_s = c.period_s * std::fmod(0.37 * static_cast<double>(i), 1.0);
+  return c;
+}
+
 const std::string& World::name(std::size_t i) const {
   return i == 0 ? scenario_.target_name : scenario_.people[i - 1].name;
 }

@@ -10,7 +10,9 @@
 #include <limits>
 #include <vector>
 
+#include "core/config.hpp"
 #include "drivers/kobuki/odometry.hpp"
+#include "sim/beacon_code.hpp"
 #include "sim/scenario.hpp"
 
 namespace followd::sim {
@@ -64,6 +66,9 @@ class World {
     return w == "both" || w == detector_name(detector);
   }
   const std::string& name(std::size_t i) const;
+  /// Person `i`'s IR beacon code: the target wears the beacon the robot is configured for, everyone else
+  /// their scenario's (each on a phase of their own).
+  BlinkCode beacon_code(std::size_t i, const BeaconConfig& robot_beacon) const;
   /// The centre of person `i`'s body: everyone faces the robot (at `robot_xy`), their beacon or marker on
   /// the chest toward it, the torso behind.
   Eigen::Vector2d body_centre(std::size_t i, double t_s, const Eigen::Vector2d& robot_xy) const;

@@ -48,6 +48,7 @@ void PeopleTracker::reset() {
   for (Track& t : tracks_) t = {};
   followed_ = -1;
   person_known_ = false;
+  person_onset_ns_ = 0;
   published_ = {};
 }
 
@@ -252,7 +253,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
     const TargetObservation& obs = frame[r];
     const int col = problem_.column_of(r);
     if (col < 0) {
-      born[r] = true;  // nobody's: someone new, once confirmed
+      born[r] = !obs.apex_dark;  // nobody's: someone new, once confirmed (and seen whole)
       continue;
     }
     const int ti = column_track[idx(col)];
@@ -270,6 +271,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
           ambiguous = true;
       }
       if (ambiguous || !pf_.apply_assigned(obs)) continue;
+      t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
       t.last_ns = std::max(t.last_ns, obs.stamp_ns);
       ++t.hits;
       if (obs.identity != kNoIdentity) t.identity = obs.identity;
@@ -279,8 +281,9 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       person_v_ = t.x.tail<2>();
     } else {
       kf_update(t, odom[r][best_candidate_[r][idx(col)]], robot_at[r], dt_back[r]);
+      t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
       t.last_ns = std::max(t.last_ns, obs.stamp_ns);
-      t.newest = obs;
+      if (!obs.apex_dark) t.newest = obs;  // the filter of a person starts on a beacon seen whole
       if (++t.hits >= config_.confirm_observations) t.confirmed = true;
       if (obs.identity != kNoIdentity) t.identity = obs.identity;
     }
@@ -298,6 +301,15 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
     }
     (void)birth(frame[r], odom[r][0]);
   }
+  // The person's track whose beacon shows another code, or none: someone else's beacon is being followed
+  // (they crossed while the person was hidden). The track ends; the person is searched for by their code.
+  if (followed_ >= 0 && coded() && tracks_[idx(followed_)].decoder.code() == BeaconCode::kOther) {
+    person_ended_ns_ = now_ns_;
+    tracks_[idx(followed_)].used = false;
+    followed_ = -1;
+  }
+  if (followed_ >= 0 && coded() && tracks_[idx(followed_)].decoder.code() == BeaconCode::kPerson)
+    person_onset_ns_ = tracks_[idx(followed_)].decoder.last_onset_ns();
   // Seen at the same time as the person: someone else, for as long as their track lives.
   if (followed_ >= 0) {
     const Track& person = tracks_[idx(followed_)];
@@ -312,14 +324,33 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
   publish();
 }
 
+bool PeopleTracker::in_phase(const Track& t) const {
+  const TimeNs onset = t.decoder.last_onset_ns();
+  if (!coded() || onset == 0 || person_onset_ns_ == 0) return false;
+  const double d = std::abs(ns_to_s(onset - person_onset_ns_));
+  const double k = std::round(d / code_.period_s);
+  return std::abs(d - k * code_.period_s) <= code_.tolerance_s;
+}
+
 void PeopleTracker::choose_person() {
   if (followed_ >= 0 && now_ns_ - tracks_[idx(followed_)].last_ns < kReappearAfterNs) return;
-  auto eligible = [&](const Track& t) {
-    if (!t.used || !t.confirmed || t.beside_person) return false;
-    return person_identity_ == kNoIdentity || t.identity == person_identity_;
-  };
   const bool fresh_start =
       !person_known_ || (followed_ < 0 && ns_to_s(now_ns_ - person_ended_ns_) > config_.forget_after_s);
+  // Where the person's beacon carries a code, it decides: a track showing it is the person whoever it was
+  // beside (tracks of two people who cross may trade beacons), one showing another code never is; nor is
+  // one whose pulse came on the person's phase (the beacon's clock runs on), before the code is read in
+  // full. At a fresh start the nearest one whose code is not read yet may be followed; it ends if its
+  // code turns out another.
+  auto eligible = [&](const Track& t) {
+    if (!t.used || !t.confirmed) return false;
+    if (coded()) {
+      const BeaconCode c = t.decoder.code();
+      if (c == BeaconCode::kPerson || (c == BeaconCode::kUnknown && in_phase(t))) return true;
+      return fresh_start && c == BeaconCode::kUnknown && !t.beside_person;
+    }
+    if (t.beside_person) return false;
+    return person_identity_ == kNoIdentity || t.identity == person_identity_;
+  };
   int best = -1;
   double best_d = 0;
   if (fresh_start) {
@@ -338,6 +369,14 @@ void PeopleTracker::choose_person() {
       const double d = (t.x.head<2>() - robot).norm();
       if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d, nearest_confirmed = !waiting;
     }
+    // (Someone showing the person's code before anyone nearer whose code is not read.)
+    for (std::size_t i = 0; coded() && i < kMaxTracks; ++i) {
+      const Track& t = tracks_[i];
+      if (!eligible(t) || t.decoder.code() != BeaconCode::kPerson) continue;
+      const double d = (t.x.head<2>() - robot).norm();
+      if (tracks_[idx(best)].decoder.code() != BeaconCode::kPerson || d < best_d)
+        best = static_cast<int>(i), best_d = d, nearest_confirmed = true;
+    }
     if (best >= 0 && nearest_confirmed) adopt(best, false);
     return;
   }
@@ -348,7 +387,9 @@ void PeopleTracker::choose_person() {
     const Track& t = tracks_[i];
     if (static_cast<int>(i) == followed_ || !eligible(t)) continue;
     double d = 0;
-    if (person_identity_ == kNoIdentity || t.identity != person_identity_) {
+    // (Their beacon's code is evidence enough.)
+    const bool code_read = coded() && (t.decoder.code() == BeaconCode::kPerson || in_phase(t));
+    if (!code_read && (person_identity_ == kNoIdentity || t.identity != person_identity_)) {
       if (t.first_ns < person_seen_ns_) continue;
       const double hidden_s = ns_to_s(t.first_ns - person_seen_ns_);
       const Eigen::Vector2d predicted =
@@ -430,6 +471,7 @@ void PeopleTracker::publish() {
     p.vy_mps = static_cast<float>(-sn * t.x(2) + cs * t.x(3));
     p.sigma_m = static_cast<float>(std::sqrt(std::max(0.0, std::max(t.p(0, 0), t.p(1, 1)))));
     p.identity = t.identity;
+    p.code = t.decoder.code();
     p.followed = followed;
   }
 }

@@ -8,7 +8,8 @@
 // assignment gives it. It is kept while hidden for tracker.hidden_hold_s and never handed to another track
 // for going unseen; once it has ended, a track becomes the person only on evidence: the person's marker id,
 // or a track that appeared where the person was predicted to reappear after they vanished. Someone seen at
-// the same time as the person is never them.
+// the same time as the person is never them. Where the person's IR beacon carries a blink code, a track is
+// the person only while its beacon shows their code.
 // Thread-bound; no allocation after construction.
 #pragma once
 
@@ -20,6 +21,7 @@
 #include "core/observation.hpp"
 #include "core/time.hpp"
 #include "tracking/assignment.hpp"
+#include "tracking/blink_decoder.hpp"
 #include "tracking/particle_filter.hpp"
 
 namespace followd::tracking {
@@ -33,6 +35,7 @@ struct PersonTrack {
   float vx_mps = 0, vy_mps = 0;  // over ground, in the base frame
   float sigma_m = 0;
   std::int32_t identity = kNoIdentity;
+  BeaconCode code = BeaconCode::kUnknown;  // its beacon's code, where the person's beacon carries one
   bool followed = false;
 };
 
@@ -50,6 +53,9 @@ class PeopleTracker {
   void set_config(const TrackerConfig& config);
   /// A reloaded marker id: the person's observations carry this identity from now on.
   void set_person_identity(std::int32_t identity) { person_identity_ = identity; }
+  /// The person's beacon code (beacon.blink_period_s > 0): a track becomes the person only once its beacon
+  /// shows their code, and the person's track that shows another (or none) is someone else's and ends.
+  void set_person_code(const BlinkParams& code) { code_ = code; }
   void predict(TimeNs now_ns, const RobotPose& robot);
   /// The observations of one camera frame: each is someone (or something) else, assigned together.
   void update_frame(const TargetObservation* frame, std::size_t count);
@@ -76,6 +82,7 @@ class PeopleTracker {
     bool beside_person = false;
     Eigen::Vector2d born_at{0, 0};  // where it was first seen (odometry frame)
     TargetObservation newest;       // its newest observation, for the person's filter when it becomes them
+    BlinkDecoder decoder;           // its beacon's code
     Eigen::Vector4d x = Eigen::Vector4d::Zero();  // x, y, vx, vy in the odometry frame
     Eigen::Matrix4d p = Eigen::Matrix4d::Identity();
   };
@@ -94,6 +101,8 @@ class PeopleTracker {
 
   TrackerConfig config_;
   std::int32_t person_identity_;
+  BlinkParams code_;
+  bool coded() const { return code_.period_s > 0; }
   TargetTracker pf_;
   PoseHistory poses_;
   RobotPose robot_;
@@ -108,6 +117,9 @@ class PeopleTracker {
   TimeNs person_seen_ns_ = 0, person_ended_ns_ = 0;
   Eigen::Vector2d person_at_{0, 0}, person_v_{0, 0};
   std::uint64_t identity_switches_ = 0;
+  // The newest pulse of the person's coded beacon: its phase, for a new track's first pulse to match.
+  TimeNs person_onset_ns_ = 0;
+  bool in_phase(const Track& t) const;
   AssignmentProblem problem_;
   std::array<std::array<std::uint8_t, kMaxTracks>, AssignmentProblem::kCapacity> best_candidate_{};
   // Each pair's negative log-likelihood (the squared distance and the log of the innovation's determinant).

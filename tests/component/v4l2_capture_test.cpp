@@ -305,7 +305,7 @@ TEST(CameraThread, EveryBeaconOfAFrameIsPassedOnAndTheWindowTakesTheNearer) {
   sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
   sim::IrScene scene;
   scene.beacon_in_base = sim::beacon_facing(2.2, 0.9, 1.1, 0.0);  // the farther one, first
-  scene.other_beacons.push_back({sim::beacon_facing(1.4, -0.1, 1.1, 0.0), 0u});
+  scene.other_beacons.push_back({sim::beacon_facing(1.4, -0.1, 1.1, 0.0), 0u, 1.0});
   scene.point_sources.push_back({1.4, -0.4, 1.0});  // an LED-like source beside the nearer one
   cv::Mat frame;
   renderer.render(scene, frame);

@@ -326,3 +326,80 @@ TEST(PoseSolver, TrackedSolveKeepsTheMirrorTwinAndFollowsThePrior) {
 
 }  // namespace
 }  // namespace followd::perception
+
+namespace followd::perception {
+namespace {
+
+// A coded beacon in its pulse (apex dark): its two base LEDs are reported where it stands, across range and
+// bearing, with the floor's reflections in view; with its apex lit, a triangle and no pair.
+TEST(IrDetector, CodedBeaconWithItsApexDarkIsPlacedByItsBase) {
+  Rig rig;
+  rig.config.beacon.blink_period_s = 0.5;
+  rig.detector.set_config(rig.config.beacon);
+  int tested = 0;
+  double worst_rel = 0, worst_bearing = 0;
+  for (double range : {0.8, 1.5, 3.0, 4.5}) {
+    for (double bearing_deg : {-60.0, -20.0, 0.0, 35.0, 70.0}) {
+      const double b = bearing_deg * std::numbers::pi / 180;
+      sim::IrScene scene;
+      scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), kChestM, 0.0);
+      scene.floor_reflections = true;
+      scene.apex_level = 0.0;
+      Eigen::Vector3d best;
+      ASSERT_TRUE(rig.run(scene, best)) << range << " m at " << bearing_deg << "°";
+      ASSERT_FALSE(rig.found[0].apex_lit) << range << " m at " << bearing_deg << "°";
+      EXPECT_EQ(std::count_if(rig.found.begin(), rig.found.end(),
+                              [](const BeaconDetection& d) { return !d.apex_lit; }),
+                1)
+          << "one pair, not the reflections' " << range << " m at " << bearing_deg << "°";
+      for (const BeaconDetection& d : rig.found) {
+        EXPECT_FALSE(d.apex_lit) << "no triangle of the base and its reflections at " << range << " m, "
+                                 << bearing_deg << "°";
+      }
+      const Eigen::Vector3d truth = scene.beacon_in_base.translation();
+      worst_rel = std::max(worst_rel, std::abs(best.head<2>().norm() - range) / range);
+      worst_bearing = std::max(worst_bearing, std::abs(std::atan2(best.y(), best.x()) - b));
+      EXPECT_NEAR(best.z(), truth.z(), 0.1 * range);
+      ++tested;
+      scene.apex_level = 1.0;
+      ASSERT_TRUE(rig.run(scene, best));
+      for (const BeaconDetection& d : rig.found) EXPECT_TRUE(d.apex_lit) << range << " m, " << bearing_deg;
+    }
+  }
+  EXPECT_EQ(tested, 20);
+  EXPECT_LT(worst_rel, 0.05);
+  EXPECT_LT(worst_bearing, 0.02);
+  std::printf("dark apex: worst range error %.1f %%, worst bearing error %.4f rad\n", 100 * worst_rel,
+              worst_bearing);
+}
+
+// Without a code configured, a beacon whose apex is dark is no beacon (the detector as the paper has it).
+TEST(IrDetector, SteadyBeaconConfigReportsNoPairs) {
+  Rig rig;
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.5, 0.2, kChestM, 0.0);
+  scene.apex_level = 0.0;
+  Eigen::Vector3d best;
+  EXPECT_FALSE(rig.run(scene, best));
+}
+
+// Two lamps level with each other and a dark wall between are not a beacon when their angle puts the
+// apex on a lit spot, and two LEDs of a lit beacon are never reported as a pair of their own.
+TEST(IrDetector, PairsNeedTheApexPlaceDark) {
+  Rig rig;
+  rig.config.beacon.blink_period_s = 0.5;
+  rig.detector.set_config(rig.config.beacon);
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(2.0, 0.0, kChestM, 0.0);
+  scene.apex_level = 0.0;
+  // A bright source where the dark apex would be.
+  const Eigen::Isometry3d& pose = scene.beacon_in_base;
+  scene.point_sources.push_back(pose * Eigen::Vector3d(0, 2.0 / 3.0 * rig.config.beacon.height_m, 0));
+  Eigen::Vector3d best;
+  if (rig.run(scene, best)) {
+    for (const BeaconDetection& d : rig.found) EXPECT_TRUE(d.apex_lit);
+  }
+}
+
+}  // namespace
+}  // namespace followd::perception

@@ -56,6 +56,13 @@ struct Walker {
   std::function<std::pair<double, double>(double)> at;
   std::function<bool(double)> seen = [](double) { return true; };
   std::int32_t identity = kNoIdentity;
+  // Their IR beacon's code: the apex dark for kDark once every blink_period_s (0: steady) from blink_phase_s.
+  double blink_period_s = 0, blink_phase_s = 0;
+  bool dark(double ts) const {
+    if (blink_period_s <= 0) return false;
+    const double into = std::fmod(ts - blink_phase_s + 100 * blink_period_s, blink_period_s);
+    return into < 0.1;
+  }
 };
 
 TargetObservation observe(TimeNs stamp, std::uint64_t seq, double x, double y, std::int32_t identity) {
@@ -92,6 +99,7 @@ Outcome simulate(PeopleTracker& t, const std::vector<Walker>& walkers, double se
       if (!w.seen(ts)) continue;
       const auto [x, y] = w.at(ts);
       frame.push_back(observe(now, seq, x, y, w.identity));
+      frame.back().apex_dark = w.dark(ts);
     }
     ++seq;
     t.update_frame(frame.data(), frame.size());
@@ -249,6 +257,140 @@ TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
     t.update_lidar(now, 2.6);
   }
   EXPECT_FALSE(t.estimate().valid());
+}
+
+}  // namespace
+}  // namespace followd::tracking
+
+namespace followd::tracking {
+namespace {
+
+constexpr BlinkParams kCode{0.5, 0.1, 0.07};
+
+// Feeds a decoder a beacon's frames at `fps` for `seconds`; returns the time its code was first `want`
+// (negative: never), and the code at the end.
+std::pair<double, BeaconCode> read_code(double period_s, double phase_s, double fps, double seconds,
+                                        BeaconCode want, const std::function<bool(double)>& glitch = {}) {
+  BlinkDecoder d;
+  double first = -1;
+  for (double ts = 0; ts < seconds; ts += 1.0 / fps) {
+    bool dark = false;
+    if (period_s > 0) dark = std::fmod(ts - phase_s + 100 * period_s, period_s) < 0.1;
+    if (glitch && glitch(ts)) dark = !dark;
+    d.observe(static_cast<TimeNs>((ts + 1) * 1e9), dark, kCode);
+    if (first < 0 && d.code() == want) first = ts;
+  }
+  return {first, d.code()};
+}
+
+TEST(BlinkDecoder, ReadsThePersonsCodeWithinThreePulses) {
+  for (double phase : {0.0, 0.13, 0.31, 0.47}) {
+    for (double fps : {30.0, 15.0}) {  // every frame, or the whole-frame searches only
+      const auto [at, end] = read_code(0.5, phase, fps, 6.0, BeaconCode::kPerson);
+      EXPECT_GE(at, 0) << phase << " at " << fps << " fps";
+      EXPECT_LE(at, 1.6) << phase << " at " << fps << " fps";
+      EXPECT_EQ(end, BeaconCode::kPerson) << phase << " at " << fps << " fps";
+    }
+  }
+}
+
+TEST(BlinkDecoder, ASteadyBeaconOrAnotherCodeIsSomeoneElse) {
+  const auto [steady_at, steady] = read_code(0.0, 0.0, 30.0, 3.0, BeaconCode::kOther);
+  EXPECT_EQ(steady, BeaconCode::kOther);
+  EXPECT_LE(steady_at, 0.75);
+  for (double other : {0.8, 1.1, 1.3}) {
+    const auto [at, end] = read_code(other, 0.2, 30.0, 8.0, BeaconCode::kOther);
+    EXPECT_EQ(end, BeaconCode::kOther) << other;
+    EXPECT_GE(at, 0) << other;
+    // Never taken for the person on the way.
+    EXPECT_LT(read_code(other, 0.2, 30.0, 8.0, BeaconCode::kPerson).first, 0) << other;
+  }
+}
+
+TEST(BlinkDecoder, AStrayDarkFrameOrAHiddenApexDoesNotLoseTheCode) {
+  // One frame's apex missed at 2.3 s (a speck of noise), and the apex hidden for a second from 4 s: the
+  // person's code read before stays read.
+  auto glitch = [](double ts) { return std::abs(ts - 2.3) < 0.01 || (ts > 4.0 && ts < 5.0); };
+  BlinkDecoder d;
+  BeaconCode worst = BeaconCode::kPerson;
+  for (double ts = 0; ts < 7.0; ts += 1.0 / 30) {
+    const bool dark = std::fmod(ts, 0.5) < 0.1 || glitch(ts);
+    d.observe(static_cast<TimeNs>((ts + 1) * 1e9), dark, kCode);
+    if (ts > 2.0 && d.code() != BeaconCode::kPerson) worst = d.code();
+  }
+  EXPECT_EQ(worst, BeaconCode::kPerson);
+}
+
+TEST(BlinkDecoder, ThePersonsTrackThatTakesASteadyBeaconIsSomeoneElsesWithinAPeriod) {
+  BlinkDecoder d;
+  double ts = 0;
+  for (; ts < 3.0; ts += 1.0 / 30)
+    d.observe(static_cast<TimeNs>((ts + 1) * 1e9), std::fmod(ts, 0.5) < 0.1, kCode);
+  ASSERT_EQ(d.code(), BeaconCode::kPerson);
+  const double switched = ts;
+  for (; ts < 5.0 && d.code() == BeaconCode::kPerson; ts += 1.0 / 30)
+    d.observe(static_cast<TimeNs>((ts + 1) * 1e9), false, kCode);
+  EXPECT_EQ(d.code(), BeaconCode::kOther);
+  EXPECT_LE(ts - switched, 0.5 + 0.1 + 0.05);
+}
+
+// The person, coded, is hidden for 1.5 s while a stranger with a steady beacon walks on where they were
+// heading; the person reappears a metre to the side. Without a code the stranger is where the person would
+// reappear and is followed for the rest of the run. With it, the stranger (who stepped into the person's
+// gate the moment they vanished, and is taken for them) is dropped once their beacon stays lit through the
+// person's next pulse, within a period and a pulse, and the person is followed again.
+std::vector<Walker> decoy(double person_code_s) {
+  Walker person{[](double ts) {
+    return std::pair{2.0, ts < 3.0 ? 0.5 * (ts - 3.0) : -1.0 + 0.3 * (ts - 4.5)};
+  }};
+  person.seen = [](double ts) { return ts < 3.0 || ts > 4.5; };
+  person.blink_period_s = person_code_s;
+  person.blink_phase_s = 0.21;
+  Walker stranger{[](double ts) { return std::pair{2.0, 0.5 * (ts - 3.0)}; }};
+  stranger.seen = [](double ts) { return ts > 3.2; };
+  return {person, stranger};
+}
+
+TEST(PeopleTracker, TheCodeKeepsTheFollowedPersonThroughADecoy) {
+  for (const bool coded : {false, true}) {
+    TrackerConfig c = test_config();
+    PeopleTracker t(c, kNoIdentity);
+    if (coded) t.set_person_code(kCode);
+    const std::vector<Walker> w = decoy(coded ? 0.5 : 0.0);
+    // Frames, and where the followed estimate sits each frame.
+    TimeNs now = kNsPerSecond, next_frame = now;
+    std::uint64_t seq = 0;
+    double on_stranger_s = 0, on_person_after_s = 0;
+    while (now < kNsPerSecond + 8 * kNsPerSecond) {
+      now += 20 * kNsPerMs;
+      t.predict(now, {});
+      if (now < next_frame) continue;
+      next_frame += kFrame;
+      const double ts = ns_to_s(now - kNsPerSecond);
+      std::vector<TargetObservation> frame;
+      for (const Walker& x : w) {
+        if (!x.seen(ts)) continue;
+        const auto [px, py] = x.at(ts);
+        frame.push_back(observe(now, seq, px, py, kNoIdentity));
+        frame.back().apex_dark = coded && x.dark(ts);
+      }
+      ++seq;
+      t.update_frame(frame.data(), frame.size());
+      const TrackEstimate e = t.estimate();
+      if (!e.valid() || e.state != TrackState::kTracking || ts < 3.2) continue;
+      const auto [sx, sy] = w[1].at(ts);
+      const auto [px, py] = w[0].at(ts);
+      if (std::hypot(e.x_m - sx, e.y_m - sy) < 0.3) on_stranger_s += 1.0 / 30;
+      if (ts > 6.5 && std::hypot(e.x_m - px, e.y_m - py) < 0.3) on_person_after_s += 1.0 / 30;
+    }
+    if (coded) {
+      EXPECT_LE(on_stranger_s, 0.5 + 0.1 + 0.07 + 1.0 / 30);
+      EXPECT_GT(on_person_after_s, 1.2) << "followed again within a second and a half of reappearing";
+    } else {
+      EXPECT_GT(on_stranger_s, 3.0) << "without a code the decoy is the person (the test's premise)";
+      EXPECT_EQ(on_person_after_s, 0.0);
+    }
+  }
 }
 
 }  // namespace
