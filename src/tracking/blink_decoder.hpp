@@ -36,7 +36,11 @@ class BlinkDecoder {
   BeaconCode code() const { return code_; }
   std::size_t onsets() const { return count_; }
   /// The newest pulse's onset; 0 when none is kept.
-  TimeNs last_onset_ns() const { return count_ ? onsets_[(head_ + count_ - 1) % kOnsets] : 0; }
+  TimeNs last_onset_ns() const { return onset_ns(0); }
+  /// The `back`-th newest onset (0: the newest); 0 when there are not that many.
+  TimeNs onset_ns(std::size_t back) const {
+    return back < count_ ? onsets_[(head_ + count_ - 1 - back) % kOnsets] : 0;
+  }
 
  private:
   void close_run(const BlinkParams& p);

@@ -325,11 +325,17 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
 }
 
 bool PeopleTracker::in_phase(const Track& t) const {
-  const TimeNs onset = t.decoder.last_onset_ns();
-  if (!coded() || onset == 0 || person_onset_ns_ == 0) return false;
-  const double d = std::abs(ns_to_s(onset - person_onset_ns_));
-  const double k = std::round(d / code_.period_s);
-  return std::abs(d - k * code_.period_s) <= code_.tolerance_s;
+  // Its two newest pulses on the person's phase (one could be the person's own, assigned to a stranger
+  // beside them).
+  if (!coded() || person_onset_ns_ == 0) return false;
+  for (std::size_t back = 0; back < 2; ++back) {
+    const TimeNs onset = t.decoder.onset_ns(back);
+    if (onset == 0) return false;
+    const double d = std::abs(ns_to_s(onset - person_onset_ns_));
+    const double k = std::round(d / code_.period_s);
+    if (std::abs(d - k * code_.period_s) > code_.tolerance_s) return false;
+  }
+  return true;
 }
 
 void PeopleTracker::choose_person() {
@@ -338,8 +344,8 @@ void PeopleTracker::choose_person() {
       !person_known_ || (followed_ < 0 && ns_to_s(now_ns_ - person_ended_ns_) > config_.forget_after_s);
   // Where the person's beacon carries a code, it decides: a track showing it is the person whoever it was
   // beside (tracks of two people who cross may trade beacons), one showing another code never is; nor is
-  // one whose pulse came on the person's phase (the beacon's clock runs on), before the code is read in
-  // full. At a fresh start the nearest one whose code is not read yet may be followed; it ends if its
+  // one whose last two pulses came on the person's phase (the beacon's clock runs on), before the code is
+  // read in full. At a fresh start the nearest one whose code is not read yet may be followed; it ends if its
   // code turns out another.
   auto eligible = [&](const Track& t) {
     if (!t.used || !t.confirmed) return false;

@@ -53,7 +53,7 @@ void expect_met(const YAML::Node& r, std::initializer_list<const char*> names, c
 
 // Bars not met yet, each an open problem: asserting them strictly keeps this list honest, since a bar that
 // starts passing fails here until it is taken off the list.
-// Keys: variant ("synthetic", "ir", "aruco", each with "+direct"), scenario, bar.
+// Keys: variant ("synthetic", "ir", "aruco", each with "+direct" or "+coded"), scenario, bar.
 //  - pillar, corner with the paper's go-to-human follower alone ("+direct": follower.trail_enabled off): the
 //    robot cuts inside the person's path, touches the pillar or the corridor's corner and stays against it.
 //    The default follower drives the person's trail round them.
@@ -80,7 +80,12 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     // too-fast, ArUco: the people tracker keeps the outpacing person's track while their marker is seen now
     // and then at long range (tracked 0.71 of the time where the single-target filter had 0.35), so the
     // follower never reports them lost for more than a second.
-    {"aruco", "too-fast", "reported_lost"}};
+    {"aruco", "too-fast", "reported_lost"},
+    // The person's beacon coded: where the person bears right across the path of the one on their right
+    // (group-split) the person's track takes the other's steady beacon for 0.2 s, until it stays lit through
+    // the person's next pulse; the person's new track is followed again once two pulses fall on their phase.
+    {"synthetic+coded", "group-split", "followed_target"},
+    {"synthetic+coded", "group-split", "tracked"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
 //  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
@@ -114,8 +119,13 @@ YAML::Node run_sim(const std::string& scenario, const std::string& tag, std::uin
                                    "--report", dir.string()};
   if (lockstep) args.push_back("--lockstep");
   if (duration_s > 0) args.insert(args.end(), {"--duration", std::to_string(duration_s)});
-  // "KIND+direct": the paper's go-to-human follower alone, without the person's trail.
+  // "KIND+direct": the paper's go-to-human follower alone, without the person's trail. "KIND+coded": the
+  // person's IR beacon blinks its code (beacon.blink_period_s 0.5 s); everyone else's is steady.
   std::string kind = cameras;
+  if (kind.ends_with("+coded")) {
+    kind.resize(kind.size() - 6);
+    args.insert(args.end(), {"--set", "beacon.blink_period_s=0.5"});
+  }
   if (kind.ends_with("+direct")) {
     kind.resize(kind.size() - 7);
     args.insert(args.end(), {"--set", "follower.trail_enabled=false"});
@@ -223,6 +233,12 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"stranger-crossing-near", "aruco"}, Variant{"stranger-crossing-far", "aruco"},
         Variant{"swap", "aruco"}, Variant{"overtake", "aruco"}, Variant{"group-split", "aruco"},
         Variant{"corner-stranger", "aruco"},
+        // The same with the person's beacon coded, everyone else's steady.
+        Variant{"stranger-crossing", "synthetic+coded"}, Variant{"stranger-crossing-near", "synthetic+coded"},
+        Variant{"stranger-crossing-far", "synthetic+coded"}, Variant{"swap", "synthetic+coded"},
+        Variant{"overtake", "synthetic+coded"}, Variant{"group-split", "synthetic+coded"},
+        Variant{"corner-stranger", "synthetic+coded"}, Variant{"side-by-side", "synthetic+coded"},
+        Variant{"crossing", "synthetic+coded"}, Variant{"occlusion", "synthetic+coded"},
         // ...and with the paper's go-to-human follower alone, which does not drive the person's trail.
         Variant{"pillar", "synthetic+direct"}, Variant{"corner", "synthetic+direct"},
         // Rendered frames through the IR detector and the pose solver...
@@ -257,26 +273,61 @@ const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGap
     {"swap", 4, "rms"},
     {"swap", 5, "rms"},
     {"swap", 5, "followed_target"}};
+// With the person's beacon coded (everyone else's steady): the swap leaves the robot 0.257-0.259 m behind on
+// seeds 3 and 4; in the group's split the person's track takes the other's beacon for 0.1-0.15 s on seeds 3
+// and 5 (and on seed 5 the person is tracked 0.967 of the time), until it stays lit through a pulse.
+const std::set<std::tuple<std::string, std::uint32_t, std::string>> kCodedIdentityGaps = {
+    {"swap", 3, "rms"},
+    {"swap", 4, "rms"},
+    {"group-split", 3, "followed_target"},
+    {"group-split", 5, "followed_target"}};
 
 TEST(Identity, KeptAcrossSeedsRendered) {
   for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
                                "overtake", "group-split", "corner-stranger", "side-by-side", "crossing"}) {
-    for (const char* cameras : {"synthetic"}) {
+    for (const std::string cameras : {"synthetic", "synthetic+coded"}) {
+      const auto& gaps = cameras == "synthetic" ? kIdentityGaps : kCodedIdentityGaps;
       for (const std::uint32_t seed : {2u, 3u, 4u, 5u}) {
-        const std::string what = std::string(cameras) + " " + scenario + " seed " + std::to_string(seed);
+        const std::string what = cameras + " " + scenario + " seed " + std::to_string(seed);
         const YAML::Node r =
-            run_lockstep(scenario, "identity-" + std::string(cameras) + std::to_string(seed), seed, cameras);
+            run_lockstep(scenario, "identity-" + cameras + std::to_string(seed), seed, cameras);
         ASSERT_TRUE(r["mode"]) << what << r["_out"].as<std::string>();
         const auto bars = bars_of(r);
         for (const char* bar : {"followed_target", "identity_switches", "rms", "collisions"}) {
           const auto it = bars.find(bar);
           ASSERT_NE(it, bars.end()) << what << ": no bar " << bar;
-          if (kIdentityGaps.count({scenario, seed, bar})) {
-            EXPECT_FALSE(it->second.met) << what << ": " << bar << " is met now: take it off kIdentityGaps";
+          if (gaps.count({scenario, seed, bar})) {
+            EXPECT_FALSE(it->second.met) << what << ": " << bar << " is met now: take it off the gaps";
           } else {
             EXPECT_TRUE(it->second.met) << what << ": " << bar << ": " << it->second.what;
           }
         }
+      }
+    }
+  }
+}
+
+// The scenarios of several wearers with rendered IR frames and the person's beacon coded (everyone else's
+// steady), seed 1. Open problems, asserted strictly: the person's track takes a stranger's beacon where one
+// hides the other (swap, group-split, the stranger at the corner) for 0.25-0.4 s, until that beacon stays
+// lit through the person's next pulse; in the swap the person is then tracked 0.965 of the time.
+const std::set<std::pair<std::string, std::string>> kCodedRenderedGaps = {
+    {"swap", "followed_target"},
+    {"swap", "tracked"},
+    {"group-split", "followed_target"},
+    {"corner-stranger", "followed_target"}};
+
+TEST(Identity, CodedBeaconRendered) {
+  for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
+                               "overtake", "group-split", "corner-stranger", "side-by-side", "crossing"}) {
+    const std::string what = std::string("ir+coded ") + scenario;
+    const YAML::Node r = run_lockstep(scenario, "coded-ir", 1, "ir+coded");
+    ASSERT_TRUE(r["mode"]) << what << r["_out"].as<std::string>();
+    for (const auto& [bar, result] : bars_of(r)) {
+      if (kCodedRenderedGaps.count({scenario, bar})) {
+        EXPECT_FALSE(result.met) << what << ": " << bar << " is met now: take it off kCodedRenderedGaps";
+      } else {
+        EXPECT_TRUE(result.met) << what << ": " << bar << ": " << result.what;
       }
     }
   }
