@@ -14,6 +14,7 @@ constexpr std::size_t kMaxBlobs = 24;     // the brightest candidates kept; the 
 constexpr std::size_t kMaxTrianglesSolved = 4;
 constexpr double kMinUprightCos = 0.2;   // the puck's up axis at least this much above horizontal
 constexpr std::size_t kMaxDarkApex = 3;  // pairs of base LEDs reported per search
+static_assert(2 * kMaxTrianglesSolved + kMaxDarkApex <= IrBeaconDetector::kMaxDetections);
 constexpr double kMinPairHeightM = 0.4;  // a beacon seen by its base alone is worn at least this high
 constexpr double kLevelOfBase = 0.25;  // the base LEDs' elevations differ by at most this part of their angle
 constexpr double kLevelSlackRad = 0.01;
@@ -291,9 +292,8 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
       }
     }
     find_dark_apex(gray, area, out);
-    std::stable_sort(out.begin(), out.end(), [](const BeaconDetection& a, const BeaconDetection& b) {
-      return a.quality > b.quality;
-    });
+    std::sort(out.begin(), out.end(),
+              [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
   }
   return static_cast<int>(out.size());
 }

@@ -70,6 +70,8 @@ struct IrDebug {
 
 class IrBeaconDetector {
  public:
+  /// The most detections one search returns (triangles solved, and a coded beacon's pairs).
+  static constexpr std::size_t kMaxDetections = 11;
   IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera);
   IrBeaconDetector(const BeaconConfig&, CameraModel&&) = delete;  // it keeps a reference
   void set_config(const BeaconConfig& config);

@@ -51,6 +51,7 @@ FrameProcessor::FrameProcessor(CameraId id, const Config& config, const percepti
       ir_(config.beacon, camera_),
       aruco_(config.aruco, camera_),
       builder_(camera_, config.camera(id), id) {
+  beacons_.reserve(perception::IrBeaconDetector::kMaxDetections);
   take_tunables();
 }
 
