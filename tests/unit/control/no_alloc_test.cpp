@@ -50,7 +50,8 @@ struct Tick {
   sim::KobukiSim sim;
   std::unique_ptr<kobuki::KobukiDriver> base;
   std::unique_ptr<runtime::ControlLoop> loop;
-  Tick() {
+  explicit Tick(double blink_period_s = 0) {
+    config.beacon.blink_period_s = blink_period_s;
     int peer = -1;
     EXPECT_TRUE(sim.open_lockstep(peer));
     base = std::make_unique<kobuki::KobukiDriver>(config.kobuki, "lockstep", hal::make_fd_link(peer),
@@ -111,8 +112,8 @@ TEST(NoAllocation, ControlTickDoesNotAllocate) {
 
 // Six wearers of the same beacon in view, each a track of their own, who come and go (tracks born, confirmed
 // and ended) and cross: the tick still allocates nothing.
-TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
-  Tick t;
+void six_people_in_view(double blink_period_s) {
+  Tick t(blink_period_s);
   std::uint64_t frame = 0;
   auto tick = [&](int i) {
     const double ts = 0.02 * i;
@@ -124,6 +125,8 @@ TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
       o.camera = CameraId::kFront;
       o.stamp_ns = t.now;
       o.frame_seq = frame;
+      // With a code: the person's pulses, and the others' at other periods (each track's decoder at work).
+      o.apex_dark = blink_period_s > 0 && std::fmod(ts + 0.1 * k, blink_period_s * (1 + 0.6 * k)) < 0.1;
       o.candidates[0] = {static_cast<float>(1.5 + 0.6 * k + 0.2 * std::sin(ts + k)),
                          static_cast<float>(-1.5 + 0.6 * k + 0.4 * std::sin(0.5 * ts * (k + 1))), 0.3f};
       ASSERT_TRUE(t.loop->detections().push(o));
@@ -141,6 +144,15 @@ TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
   }
   EXPECT_EQ(g_allocations.load(), 0u);
   EXPECT_GE(most, 6u) << "six tracks at once were part of the measured ticks";
+}
+
+TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
+  six_people_in_view(0.0);
+}
+
+// The same with the person's beacon coded: every track reads its pulses.
+TEST(NoAllocation, SixCodedBeaconsInViewDoNotAllocate) {
+  six_people_in_view(0.5);
 }
 
 // The follow pipeline alone, for inputs no device would send.
