@@ -355,8 +355,11 @@ void IrBeaconDetector::find_dark_apex(const cv::Mat& gray, const cv::Rect& area,
       if (!camera_.project(mid + y_axis * h, apex_px) || !camera_.project(mid, mid_px) ||
           !camera_.project(pose.translation, centre_px))
         continue;
+      // (Inside the searched area, which also keeps the casts below in range.)
+      if (!(apex_px.x() >= area.x && apex_px.x() < area.x + area.width && apex_px.y() >= area.y &&
+            apex_px.y() < area.y + area.height))
+        continue;
       const cv::Point2f apex(static_cast<float>(apex_px.x()), static_cast<float>(apex_px.y()));
-      if (!area.contains(cv::Point(static_cast<int>(apex.x), static_cast<int>(apex.y)))) continue;
       // Where the apex stands: dark, and no blob near it (a lit apex would have made a triangle).
       bool dark = true;
       const int ax = static_cast<int>(std::lround(apex.x)), ay = static_cast<int>(std::lround(apex.y));
