@@ -39,6 +39,7 @@ double number(const YAML::Node& n) {
 
 struct Parsed {
   std::vector<TrajectorySample> samples;
+  PlotTracks tracks;
   std::size_t bad_lines = 0, events = 0, runs = 0;
 };
 
@@ -109,6 +110,14 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
       }
       if (!std::isfinite(s.robot_x) || !std::isfinite(s.robot_y) || !std::isfinite(s.robot_yaw)) {
         throw YAML::Exception(YAML::Mark::null_mark(), "non-finite robot pose");
+      }
+      // Everyone tracked at this tick (format 2), in the base frame.
+      if (const YAML::Node tracks = n["tracks"]; tracks && tracks.IsSequence()) {
+        for (const YAML::Node& k : tracks) {
+          if (!k.IsMap() || !k["id"]) continue;
+          out.tracks.add(k["id"].as<std::uint32_t>(), k["followed"] && k["followed"].as<bool>(),
+                         number(k[x_key]), number(k[y_key]), s.robot_x, s.robot_y, s.robot_yaw);
+        }
       }
       out.samples.push_back(s);
     } catch (const YAML::Exception& e) {
@@ -318,7 +327,7 @@ int cmd_plot(const Args& args) {
   const PlotWorld drawn =
       world ? plot_world(*world, parsed.samples.front().t_s, parsed.samples.back().t_s) : PlotWorld{};
   if (auto st = draw_trajectory(parsed.samples, standoff_m, title, "person as tracked (odometry frame)",
-                                output, drawn);
+                                output, drawn, parsed.tracks);
       !st) {
     std::fprintf(stderr, "followd plot: %s\n", st.error().message.c_str());
     return kExitIoErr;

@@ -120,6 +120,14 @@ RobotState robot_state(runtime::Robot& robot, double t_s, const kobuki::Pose2d& 
   return s;
 }
 
+// The tracker's tracks in the world, seen from the robot's true pose.
+void add_tracks(PlotTracks& tracks, const runtime::TickRecord& rec, const kobuki::Pose2d& robot) {
+  for (std::size_t i = 0; i < rec.tracks.count; ++i) {
+    const tracking::PersonTrack& p = rec.tracks.tracks[i];
+    tracks.add(p.id, p.followed, p.x_m, p.y_m, robot.x_m, robot.y_m, robot.yaw_rad);
+  }
+}
+
 Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
                    const sim::World& world, const Config& config) {
   const sim::Trajectory::Sample p = world.at(t);
@@ -646,6 +654,7 @@ int cmd_sim(const Args& args) {
   const std::string telemetry_path = (std::filesystem::path(report_dir) / "telemetry.jsonl").string();
   std::filesystem::remove(telemetry_path, ec);  // each run's report has its own log
   std::vector<Sample> samples;
+  PlotTracks tracks;  // everyone the tracker followed or kept a track of, for the picture
   samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
   double next_progress = 1.0;
   auto progress = [&](const Sample& s) {
@@ -705,6 +714,7 @@ int cmd_sim(const Args& args) {
         scenario->duration_s,
         [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
           samples.push_back(make_sample(t, robot, rec, sim.world(), config));
+          add_tracks(tracks, rec, robot);
           progress(samples.back());
           if (t >= 60 && rss_first_minute_kb < 0) {
             rss_first_minute_kb = rss_kb();
@@ -740,7 +750,9 @@ int cmd_sim(const Args& args) {
       ::kill(::getpid(), SIGHUP);
     };
     stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
-      samples.push_back(make_sample(t, daemon.truth(), daemon.loop().records().load(), world, config));
+      const runtime::TickRecord rec = daemon.loop().records().load();
+      samples.push_back(make_sample(t, daemon.truth(), rec, world, config));
+      add_tracks(tracks, rec, daemon.truth());
       progress(samples.back());
       if (t >= 60 && rss_first_minute_kb < 0) {
         rss_first_minute_kb = rss_kb();
@@ -797,7 +809,7 @@ int cmd_sim(const Args& args) {
   std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
                 scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
   if (auto st = draw_trajectory(samples, config.follower.standoff_m, title, "person (pale: hidden)", picture,
-                                plot_world(report_world, 0, ran_s));
+                                plot_world(report_world, 0, ran_s), tracks);
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }

@@ -32,7 +32,8 @@ std::string label(double v, double step) {
 
 const cv::Scalar kInk(40, 40, 40), kGrid(232, 232, 232), kPerson(200, 120, 30), kPersonPale(220, 200, 170),
     kRobot(30, 140, 255), kLost(0, 0, 230), kHoldBand(238, 238, 238), kLostBand(225, 225, 255),
-    kFaultBand(120, 200, 255), kWall(110, 110, 110), kOther(190, 140, 190);
+    kFaultBand(120, 200, 255), kWall(110, 110, 110), kOther(190, 140, 190), kTrack(130, 60, 130),
+    kTrackFollowed(140, 80, 20);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const cv::Scalar& colour,
@@ -64,9 +65,33 @@ PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s) {
   return w;
 }
 
+void PlotTracks::add(std::uint32_t id, bool followed, double bx, double by, double rx, double ry,
+                     double ryaw) {
+  constexpr double kMinStepM = 0.05;
+  constexpr std::size_t kMaxTracks = 2000, kMaxPoints = 20000;  // a day's run stays drawable
+  if (id == 0 || !std::isfinite(bx) || !std::isfinite(by)) return;
+  const double x = rx + std::cos(ryaw) * bx - std::sin(ryaw) * by;
+  const double y = ry + std::sin(ryaw) * bx + std::cos(ryaw) * by;
+  // The newest tracks are at the end, and a tick's are among the last few.
+  Track* t = nullptr;
+  for (std::size_t i = tracks.size(); i-- > 0 && t == nullptr;) {
+    if (tracks[i].id == id) t = &tracks[i];
+  }
+  if (t == nullptr) {
+    if (tracks.size() >= kMaxTracks) return;
+    tracks.push_back({id, false, {}});
+    t = &tracks.back();
+  }
+  t->followed = t->followed || followed;
+  if (t->points.size() >= kMaxPoints) return;
+  if (!t->points.empty() && std::hypot(t->points.back().first - x, t->points.back().second - y) < kMinStepM)
+    return;
+  t->points.emplace_back(x, y);
+}
+
 Status draw_trajectory(const std::vector<TrajectorySample>& samples, double standoff_m,
                        const std::string& title, const std::string& person_label, const std::string& path,
-                       const PlotWorld& world) {
+                       const PlotWorld& world, const PlotTracks& tracks) {
   constexpr int kW = 900, kHeader = 60, kStrip = 220;
   // The top view, fitted to the data with equal aspect: the box [minx, maxx] x [miny, maxy] plus half a
   // metre.
@@ -136,6 +161,20 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
       text(map, p.name, at + cv::Point(7, -5), 0.4, kOther);
     }
   }
+  // The tracker's tracks over the world, thin, each with its id where it ended: the followed person's in the
+  // person's colour, everyone else's in the others'.
+  for (const PlotTracks::Track& t : tracks.tracks) {
+    const cv::Scalar colour = t.followed ? kTrackFollowed : kTrack;
+    for (std::size_t i = 1; i < t.points.size(); ++i) {
+      cv::line(map, mp(t.points[i - 1].first, t.points[i - 1].second),
+               mp(t.points[i].first, t.points[i].second), colour, 1, cv::LINE_AA);
+    }
+    if (!t.points.empty()) {
+      const cv::Point at = mp(t.points.back().first, t.points.back().second);
+      cv::circle(map, at, 2, colour, cv::FILLED);
+      text(map, "#" + std::to_string(t.id), at + cv::Point(4, 12), 0.35, colour);
+    }
+  }
   for (std::size_t i = 1; i < samples.size(); ++i) {
     const TrajectorySample& a = samples[i - 1];
     const TrajectorySample& b = samples[i];
@@ -190,6 +229,7 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   legend("search / lost", kLostBand, true);
   if (!world.walls.empty() || !world.pillars.empty()) legend("obstacles", kWall, false);
   if (!world.others.empty()) legend("others", kOther, false);
+  if (!tracks.tracks.empty()) legend("tracks #id", kTrack, false);
   const bool any_fault =
       std::any_of(samples.begin(), samples.end(), [](const TrajectorySample& s) { return s.faulted; });
   if (any_fault) legend("fault", kFaultBand, true);

@@ -4,6 +4,7 @@
 // simulation's ground truth (`followd sim`) or from the telemetry log of a run on the robot (`followd plot`).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,12 +55,27 @@ struct PlotWorld {
   std::vector<Walker> others;  // everyone besides the target
 };
 
+/// Everyone the tracker kept a track of, in the picture's frame, each drawn with its id: the followed
+/// person's track and the others'.
+struct PlotTracks {
+  struct Track {
+    std::uint32_t id = 0;
+    bool followed = false;  // followed at some time
+    std::vector<std::pair<double, double>> points;
+  };
+  std::vector<Track> tracks;
+  /// A track's position (x_m, y_m in the base frame) seen from the robot at (rx, ry, ryaw); a point within
+  /// 5 cm of the track's last one is left out, so that a long run's picture stays small.
+  void add(std::uint32_t id, bool followed, double bx, double by, double rx, double ry, double ryaw);
+};
+
 /// The walls, pillars and other people's paths of `world` from `t0_s` to `t1_s` (world time).
 PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s);
 
 /// Writes a PNG (atomically); an error names the path.
 [[nodiscard]] Status draw_trajectory(const std::vector<TrajectorySample>& samples, double standoff_m,
                                      const std::string& title, const std::string& person_label,
-                                     const std::string& path, const PlotWorld& world = {});
+                                     const std::string& path, const PlotWorld& world = {},
+                                     const PlotTracks& tracks = {});
 
 }  // namespace followd::app

@@ -21,6 +21,7 @@
 #include "perception/camera_model.hpp"
 #include "perception/ir_detector.hpp"
 #include "perception/observation_builder.hpp"
+#include "tracking/people_tracker.hpp"
 
 namespace followd::app {
 namespace {
@@ -67,8 +68,15 @@ class ViewCamera {
         ir_(config.beacon, camera_),
         aruco_(config.aruco, camera_),
         builder_(camera_, config.camera(id), id),
-        jpeg_quality_(jpeg_quality) {
+        jpeg_quality_(jpeg_quality),
+        tracker_(config.tracker, config.detector == Detector::kAruco
+                                     ? static_cast<std::int32_t>(config.aruco.marker_id)
+                                     : kNoIdentity) {
     ir_.set_debug(&debug_);
+    if (config.detector == Detector::kIr) {
+      tracker_.set_person_code(
+          {config.beacon.blink_period_s, config.beacon.blink_dark_s, config.tracker.blink_tolerance_s});
+    }
     publish_status("starting");
   }
   ~ViewCamera() { stop(); }
@@ -145,6 +153,7 @@ class ViewCamera {
     }
     w.end_array();
     detections_ = w.take();
+    draw_tracks(img, stamp_ns);
     ++frames_;
     if (last_stamp_ns_ != 0 && stamp_ns > last_stamp_ns_) {
       const double fps = 1e9 / static_cast<double>(stamp_ns - last_stamp_ns_);
@@ -162,6 +171,50 @@ class ViewCamera {
       jpeg_ = std::move(jpeg);
     }
     publish_status("streaming");
+  }
+
+  /// This frame's detections through the people tracker, as the daemon's would see them with the robot
+  /// standing: each track's id by the detection it holds ("followed" for the person's, its beacon code
+  /// where one is read), and the tracks coasting unseen listed at the top.
+  void draw_tracks(cv::Mat& img, TimeNs stamp_ns) {
+    tracker_.predict(stamp_ns, {});
+    tracker_.update_frame(frame_obs_.data(), frame_obs_count_);
+    const tracking::TrackList& list = tracker_.tracks();
+    JsonWriter w(6, 0, true);
+    w.begin_array();
+    std::string coasting;
+    for (std::size_t i = 0; i < list.count; ++i) {
+      const tracking::PersonTrack& t = list.tracks[i];
+      std::string name = "#" + std::to_string(t.id) + (t.followed ? " followed" : "");
+      if (t.code != tracking::BeaconCode::kUnknown) name += std::string(" code ") + beacon_code_name(t.code);
+      w.begin_object().field("id", static_cast<std::int64_t>(t.id)).field("followed", t.followed);
+      w.field("range_m", std::hypot(t.x_m, t.y_m)).field("bearing_rad", std::atan2(t.y_m, t.x_m));
+      if (t.code != tracking::BeaconCode::kUnknown) w.field("code", beacon_code_name(t.code));
+      w.end_object();
+      // The detection of this frame nearest the track, within half a metre, carries its label.
+      std::size_t best = frame_obs_count_;
+      double best_d = 0.5;
+      for (std::size_t k = 0; k < frame_obs_count_; ++k) {
+        const TargetCandidate& c = frame_obs_[k].candidates[0];
+        const double d = std::hypot(c.x_m - t.x_m, c.y_m - t.y_m);
+        if (d < best_d) best = k, best_d = d;
+      }
+      if (best < frame_obs_count_) {
+        label(img, name, to_px(frame_anchor_[best]) + cv::Point(-10, -18), 0.5);
+      } else {
+        coasting += (coasting.empty() ? "" : ", ") + name + fmt(" %.2f m", std::hypot(t.x_m, t.y_m));
+      }
+    }
+    w.end_array();
+    tracks_ = w.take();
+    if (!coasting.empty()) label(img, "unseen: " + coasting, {8, 44}, 0.45);
+    frame_obs_count_ = 0;
+  }
+
+  void keep_for_tracker(const TargetObservation& obs, cv::Point2f anchor) {
+    if (frame_obs_count_ >= frame_obs_.size()) return;
+    frame_obs_[frame_obs_count_] = obs;
+    frame_anchor_[frame_obs_count_++] = anchor;
   }
 
   /// Range and bearing in the base frame, as the tracker gets them, and the detection's image points.
@@ -209,6 +262,7 @@ class ViewCamera {
       const perception::BeaconDetection& d = beacons_[i];
       std::vector<cv::Point> poly = {to_px(d.points_px[0]), to_px(d.points_px[1]), to_px(d.points_px[2])};
       cv::polylines(img, poly, true, kBeacon, i == 0 ? 2 : 1, cv::LINE_AA);
+      if (TargetObservation o; builder_.from_beacon(d, stamp_ns, o)) keep_for_tracker(o, d.points_px[0]);
       if (i != 0) continue;
       // The chosen pose's axes, 10 cm long: x red, y green, z blue (OpenCV's convention).
       const perception::PoseSolution& p = d.poses[0];
@@ -256,6 +310,7 @@ class ViewCamera {
       label(img, "id " + std::to_string(m.id), to_px(m.corners_px[0]) + cv::Point(0, -6));
       TargetObservation obs;
       if (builder_.from_marker(m, stamp_ns, obs)) {
+        keep_for_tracker(obs, m.corners_px[0]);
         draw_range(img, obs, to_px(m.corners_px[2]));
         write_observation(w, obs, {m.corners_px.begin(), m.corners_px.end()}, m.reprojection_px, m.id);
       }
@@ -279,6 +334,7 @@ class ViewCamera {
         .field("detect_ms", detect_ms_);
     w.field("blobs", blobs_).field("candidates", triangles_);
     w.key("detections").raw(detections_.empty() ? "[]" : detections_);
+    w.key("tracks").raw(tracks_.empty() ? "[]" : tracks_);
     w.end_object();
     std::lock_guard lock(mutex_);
     status_ = w.take();
@@ -298,7 +354,11 @@ class ViewCamera {
   perception::IrDebug debug_;
   std::vector<perception::BeaconDetection> beacons_;
   std::vector<perception::MarkerDetection> markers_;
-  std::string error_, detections_;
+  std::string error_, detections_, tracks_;
+  tracking::PeopleTracker tracker_;
+  std::array<TargetObservation, 8> frame_obs_{};
+  std::array<cv::Point2f, 8> frame_anchor_{};
+  std::size_t frame_obs_count_ = 0;
   std::uint64_t frames_ = 0, corrupt_ = 0;
   double fps_ = 0, detect_ms_ = 0;
   int blobs_ = 0, triangles_ = 0;

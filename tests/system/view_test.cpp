@@ -145,6 +145,24 @@ bool green_near(const cv::Mat& img, cv::Point2f at, int r) {
 TEST_F(View, ChromiumShowsBothCamerasWithTheBeaconAnnotatedWhereItIs) {
   const std::vector<cv::Point2f> beacon = front_detection();
   ASSERT_EQ(beacon.size(), 3u) << get(port_, "/status.json");
+  // The front camera's detections go through the people tracker: the beacon becomes a track, followed, at
+  // the detection's range (the labels on the frame are its id).
+  {
+    const std::regex followed(
+        R"re("camera":"front".*?"tracks":\[\{"id":\d+,"followed":true,"range_m":([\d.]+))re");
+    const std::regex detected(R"re("camera":"front".*?"detections":\[\{"range_m":([\d.]+))re");
+    std::smatch m, d;
+    std::string s;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < until) {
+      s = get(port_, "/status.json");
+      if (std::regex_search(s, m, followed) && std::regex_search(s, d, detected)) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    ASSERT_TRUE(std::regex_search(s, m, followed)) << s;
+    ASSERT_TRUE(std::regex_search(s, d, detected)) << s;
+    EXPECT_NEAR(std::stod(m[1]), std::stod(d[1]), 0.3) << s;
+  }
   const std::string shot = (dir_ / "view.png").string();
   const std::string cmd =
       "timeout 90 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
