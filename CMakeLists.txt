@@ -77,6 +77,33 @@ else()
   set(FOLLOWD_HTTPLIB PkgConfig::HTTPLIB)
 endif()
 
+# The MCAP C++ library (header-only, MIT): recordings that Foxglove, Lichtblick and PlotJuggler open. Debian 12
+# does not package it; scripts/setup-deps puts upstream's tag, packed and pinned by sha256, in the cache
+# (scripts/fetch-mcap), and the build checks the sha256 again before unpacking. Chunks are not compressed: the
+# camera frames they mostly hold are JPEG and PNG already.
+set(FOLLOWD_MCAP_SHA256 7be98908d8d6d63c4b8418570821c980efd7a372e4fde4fae9a75ba398327ac3)
+if(DEFINED ENV{FOLLOWD_CACHE})
+  set(_followd_cache "$ENV{FOLLOWD_CACHE}")
+else()
+  set(_followd_cache "$ENV{HOME}/.cache/followd")
+endif()
+set(FOLLOWD_MCAP_TARBALL "${_followd_cache}/downloads/mcap-cpp-2.1.3.tar.gz"
+    CACHE FILEPATH "the MCAP C++ library 2.1.3 (scripts/fetch-mcap)")
+if(NOT EXISTS "${FOLLOWD_MCAP_TARBALL}")
+  message(FATAL_ERROR "${FOLLOWD_MCAP_TARBALL}: missing; scripts/setup-deps (scripts/fetch-mcap) fetches it")
+endif()
+file(SHA256 "${FOLLOWD_MCAP_TARBALL}" _mcap_sha256)
+if(NOT _mcap_sha256 STREQUAL FOLLOWD_MCAP_SHA256)
+  message(FATAL_ERROR "${FOLLOWD_MCAP_TARBALL}: sha256 ${_mcap_sha256}, expected ${FOLLOWD_MCAP_SHA256}")
+endif()
+set(_mcap_dir "${CMAKE_BINARY_DIR}/_deps/mcap-${FOLLOWD_MCAP_SHA256}")
+if(NOT EXISTS "${_mcap_dir}/mcap-cpp-2.1.3/cpp/mcap/include/mcap/writer.hpp")
+  file(ARCHIVE_EXTRACT INPUT "${FOLLOWD_MCAP_TARBALL}" DESTINATION "${_mcap_dir}")
+endif()
+add_library(followd_mcap INTERFACE)
+target_include_directories(followd_mcap SYSTEM INTERFACE "${_mcap_dir}/mcap-cpp-2.1.3/cpp/mcap/include")
+target_compile_definitions(followd_mcap INTERFACE MCAP_COMPRESSION_NO_LZ4 MCAP_COMPRESSION_NO_ZSTD)
+
 # Revision and build facts for `followd --version`.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE FOLLOWD_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

@@ -48,9 +48,13 @@ followd_layer(control
   SOURCES control/follower.cpp control/safety.cpp control/limits.cpp control/trail.cpp control/trail_planner.cpp
   DEPS followd_core)
 
+followd_layer(record
+  SOURCES record/mcap_file.cpp record/foxglove.cpp
+  DEPS followd_core followd_mcap)
+
 followd_layer(runtime
-  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/frame_processor.cpp runtime/camera_thread.cpp runtime/log_queue.cpp runtime/devices.cpp runtime/robot.cpp runtime/telemetry.cpp
-  DEPS followd_drivers followd_tracking followd_control followd_perception)
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/frame_processor.cpp runtime/camera_thread.cpp runtime/log_queue.cpp runtime/devices.cpp runtime/robot.cpp runtime/telemetry.cpp runtime/recorder.cpp
+  DEPS followd_drivers followd_tracking followd_control followd_perception followd_record)
 
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/world.cpp sim/synthetic_camera.cpp sim/rendered_camera.cpp sim/simulated_devices.cpp sim/i2c_sim.cpp

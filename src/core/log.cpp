@@ -110,7 +110,14 @@ void LogSink::set_aggregation_window_ns(TimeNs window) {
   window_ns_ = window;
 }
 
+void LogSink::set_tap(Tap tap, void* context) {
+  std::lock_guard lock(mutex_);
+  tap_ = tap;
+  tap_context_ = context;
+}
+
 void LogSink::emit(std::string_view component, LogLevel level, std::string_view text) {
+  if (tap_ != nullptr) tap_(tap_context_, component, level, text, emit_ns_);
   if (!journal_checked_) {
     journal_ = std::getenv("JOURNAL_STREAM") != nullptr;
     journal_checked_ = true;
@@ -137,6 +144,7 @@ void LogSink::emit(std::string_view component, LogLevel level, std::string_view 
 
 void LogSink::write(std::string_view component, LogLevel level, std::string_view text, TimeNs now_ns) {
   std::lock_guard lock(mutex_);
+  emit_ns_ = now_ns;
   std::string key;
   key.reserve(component.size() + 1 + text.size());
   key.append(component).push_back('\0');
@@ -173,6 +181,7 @@ void LogSink::write(std::string_view component, LogLevel level, std::string_view
 
 void LogSink::flush_repeats(TimeNs now_ns) {
   std::lock_guard lock(mutex_);
+  emit_ns_ = now_ns;
   for (auto it = bursts_.begin(); it != bursts_.end();) {
     const Burst& burst = it->second;
     if (now_ns - burst.first_ns < window_ns_) {

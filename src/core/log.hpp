@@ -35,6 +35,11 @@ class LogSink {
   void set_journal_prefix(bool on);
   void set_writer(Writer writer);  // for tests; default writes to stderr
   void set_aggregation_window_ns(TimeNs window);
+  /// Every line written out is also handed to `tap` (the flight recorder), under the sink's lock: it must
+  /// return at once. One tap at a time; nullptr removes it.
+  using Tap = void (*)(void* context, std::string_view component, LogLevel level, std::string_view text,
+                       TimeNs now_ns);
+  void set_tap(Tap tap, void* context);
 
   void write(std::string_view component, LogLevel level, std::string_view text, TimeNs now_ns);
   /// Emits the pending "repeated" summaries whose window has ended.
@@ -54,6 +59,9 @@ class LogSink {
   bool journal_ = false;
   bool journal_checked_ = false;
   Writer writer_;
+  Tap tap_ = nullptr;
+  void* tap_context_ = nullptr;
+  TimeNs emit_ns_ = 0;  // the time of the line being written out
   TimeNs window_ns_ = 5 * kNsPerSecond;
   std::map<std::string, Burst, std::less<>> bursts_;  // key: component + '\0' + text
 };

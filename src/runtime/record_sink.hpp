@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: Apache-2.0
+// Where the flight recorder takes its records from: the control loop hands over each tick (what it decided,
+// and the devices' readings it decided on) and each observation, the camera threads each frame exactly as
+// the frame processing was given it. Every call returns at once without allocating: a record that does not
+// fit is dropped and counted (a lockstep run may ask the recorder to wait instead, so that it keeps all).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "core/observation.hpp"
+#include "drivers/bno055/bno055.hpp"
+#include "drivers/kobuki/driver.hpp"
+#include "drivers/lidarlite/lidarlite.hpp"
+#include "runtime/follow_pipeline.hpp"
+
+namespace followd::runtime {
+
+struct TickSnapshot {
+  TickRecord tick;
+  kobuki::KobukiSnapshot base;  // the base's newest feedback (the odometry pose the tick used)
+  bool has_imu = false, has_lidar = false;
+  bno055::ImuSnapshot imu;
+  lidarlite::LidarSnapshot lidar;
+};
+
+/// How a recorded frame's bytes are laid out.
+enum class FrameBytes : std::uint8_t {
+  kJpeg = 0,  // as captured (MJPEG)
+  kGray = 1,  // 8-bit grey pixels, width x height, rows packed (a rendered frame); stored losslessly (PNG)
+};
+
+class RecordSink {
+ public:
+  virtual ~RecordSink() = default;
+  /// The control thread, once per tick.
+  virtual void tick(const TickSnapshot& s) = 0;
+  /// The control thread, each observation it applied.
+  virtual void observation(const TargetObservation& obs) = 0;
+  /// A camera thread, each frame it processes.
+  virtual void frame(CameraId camera, TimeNs stamp_ns, std::uint64_t sequence, FrameBytes layout, int width,
+                     int height, const std::uint8_t* data, std::size_t size) = 0;
+};
+
+}  // namespace followd::runtime

@@ -1,0 +1,150 @@
+// SPDX-License-Identifier: Apache-2.0
+// The flight recorder: an MCAP file that Foxglove, Lichtblick and PlotJuggler open with no plugin. The
+// control loop, the camera threads and the log hand their records over through bounded queues and
+// preallocated frame slots (never blocking, never allocating; what does not fit is dropped and counted),
+// and one writer thread turns them into messages:
+//   /tf                      foxglove.FrameTransforms  odom → base_link (each tick), base_link → each camera
+//   /camera/{front,rear}     foxglove.CompressedImage  the frames as the frame processing had them (JPEG as
+//                                                      captured, a rendered frame as lossless PNG)
+//   /detections              followd.Observation       each observation the tracker was given
+//   /follow                  followd.Tick              the tick: state, the person, every track, command,
+//                                                      safety (the telemetry record's fields)
+//   /tracks                  foxglove.SceneUpdate      every track in base_link, the person's marked
+//   /kobuki /imu /lidar      followd.*                 each new reading of the devices
+//   /log                     foxglove.Log              the daemon's log lines
+// and the effective config as metadata. Times are the capture times the daemon uses. More channels (the
+// simulated world's ground truth) can be added before open() and published from one thread.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/result.hpp"
+#include "record/mcap_file.hpp"
+#include "runtime/bounded_queue.hpp"
+#include "runtime/record_sink.hpp"
+
+namespace followd::runtime {
+
+struct RecorderOptions {
+  std::string path;  // written as PATH.part, renamed to PATH when closed
+  // A lockstep run waits for room rather than drop a record, so that the recording is whole.
+  bool wait_when_full = false;
+  std::uint32_t frame_every = 1;      // record one frame in this many, per camera
+  std::size_t frame_slots = 8;        // frames in flight to the writer
+  std::size_t frame_bytes = 1 << 20;  // the largest frame a slot holds (640x480 grey is 300 KiB)
+  std::array<bool, 2> camera_known{};
+  std::array<Eigen::Isometry3d, 2> base_from_camera{Eigen::Isometry3d::Identity(),
+                                                    Eigen::Isometry3d::Identity()};
+  std::map<std::string, std::string> config;  // the effective config, key → value (metadata "config")
+  std::uint64_t chunk_bytes = 1 << 20;
+};
+
+struct RecorderStats {
+  std::uint64_t messages = 0, bytes = 0;
+  std::uint64_t dropped_ticks = 0, dropped_frames = 0, dropped_observations = 0, dropped_logs = 0;
+  std::uint64_t frames = 0;
+};
+
+class Recorder final : public RecordSink {
+ public:
+  explicit Recorder(RecorderOptions options);
+  ~Recorder() override;
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// A channel of its own (before open()): its id for publish().
+  int add_channel(const std::string& topic, const std::string& schema_name, const std::string& schema_json);
+  /// Creates the file and its channels; an error names the path.
+  [[nodiscard]] Status open();
+  void start();
+  /// Writes out what is queued, closes the file (its summary and indexes) and renames it into place.
+  [[nodiscard]] Status stop();
+
+  void tick(const TickSnapshot& s) override;
+  void observation(const TargetObservation& obs) override;
+  void frame(CameraId camera, TimeNs stamp_ns, std::uint64_t sequence, FrameBytes layout, int width,
+             int height, const std::uint8_t* data, std::size_t size) override;
+  /// A message on an added channel; from one thread (it allocates: not for the device threads).
+  void publish(int channel, TimeNs stamp_ns, std::string json);
+  /// Log lines go to /log while recording (the log sink's tap).
+  void tap_log();
+
+  RecorderStats stats() const;
+  const std::string& path() const { return options_.path; }
+
+ private:
+  struct FrameRef {
+    std::uint32_t slot;
+    CameraId camera;
+    FrameBytes layout;
+    TimeNs stamp_ns;
+    std::uint64_t sequence;
+    int width, height;
+    std::size_t size;
+  };
+  struct LogLine {
+    TimeNs stamp_ns;
+    std::uint8_t level;
+    char component[24];
+    char text[232];
+  };
+  struct Extra {
+    int channel;
+    TimeNs stamp_ns;
+    std::string json;
+  };
+  static void on_log(void* self, std::string_view component, LogLevel level, std::string_view text,
+                     TimeNs now_ns);
+  void run();
+  bool drain();  // writes what is queued; false when nothing was
+  void write_tick(const TickSnapshot& s);
+  void write_observation(const TargetObservation& o);
+  void write_frame(const FrameRef& f);
+  void write_log(const LogLine& l);
+  void write(std::uint16_t channel, TimeNs stamp_ns, const std::string& json);
+  template <class Q, class T>
+  bool put(Q& queue, const T& item);
+
+  RecorderOptions options_;
+  record::McapFile file_;
+  struct Channels {
+    std::uint16_t tf = 0, follow = 0, tracks = 0, detections = 0, kobuki = 0, imu = 0, lidar = 0, log = 0;
+    std::array<std::uint16_t, 2> camera{};
+  } ch_;
+  struct Added {
+    std::string topic, schema_name, schema;
+    std::uint16_t id = 0;
+  };
+  std::vector<Added> added_;
+  BoundedQueue<TickSnapshot, 256> ticks_;
+  BoundedQueue<TargetObservation, 1024> observations_;
+  BoundedQueue<FrameRef, 32> frames_;
+  BoundedQueue<std::uint32_t, 32> free_slots_;
+  BoundedQueue<LogLine, 256> logs_;
+  std::vector<std::vector<std::uint8_t>> slots_;
+  std::array<std::uint64_t, 2> frame_count_{};  // per camera, for frame_every (each camera's own thread)
+  std::mutex extra_mutex_;
+  std::deque<Extra> extra_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+  std::atomic<bool> tapped_{false};
+  // The writer thread's.
+  TimeNs last_static_tf_ns_ = -1;
+  TimeNs last_base_ns_ = 0, last_imu_ns_ = 0, last_lidar_ns_ = 0;
+  Status failed_;
+  std::atomic<std::uint64_t> messages_{0}, frames_written_{0}, bytes_{0};
+  std::atomic<std::uint64_t> dropped_ticks_{0}, dropped_frames_{0}, dropped_obs_{0}, dropped_logs_{0};
+  std::string json_, payload_;
+  std::vector<std::uint8_t> png_;
+};
+
+}  // namespace followd::runtime
