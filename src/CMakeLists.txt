@@ -58,7 +58,7 @@ followd_layer(runtime
 
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/world.cpp sim/synthetic_camera.cpp sim/rendered_camera.cpp sim/simulated_devices.cpp sim/i2c_sim.cpp
-          sim/ir_renderer.cpp sim/marker_renderer.cpp sim/sensor_noise.cpp sim/emulated_v4l2.cpp
+          sim/ir_renderer.cpp sim/world_scene.cpp sim/marker_renderer.cpp sim/sensor_noise.cpp sim/emulated_v4l2.cpp
           sim/camera_scene.cpp sim/camera_fault.cpp sim/fault_plan.cpp
   DEPS followd_runtime followd_perception)
 

@@ -29,10 +29,12 @@
 #include "core/json.hpp"
 #include "core/log.hpp"
 #include "core/thread_cpu.hpp"
+#include "record/foxglove.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/kobuki_sim.hpp"
 #include "sim/synthetic_camera.hpp"
 #include "sim/world.hpp"
+#include "sim/world_scene.hpp"
 
 namespace followd::app {
 namespace {
@@ -118,6 +120,20 @@ RobotState robot_state(runtime::Robot& robot, double t_s, const kobuki::Pose2d& 
   s.rejected_reloads = rejected_reloads;
   s.truth = truth;
   return s;
+}
+
+// The simulated world's ground truth in a recording: its own channel, a SceneUpdate every 0.1 s (the walls
+// and pillars in the first).
+runtime::RobotOptions::Channel world_channel() {
+  return {"/sim/world", "foxglove.SceneUpdate", record::schema::kSceneUpdate};
+}
+
+void record_world(runtime::Recorder* recorder, const sim::World& world, double t, TimeNs stamp_ns,
+                  const kobuki::Pose2d& robot, double& next_s) {
+  if (recorder == nullptr || t + 1e-9 < next_s) return;
+  const bool first = next_s == 0;
+  next_s = t + 0.1;
+  recorder->publish(0, stamp_ns, sim::world_scene_json(world, t, stamp_ns, robot, first));
 }
 
 // The tracker's tracks in the world, seen from the robot's true pose.
@@ -547,7 +563,7 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
 }  // namespace
 
 int cmd_sim(const Args& args) {
-  std::string scenario_name = "straight", report_dir = "followd-sim-report", faults_path;
+  std::string scenario_name = "straight", report_dir = "followd-sim-report", faults_path, record_path;
   double duration_s = -1;
   std::uint32_t seed = 1;
   bool lockstep = false, check_bars = false;
@@ -577,6 +593,14 @@ int cmd_sim(const Args& args) {
       const auto* v = value("--report");
       if (!v) return kExitUsage;
       report_dir = *v;
+    } else if (w == "--record") {
+      const auto* v = value("--record");
+      if (!v) return kExitUsage;
+      if (v->empty() || v->back() == '/') {
+        std::fprintf(stderr, "followd sim: --record expects a file name (FILE.mcap), got '%s'\n", v->c_str());
+        return kExitUsage;
+      }
+      record_path = *v;
     } else if (w == "--faults") {
       const auto* v = value("--faults");
       if (!v) return kExitUsage;
@@ -654,7 +678,8 @@ int cmd_sim(const Args& args) {
   const std::string telemetry_path = (std::filesystem::path(report_dir) / "telemetry.jsonl").string();
   std::filesystem::remove(telemetry_path, ec);  // each run's report has its own log
   std::vector<Sample> samples;
-  PlotTracks tracks;  // everyone the tracker followed or kept a track of, for the picture
+  PlotTracks tracks;        // everyone the tracker followed or kept a track of, for the picture
+  double next_world_s = 0;  // the recording's next ground truth
   samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
   double next_progress = 1.0;
   auto progress = [&](const Sample& s) {
@@ -673,6 +698,8 @@ int cmd_sim(const Args& args) {
     LockstepOptions lo;
     lo.seed = seed;
     lo.telemetry_path = telemetry_path;
+    lo.record_path = record_path;
+    if (!record_path.empty()) lo.record_channels = {world_channel()};
     Lockstep sim(config, *scenario, lo);
     if (auto st = sim.start(); !st) {
       std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
@@ -715,6 +742,7 @@ int cmd_sim(const Args& args) {
         [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
           samples.push_back(make_sample(t, robot, rec, sim.world(), config));
           add_tracks(tracks, rec, robot);
+          record_world(sim.recorder(), sim.world(), t, rec.now_ns, robot, next_world_s);
           progress(samples.back());
           if (t >= 60 && rss_first_minute_kb < 0) {
             rss_first_minute_kb = rss_kb();
@@ -733,6 +761,8 @@ int cmd_sim(const Args& args) {
     options.world = *scenario;
     options.seed = seed;
     options.telemetry_path = telemetry_path;
+    options.record_path = record_path;
+    if (!record_path.empty()) options.record_channels = {world_channel()};
     Daemon daemon(config, options);
     if (const int rc = daemon.start(); rc != kExitOk) {
       daemon.stop();
@@ -753,6 +783,7 @@ int cmd_sim(const Args& args) {
       const runtime::TickRecord rec = daemon.loop().records().load();
       samples.push_back(make_sample(t, daemon.truth(), rec, world, config));
       add_tracks(tracks, rec, daemon.truth());
+      record_world(daemon.robot().recorder(), world, t, rec.now_ns, daemon.truth(), next_world_s);
       progress(samples.back());
       if (t >= 60 && rss_first_minute_kb < 0) {
         rss_first_minute_kb = rss_kb();

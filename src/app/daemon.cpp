@@ -84,8 +84,10 @@ int Daemon::start() {
   } else {
     devices_ = std::make_unique<runtime::LinuxDevices>(config_);
   }
-  robot_ = std::make_unique<runtime::Robot>(config_, *devices_,
-                                            runtime::RobotOptions{{}, options_.telemetry_path});
+  robot_ = std::make_unique<runtime::Robot>(
+      config_, *devices_,
+      runtime::RobotOptions{
+          {}, options_.telemetry_path, options_.record_path, false, options_.record_channels});
 
   if (auto st = robot_->open_base(); !st) {
     std::fprintf(stderr, "followd: %s\n", st.error().message.c_str());

@@ -28,6 +28,8 @@ struct DaemonOptions {
   std::optional<sim::Scenario> world;  // ...or this one, already loaded
   std::uint32_t seed = 1;
   std::string telemetry_path;  // overrides STATE_DIR/telemetry.jsonl when not empty
+  std::string record_path;     // a flight recording of the whole run (MCAP); empty: none
+  std::vector<runtime::RobotOptions::Channel> record_channels;
 };
 
 /// The sysexits code for an error met while building the robot.

@@ -14,7 +14,8 @@ Lockstep::Lockstep(Config config, const sim::Scenario& scenario, LockstepOptions
     : now_ns_(kStartNs),
       devices_(config, scenario, options.seed, sim::Stepping::kLockstep, [this] { return now_ns_; }),
       robot_(std::move(config), devices_,
-             runtime::RobotOptions{[this] { return now_ns_; }, options.telemetry_path}) {}
+             runtime::RobotOptions{[this] { return now_ns_; }, options.telemetry_path, options.record_path,
+                                   true, options.record_channels}) {}
 
 Lockstep::~Lockstep() = default;
 

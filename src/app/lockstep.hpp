@@ -21,6 +21,8 @@ namespace followd::app {
 struct LockstepOptions {
   std::uint32_t seed = 1;
   std::string telemetry_path;  // empty: STATE_DIR/telemetry.jsonl, when telemetry.enabled
+  std::string record_path;     // a flight recording of the run (MCAP), nothing lost; empty: none
+  std::vector<runtime::RobotOptions::Channel> record_channels;
 };
 
 /// Thread-bound.
@@ -38,6 +40,7 @@ class Lockstep {
   runtime::Robot& robot() { return robot_; }
   runtime::ControlLoop& loop() { return robot_.loop(); }
   const sim::World& world() const { return devices_.world(); }
+  runtime::Recorder* recorder() { return robot_.recorder(); }
   sim::SimulatedDevices& devices() { return devices_; }
 
  private:

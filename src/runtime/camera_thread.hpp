@@ -23,6 +23,7 @@ class CameraThread final : public CameraUnit {
                hal::VideoDevice& video, std::string path, ControlLoop& loop);
   ~CameraThread() override;
   CameraId id() const override { return processor_.id(); }
+  void attach_recorder(runtime::RecordSink* recorder) override { processor_.attach_recorder(recorder); }
   void start() override;
   void stop() override;
   /// One round of the thread's loop without waiting: opens the device if it is closed, takes a frame if one

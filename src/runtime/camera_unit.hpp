@@ -25,6 +25,9 @@ class CameraUnit {
   /// Frames seen so far: the watchdog's heartbeat.
   virtual std::uint64_t frames() const = 0;
   virtual CameraStats stats() const = 0;
+  /// The flight recorder, given each frame as it is processed (before start()); a camera that has no frames
+  /// (detections simulated from ground truth) records none.
+  virtual void attach_recorder(RecordSink* recorder) { (void)recorder; }
 };
 
 /// The thread name of a camera (Linux keeps 15 characters).

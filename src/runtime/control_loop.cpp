@@ -115,8 +115,10 @@ void ControlLoop::step(const Tick& tick) {
     newest_frame = std::max(newest_frame, f.load(std::memory_order_relaxed));
   // Cameras get a grace period at start-up to deliver their first frame.
   s.camera_healthy = tick.now_ns - std::max(newest_frame, start_ns_) <= camera_timeout;
+  lidarlite::LidarSnapshot lidar{};
+  bno055::ImuSnapshot imu{};
   if (lidar_ != nullptr) {
-    const lidarlite::LidarSnapshot lidar = lidar_->load();
+    lidar = lidar_->load();
     s.lidar_enabled = true;
     s.lidar_valid = lidar.valid && tick.now_ns - lidar.stamp_ns <= kLidarFreshNs;
     s.lidar_range_m = lidar.range_m;
@@ -125,7 +127,7 @@ void ControlLoop::step(const Tick& tick) {
     in.lidar_stamp_ns = lidar.stamp_ns;
   }
   if (imu_ != nullptr) {
-    const bno055::ImuSnapshot imu = imu_->load();
+    imu = imu_->load();
     // The heading comes from the base's gyro, so a lost BNO055 stops the robot only when the config says
     // the IMU is required. Start-up grace: the chip boots and configures for about a second.
     s.imu_enabled = tun.safety.require_imu;
@@ -140,12 +142,14 @@ void ControlLoop::step(const Tick& tick) {
   TimeNs newest_capture = 0;
   while (queue_.pop(obs)) {
     pipeline_.observe(obs);
+    if (recorder_ != nullptr) recorder_->observation(obs);
     newest_capture = std::max(newest_capture, obs.stamp_ns);
   }
   const TickRecord& rec = pipeline_.end_tick(in);
   kobuki_.command(rec.command.v_mps, rec.command.w_radps, rec.seq);
   records_.store(rec);
   if (telemetry_ != nullptr) telemetry_->push({rec, base.pose.x_m, base.pose.y_m, base.pose.yaw_rad});
+  if (recorder_ != nullptr) recorder_->tick({rec, base, imu_ != nullptr, lidar_ != nullptr, imu, lidar});
 
   ++local_stats_.ticks;
   local_stats_.missed_periods = missed_total_;

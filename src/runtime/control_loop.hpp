@@ -18,6 +18,7 @@
 #include "runtime/bounded_queue.hpp"
 #include "runtime/follow_pipeline.hpp"
 #include "runtime/rate_timer.hpp"
+#include "runtime/record_sink.hpp"
 #include "runtime/telemetry.hpp"
 
 namespace followd::runtime {
@@ -55,6 +56,8 @@ class ControlLoop {
   void attach_lidar(const Mailbox<lidarlite::LidarSnapshot>* lidar) { lidar_ = lidar; }
   /// The telemetry log each tick is pushed to (before start(); null = none).
   void attach_telemetry(TelemetryLog* telemetry) { telemetry_ = telemetry; }
+  /// The flight recorder: each tick with the readings it used, and each observation applied.
+  void attach_recorder(RecordSink* recorder) { recorder_ = recorder; }
   const Mailbox<TickRecord>& records() const { return records_; }
   LoopStats stats() const { return stats_.load(); }
   /// Publishes a reloaded config's tunables: the next tick runs with them, and each camera's next frame.
@@ -79,6 +82,7 @@ class ControlLoop {
   const Mailbox<bno055::ImuSnapshot>* imu_ = nullptr;
   const Mailbox<lidarlite::LidarSnapshot>* lidar_ = nullptr;
   TelemetryLog* telemetry_ = nullptr;
+  RecordSink* recorder_ = nullptr;
   Mailbox<TickRecord> records_;
   Mailbox<LoopStats> stats_;
   std::atomic<bool> running_{false};

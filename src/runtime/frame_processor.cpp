@@ -84,6 +84,7 @@ bool FrameProcessor::process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t
 
 bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence) {
   take_tunables();
+  if (recorder_ != nullptr) record(frame, stamp_ns, sequence);
   loop_.note_frame(id_, stamp_ns);
   std::array<TargetObservation, kMaxFrameBeacons> obs;
   std::size_t found_count = 0;
@@ -194,6 +195,20 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   }
   ++stats_.frames;
   return found;
+}
+
+void FrameProcessor::record(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence) {
+  const std::uint8_t* jpeg = nullptr;
+  std::size_t size = 0;
+  if (frame.jpeg(jpeg, size)) {
+    recorder_->frame(id_, stamp_ns, sequence, FrameBytes::kJpeg, frame.width(), frame.height(), jpeg, size);
+    return;
+  }
+  // A frame of another kind (a rendered one, raw YUYV or GREY): its grey pixels, as the detectors see them.
+  const cv::Mat* gray = frame.all();
+  if (gray == nullptr || !gray->isContinuous()) return;
+  recorder_->frame(id_, stamp_ns, sequence, FrameBytes::kGray, gray->cols, gray->rows, gray->data,
+                   gray->total());
 }
 
 }  // namespace followd::runtime

@@ -20,6 +20,7 @@
 #include "perception/ir_detector.hpp"
 #include "perception/observation_builder.hpp"
 #include "runtime/control_loop.hpp"
+#include "runtime/record_sink.hpp"
 
 namespace followd::runtime {
 
@@ -44,6 +45,8 @@ class FrameProcessor {
   bool process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence);
   bool process(const cv::Mat& gray, TimeNs stamp_ns, std::uint64_t sequence);
   CameraId id() const { return id_; }
+  /// The flight recorder: each frame as it is processed (JPEG as captured, else its grey pixels).
+  void attach_recorder(RecordSink* recorder) { recorder_ = recorder; }
   /// Frames, detections, tracked and idle frames so far (the capture's counters are the caller's).
   const CameraStats& stats() const { return stats_; }
   /// The revision of the tunables the detectors run with.
@@ -68,6 +71,8 @@ class FrameProcessor {
   int reach_px_ = 0;  // how far outside a blob or a corner the detector reads pixels
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
+  RecordSink* recorder_ = nullptr;
+  void record(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence);
   std::vector<perception::MarkerDetection> markers_;
   TimeNs last_found_ns_ = 0;
   std::uint64_t idle_frames_ = 0;

@@ -116,8 +116,8 @@ Status Recorder::stop() {
   while (drain()) {
   }
   Status st = file_.close();
-  if (!failed_) failed_ = st;
-  if (!failed_) {
+  if (failed_) failed_ = st;  // the first error stands
+  if (failed_) {
     std::error_code ec;
     std::filesystem::rename(options_.path + ".part", options_.path, ec);
     if (ec)
@@ -173,7 +173,8 @@ void Recorder::on_log(void* self, std::string_view component, LogLevel level, st
                       TimeNs now_ns) {
   auto* r = static_cast<Recorder*>(self);
   LogLine l{};
-  l.stamp_ns = now_ns;
+  // On the robot's clock, as every other record (a component may log on another).
+  l.stamp_ns = r->options_.clock ? r->options_.clock() : now_ns;
   l.level = static_cast<std::uint8_t>(foxglove_level(level));
   copy_text(l.component, sizeof l.component, component);
   copy_text(l.text, sizeof l.text, text);
@@ -247,7 +248,7 @@ bool Recorder::drain() {
 }
 
 void Recorder::write(std::uint16_t channel, TimeNs stamp_ns, const std::string& json) {
-  if (failed_ || !file_.is_open()) return;
+  if (!failed_ || !file_.is_open()) return;  // after an error, nothing more
   if (auto st = file_.write(channel, stamp_ns, json); !st) {
     failed_ = st;
     return;

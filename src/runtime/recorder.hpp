@@ -21,6 +21,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -46,6 +47,7 @@ struct RecorderOptions {
                                                     Eigen::Isometry3d::Identity()};
   std::map<std::string, std::string> config;  // the effective config, key → value (metadata "config")
   std::uint64_t chunk_bytes = 1 << 20;
+  std::function<TimeNs()> clock;  // the robot's time, for the log lines (empty: CLOCK_MONOTONIC)
 };
 
 struct RecorderStats {

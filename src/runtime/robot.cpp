@@ -37,7 +37,54 @@ Status Robot::build(TimeNs t0_ns) {
   open_telemetry();
   if (auto st = build_cameras(); !st) return st;
   last_frames_.assign(cameras_.size(), 0);
+  if (auto st = open_recorder(); !st) return st;
   return {};
+}
+
+Status Robot::open_recorder() {
+  if (options_.record_path.empty()) return {};
+  RecorderOptions o;
+  o.path = options_.record_path;
+  o.wait_when_full = options_.record_wait;
+  o.clock = clock_;
+  for (const CameraId id : kCameraIds) {
+    const CameraConfig& cam = config_.camera(id);
+    if (cam.device.is_disabled()) continue;
+    auto intrinsics = camera_intrinsics(id, cam);
+    if (!intrinsics) continue;
+    const perception::CameraModel model(*intrinsics, cam);
+    o.camera_known[static_cast<std::size_t>(id)] = true;
+    o.base_from_camera[static_cast<std::size_t>(id)] = model.base_from_camera();
+  }
+  for (const KeySpec& k : config_schema()) o.config[k.path] = key_value_text(k, config_);
+  recorder_ = std::make_unique<Recorder>(std::move(o));
+  for (const RobotOptions::Channel& c : options_.record_channels)
+    (void)recorder_->add_channel(c.topic, c.schema_name, c.schema);
+  if (auto st = recorder_->open(); !st) {
+    recorder_.reset();
+    return st;
+  }
+  loop_->attach_recorder(recorder_.get());
+  for (auto& c : cameras_) c->attach_recorder(recorder_.get());
+  recorder_->start();
+  recorder_->tap_log();
+  log_.info("recording to %s", options_.record_path.c_str());
+  return {};
+}
+
+void Robot::stop_recorder() {
+  if (!recorder_) return;
+  if (auto st = recorder_->stop(); !st) log_.error("%s", st.error().message.c_str());
+  const RecorderStats s = recorder_->stats();
+  log_.info(
+      "recording %s: %llu messages (%llu frames), %.1f MiB; dropped %llu ticks, %llu frames, %llu "
+      "observations, %llu log lines",
+      options_.record_path.c_str(), static_cast<unsigned long long>(s.messages),
+      static_cast<unsigned long long>(s.frames), static_cast<double>(s.bytes) / (1024.0 * 1024.0),
+      static_cast<unsigned long long>(s.dropped_ticks), static_cast<unsigned long long>(s.dropped_frames),
+      static_cast<unsigned long long>(s.dropped_observations),
+      static_cast<unsigned long long>(s.dropped_logs));
+  recorder_.reset();
 }
 
 I2cBusThread& Robot::schedule_for(const DeviceChoice& device) {
@@ -119,6 +166,7 @@ void Robot::stop() {
   if (telemetry_) telemetry_->stop();
   for (auto& [name, schedule] : schedules_) schedule->stop();
   if (driver_) driver_->stop();  // writes zero velocity, then closes the port
+  stop_recorder();
   devices_.stop();
 }
 
@@ -160,6 +208,7 @@ void Robot::finish(TimeNs now_ns) {
   devices_.service(now_ns);
   loop_->drain_log();
   if (telemetry_) telemetry_->stop();
+  stop_recorder();
 }
 
 ReloadOutcome Robot::reload(const Config& fresh) {

@@ -21,6 +21,7 @@
 #include "runtime/control_loop.hpp"
 #include "runtime/devices.hpp"
 #include "runtime/i2c_thread.hpp"
+#include "runtime/recorder.hpp"
 #include "runtime/telemetry.hpp"
 
 namespace followd::runtime {
@@ -28,6 +29,13 @@ namespace followd::runtime {
 struct RobotOptions {
   std::function<TimeNs()> clock;  // the robot's time; empty: CLOCK_MONOTONIC
   std::string telemetry_path;     // empty: STATE_DIR/telemetry.jsonl (written when telemetry.enabled)
+  // A flight recording of the whole run to this file (MCAP); empty: none.
+  std::string record_path;
+  bool record_wait = false;  // the recorder waits for room rather than drop (lockstep)
+  struct Channel {
+    std::string topic, schema_name, schema;
+  };
+  std::vector<Channel> record_channels;  // more channels of the caller's (Robot::recorder()->publish)
 };
 
 /// What a reload did: the revision now running and the changed keys that wait for a restart.
@@ -87,6 +95,8 @@ class Robot {
   const bno055::Bno055* imu() const { return imu_.get(); }
   const lidarlite::LidarLite* lidar() const { return lidar_.get(); }
   const TelemetryLog* telemetry() const { return telemetry_.get(); }
+  /// The run's flight recorder (RobotOptions::record_path), or null.
+  Recorder* recorder() { return recorder_.get(); }
   const std::vector<std::unique_ptr<CameraUnit>>& cameras() const { return cameras_; }
   const std::string& base_port() const { return port_; }
 
@@ -105,6 +115,9 @@ class Robot {
   std::unique_ptr<kobuki::KobukiDriver> driver_;
   std::unique_ptr<ControlLoop> loop_;
   std::unique_ptr<TelemetryLog> telemetry_;
+  std::unique_ptr<Recorder> recorder_;
+  [[nodiscard]] Status open_recorder();
+  void stop_recorder();
   // One schedule per I2C bus: its chips' steps, run by the bus's thread or stepped by lockstep.
   std::map<std::string, std::unique_ptr<I2cBusThread>> schedules_;
   std::unique_ptr<bno055::Bno055> imu_;

@@ -31,6 +31,7 @@ class RenderedCamera final : public runtime::CameraUnit {
                  runtime::ControlLoop& loop, std::function<TimeNs()> clock);
   ~RenderedCamera() override;
   CameraId id() const override { return processor_.id(); }
+  void attach_recorder(runtime::RecordSink* recorder) override { processor_.attach_recorder(recorder); }
   /// Renders on its own thread in real time (without V4L2).
   void start() override;
   void stop() override;

@@ -30,6 +30,16 @@ gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIM
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      TEST_FILTER "Identity.*" PROPERTIES LABELS long-rendered TIMEOUT 1500 COST 50000)
 
+# The flight recorder's files through the MCAP project's own reader (node, tests/mcap).
+add_executable(system_recording_test recording_test.cpp run_process.cpp)
+target_compile_options(system_recording_test PRIVATE ${FOLLOWD_WARNINGS})
+target_link_libraries(system_recording_test PRIVATE followd_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(system_recording_test PRIVATE FOLLOWD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                         FOLLOWD_BINARY="$<TARGET_FILE:followd>")
+add_dependencies(system_recording_test followd)
+gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS rendered TIMEOUT 600)
+
 # followd view in a real browser (headless Chromium, installed by scripts/setup-deps).
 followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd_sim LABELS "system;browser")
 add_dependencies(system_view_test followd)

@@ -51,6 +51,13 @@ bool EncodedFrame::reset(std::uint32_t fourcc, int width, int height, std::uint3
   return !failed_;
 }
 
+bool EncodedFrame::jpeg(const std::uint8_t*& data, std::size_t& size) const {
+  if (fourcc_ != V4L2_PIX_FMT_MJPEG || data_ == nullptr || failed_) return false;
+  data = data_;
+  size = size_;
+  return true;
+}
+
 const cv::Mat* EncodedFrame::all() {
   cv::Rect decoded;
   return window(cv::Rect(0, 0, width_, height_), decoded);

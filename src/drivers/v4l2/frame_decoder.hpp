@@ -27,6 +27,11 @@ class FrameSource {
   virtual const cv::Mat* window(const cv::Rect& window, cv::Rect& decoded) = 0;
   /// What was decoded of this frame so far, in pixels (for the camera's statistics).
   virtual std::uint64_t decoded_px() const = 0;
+  /// The frame's JPEG bytes as the camera sent them (an MJPEG frame); false for any other frame.
+  virtual bool jpeg(const std::uint8_t*& data, std::size_t& size) const {
+    (void)data, (void)size;
+    return false;
+  }
 };
 
 /// A frame that is grey already (a rendered frame in lockstep, a test image).
@@ -56,6 +61,7 @@ class EncodedFrame final : public FrameSource {
   const cv::Mat* all() override;
   const cv::Mat* window(const cv::Rect& window, cv::Rect& decoded) override;
   std::uint64_t decoded_px() const override { return decoded_px_; }
+  bool jpeg(const std::uint8_t*& data, std::size_t& size) const override;
   std::uint32_t fourcc() const { return fourcc_; }
   std::size_t size() const { return size_; }
   /// An MJPEG frame's restart markers: their interval and whether windows are cut from them.

@@ -1,0 +1,149 @@
+// SPDX-License-Identifier: Apache-2.0
+// The flight recorder's files as an independent reader sees them: `followd sim --record` in lockstep with
+// rendered IR frames, read by the MCAP project's own TypeScript reader (tests/mcap/check_mcap.js, with
+// Debian's nodejs): every channel with its schema, message counts, time order, CRCs, and each Foxglove-typed
+// message valid against Foxglove's published schemas; a copy cut short reads up to its last complete chunk; a
+// copy with a flipped byte fails its CRC.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "run_process.hpp"
+
+namespace fs = std::filesystem;
+
+namespace followd::test {
+namespace {
+
+struct Checked {
+  int exit_code = -1;
+  YAML::Node summary;
+  std::string out;
+};
+
+Checked check_mcap(const fs::path& file, bool stream) {
+  const fs::path script = fs::path(FOLLOWD_SOURCE_DIR) / "tests" / "mcap" / "check_mcap.js";
+  const fs::path out = file.string() + (stream ? ".stream.json" : ".json");
+  const std::string cmd = "node " + script.string() + (stream ? " --stream " : " ") + file.string() + " >" +
+                          out.string() + " 2>&1";
+  Checked c;
+  const int rc = std::system(cmd.c_str());
+  c.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  c.out = ss.str();
+  try {
+    c.summary = YAML::Load(c.out);
+  } catch (const YAML::Exception&) {
+  }
+  return c;
+}
+
+class Recording : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("followd-recording-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    file_ = dir_ / "run.mcap";
+    run_ = run_followd({"sim", "--lockstep", "--scenario", "stranger-crossing", "--duration", "6", "--set",
+                        "sim_cameras=rendered", "--set", "detector=ir", "--record", file_.string(),
+                        "--report", (dir_ / "report").string()},
+                       240.0);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static inline fs::path dir_, file_;
+  static inline ProcessResult run_;
+};
+
+TEST_F(Recording, TheMcapReaderReadsEveryChannelAndEveryMessageIsValid) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  ASSERT_TRUE(fs::exists(file_)) << run_.err;
+  EXPECT_FALSE(fs::exists(file_.string() + ".part"));
+  const Checked c = check_mcap(file_, false);
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  ASSERT_TRUE(c.summary["channels"]) << c.out;
+  EXPECT_EQ(c.summary["problems"].size(), 0u) << c.out;
+  const YAML::Node ch = c.summary["channels"];
+  // Six seconds at 50 Hz ticks and 30 frames/s per camera; every Foxglove type validated.
+  const std::map<std::string, std::pair<std::string, int>> want = {
+      {"/tf", {"foxglove.FrameTransforms", 290}},
+      {"/camera/front", {"foxglove.CompressedImage", 170}},
+      {"/camera/rear", {"foxglove.CompressedImage", 170}},
+      {"/tracks", {"foxglove.SceneUpdate", 290}},
+      {"/log", {"foxglove.Log", 3}},
+      {"/sim/world", {"foxglove.SceneUpdate", 55}},
+      {"/follow", {"followd.Tick", 290}},
+      {"/detections", {"followd.Observation", 150}},
+      {"/kobuki", {"followd.KobukiFeedback", 250}},
+      {"/imu", {"followd.Imu", 200}},
+      {"/lidar", {"followd.Lidar", 250}}};
+  for (const auto& [topic, expect] : want) {
+    const YAML::Node t = ch[topic];
+    ASSERT_TRUE(t) << topic << " missing: " << c.out;
+    EXPECT_EQ(t["schema"].as<std::string>(), expect.first) << topic;
+    EXPECT_EQ(t["encoding"].as<std::string>(), "json") << topic;
+    EXPECT_EQ(t["schema_encoding"].as<std::string>(), "jsonschema") << topic;
+    EXPECT_GE(t["messages"].as<int>(), expect.second) << topic;
+    EXPECT_EQ(t["invalid"].as<int>(), 0) << topic;
+    if (expect.first.starts_with("foxglove.")) {
+      EXPECT_TRUE(t["validated"].as<bool>()) << topic;
+    }
+  }
+  EXPECT_GE(c.summary["chunks"].as<int>(), 10);
+  EXPECT_EQ(c.summary["library"].as<std::string>(), "followd");
+  // The effective config, each key's value as YAML writes it.
+  EXPECT_EQ(c.summary["metadata"]["config"]["beacon.threshold"].as<std::string>(), "200");
+  EXPECT_EQ(c.summary["metadata"]["config"]["sim_cameras"].as<std::string>(), "\"rendered\"");
+}
+
+TEST_F(Recording, AFileCutShortReadsUpToItsLastCompleteChunk) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const Checked whole = check_mcap(file_, true);
+  ASSERT_EQ(whole.exit_code, 0) << whole.out;
+  EXPECT_TRUE(whole.summary["complete"].as<bool>()) << whole.out;
+  // As the process killed while writing leaves it: the first 60 % of the bytes.
+  const fs::path cut = dir_ / "cut.mcap";
+  {
+    std::ifstream in(file_, std::ios::binary);
+    std::ofstream out(cut, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() * 6 / 10));
+  }
+  const Checked c = check_mcap(cut, true);
+  ASSERT_TRUE(c.summary["messages"]) << c.out;
+  EXPECT_EQ(c.exit_code, 0) << c.out;
+  EXPECT_FALSE(c.summary["complete"].as<bool>()) << c.out;
+  const int total = whole.summary["messages"].as<int>(), read = c.summary["messages"].as<int>();
+  // Everything up to the last complete chunk (a chunk is at most 1 MiB, a few frames): more than half.
+  EXPECT_GT(read, total / 2) << c.out;
+  EXPECT_LT(read, total);
+  EXPECT_GE(c.summary["channels"]["/camera/front"]["messages"].as<int>(), 80) << c.out;
+}
+
+TEST_F(Recording, AFlippedByteFailsItsChunksCrc) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const fs::path bad = dir_ / "flipped.mcap";
+  fs::copy_file(file_, bad, fs::copy_options::overwrite_existing);
+  {
+    std::fstream f(bad, std::ios::binary | std::ios::in | std::ios::out);
+    f.seekg(static_cast<std::streamoff>(fs::file_size(bad) / 3));
+    char b = 0;
+    f.read(&b, 1);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(bad) / 3));
+    b = static_cast<char>(b ^ 0x20);
+    f.write(&b, 1);
+  }
+  const Checked c = check_mcap(bad, false);
+  EXPECT_EQ(c.exit_code, 1) << c.out;
+  EXPECT_NE(c.out.find("CRC"), std::string::npos) << c.out;
+}
+
+}  // namespace
+}  // namespace followd::test
