@@ -26,6 +26,24 @@ telemetry:
   # one tick record per N control ticks (events are always written) [1, 1000]
   every_ticks: 1
 
+recorder:
+  # the flight recorder (MCAP files that Foxglove, Lichtblick and PlotJuggler open): off; events (the last pre_s seconds kept in memory, written with post_s after each event: the person lost, a search given up, a safety stop of any kind, a mark from the operator: SIGUSR1 or `followd mark`); continuous (files rotated at max_file_mb, the oldest deleted to stay under max_disk_mb) (one of: off events continuous)
+  mode: "off"
+  # where the recordings go; empty = STATE_DIR/recordings
+  dir: ""
+  # events: seconds before each event that its file holds [0, 600] s
+  pre_s: 20.0
+  # events: seconds after the last event that its file holds [0, 600] s
+  post_s: 10.0
+  # camera frames recorded per camera and second (one in every fps / this; 0 = none) [0, 120] Hz
+  frame_rate_hz: 5.0
+  # events: the memory the pre-event seconds may take (the oldest go first beyond it) [1, 4096] MiB
+  ring_mb: 96.0
+  # continuous: size at which a recording file is closed [1, 65536] MiB
+  max_file_mb: 256.0
+  # continuous: the recordings are kept under this, the oldest deleted [1, 1048576] MiB
+  max_disk_mb: 2048.0
+
 control:
   # fixed control loop rate [5, 500] Hz
   rate_hz: 50.0

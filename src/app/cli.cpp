@@ -86,6 +86,11 @@ const Command kCommands[] = {
      "is).\n"
      "  --scenario draws that simulated world beneath a simulated run (its walls, pillars and the other\n"
      "  people's paths; the run's odometry frame is the world's).\n"},
+    {"mark", cmd_mark, "mark the running daemon's flight recording: the seconds around now are kept",
+     "followd mark [--pid PID] [--config FILE]\n"
+     "  Sends SIGUSR1 to the running daemon (found by the pid in the config's status_file, or --pid): with\n"
+     "  recorder.mode events, a recording of recorder.pre_s before to recorder.post_s after now is written;\n"
+     "  with continuous, the current file notes the mark. `kill -USR1` does the same.\n"},
     {"doctor", cmd_doctor, "probe every device the config names and say what is wrong",
      "followd doctor [--config FILE] [--set KEY=VALUE]... [--seconds S] [--json] [--scenario NAME]\n"
      "  Checks, without driving the base: the config; this process's groups against each device node's;\n"

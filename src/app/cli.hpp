@@ -46,6 +46,7 @@ int cmd_calibrate(const Args& args);
 int cmd_detect(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_doctor(const Args& args);
+int cmd_mark(const Args& args);
 int cmd_view(const Args& args);
 void print_version();
 

@@ -178,6 +178,14 @@ int Daemon::wait(double duration_s, const std::function<void(double)>& each_samp
       return sig;
     }
     if (sig == SIGHUP) reload();
+    if (sig == SIGUSR1) {
+      if (runtime::Recorder* r = robot_->recorder()) {
+        r->mark();
+        log_.info("a mark from the operator: the recorder keeps the seconds around now");
+      } else {
+        log_.warn("SIGUSR1: a mark, but no recorder runs (recorder.mode is off)");
+      }
+    }
     const TimeNs now = monotonic_now_ns();
     const double t = ns_to_s(now - robot_->t0_ns());
     if (duration_s >= 0 && t >= duration_s) return 0;

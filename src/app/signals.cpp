@@ -16,6 +16,7 @@ sigset_t termination_set() {
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGHUP);
+  sigaddset(&set, SIGUSR1);  // an operator's mark for the flight recorder
   return set;
 }
 }  // namespace

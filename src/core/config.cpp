@@ -448,6 +448,10 @@ void ConfigLoader::finish() {
   if (config_.beacon.min_side_px >= config_.beacon.max_side_px) {
     error_at_key("beacon.min_side_px", "must be smaller than beacon.max_side_px");
   }
+  if (config_.recorder.mode == RecorderMode::kContinuous &&
+      config_.recorder.max_disk_mb < config_.recorder.max_file_mb) {
+    error_at_key("recorder.max_disk_mb", "must be at least recorder.max_file_mb");
+  }
   const BeaconConfig& bc = config_.beacon;
   if (bc.blink_period_s > 0 &&
       bc.blink_period_s < 2 * bc.blink_dark_s + 2 * config_.tracker.blink_tolerance_s) {

@@ -54,6 +54,7 @@ const std::vector<std::string>& detector_names();
 const std::vector<std::string>& sim_cameras_names();
 const std::vector<std::string>& pixel_test_names();
 const std::vector<std::string>& aruco_dictionary_names();
+const std::vector<std::string>& recorder_mode_names();
 const char* detector_name(Detector d);
 const char* sim_cameras_name(SimCameras c);
 const char* aruco_dictionary_name(ArucoDictionary d);
@@ -229,6 +230,20 @@ struct ControlConfig {
   bool mlockall = false;
 };
 
+enum class RecorderMode : std::uint8_t { kOff, kEvents, kContinuous };
+
+/// The flight recorder (MCAP files in recorder.dir, default STATE_DIR/recordings).
+struct RecorderConfig {
+  RecorderMode mode = RecorderMode::kOff;
+  std::string dir;
+  double pre_s = 20.0;
+  double post_s = 10.0;
+  double frame_rate_hz = 5.0;   // camera frames recorded per camera and second (at most the camera's rate)
+  double ring_mb = 96.0;        // events: the memory the last pre_s seconds may take
+  double max_file_mb = 256.0;   // continuous: a file is closed and the next begun at this size
+  double max_disk_mb = 2048.0;  // continuous: the oldest files are deleted to stay under this
+};
+
 struct TelemetryConfig {
   bool enabled = true;
   double max_file_mb = 8.0;
@@ -257,6 +272,7 @@ struct Config {
   FollowerConfig follower;
   SafetyConfig safety;
   TelemetryConfig telemetry;
+  RecorderConfig recorder;
 };
 
 using ConfigValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;

@@ -202,6 +202,39 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "telemetry.every_ticks", "", 1, 1000, "one tick record per N control ticks (events are always written)",
       [](Config & c) -> auto& { return c.telemetry.every_ticks; });
+  b.choice_enum(
+      "recorder.mode", recorder_mode_names(),
+      "the flight recorder (MCAP files that Foxglove, Lichtblick and PlotJuggler open): off; events (the "
+      "last "
+      "pre_s seconds kept in memory, written with post_s after each event: the person lost, a search given "
+      "up, a safety stop of any kind, a mark from the operator: SIGUSR1 or `followd mark`); continuous "
+      "(files "
+      "rotated at max_file_mb, the oldest deleted to stay under max_disk_mb)",
+      [](Config & c) -> auto& { return c.recorder.mode; });
+  b.text(
+      "recorder.dir", "where the recordings go; empty = STATE_DIR/recordings",
+      [](Config & c) -> auto& { return c.recorder.dir; });
+  b.add(
+      "recorder.pre_s", "s", 0, 600, "events: seconds before each event that its file holds",
+      [](Config & c) -> auto& { return c.recorder.pre_s; });
+  b.add(
+      "recorder.post_s", "s", 0, 600, "events: seconds after the last event that its file holds",
+      [](Config & c) -> auto& { return c.recorder.post_s; });
+  b.add(
+      "recorder.frame_rate_hz", "Hz", 0, 120,
+      "camera frames recorded per camera and second (one in every fps / this; 0 = none)",
+      [](Config & c) -> auto& { return c.recorder.frame_rate_hz; });
+  b.add(
+      "recorder.ring_mb", "MiB", 1, 4096,
+      "events: the memory the pre-event seconds may take (the oldest go first beyond it)",
+      [](Config & c) -> auto& { return c.recorder.ring_mb; });
+  b.add(
+      "recorder.max_file_mb", "MiB", 1, 65536, "continuous: size at which a recording file is closed",
+      [](Config & c) -> auto& { return c.recorder.max_file_mb; });
+  b.add(
+      "recorder.max_disk_mb", "MiB", 1, 1048576,
+      "continuous: the recordings are kept under this, the oldest deleted",
+      [](Config & c) -> auto& { return c.recorder.max_disk_mb; });
   b.add(
       "control.rate_hz", "Hz", 5, 500, "fixed control loop rate",
       [](Config & c) -> auto& { return c.control.rate_hz; });
@@ -611,6 +644,10 @@ const std::vector<std::string>& detector_names() {
 }
 const std::vector<std::string>& sim_cameras_names() {
   static const std::vector<std::string> names = {"synthetic", "rendered"};
+  return names;
+}
+const std::vector<std::string>& recorder_mode_names() {
+  static const std::vector<std::string> names = {"off", "events", "continuous"};
   return names;
 }
 const std::vector<std::string>& pixel_test_names() {

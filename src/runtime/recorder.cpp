@@ -2,10 +2,13 @@
 // The flight recorder.
 #include "runtime/recorder.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -67,40 +70,126 @@ Recorder::~Recorder() {
 
 int Recorder::add_channel(const std::string& topic, const std::string& schema_name,
                           const std::string& schema_json) {
-  added_.push_back({topic, schema_name, schema_json, 0});
+  if (added_.size() >= kMaxAdded) return -1;
+  added_.push_back({topic, schema_name, schema_json});
   return static_cast<int>(added_.size()) - 1;
 }
 
 Status Recorder::open() {
-  const std::string part = options_.path + ".part";
+  if (options_.output == RecordOutput::kWhole) {
+    std::error_code ec;
+    const std::filesystem::path dir = std::filesystem::path(options_.path).parent_path();
+    if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+    return open_file(options_.path);
+  }
   std::error_code ec;
-  const std::filesystem::path dir = std::filesystem::path(options_.path).parent_path();
-  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
-  if (auto st = file_.open(part, options_.chunk_bytes); !st) return st;
-  const std::uint16_t tf = file_.add_schema("foxglove.FrameTransforms", record::schema::kFrameTransforms);
-  const std::uint16_t image = file_.add_schema("foxglove.CompressedImage", record::schema::kCompressedImage);
-  const std::uint16_t scene = file_.add_schema("foxglove.SceneUpdate", record::schema::kSceneUpdate);
-  const std::uint16_t log = file_.add_schema("foxglove.Log", record::schema::kLog);
-  ch_.tf = file_.add_channel("/tf", tf);
-  ch_.camera[0] = file_.add_channel("/camera/front", image);
-  ch_.camera[1] = file_.add_channel("/camera/rear", image);
-  ch_.tracks = file_.add_channel("/tracks", scene);
-  ch_.log = file_.add_channel("/log", log);
-  ch_.follow = file_.add_channel("/follow", file_.add_schema("followd.Tick", kFollowedSchema));
-  ch_.detections =
-      file_.add_channel("/detections", file_.add_schema("followd.Observation", kObservationSchema));
-  ch_.kobuki = file_.add_channel("/kobuki", file_.add_schema("followd.KobukiFeedback", kKobukiSchema));
-  ch_.imu = file_.add_channel("/imu", file_.add_schema("followd.Imu", kImuSchema));
-  ch_.lidar = file_.add_channel("/lidar", file_.add_schema("followd.Lidar", kLidarSchema));
-  for (Added& a : added_) a.id = file_.add_channel(a.topic, file_.add_schema(a.schema_name, a.schema));
-  if (!options_.config.empty()) {
-    if (auto st = file_.metadata("config", options_.config); !st) return st;
+  std::filesystem::create_directories(options_.dir, ec);
+  if (ec || ::access(options_.dir.c_str(), W_OK) != 0) {
+    return Error{Errc::kIo, options_.dir + ": the recordings' directory cannot be written" +
+                                (ec ? ": " + ec.message() : std::string())};
+  }
+  if (options_.output == RecordOutput::kContinuous) {
+    prune_disk();
+    return open_file((std::filesystem::path(options_.dir) / file_name("recording")).string());
   }
   return {};
 }
 
+Status Recorder::open_file(const std::string& path) {
+  if (auto st = file_.open(path + ".part", options_.chunk_bytes); !st) return st;
+  const std::uint16_t tf = file_.add_schema("foxglove.FrameTransforms", record::schema::kFrameTransforms);
+  const std::uint16_t image = file_.add_schema("foxglove.CompressedImage", record::schema::kCompressedImage);
+  const std::uint16_t scene = file_.add_schema("foxglove.SceneUpdate", record::schema::kSceneUpdate);
+  const std::uint16_t log = file_.add_schema("foxglove.Log", record::schema::kLog);
+  // The records name their channels by followd's own numbers (ch_), each file by its own ids: the ring's
+  // records were made before the file they go to.
+  auto add = [&](std::uint16_t logical, const char* topic, std::uint16_t schema) {
+    file_channel_[logical] = file_.add_channel(topic, schema);
+  };
+  add(ch_.tf, "/tf", tf);
+  add(ch_.camera[0], "/camera/front", image);
+  add(ch_.camera[1], "/camera/rear", image);
+  add(ch_.tracks, "/tracks", scene);
+  add(ch_.log, "/log", log);
+  add(ch_.follow, "/follow", file_.add_schema("followd.Tick", kFollowedSchema));
+  add(ch_.detections, "/detections", file_.add_schema("followd.Observation", kObservationSchema));
+  add(ch_.kobuki, "/kobuki", file_.add_schema("followd.KobukiFeedback", kKobukiSchema));
+  add(ch_.imu, "/imu", file_.add_schema("followd.Imu", kImuSchema));
+  add(ch_.lidar, "/lidar", file_.add_schema("followd.Lidar", kLidarSchema));
+  for (std::size_t i = 0; i < added_.size(); ++i) {
+    const Added& a = added_[i];
+    file_channel_[kFirstAdded + i] = file_.add_channel(a.topic, file_.add_schema(a.schema_name, a.schema));
+  }
+  if (!options_.config.empty()) {
+    if (auto st = file_.metadata("config", options_.config); !st) return st;
+  }
+  std::lock_guard lock(file_mutex_);
+  current_file_ = path;
+  return {};
+}
+
+void Recorder::close_file() {
+  if (!file_.is_open()) return;
+  const std::string path = current_file();
+  Status st = file_.close();
+  if (st) {
+    std::error_code ec;
+    std::filesystem::rename(path + ".part", path, ec);
+    if (ec) st = Error{Errc::kIo, path + ": cannot rename the recording into place: " + ec.message()};
+  }
+  if (failed_) failed_ = st;  // the first error stands
+  if (st) files_.fetch_add(1, std::memory_order_relaxed);
+  // Around events and in turns, the next file starts afresh after an error (a full disk may have room again).
+  if (options_.output != RecordOutput::kWhole) failed_ = {};
+  std::lock_guard lock(file_mutex_);
+  current_file_.clear();
+}
+
+std::string Recorder::current_file() const {
+  std::lock_guard lock(file_mutex_);
+  return current_file_;
+}
+
+std::string Recorder::file_name(const std::string& kind) const {
+  // UTC wall time, and a count so that two files of one second differ.
+  static std::atomic<unsigned> serial{0};
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char name[96];
+  std::snprintf(name, sizeof name, "%s-%04d%02d%02dT%02d%02d%02dZ-%03u.mcap", kind.c_str(), tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, serial++ % 1000);
+  return name;
+}
+
+void Recorder::prune_disk() {
+  // The closed recordings stay under the budget less one file, so that the one being written fits too.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<std::pair<fs::file_time_type, fs::path>> files;
+  std::uint64_t total = 0;
+  const std::string open = current_file();
+  for (const auto& e : fs::directory_iterator(options_.dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_regular_file(ec) || !(name.ends_with(".mcap") || name.ends_with(".mcap.part"))) continue;
+    if (!open.empty() && (e.path() == fs::path(open + ".part") || e.path() == fs::path(open))) continue;
+    total += e.file_size(ec);
+    files.emplace_back(e.last_write_time(ec), e.path());
+  }
+  std::sort(files.begin(), files.end());
+  const std::uint64_t budget = options_.max_disk_bytes > options_.max_file_bytes
+                                   ? options_.max_disk_bytes - options_.max_file_bytes
+                                   : 0;
+  for (const auto& [when, path] : files) {
+    if (total <= budget) break;
+    const std::uint64_t size = fs::file_size(path, ec);
+    if (fs::remove(path, ec)) total -= std::min(total, size);
+  }
+}
+
 void Recorder::start() {
-  if (!file_.is_open() || running_.exchange(true)) return;
+  // (Around events no file is open until the first event.)
+  if ((!file_.is_open() && options_.output == RecordOutput::kWhole) || running_.exchange(true)) return;
   thread_ = std::thread([this] { run(); });
 }
 
@@ -112,17 +201,9 @@ void Recorder::tap_log() {
 Status Recorder::stop() {
   if (tapped_.exchange(false)) log_sink().set_tap(nullptr, nullptr);
   if (running_.exchange(false)) thread_.join();
-  if (!file_.is_open()) return failed_;
   while (drain()) {
   }
-  Status st = file_.close();
-  if (failed_) failed_ = st;  // the first error stands
-  if (failed_) {
-    std::error_code ec;
-    std::filesystem::rename(options_.path + ".part", options_.path, ec);
-    if (ec)
-      failed_ = Error{Errc::kIo, options_.path + ": cannot rename the recording into place: " + ec.message()};
-  }
+  close_file();
   return failed_;
 }
 
@@ -147,7 +228,8 @@ void Recorder::observation(const TargetObservation& obs) {
 void Recorder::frame(CameraId camera, TimeNs stamp_ns, std::uint64_t sequence, FrameBytes layout, int width,
                      int height, const std::uint8_t* data, std::size_t size) {
   const auto c = static_cast<std::size_t>(camera);
-  if (c >= frame_count_.size() || frame_count_[c]++ % options_.frame_every != 0) return;
+  if (options_.frame_every == 0 || c >= frame_count_.size() || frame_count_[c]++ % options_.frame_every != 0)
+    return;
   if (!running_.load(std::memory_order_relaxed) || data == nullptr || size == 0 ||
       size > options_.frame_bytes) {
     dropped_frames_.fetch_add(1, std::memory_order_relaxed);
@@ -198,6 +280,9 @@ RecorderStats Recorder::stats() const {
   s.dropped_frames = dropped_frames_.load(std::memory_order_relaxed);
   s.dropped_observations = dropped_obs_.load(std::memory_order_relaxed);
   s.dropped_logs = dropped_logs_.load(std::memory_order_relaxed);
+  s.events = events_.load(std::memory_order_relaxed);
+  s.files = files_.load(std::memory_order_relaxed);
+  s.ring_bytes = ring_bytes_.load(std::memory_order_relaxed);
   return s;
 }
 
@@ -209,6 +294,7 @@ void Recorder::run() {
 
 bool Recorder::drain() {
   bool any = false;
+  if (mark_.exchange(false, std::memory_order_relaxed)) event(newest_ns_, "a mark from the operator");
   // Each queue in turn, a bounded batch from each, so that no channel starves another.
   for (int i = 0; i < 64; ++i) {
     TickSnapshot s;
@@ -241,15 +327,16 @@ bool Recorder::drain() {
     extra.swap(extra_);
   }
   for (const Extra& e : extra) {
-    write(added_[static_cast<std::size_t>(e.channel)].id, e.stamp_ns, e.json);
+    emit(static_cast<std::uint16_t>(kFirstAdded + static_cast<std::size_t>(e.channel)), e.stamp_ns, e.json);
     any = true;
   }
   return any;
 }
 
 void Recorder::write(std::uint16_t channel, TimeNs stamp_ns, const std::string& json) {
-  if (!failed_ || !file_.is_open()) return;  // after an error, nothing more
-  if (auto st = file_.write(channel, stamp_ns, json); !st) {
+  if (!failed_ || !file_.is_open() || channel >= file_channel_.size())
+    return;  // after an error, nothing more
+  if (auto st = file_.write(file_channel_[channel], stamp_ns, json); !st) {
     failed_ = st;
     return;
   }
@@ -257,8 +344,84 @@ void Recorder::write(std::uint16_t channel, TimeNs stamp_ns, const std::string& 
   bytes_.fetch_add(json.size(), std::memory_order_relaxed);
 }
 
+void Recorder::emit(std::uint16_t channel, TimeNs stamp_ns, std::string json) {
+  newest_ns_ = std::max(newest_ns_, stamp_ns);
+  switch (options_.output) {
+    case RecordOutput::kWhole:
+      write(channel, stamp_ns, json);
+      return;
+    case RecordOutput::kContinuous:
+      if (!file_.is_open()) {
+        if (auto st = open_file((std::filesystem::path(options_.dir) / file_name("recording")).string());
+            !st) {
+          failed_ = st;
+          return;
+        }
+      }
+      write(channel, stamp_ns, json);
+      if (file_.bytes_written() >= options_.max_file_bytes) {
+        close_file();
+        prune_disk();
+      }
+      return;
+    case RecordOutput::kEvents: {
+      if (file_.is_open()) {
+        write(channel, stamp_ns, json);
+        if (newest_ns_ > event_until_ns_) close_file();
+      }
+      // The last pre_s seconds, within the ring's bytes.
+      ring_held_ += json.size();
+      ring_.push_back({channel, stamp_ns, std::move(json)});
+      const TimeNs keep_ns = newest_ns_ - static_cast<TimeNs>(options_.pre_s * 1e9);
+      while (!ring_.empty() && (ring_held_ > options_.ring_bytes || ring_.front().stamp_ns < keep_ns)) {
+        ring_held_ -= ring_.front().json.size();
+        ring_.pop_front();
+      }
+      ring_bytes_.store(ring_held_, std::memory_order_relaxed);
+      return;
+    }
+  }
+}
+
+void Recorder::event(TimeNs stamp_ns, const std::string& what) {
+  events_.fetch_add(1, std::memory_order_relaxed);
+  const std::map<std::string, std::string> entry = {{"what", what}, {"t_ns", std::to_string(stamp_ns)}};
+  if (options_.output == RecordOutput::kEvents) {
+    event_until_ns_ = std::max(event_until_ns_, stamp_ns + static_cast<TimeNs>(options_.post_s * 1e9));
+    if (!file_.is_open()) {
+      const std::string path = (std::filesystem::path(options_.dir) / file_name("event")).string();
+      if (auto st = open_file(path); !st) {
+        log_.error("%s", st.error().message.c_str());
+        return;
+      }
+      log_.info("recording %s: %s, from %.1f s before", path.c_str(), what.c_str(), options_.pre_s);
+      // What the ring holds from pre_s before on.
+      const TimeNs from_ns = stamp_ns - static_cast<TimeNs>(options_.pre_s * 1e9);
+      for (const Held& h : ring_) {
+        if (h.stamp_ns >= from_ns) write(h.channel, h.stamp_ns, h.json);
+      }
+    }
+  }
+  if (file_.is_open()) (void)file_.metadata("event", entry);
+}
+
 void Recorder::write_tick(const TickSnapshot& s) {
   const TimeNs t = s.tick.now_ns;
+  // Events: the person lost, the search given up, a safety stop for anything but the person's absence.
+  if (s.tick.state != last_state_) {
+    if (s.tick.state == control::FollowerState::kSearch &&
+        (last_state_ == control::FollowerState::kFollow || last_state_ == control::FollowerState::kHold))
+      event(t, "the person was lost");
+    if (s.tick.state == control::FollowerState::kLost) event(t, "the search was given up");
+    last_state_ = s.tick.state;
+  }
+  constexpr std::uint32_t kEventReasons = control::kBumper | control::kCliff | control::kWheelDrop |
+                                          control::kObstacle | control::kLinkDown | control::kImuLost |
+                                          control::kCameraLost | control::kOverrun | control::kBatteryLow |
+                                          control::kBadCommand;
+  const std::uint32_t fresh = s.tick.safety_reasons & ~last_reasons_ & kEventReasons;
+  if (fresh != 0) event(t, std::string("safety stop: ") + control::safety_reason_text(fresh));
+  last_reasons_ = s.tick.safety_reasons;
   // Where the robot is (odometry), and where its cameras are on it.
   JsonWriter w(9, 0, true);
   w.begin_object().key("transforms").begin_array();
@@ -276,10 +439,10 @@ void Recorder::write_tick(const TickSnapshot& s) {
     }
   }
   w.end_array().end_object();
-  write(ch_.tf, t, w.str());
+  emit(ch_.tf, t, w.str());
   // The tick as the telemetry has it.
   const TelemetryRecord rec{s.tick, s.base.pose.x_m, s.base.pose.y_m, s.base.pose.yaw_rad};
-  write(ch_.follow, t, telemetry_line(rec, 0));
+  emit(ch_.follow, t, telemetry_line(rec, 0));
   // Everyone tracked, where the robot sees them.
   JsonWriter scene(6, 0, true);
   scene.begin_object().key("deletions").begin_array().end_array().key("entities").begin_array();
@@ -295,7 +458,7 @@ void Recorder::write_tick(const TickSnapshot& s) {
     e.close();
   }
   scene.end_array().end_object();
-  write(ch_.tracks, t, scene.str());
+  emit(ch_.tracks, t, scene.str());
   // The devices' readings, each once.
   if (s.base.stamp_ns != last_base_ns_) {
     last_base_ns_ = s.base.stamp_ns;
@@ -316,7 +479,7 @@ void Recorder::write_tick(const TickSnapshot& s) {
         .field("packets", s.base.packets)
         .field("checksum_errors", s.base.checksum_errors)
         .end_object();
-    write(ch_.kobuki, s.base.stamp_ns, k.str());
+    emit(ch_.kobuki, s.base.stamp_ns, k.str());
   }
   if (s.has_imu && s.imu.stamp_ns != last_imu_ns_) {
     last_imu_ns_ = s.imu.stamp_ns;
@@ -329,7 +492,7 @@ void Recorder::write_tick(const TickSnapshot& s) {
     m.key("gyro_radps").begin_array();
     for (const double g : s.imu.gyro_radps) m.value(g);
     m.end_array().field("calib_sys", static_cast<int>(s.imu.calib_sys)).end_object();
-    write(ch_.imu, s.imu.stamp_ns, m.str());
+    emit(ch_.imu, s.imu.stamp_ns, m.str());
   }
   if (s.has_lidar && s.lidar.stamp_ns != last_lidar_ns_) {
     last_lidar_ns_ = s.lidar.stamp_ns;
@@ -341,7 +504,7 @@ void Recorder::write_tick(const TickSnapshot& s) {
         .field("range_m", s.lidar.range_m)
         .field("signal", static_cast<int>(s.lidar.signal))
         .end_object();
-    write(ch_.lidar, s.lidar.stamp_ns, l.str());
+    emit(ch_.lidar, s.lidar.stamp_ns, l.str());
   }
 }
 
@@ -365,7 +528,7 @@ void Recorder::write_observation(const TargetObservation& o) {
         .end_object();
   }
   w.end_array().end_object();
-  write(ch_.detections, o.stamp_ns, w.str());
+  emit(ch_.detections, o.stamp_ns, w.str());
 }
 
 void Recorder::write_frame(const FrameRef& f) {
@@ -395,7 +558,7 @@ void Recorder::write_frame(const FrameRef& f) {
   payload_ += R"(","data":")";
   record::append_base64(bytes, size, payload_);
   payload_ += "\"}";
-  write(ch_.camera[static_cast<std::size_t>(f.camera)], f.stamp_ns, payload_);
+  emit(ch_.camera[static_cast<std::size_t>(f.camera)], f.stamp_ns, payload_);
   frames_written_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -409,7 +572,7 @@ void Recorder::write_log(const LogLine& l) {
       .field("file", "")
       .field("line", 0)
       .end_object();
-  write(ch_.log, l.stamp_ns, w.str());
+  emit(ch_.log, l.stamp_ns, w.str());
 }
 
 }  // namespace followd::runtime

@@ -28,6 +28,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/log.hpp"
 #include "core/result.hpp"
 #include "record/mcap_file.hpp"
 #include "runtime/bounded_queue.hpp"
@@ -35,11 +36,21 @@
 
 namespace followd::runtime {
 
+/// How the recorder writes: the whole run to one file; files only around events, from a memory ring of the
+/// last pre_s seconds; or files one after the other within a disk budget.
+enum class RecordOutput : std::uint8_t { kWhole, kEvents, kContinuous };
+
 struct RecorderOptions {
-  std::string path;  // written as PATH.part, renamed to PATH when closed
+  RecordOutput output = RecordOutput::kWhole;
+  std::string path;  // kWhole: written as PATH.part, renamed to PATH when closed
+  std::string dir;   // kEvents, kContinuous: where the files go (each NAME.part until closed)
+  double pre_s = 20, post_s = 10;
+  std::uint64_t ring_bytes = 96ull << 20;
+  std::uint64_t max_file_bytes = 256ull << 20;
+  std::uint64_t max_disk_bytes = 2048ull << 20;
   // A lockstep run waits for room rather than drop a record, so that the recording is whole.
   bool wait_when_full = false;
-  std::uint32_t frame_every = 1;      // record one frame in this many, per camera
+  std::uint32_t frame_every = 1;      // record one frame in this many, per camera (0: none)
   std::size_t frame_slots = 8;        // frames in flight to the writer
   std::size_t frame_bytes = 1 << 20;  // the largest frame a slot holds (640x480 grey is 300 KiB)
   std::array<bool, 2> camera_known{};
@@ -50,10 +61,18 @@ struct RecorderOptions {
   std::function<TimeNs()> clock;  // the robot's time, for the log lines (empty: CLOCK_MONOTONIC)
 };
 
+/// followd's numbers for the recorder's channels.
+struct RecordChannels {
+  std::uint16_t tf = 0, follow = 1, tracks = 2, detections = 3, kobuki = 4, imu = 5, lidar = 6, log = 7;
+  std::array<std::uint16_t, 2> camera{8, 9};
+};
+
 struct RecorderStats {
   std::uint64_t messages = 0, bytes = 0;
   std::uint64_t dropped_ticks = 0, dropped_frames = 0, dropped_observations = 0, dropped_logs = 0;
   std::uint64_t frames = 0;
+  std::uint64_t events = 0, files = 0;  // events seen; files closed
+  std::uint64_t ring_bytes = 0;         // events: what the memory ring holds
 };
 
 class Recorder final : public RecordSink {
@@ -79,6 +98,10 @@ class Recorder final : public RecordSink {
   void publish(int channel, TimeNs stamp_ns, std::string json);
   /// Log lines go to /log while recording (the log sink's tap).
   void tap_log();
+  /// An operator's mark (SIGUSR1, `followd mark`): an event. Async-signal-safe.
+  void mark() { mark_.store(true, std::memory_order_relaxed); }
+  /// The file being written, if any (for the status).
+  std::string current_file() const;
 
   RecorderStats stats() const;
   const std::string& path() const { return options_.path; }
@@ -113,18 +136,23 @@ class Recorder final : public RecordSink {
   void write_frame(const FrameRef& f);
   void write_log(const LogLine& l);
   void write(std::uint16_t channel, TimeNs stamp_ns, const std::string& json);
+  void emit(std::uint16_t channel, TimeNs stamp_ns, std::string json);
+  [[nodiscard]] Status open_file(const std::string& path);
+  void close_file();
+  void event(TimeNs stamp_ns, const std::string& what);
+  void prune_disk();
+  std::string file_name(const std::string& kind) const;
   template <class Q, class T>
   bool put(Q& queue, const T& item);
 
   RecorderOptions options_;
   record::McapFile file_;
-  struct Channels {
-    std::uint16_t tf = 0, follow = 0, tracks = 0, detections = 0, kobuki = 0, imu = 0, lidar = 0, log = 0;
-    std::array<std::uint16_t, 2> camera{};
-  } ch_;
+  // followd's numbers for its channels, the same whatever file they go to; the added ones after them.
+  static constexpr RecordChannels ch_{};
+  static constexpr std::size_t kFirstAdded = 10, kMaxAdded = 6;
+  std::array<std::uint16_t, kFirstAdded + kMaxAdded> file_channel_{};  // the open file's ids
   struct Added {
     std::string topic, schema_name, schema;
-    std::uint16_t id = 0;
   };
   std::vector<Added> added_;
   BoundedQueue<TickSnapshot, 256> ticks_;
@@ -139,7 +167,23 @@ class Recorder final : public RecordSink {
   std::atomic<bool> running_{false};
   std::thread thread_;
   std::atomic<bool> tapped_{false};
+  Logger log_{"recorder"};
+  std::atomic<bool> mark_{false};
+  mutable std::mutex file_mutex_;  // current_file_ for the status
+  std::string current_file_;
   // The writer thread's.
+  struct Held {
+    std::uint16_t channel;
+    TimeNs stamp_ns;
+    std::string json;
+  };
+  std::deque<Held> ring_;
+  std::uint64_t ring_held_ = 0;
+  TimeNs newest_ns_ = 0;
+  TimeNs event_until_ns_ = -1;  // events: the open file ends after this
+  control::FollowerState last_state_ = control::FollowerState::kIdle;
+  std::uint32_t last_reasons_ = 0;
+  std::atomic<std::uint64_t> events_{0}, files_{0}, ring_bytes_{0};
   TimeNs last_static_tf_ns_ = -1;
   TimeNs last_base_ns_ = 0, last_imu_ns_ = 0, last_lidar_ns_ = 0;
   Status failed_;

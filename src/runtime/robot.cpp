@@ -2,6 +2,8 @@
 // The assembly of the robot.
 #include "runtime/robot.hpp"
 
+#include <unistd.h>
+
 #include "core/json.hpp"
 
 namespace followd::runtime {
@@ -42,9 +44,26 @@ Status Robot::build(TimeNs t0_ns) {
 }
 
 Status Robot::open_recorder() {
-  if (options_.record_path.empty()) return {};
+  const RecorderConfig& rc = config_.recorder;
+  if (options_.record_path.empty() && rc.mode == RecorderMode::kOff) return {};
   RecorderOptions o;
-  o.path = options_.record_path;
+  if (!options_.record_path.empty()) {
+    o.path = options_.record_path;  // the whole run, every frame
+  } else {
+    o.output = rc.mode == RecorderMode::kEvents ? RecordOutput::kEvents : RecordOutput::kContinuous;
+    o.dir = rc.dir.empty() ? config_.state_dir + "/recordings" : rc.dir;
+    o.pre_s = rc.pre_s;
+    o.post_s = rc.post_s;
+    o.ring_bytes = static_cast<std::uint64_t>(rc.ring_mb * 1024 * 1024);
+    o.max_file_bytes = static_cast<std::uint64_t>(rc.max_file_mb * 1024 * 1024);
+    o.max_disk_bytes = static_cast<std::uint64_t>(rc.max_disk_mb * 1024 * 1024);
+    // One frame in fps / frame_rate_hz per camera (the front camera's rate; 0: no frames).
+    const double fps = config_.camera(CameraId::kFront).fps_hz;
+    o.frame_every =
+        rc.frame_rate_hz <= 0
+            ? 0
+            : static_cast<std::uint32_t>(std::max(1.0, std::round(fps / std::min(rc.frame_rate_hz, fps))));
+  }
   o.wait_when_full = options_.record_wait;
   o.clock = clock_;
   for (const CameraId id : kCameraIds) {
@@ -68,7 +87,14 @@ Status Robot::open_recorder() {
   for (auto& c : cameras_) c->attach_recorder(recorder_.get());
   recorder_->start();
   recorder_->tap_log();
-  log_.info("recording to %s", options_.record_path.c_str());
+  if (!options_.record_path.empty()) {
+    log_.info("recording to %s", options_.record_path.c_str());
+  } else {
+    log_.info("recorder: %s in %s (%.0f s before and %.0f s after each event, frames at %.1f Hz per camera)",
+              rc.mode == RecorderMode::kEvents ? "events" : "continuous",
+              (rc.dir.empty() ? config_.state_dir + "/recordings" : rc.dir).c_str(), rc.pre_s, rc.post_s,
+              rc.frame_rate_hz);
+  }
   return {};
 }
 
@@ -77,11 +103,12 @@ void Robot::stop_recorder() {
   if (auto st = recorder_->stop(); !st) log_.error("%s", st.error().message.c_str());
   const RecorderStats s = recorder_->stats();
   log_.info(
-      "recording %s: %llu messages (%llu frames), %.1f MiB; dropped %llu ticks, %llu frames, %llu "
-      "observations, %llu log lines",
-      options_.record_path.c_str(), static_cast<unsigned long long>(s.messages),
-      static_cast<unsigned long long>(s.frames), static_cast<double>(s.bytes) / (1024.0 * 1024.0),
-      static_cast<unsigned long long>(s.dropped_ticks), static_cast<unsigned long long>(s.dropped_frames),
+      "recorder: %llu messages (%llu frames), %.1f MiB, %llu events, %llu files; dropped %llu ticks, "
+      "%llu frames, %llu observations, %llu log lines",
+      static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.frames),
+      static_cast<double>(s.bytes) / (1024.0 * 1024.0), static_cast<unsigned long long>(s.events),
+      static_cast<unsigned long long>(s.files), static_cast<unsigned long long>(s.dropped_ticks),
+      static_cast<unsigned long long>(s.dropped_frames),
       static_cast<unsigned long long>(s.dropped_observations),
       static_cast<unsigned long long>(s.dropped_logs));
   recorder_.reset();
@@ -283,6 +310,27 @@ std::string Robot::status_json(TimeNs now_ns) const {
   j.field("latency_p99_ms", ms(stats.latency.percentile(0.99))).field("observations", stats.observations);
   j.field("dropped_observations", loop_->detections().dropped());
   j.field("dropped_log_lines", loop_->dropped_log_lines()).end_object();
+  j.field("pid", static_cast<std::int64_t>(::getpid()));
+  j.key("recorder");
+  if (recorder_) {
+    const RecorderStats r = recorder_->stats();
+    j.begin_object()
+        .field("mode", options_.record_path.empty()
+                           ? recorder_mode_names()[static_cast<std::size_t>(config_.recorder.mode)]
+                           : std::string("whole run"))
+        .field("file", recorder_->current_file())
+        .field("messages", r.messages)
+        .field("events", r.events)
+        .field("files", r.files)
+        .field("ring_bytes", r.ring_bytes)
+        .field("dropped_ticks", r.dropped_ticks)
+        .field("dropped_frames", r.dropped_frames)
+        .field("dropped_observations", r.dropped_observations)
+        .field("dropped_logs", r.dropped_logs)
+        .end_object();
+  } else {
+    j.null();
+  }
   j.key("telemetry");
   if (telemetry_) {
     j.begin_object().field("lines", telemetry_->written_lines()).field("dropped", telemetry_->dropped());

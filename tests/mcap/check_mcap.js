@@ -31,7 +31,10 @@ function problem(what) {
 }
 
 const decoder = new TextDecoder();
+const span = { first: undefined, last: undefined };
 function check(channels, schemas, counts, last, invalid, m) {
+  if (span.first === undefined || m.logTime < span.first) span.first = m.logTime;
+  if (span.last === undefined || m.logTime > span.last) span.last = m.logTime;
   const channel = channels.get(m.channelId);
   if (!channel) return problem(`message on unknown channel ${m.channelId}`);
   counts[channel.topic] = (counts[channel.topic] || 0) + 1;
@@ -55,7 +58,7 @@ function check(channels, schemas, counts, last, invalid, m) {
 }
 
 function summary(channels, schemas, counts, invalid, extra) {
-  const out = { channels: {}, problems, ...extra };
+  const out = { channels: {}, problems, first_ns: span.first, last_ns: span.last, ...extra };
   for (const c of channels.values()) {
     const s = schemas.get(c.schemaId);
     out.channels[c.topic] = {

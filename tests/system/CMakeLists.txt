@@ -38,7 +38,9 @@ target_compile_definitions(system_recording_test PRIVATE FOLLOWD_SOURCE_DIR="${C
                                                          FOLLOWD_BINARY="$<TARGET_FILE:followd>")
 add_dependencies(system_recording_test followd)
 gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS rendered TIMEOUT 600)
+                     TEST_FILTER "-RecorderEventsSynthetic.*" PROPERTIES LABELS rendered TIMEOUT 600)
+gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "RecorderEventsSynthetic.*" PROPERTIES LABELS system TIMEOUT 600)
 
 # followd view in a real browser (headless Chromium, installed by scripts/setup-deps).
 followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd_sim LABELS "system;browser")

@@ -147,3 +147,59 @@ TEST_F(Recording, AFlippedByteFailsItsChunksCrc) {
 
 }  // namespace
 }  // namespace followd::test
+
+namespace followd::test {
+namespace {
+
+// recorder.mode events in a real-time run: a bumper fault at 8 s gives one file, from pre_s before it to
+// post_s after, with every channel the daemon records, and the event named in its metadata.
+void expect_one_file_around_the_bumper(const std::string& cameras, const std::vector<std::string>& channels) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-events-" + cameras + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream plan(dir / "bump.yaml");
+    plan << "version: 1\nfaults:\n  - {kind: bumper, at_s: 8, duration_s: 0.5}\n";
+  }
+  const ProcessResult r = run_followd(
+      {"sim", "--scenario", "straight", "--duration", "13", "--faults", (dir / "bump.yaml").string(), "--set",
+       "recorder.mode=events", "--set", "recorder.pre_s=3", "--set", "recorder.post_s=2", "--set",
+       "sim_cameras=" + cameras, "--report", (dir / "report").string()},
+      120.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "report" / "recordings")) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u) << r.err;
+  ASSERT_EQ(files[0].extension(), ".mcap") << files[0];
+  const Checked c = check_mcap(files[0], false);
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  for (const std::string& topic : channels) {
+    ASSERT_TRUE(c.summary["channels"][topic]) << topic << ": " << c.out;
+    EXPECT_GT(c.summary["channels"][topic]["messages"].as<int>(), 0) << topic;
+  }
+  const YAML::Node event = c.summary["metadata"]["event"];
+  ASSERT_TRUE(event) << c.out;
+  EXPECT_NE(event["what"].as<std::string>().find("bumper"), std::string::npos) << c.out;
+  const double at = std::stod(event["t_ns"].as<std::string>()) / 1e9;
+  const double first = c.summary["first_ns"].as<double>() / 1e9,
+               last = c.summary["last_ns"].as<double>() / 1e9;
+  EXPECT_NEAR(at - first, 3.0, 0.15) << "pre_s before the event";
+  EXPECT_NEAR(last - at, 2.0, 0.15) << "post_s after the event";
+  // Ticks all through it at 50 Hz.
+  EXPECT_GE(c.summary["channels"]["/follow"]["messages"].as<int>(), 240);
+  fs::remove_all(dir);
+}
+
+TEST(RecorderEvents, ABumperFaultGivesOneFileAroundItWithEveryChannel) {
+  expect_one_file_around_the_bumper("rendered", {"/tf", "/camera/front", "/camera/rear", "/tracks", "/log",
+                                                 "/follow", "/detections", "/kobuki", "/imu", "/lidar"});
+}
+
+// The same without frames (detections from ground truth), for the sanitizer builds.
+TEST(RecorderEventsSynthetic, ABumperFaultGivesOneFileAroundIt) {
+  expect_one_file_around_the_bumper(
+      "synthetic", {"/tf", "/tracks", "/log", "/follow", "/detections", "/kobuki", "/imu", "/lidar"});
+}
+
+}  // namespace
+}  // namespace followd::test
