@@ -6,7 +6,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <thread>
+#include <unistd.h>
 #include <cstdlib>
 #include <new>
 #include <random>
@@ -16,18 +20,20 @@
 #include "hal/serial_link.hpp"
 #include "runtime/control_loop.hpp"
 #include "runtime/follow_pipeline.hpp"
+#include "runtime/recorder.hpp"
 #include "sim/kobuki_sim.hpp"
 
 namespace {
 std::atomic<std::uint64_t> g_allocations{0};
-std::atomic<bool> g_counting{false};  // count only inside the control tick
+// Count only inside the control tick, on its own thread (the flight recorder's writer allocates on its own).
+thread_local bool g_counting = false;
 }  // namespace
 
 // The replacements below pair malloc with free on purpose; GCC cannot see that they replace each other.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -69,12 +75,12 @@ struct Tick {
   }
   void step() {
     for (int k = 0; k < 20; ++k) devices(kNsPerMs);
-    g_counting.store(true);
+    g_counting = true;
     loop->step({.now_ns = now, .period_ns = 20 * kNsPerMs, .missed = 0});
     const runtime::TickRecord rec = loop->records().load();
     const kobuki::BaseControl bc = kobuki::to_base_control(rec.command.v_mps, rec.command.w_radps);
     const kobuki::CommandFrame frame = kobuki::frame_base_control(bc.speed_mmps, bc.radius_mm);
-    g_counting.store(false);
+    g_counting = false;
     (void)frame;
   }
 };
@@ -112,8 +118,22 @@ TEST(NoAllocation, ControlTickDoesNotAllocate) {
 
 // Six wearers of the same beacon in view, each a track of their own, who come and go (tracks born, confirmed
 // and ended) and cross: the tick still allocates nothing.
-void six_people_in_view(double blink_period_s) {
+void six_people_in_view(double blink_period_s, bool recording) {
   Tick t(blink_period_s);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("followd-noalloc-" + std::to_string(::getpid()));
+  std::unique_ptr<runtime::Recorder> recorder;
+  if (recording) {
+    runtime::RecorderOptions o;
+    o.output = runtime::RecordOutput::kEvents;
+    o.dir = dir.string();
+    o.pre_s = 2;
+    o.post_s = 1;
+    recorder = std::make_unique<runtime::Recorder>(o);
+    ASSERT_TRUE(recorder->open());
+    recorder->start();
+    t.loop->attach_recorder(recorder.get());
+  }
   std::uint64_t frame = 0;
   auto tick = [&](int i) {
     const double ts = 0.02 * i;
@@ -144,15 +164,31 @@ void six_people_in_view(double blink_period_s) {
   }
   EXPECT_EQ(g_allocations.load(), 0u);
   EXPECT_GE(most, 6u) << "six tracks at once were part of the measured ticks";
+  if (recorder) {
+    recorder->mark();  // an event: a file of the last seconds
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(recorder->stop());
+    const runtime::RecorderStats s = recorder->stats();
+    EXPECT_GE(s.messages, 100u);
+    EXPECT_EQ(s.dropped_ticks, 0u);
+    EXPECT_GE(s.files, 1u);  // the people coming and going are events too, and the mark
+    std::filesystem::remove_all(dir);
+  }
 }
 
 TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
-  six_people_in_view(0.0);
+  six_people_in_view(0.0, false);
+}
+
+// ...nor with the flight recorder taking every tick and observation (around events, so that its ring and
+// files are at work; the writer thread allocates, the control thread does not).
+TEST(NoAllocation, TheRecorderTakesTicksWithoutAllocating) {
+  six_people_in_view(0.0, true);
 }
 
 // The same with the person's beacon coded: every track reads its pulses.
 TEST(NoAllocation, SixCodedBeaconsInViewDoNotAllocate) {
-  six_people_in_view(0.5);
+  six_people_in_view(0.5, false);
 }
 
 // The follow pipeline alone, for inputs no device would send.
