@@ -7,3 +7,4 @@ followd_test(component_v4l2_test SOURCES v4l2_capture_test.cpp LIBS followd_sim 
 followd_test(component_daemon_test SOURCES daemon_cameras_test.cpp LIBS followd_app LABELS "component;concurrency")
 followd_test(component_reload_test SOURCES reload_test.cpp LIBS followd_app LABELS component)
 followd_test(component_doctor_test SOURCES doctor_test.cpp LIBS followd_app LABELS component)
+followd_test(component_recorder_test SOURCES recorder_test.cpp LIBS followd_runtime LABELS "component;concurrency")

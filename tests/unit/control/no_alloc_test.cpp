@@ -3,17 +3,17 @@
 // driver and its encoding) allocates nothing, and the follow pipeline driven with random, non-finite and
 // backwards-in-time inputs never yields a command beyond a limit.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <thread>
-#include <unistd.h>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 #include <random>
+#include <thread>
 
 #include "drivers/kobuki/diff_drive.hpp"
 #include "drivers/kobuki/protocol.hpp"
