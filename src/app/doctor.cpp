@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -93,6 +94,47 @@ void check_process(Checks& c, const DoctorOptions& o) {
     list += g;
   }
   c.ok("process", fmt("uid %u, groups %s", static_cast<unsigned>(::geteuid()), list.c_str()));
+}
+
+// The flight recorder: its mode, whether its directory can be written, the free space there against its
+// budget, and the recordings it holds.
+void check_recorder(Checks& c, const Config& config) {
+  const RecorderConfig& rc = config.recorder;
+  if (rc.mode == RecorderMode::kOff) {
+    c.ok("recorder", "off (recorder.mode events keeps the seconds around each incident)");
+    return;
+  }
+  const std::string dir = rc.dir.empty() ? config.state_dir + "/recordings" : rc.dir;
+  const char* mode = rc.mode == RecorderMode::kEvents ? "events" : "continuous";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || ::access(dir.c_str(), W_OK) != 0) {
+    c.fail("recorder", fmt("%s: %s cannot be written%s", mode, dir.c_str(), ec ? (": " + ec.message()).c_str() : ""),
+           "the service's unit grants STATE_DIR; set recorder.dir inside it, or fix the directory's owner");
+    return;
+  }
+  std::size_t files = 0;
+  std::uint64_t bytes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (!e.is_regular_file(ec)) continue;
+    const std::string name = e.path().filename().string();
+    if (!name.ends_with(".mcap") && !name.ends_with(".mcap.part")) continue;
+    ++files;
+    bytes += e.file_size(ec);
+  }
+  struct statvfs fs {};
+  const double free_mb =
+      ::statvfs(dir.c_str(), &fs) == 0 ? static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) / 1048576.0 : -1;
+  const double need_mb = rc.mode == RecorderMode::kContinuous ? rc.max_disk_mb : 4 * rc.max_file_mb;
+  const std::string what = fmt("%s in %s: %zu recordings, %.1f MiB; %.0f MiB free", mode, dir.c_str(), files,
+                               static_cast<double>(bytes) / 1048576.0, free_mb);
+  if (free_mb >= 0 && free_mb < need_mb - static_cast<double>(bytes) / 1048576.0) {
+    c.warn("recorder", what,
+           fmt("less free space than the recorder may use (%.0f MiB): lower recorder.max_disk_mb or free the disk",
+               need_mb));
+  } else {
+    c.ok("recorder", what);
+  }
 }
 
 // Whether the node at `path` may be opened; a fail line says why not.
@@ -753,6 +795,7 @@ DoctorReport run_doctor(const Config& config, const std::vector<std::string>& co
     c.ok("config", files + ": valid, detector " + detector_name(config.detector));
   }
   check_process(c, options);
+  check_recorder(c, config);
   const BadNodes bad = check_nodes(c, config);
   Mailbox<kobuki::KobukiSnapshot> no_base;
   auto base = check_kobuki(c, config, bad, devices, options);

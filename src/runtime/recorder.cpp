@@ -2,6 +2,7 @@
 // The flight recorder.
 #include "runtime/recorder.hpp"
 
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -190,7 +191,10 @@ void Recorder::prune_disk() {
 void Recorder::start() {
   // (Around events no file is open until the first event.)
   if ((!file_.is_open() && options_.output == RecordOutput::kWhole) || running_.exchange(true)) return;
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "followd-record");
+    run();
+  });
 }
 
 void Recorder::tap_log() {
