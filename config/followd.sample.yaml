@@ -11,6 +11,12 @@ log_level: "*=info"
 state_dir: "/var/lib/followd"
 # JSON status updated once a second; empty = none
 status_file: ""
+
+metrics:
+  # the status as Prometheus series (followd_*) for node_exporter's textfile collector: a .prom file in its --collector.textfile.directory, rewritten atomically; empty = none
+  textfile: ""
+  # how often the metrics file is rewritten [1, 3600] s
+  every_s: 5.0
 # which target the person wears: IR beacon or ArUco marker (one of: ir aruco)
 detector: "ir"
 # simulated cameras: detections from ground truth, or rendered frames through emulated V4L2 devices, the real capture and the IR detector (one of: synthetic rendered)

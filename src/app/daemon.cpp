@@ -128,6 +128,13 @@ std::string Daemon::status_line() const {
   return line;
 }
 
+void Daemon::write_metrics(TimeNs now) {
+  if (config_.metrics_textfile.empty()) return;
+  if (auto st = write_file_atomically(config_.metrics_textfile, robot_->metrics_text(now)); !st) {
+    log_.warn("metrics file: %s", st.error().message.c_str());
+  }
+}
+
 void Daemon::write_status(TimeNs now) {
   if (config_.status_file.empty()) return;
   if (auto st = write_file_atomically(config_.status_file, robot_->status_json(now)); !st) {
@@ -169,7 +176,8 @@ void Daemon::reload() {
 
 int Daemon::wait(double duration_s, const std::function<void(double)>& each_sample) {
   const TimeNs watchdog = notifier_.watchdog_ns();
-  TimeNs next_status = monotonic_now_ns(), next_watchdog = monotonic_now_ns();
+  TimeNs next_status = monotonic_now_ns(), next_watchdog = monotonic_now_ns(),
+         next_metrics = monotonic_now_ns();
   for (;;) {
     const int sig = wait_for_termination_signal(static_cast<int>(kSampleNs / kNsPerMs));
     robot_->loop().drain_log();
@@ -190,6 +198,10 @@ int Daemon::wait(double duration_s, const std::function<void(double)>& each_samp
     const double t = ns_to_s(now - robot_->t0_ns());
     if (duration_s >= 0 && t >= duration_s) return 0;
     if (each_sample) each_sample(t);
+    if (now >= next_metrics) {
+      next_metrics = now + s_to_ns(config_.metrics_every_s);
+      write_metrics(now);
+    }
     if (now >= next_status) {
       next_status += kStatusPeriodNs;
       write_status(now);

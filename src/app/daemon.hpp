@@ -80,6 +80,7 @@ class Daemon {
  private:
   void reload();
   void write_status(TimeNs now);
+  void write_metrics(TimeNs now);
   std::string status_line() const;
 
   Config config_;

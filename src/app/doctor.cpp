@@ -109,7 +109,8 @@ void check_recorder(Checks& c, const Config& config) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || ::access(dir.c_str(), W_OK) != 0) {
-    c.fail("recorder", fmt("%s: %s cannot be written%s", mode, dir.c_str(), ec ? (": " + ec.message()).c_str() : ""),
+    c.fail("recorder",
+           fmt("%s: %s cannot be written%s", mode, dir.c_str(), ec ? (": " + ec.message()).c_str() : ""),
            "the service's unit grants STATE_DIR; set recorder.dir inside it, or fix the directory's owner");
     return;
   }
@@ -123,14 +124,16 @@ void check_recorder(Checks& c, const Config& config) {
     bytes += e.file_size(ec);
   }
   struct statvfs fs {};
-  const double free_mb =
-      ::statvfs(dir.c_str(), &fs) == 0 ? static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) / 1048576.0 : -1;
+  const double free_mb = ::statvfs(dir.c_str(), &fs) == 0
+                             ? static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) / 1048576.0
+                             : -1;
   const double need_mb = rc.mode == RecorderMode::kContinuous ? rc.max_disk_mb : 4 * rc.max_file_mb;
   const std::string what = fmt("%s in %s: %zu recordings, %.1f MiB; %.0f MiB free", mode, dir.c_str(), files,
                                static_cast<double>(bytes) / 1048576.0, free_mb);
   if (free_mb >= 0 && free_mb < need_mb - static_cast<double>(bytes) / 1048576.0) {
     c.warn("recorder", what,
-           fmt("less free space than the recorder may use (%.0f MiB): lower recorder.max_disk_mb or free the disk",
+           fmt("less free space than the recorder may use (%.0f MiB): lower recorder.max_disk_mb or free the "
+               "disk",
                need_mb));
   } else {
     c.ok("recorder", what);

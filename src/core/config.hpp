@@ -257,6 +257,9 @@ struct Config {
   std::string log_level = "*=info";
   std::string state_dir = "/var/lib/followd";
   std::string status_file;
+  // node_exporter's textfile collector: the status as Prometheus series, written atomically (empty: none).
+  std::string metrics_textfile;
+  double metrics_every_s = 5.0;
   Detector detector = Detector::kIr;
   SimCameras sim_cameras = SimCameras::kSynthetic;
   ControlConfig control;

@@ -180,6 +180,15 @@ std::vector<KeySpec> build_schema() {
        "status_file", "JSON status updated once a second; empty = none",
        [](Config & c) -> auto& { return c.status_file; })
       .check = path_check;
+  b.text(
+       "metrics.textfile",
+       "the status as Prometheus series (followd_*) for node_exporter's textfile collector: a .prom file in "
+       "its --collector.textfile.directory, rewritten atomically; empty = none",
+       [](Config & c) -> auto& { return c.metrics_textfile; })
+      .check = path_check;
+  b.add(
+      "metrics.every_s", "s", 1, 3600, "how often the metrics file is rewritten",
+      [](Config & c) -> auto& { return c.metrics_every_s; });
   b.choice_enum(
       "detector", detector_names(), "which target the person wears: IR beacon or ArUco marker",
       [](Config & c) -> auto& { return c.detector; });

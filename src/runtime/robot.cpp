@@ -2,7 +2,11 @@
 // The assembly of the robot.
 #include "runtime/robot.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
 
 #include "core/json.hpp"
 
@@ -340,6 +344,154 @@ std::string Robot::status_json(TimeNs now_ns) const {
   }
   j.end_object();
   return j.take() + "\n";
+}
+
+namespace {
+// One series: its help and type once, then its samples.
+class Prom {
+ public:
+  void family(const char* name, const char* type, const char* help) {
+    out_ += "# HELP followd_";
+    out_ += name;
+    out_ += ' ';
+    out_ += help;
+    out_ += "\n# TYPE followd_";
+    out_ += name;
+    out_ += ' ';
+    out_ += type;
+    out_ += '\n';
+  }
+  void sample(const char* name, double v, const std::string& labels = {}) {
+    char num[48];
+    std::snprintf(num, sizeof num, "%.9g", std::isfinite(v) ? v : 0.0);
+    out_ += "followd_";
+    out_ += name;
+    if (!labels.empty()) out_ += "{" + labels + "}";
+    out_ += ' ';
+    out_ += num;
+    out_ += '\n';
+  }
+  void one(const char* name, const char* type, const char* help, double v) {
+    family(name, type, help);
+    sample(name, v);
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+std::string label(const char* key, const std::string& value) {
+  return std::string(key) + "=\"" + value + "\"";
+}
+}  // namespace
+
+std::string Robot::metrics_text(TimeNs now_ns) const {
+  const TickRecord rec = loop_->records().load();
+  const kobuki::KobukiSnapshot base = driver_->latest();
+  const LoopStats stats = loop_->stats();
+  Prom p;
+  p.one("up", "gauge", "1 while the daemon runs", 1);
+  p.one("uptime_seconds", "gauge", "since the robot was built", ns_to_s(now_ns - t0_ns_));
+  p.family("state", "gauge", "the follower's state, 1 for the current one");
+  for (int i = 0; i <= static_cast<int>(control::FollowerState::kSafetyStop); ++i) {
+    const auto st = static_cast<control::FollowerState>(i);
+    p.sample("state", st == rec.state ? 1 : 0, label("state", control::follower_state_name(st)));
+  }
+  p.one("tracked", "gauge", "1 while the person is tracked", rec.estimate.valid() ? 1 : 0);
+  p.one("target_range_meters", "gauge", "the person's range (0 when not tracked)",
+        rec.estimate.valid() ? rec.estimate.range_m : 0);
+  p.one("tracks", "gauge", "people tracked, the person among them", rec.tracks.count);
+  p.one("identity_switches_total", "counter", "times the followed track changed",
+        static_cast<double>(rec.identity_switches));
+  p.family("safety_stop", "gauge", "1 for each safety reason holding the robot now");
+  for (std::uint32_t bit = 1; bit != 0 && bit <= control::kContactSide; bit <<= 1) {
+    p.sample("safety_stop", (rec.safety_reasons & bit) ? 1 : 0,
+             label("reason", control::safety_reason_text(bit)));
+  }
+  p.one("config_revision", "gauge", "the config's revision (one more per accepted reload)",
+        static_cast<double>(revision_));
+  p.one("kobuki_link_up", "gauge", "1 while the base's link is up",
+        base.link == kobuki::LinkState::kUp ? 1 : 0);
+  p.one("battery_volts", "gauge", "the base's battery", base.battery_v);
+  p.one("battery_percent", "gauge", "the base's battery, as kobuki_core computes it", base.battery_percent);
+  p.family("device_faults_total", "counter", "faults each device's driver met");
+  p.sample("device_faults_total", static_cast<double>(base.checksum_errors),
+           label("device", "kobuki") + ",kind=\"checksum\"");
+  p.sample("device_faults_total", static_cast<double>(base.malformed),
+           label("device", "kobuki") + ",kind=\"malformed\"");
+  p.sample("device_faults_total", static_cast<double>(base.reconnects),
+           label("device", "kobuki") + ",kind=\"reconnect\"");
+  if (imu_) {
+    const bno055::ImuSnapshot imu = imu_->snapshot().load();
+    p.sample("device_faults_total", static_cast<double>(imu.failures),
+             label("device", "imu") + ",kind=\"failure\"");
+    p.sample("device_faults_total", static_cast<double>(imu.reinits),
+             label("device", "imu") + ",kind=\"reinit\"");
+  }
+  if (lidar_) {
+    const lidarlite::LidarSnapshot l = lidar_->snapshot().load();
+    p.sample("device_faults_total", static_cast<double>(l.failures),
+             label("device", "lidar") + ",kind=\"failure\"");
+    p.sample("device_faults_total", static_cast<double>(l.timeouts),
+             label("device", "lidar") + ",kind=\"timeout\"");
+  }
+  p.family("camera_frames_total", "counter", "frames each camera delivered");
+  for (const auto& c : cameras_)
+    p.sample("camera_frames_total", static_cast<double>(c->frames()),
+             label("camera", camera_key_name(c->id())));
+  p.family("camera_faults_total", "counter", "corrupt frames, stalls and reopens of each camera");
+  for (const auto& c : cameras_) {
+    const CameraStats cs = c->stats();
+    const std::string cam = label("camera", camera_key_name(c->id()));
+    p.sample("camera_faults_total", static_cast<double>(cs.corrupt), cam + ",kind=\"corrupt\"");
+    p.sample("camera_faults_total", static_cast<double>(cs.stalls), cam + ",kind=\"stall\"");
+    p.sample("camera_faults_total", static_cast<double>(cs.reopens), cam + ",kind=\"reopen\"");
+  }
+  p.family("dropped_total", "counter", "records dropped where a queue was full");
+  p.sample("dropped_total", static_cast<double>(loop_->detections().dropped()), label("queue", "detections"));
+  p.sample("dropped_total", static_cast<double>(loop_->dropped_log_lines()), label("queue", "log"));
+  if (telemetry_)
+    p.sample("dropped_total", static_cast<double>(telemetry_->dropped()), label("queue", "telemetry"));
+  p.one("loop_ticks_total", "counter", "control ticks", static_cast<double>(stats.ticks));
+  p.one("loop_missed_periods_total", "counter", "control periods missed",
+        static_cast<double>(stats.missed_periods));
+  p.family("loop_jitter_seconds", "gauge", "the control loop's period jitter");
+  p.sample("loop_jitter_seconds", ns_to_s(stats.jitter.percentile(0.5)), "quantile=\"0.5\"");
+  p.sample("loop_jitter_seconds", ns_to_s(stats.jitter.percentile(0.99)), "quantile=\"0.99\"");
+  p.sample("loop_jitter_seconds", ns_to_s(stats.jitter.max()), "quantile=\"1\"");
+  p.one("loop_max_tick_seconds", "gauge", "the longest control tick", ns_to_s(stats.max_tick_ns));
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  p.one("cpu_seconds_total", "counter", "the process's CPU time",
+        static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+            static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6);
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  p.one("resident_memory_bytes", "gauge", "the process's resident memory",
+        static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)));
+  p.family("recorder_mode", "gauge", "the flight recorder's mode, 1 for the current one");
+  const auto mode = recorder_ ? config_.recorder.mode : RecorderMode::kOff;
+  for (std::size_t i = 0; i < recorder_mode_names().size(); ++i) {
+    p.sample("recorder_mode", static_cast<std::size_t>(mode) == i ? 1 : 0,
+             label("mode", recorder_mode_names()[i]));
+  }
+  if (recorder_) {
+    const RecorderStats r = recorder_->stats();
+    p.one("recorder_messages_total", "counter", "messages recorded", static_cast<double>(r.messages));
+    p.one("recorder_events_total", "counter", "events the recorder saw", static_cast<double>(r.events));
+    p.one("recorder_files_total", "counter", "recording files closed", static_cast<double>(r.files));
+    p.family("recorder_dropped_total", "counter", "records the recorder had no room for");
+    p.sample("recorder_dropped_total", static_cast<double>(r.dropped_ticks), label("what", "ticks"));
+    p.sample("recorder_dropped_total", static_cast<double>(r.dropped_frames), label("what", "frames"));
+    p.sample("recorder_dropped_total", static_cast<double>(r.dropped_observations),
+             label("what", "observations"));
+    p.sample("recorder_dropped_total", static_cast<double>(r.dropped_logs), label("what", "log"));
+  }
+  return p.take();
 }
 
 }  // namespace followd::runtime

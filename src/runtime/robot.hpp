@@ -84,6 +84,8 @@ class Robot {
 
   /// The status file's JSON object.
   std::string status_json(TimeNs now_ns) const;
+  /// The status as Prometheus series (text exposition format), for node_exporter's textfile collector.
+  std::string metrics_text(TimeNs now_ns) const;
   /// Whether every thread made progress since the last call (the watchdog's test).
   bool heartbeats_fresh();
 

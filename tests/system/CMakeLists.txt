@@ -42,6 +42,10 @@ gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIM
 gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      TEST_FILTER "RecorderEventsSynthetic.*" PROPERTIES LABELS system TIMEOUT 600)
 
+# The fleet metrics through Debian's prometheus-node-exporter on loopback.
+followd_test(system_metrics_test SOURCES metrics_test.cpp run_process.cpp LIBS followd_core LABELS system)
+add_dependencies(system_metrics_test followd)
+
 # followd view in a real browser (headless Chromium, installed by scripts/setup-deps).
 followd_test(system_view_test SOURCES view_test.cpp run_process.cpp LIBS followd_sim LABELS "system;browser")
 add_dependencies(system_view_test followd)

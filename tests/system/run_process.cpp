@@ -2,15 +2,20 @@
 // Runs the built followd binary as a black box and captures what it prints.
 #include "run_process.hpp"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <regex>
+#include <string>
 
 namespace followd::test {
 
@@ -153,6 +158,46 @@ std::string Background::first_line(double timeout_s) const {
     ::usleep(10000);
   }
   return "";
+}
+
+std::string http_raw(int port, const std::string& request) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return {};
+  timeval tv{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string out;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+    std::size_t sent = 0;
+    while (sent < request.size()) {
+      const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) break;
+      sent += static_cast<std::size_t>(n);
+    }
+    // Until the server closes, or the response is complete (headers and Content-Length bytes).
+    char buf[65536];
+    for (;;) {
+      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+      if (n <= 0) break;
+      out.append(buf, static_cast<std::size_t>(n));
+      const auto end = out.find("\r\n\r\n");
+      if (end == std::string::npos) continue;
+      std::smatch m;
+      const std::string head = out.substr(0, end);
+      // Without a Content-Length (a chunked body), until the server closes.
+      if (!std::regex_search(head, m, std::regex("Content-Length: (\\d+)", std::regex::icase))) continue;
+      if (out.size() >= end + 4 + std::stoul(m[1])) break;
+    }
+  }
+  ::close(fd);
+  return out;
+}
+
+std::string http_get(int port, const std::string& path) {
+  return http_raw(port, "GET " + path + " HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n");
 }
 
 }  // namespace followd::test

@@ -39,4 +39,10 @@ class Background {
   bool reaped_ = false;
 };
 
+/// One HTTP request to 127.0.0.1:`port` as written; the whole response (headers and body), empty when the
+/// connection fails. Waits at most 5 s for each read.
+std::string http_raw(int port, const std::string& request);
+/// GET `path`, Connection: close.
+std::string http_get(int port, const std::string& path);
+
 }  // namespace followd::test

@@ -26,46 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 
 /// Sends `request` as it is and returns the server's answer (empty when it closes without one; 5 s at most).
-std::string http_raw(int port, const std::string& request) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return {};
-  timeval tv{5, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  std::string out;
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
-    std::size_t sent = 0;
-    while (sent < request.size()) {
-      const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) break;
-      sent += static_cast<std::size_t>(n);
-    }
-    // Until the server closes, or the response is complete (headers and Content-Length bytes).
-    char buf[65536];
-    for (;;) {
-      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      out.append(buf, static_cast<std::size_t>(n));
-      const auto end = out.find("\r\n\r\n");
-      if (end == std::string::npos) continue;
-      std::smatch m;
-      const std::string head = out.substr(0, end);
-      const std::size_t length =
-          std::regex_search(head, m, std::regex("Content-Length: (\\d+)", std::regex::icase))
-              ? std::stoul(m[1])
-              : 0;
-      if (out.size() >= end + 4 + length) break;
-    }
-  }
-  ::close(fd);
-  return out;
-}
-
 std::string get(int port, const std::string& path) {
-  return http_raw(port, "GET " + path + " HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n");
+  return http_get(port, path);
 }
 
 int status_code(const std::string& response) {
