@@ -49,7 +49,7 @@ followd_layer(control
   DEPS followd_core)
 
 followd_layer(record
-  SOURCES record/mcap_file.cpp record/foxglove.cpp
+  SOURCES record/mcap_file.cpp record/mcap_reader.cpp record/foxglove.cpp
   DEPS followd_core followd_mcap)
 
 followd_layer(runtime

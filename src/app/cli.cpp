@@ -76,7 +76,8 @@ const Command kCommands[] = {
      "  floor-reflection rule of the daemon is not applied: beacons below the camera's axis are reported.\n"},
     {"plot", cmd_plot, "draw the picture of a run from its telemetry log",
      "followd plot [--output PNG] [--csv CSV] [--standoff-m M] [--scenario NAME|FILE] TELEMETRY...\n"
-     "  Reads telemetry logs (STATE_DIR/telemetry.jsonl and its rotated predecessors, oldest first) and\n"
+     "  Reads telemetry logs (STATE_DIR/telemetry.jsonl and its rotated predecessors, oldest first), or\n"
+     "  flight recordings (FILE.mcap: their /follow ticks), and\n"
      "  draws the robot's path in its odometry frame, the person as tracked, the search and lost segments\n"
      "  and the tracked distance over time (default PNG: the last file's name + .png). Torn or foreign "
      "lines\n"

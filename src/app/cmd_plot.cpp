@@ -17,6 +17,7 @@
 #include "app/trajectory_plot.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
+#include "record/mcap_reader.hpp"
 #include "runtime/telemetry.hpp"
 #include "sim/scenario.hpp"
 #include "sim/world.hpp"
@@ -43,9 +44,25 @@ struct Parsed {
   std::size_t bad_lines = 0, events = 0, runs = 0;
 };
 
-// Reads one telemetry file; a line that is not a record (torn by a power cut, edited) is reported and
-// skipped.
+void parse_telemetry_line(const std::string& path, const std::string& line, std::size_t lineno, Parsed& out,
+                          double& t_offset);
+
+// Reads one telemetry file, or a flight recording's tick records; a line that is not a record (torn by a
+// power cut, edited) is reported and skipped.
 bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
+  // A flight recording: its /follow channel holds the telemetry's tick records.
+  if (record::is_mcap_file(path)) {
+    std::vector<std::string> lines;
+    const Status st =
+        record::read_topic(path, "/follow", [&](TimeNs, std::string_view data) { lines.emplace_back(data); });
+    if (!st) {
+      std::fprintf(stderr, "followd plot: %s\n", st.error().message.c_str());
+      if (lines.empty()) return false;
+    }
+    std::size_t lineno = 0;
+    for (const std::string& line : lines) parse_telemetry_line(path, line, ++lineno, out, t_offset);
+    return true;
+  }
   std::ifstream in(path);
   if (!in) {
     std::fprintf(stderr, "followd plot: cannot read %s\n", path.c_str());
@@ -56,6 +73,15 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty()) continue;
+    parse_telemetry_line(path, line, lineno, out, t_offset);
+  }
+  return true;
+}
+
+// One telemetry line into the picture's samples; one that is not a record is reported and skipped.
+void parse_telemetry_line(const std::string& path, const std::string& line, std::size_t lineno, Parsed& out,
+                          double& t_offset) {
+  {
     try {
       const YAML::Node n = YAML::Load(line);
       if (!n.IsMap()) throw YAML::Exception(YAML::Mark::null_mark(), "not a telemetry record");
@@ -77,7 +103,7 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
           ++out.runs;
           if (!out.samples.empty()) t_offset = out.samples.back().t_s + 1.0;
         }
-        continue;
+        return;
       }
       const auto state = state_from_name(n["state"].as<std::string>());
       if (!state) throw YAML::Exception(YAML::Mark::null_mark(), "unknown state");
@@ -127,7 +153,6 @@ bool read_telemetry(const std::string& path, Parsed& out, double& t_offset) {
       }
     }
   }
-  return true;
 }
 
 // A column's header from its flattened key: the unit suffix written out, e.g. target.vx_mps → "target.vx

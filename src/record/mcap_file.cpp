@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
-// The MCAP writer, compiled once here.
+// The MCAP writer; the library's implementation (writer and reader) is compiled once, here.
 #define MCAP_IMPLEMENTATION
 #include "record/mcap_file.hpp"
 
+#include <mcap/reader.hpp>
 #include <mcap/writer.hpp>
 
 namespace followd::record {

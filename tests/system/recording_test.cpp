@@ -127,6 +127,17 @@ TEST_F(Recording, AFileCutShortReadsUpToItsLastCompleteChunk) {
   EXPECT_GE(c.summary["channels"]["/camera/front"]["messages"].as<int>(), 80) << c.out;
 }
 
+TEST_F(Recording, FollowdPlotDrawsTheRecording) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const std::string png = (dir_ / "plot.png").string();
+  const ProcessResult r = run_followd({"plot", file_.string(), "--output", png}, 60.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(png));
+  // Its /follow channel holds the ticks: six seconds of them.
+  EXPECT_NE(r.out.find("person tracked in"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("follow"), std::string::npos) << r.out;
+}
+
 TEST_F(Recording, AFlippedByteFailsItsChunksCrc) {
   ASSERT_EQ(run_.exit_code, 0) << run_.err;
   const fs::path bad = dir_ / "flipped.mcap";
