@@ -75,6 +75,18 @@ const char* const kLog =
     R"(,"level":{"type":"integer"},"message":{"type":"string"},"name":{"type":"string"},)"
     R"("file":{"type":"string"},"line":{"type":"integer"}}})";
 
+const char* const kImageAnnotations =
+    R"({"title":"foxglove.ImageAnnotations","type":"object","properties":{"circles":{"type":"array"},)"
+    R"("points":{"type":"array","items":{"type":"object","properties":{"timestamp":)" FOLLOWD_TIME
+    R"(,"type":{"type":"integer"},"points":{"type":"array","items":{"type":"object","properties":{)"
+    R"("x":{"type":"number"},"y":{"type":"number"}}}},"outline_color":)" FOLLOWD_COLOR
+    R"(,"outline_colors":{"type":"array"},"fill_color":)" FOLLOWD_COLOR
+    R"(,"thickness":{"type":"number"}}}},)"
+    R"("texts":{"type":"array","items":{"type":"object","properties":{"timestamp":)" FOLLOWD_TIME
+    R"(,"position":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},)"
+    R"("text":{"type":"string"},"font_size":{"type":"number"},"text_color":)" FOLLOWD_COLOR
+    R"(,"background_color":)" FOLLOWD_COLOR R"(}}}}})";
+
 #undef FOLLOWD_TIME
 #undef FOLLOWD_VEC3
 #undef FOLLOWD_QUAT

@@ -19,10 +19,11 @@ namespace followd::record {
 void append_base64(const std::uint8_t* data, std::size_t size, std::string& out);
 
 namespace schema {
-extern const char* const kCompressedImage;  // foxglove.CompressedImage
-extern const char* const kFrameTransforms;  // foxglove.FrameTransforms
-extern const char* const kSceneUpdate;      // foxglove.SceneUpdate
-extern const char* const kLog;              // foxglove.Log
+extern const char* const kCompressedImage;   // foxglove.CompressedImage
+extern const char* const kFrameTransforms;   // foxglove.FrameTransforms
+extern const char* const kSceneUpdate;       // foxglove.SceneUpdate
+extern const char* const kLog;               // foxglove.Log
+extern const char* const kImageAnnotations;  // foxglove.ImageAnnotations
 }  // namespace schema
 
 /// {"sec": ..., "nsec": ...} of a time in nanoseconds (negative times clamp to 0).

@@ -114,6 +114,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     idle = elsewhere && idle_frames_++ % static_cast<std::uint64_t>(idle_detect_every_) != 0;
     if (!elsewhere) idle_frames_ = 0;
   }
+  found_shapes_.count = 0;
   // What to decode: the tracking window and the pixels the detector reads around it, or the whole frame.
   auto detect = [&](const cv::Mat& gray, const cv::Rect& roi, bool fallback) {
     if (detector_ == Detector::kIr) {
@@ -137,6 +138,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
         TargetObservation& o = obs[found_count];
         if (ghost || !builder_.from_beacon(b, stamp_ns, o)) continue;
         taken[found_count] = static_cast<std::size_t>(i);
+        if (recorder_ != nullptr) note_shape(b.points_px.data(), 3, !b.apex_lit, o);
         const double d = std::hypot(o.candidates[0].x_m - to_x, o.candidates[0].y_m - to_y);
         if (d < nearest) nearest = d, window_beacon = static_cast<std::size_t>(i);
         ++found_count;
@@ -151,6 +153,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     const bool hit = aruco_.detect(gray, roi, markers_, fallback) > 0 &&
                      builder_.from_marker(markers_[0], stamp_ns, obs[0]);
     found_count = hit ? 1 : 0;
+    if (hit && recorder_ != nullptr) note_shape(markers_[0].corners_px.data(), 4, false, obs[0]);
     if (hit) {
       if (aruco_.used_roi()) ++stats_.tracked;
       window_ = tracking_window(markers_[0].corners_px, roi_margin_px_);
@@ -185,6 +188,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     stats_.decoded_px += frame.decoded_px() - before;
   }
   if (corrupt) ++stats_.corrupt;
+  if (recorder_ != nullptr) recorder_->detections(id_, stamp_ns, found_shapes_);
   if (found) {
     last_found_ns_ = stamp_ns;
     for (std::size_t i = 0; i < found_count; ++i) {
@@ -195,6 +199,17 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   }
   ++stats_.frames;
   return found;
+}
+
+void FrameProcessor::note_shape(const cv::Point2f* points, std::size_t n, bool apex_dark,
+                                const TargetObservation& obs) {
+  if (found_shapes_.count >= found_shapes_.shapes.size()) return;
+  FrameDetections::Shape& s = found_shapes_.shapes[found_shapes_.count++];
+  s.points = static_cast<std::uint8_t>(std::min<std::size_t>(n, 4));
+  for (std::size_t k = 0; k < s.points; ++k) s.xy[2 * k] = points[k].x, s.xy[2 * k + 1] = points[k].y;
+  s.apex_dark = apex_dark;
+  s.range_m = std::hypot(obs.candidates[0].x_m, obs.candidates[0].y_m);
+  s.bearing_rad = std::atan2(obs.candidates[0].y_m, obs.candidates[0].x_m);
 }
 
 void FrameProcessor::record(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence) {

@@ -73,6 +73,8 @@ class FrameProcessor {
   std::vector<perception::BeaconDetection> beacons_;
   RecordSink* recorder_ = nullptr;
   void record(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uint64_t sequence);
+  void note_shape(const cv::Point2f* points, std::size_t n, bool apex_dark, const TargetObservation& obs);
+  FrameDetections found_shapes_;  // this frame's, for the recorder
   std::vector<perception::MarkerDetection> markers_;
   TimeNs last_found_ns_ = 0;
   std::uint64_t idle_frames_ = 0;

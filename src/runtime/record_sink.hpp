@@ -5,6 +5,7 @@
 // fit is dropped and counted (a lockstep run may ask the recorder to wait instead, so that it keeps all).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -30,6 +31,19 @@ enum class FrameBytes : std::uint8_t {
   kGray = 1,  // 8-bit grey pixels, width x height, rows packed (a rendered frame); stored losslessly (PNG)
 };
 
+/// What the detectors found in one frame, in its pixels, for the recording's image annotations.
+struct FrameDetections {
+  struct Shape {
+    std::array<float, 8>
+        xy{};  // up to four image points (x, y): the beacon's LEDs (apex first), a marker's corners
+    std::uint8_t points = 0;
+    bool apex_dark = false;  // a coded beacon in its pulse (its apex where it would be)
+    float range_m = 0, bearing_rad = 0;
+  };
+  std::array<Shape, 4> shapes{};
+  std::uint8_t count = 0;
+};
+
 class RecordSink {
  public:
   virtual ~RecordSink() = default;
@@ -40,6 +54,8 @@ class RecordSink {
   /// A camera thread, each frame it processes.
   virtual void frame(CameraId camera, TimeNs stamp_ns, std::uint64_t sequence, FrameBytes layout, int width,
                      int height, const std::uint8_t* data, std::size_t size) = 0;
+  /// A camera thread, after detection: what it found in that frame (nothing found: count 0).
+  virtual void detections(CameraId camera, TimeNs stamp_ns, const FrameDetections& found) = 0;
 };
 
 }  // namespace followd::runtime

@@ -117,6 +117,10 @@ Status Recorder::open_file(const std::string& path) {
   add(ch_.kobuki, "/kobuki", file_.add_schema("followd.KobukiFeedback", kKobukiSchema));
   add(ch_.imu, "/imu", file_.add_schema("followd.Imu", kImuSchema));
   add(ch_.lidar, "/lidar", file_.add_schema("followd.Lidar", kLidarSchema));
+  const std::uint16_t annotations =
+      file_.add_schema("foxglove.ImageAnnotations", record::schema::kImageAnnotations);
+  add(ch_.annotations[0], "/camera/front/annotations", annotations);
+  add(ch_.annotations[1], "/camera/rear/annotations", annotations);
   for (std::size_t i = 0; i < added_.size(); ++i) {
     const Added& a = added_[i];
     file_channel_[kFirstAdded + i] = file_.add_channel(a.topic, file_.add_schema(a.schema_name, a.schema));
@@ -255,6 +259,15 @@ void Recorder::frame(CameraId camera, TimeNs stamp_ns, std::uint64_t sequence, F
   }
 }
 
+void Recorder::detections(CameraId camera, TimeNs stamp_ns, const FrameDetections& found) {
+  // With the frames it goes with (one in frame_every; the frame() call before counted it).
+  const auto c = static_cast<std::size_t>(camera);
+  if (options_.frame_every == 0 || c >= frame_count_.size() ||
+      (frame_count_[c] - 1) % options_.frame_every != 0)
+    return;
+  if (!put(found_, Found{camera, stamp_ns, found})) dropped_obs_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void Recorder::on_log(void* self, std::string_view component, LogLevel level, std::string_view text,
                       TimeNs now_ns) {
   auto* r = static_cast<Recorder*>(self);
@@ -317,6 +330,12 @@ bool Recorder::drain() {
     if (!frames_.pop(f)) break;
     write_frame(f);
     (void)free_slots_.push(f.slot);
+    any = true;
+  }
+  for (int i = 0; i < 64; ++i) {
+    Found f;
+    if (!found_.pop(f)) break;
+    write_detections(f);
     any = true;
   }
   for (int i = 0; i < 64; ++i) {
@@ -564,6 +583,62 @@ void Recorder::write_frame(const FrameRef& f) {
   payload_ += "\"}";
   emit(ch_.camera[static_cast<std::size_t>(f.camera)], f.stamp_ns, payload_);
   frames_written_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Recorder::write_detections(const Found& f) {
+  // Each detection's outline (green; yellow for a coded beacon in its pulse, its apex where it would be) and
+  // its range and bearing beside it.
+  JsonWriter w(6, 0, true);
+  w.begin_object().key("circles").begin_array().end_array().key("points").begin_array();
+  for (std::size_t i = 0; i < f.d.count && i < f.d.shapes.size(); ++i) {
+    const FrameDetections::Shape& s = f.d.shapes[i];
+    w.begin_object().key("timestamp");
+    record::write_time(w, f.stamp_ns);
+    w.field("type", 2).key("points").begin_array();
+    for (std::size_t k = 0; k < s.points && k < 4; ++k) {
+      w.begin_object()
+          .field("x", static_cast<double>(s.xy[2 * k]))
+          .field("y", static_cast<double>(s.xy[2 * k + 1]));
+      w.end_object();
+    }
+    const double g = s.apex_dark ? 0.8 : 0.9;
+    w.end_array().key("outline_color").begin_object().field("r", s.apex_dark ? 0.95 : 0.1).field("g", g);
+    w.field("b", 0.1).field("a", 1.0).end_object().key("outline_colors").begin_array().end_array();
+    w.key("fill_color")
+        .begin_object()
+        .field("r", 0.0)
+        .field("g", 0.0)
+        .field("b", 0.0)
+        .field("a", 0.0)
+        .end_object();
+    w.field("thickness", 2.0).end_object();
+  }
+  w.end_array().key("texts").begin_array();
+  for (std::size_t i = 0; i < f.d.count && i < f.d.shapes.size(); ++i) {
+    const FrameDetections::Shape& s = f.d.shapes[i];
+    if (s.points == 0) continue;
+    char text[64];
+    std::snprintf(text, sizeof text, "%.2f m %+.1f deg", static_cast<double>(s.range_m),
+                  static_cast<double>(s.bearing_rad) * 180.0 / M_PI);
+    w.begin_object().key("timestamp");
+    record::write_time(w, f.stamp_ns);
+    w.key("position")
+        .begin_object()
+        .field("x", static_cast<double>(s.xy[0]) + 12)
+        .field("y", static_cast<double>(s.xy[1]) - 12);
+    w.end_object().field("text", text).field("font_size", 14.0);
+    w.key("text_color")
+        .begin_object()
+        .field("r", 1.0)
+        .field("g", 1.0)
+        .field("b", 1.0)
+        .field("a", 1.0)
+        .end_object();
+    w.key("background_color").begin_object().field("r", 0.0).field("g", 0.0).field("b", 0.0).field("a", 0.6);
+    w.end_object().end_object();
+  }
+  w.end_array().end_object();
+  emit(ch_.annotations[static_cast<std::size_t>(f.camera)], f.stamp_ns, w.str());
 }
 
 void Recorder::write_log(const LogLine& l) {

@@ -65,6 +65,7 @@ struct RecorderOptions {
 struct RecordChannels {
   std::uint16_t tf = 0, follow = 1, tracks = 2, detections = 3, kobuki = 4, imu = 5, lidar = 6, log = 7;
   std::array<std::uint16_t, 2> camera{8, 9};
+  std::array<std::uint16_t, 2> annotations{10, 11};
 };
 
 struct RecorderStats {
@@ -94,6 +95,7 @@ class Recorder final : public RecordSink {
   void observation(const TargetObservation& obs) override;
   void frame(CameraId camera, TimeNs stamp_ns, std::uint64_t sequence, FrameBytes layout, int width,
              int height, const std::uint8_t* data, std::size_t size) override;
+  void detections(CameraId camera, TimeNs stamp_ns, const FrameDetections& found) override;
   /// A message on an added channel; from one thread (it allocates: not for the device threads).
   void publish(int channel, TimeNs stamp_ns, std::string json);
   /// Log lines go to /log while recording (the log sink's tap).
@@ -116,6 +118,11 @@ class Recorder final : public RecordSink {
     int width, height;
     std::size_t size;
   };
+  struct Found {
+    CameraId camera;
+    TimeNs stamp_ns;
+    FrameDetections d;
+  };
   struct LogLine {
     TimeNs stamp_ns;
     std::uint8_t level;
@@ -135,6 +142,7 @@ class Recorder final : public RecordSink {
   void write_observation(const TargetObservation& o);
   void write_frame(const FrameRef& f);
   void write_log(const LogLine& l);
+  void write_detections(const Found& f);
   void write(std::uint16_t channel, TimeNs stamp_ns, const std::string& json);
   void emit(std::uint16_t channel, TimeNs stamp_ns, std::string json);
   [[nodiscard]] Status open_file(const std::string& path);
@@ -149,7 +157,7 @@ class Recorder final : public RecordSink {
   record::McapFile file_;
   // followd's numbers for its channels, the same whatever file they go to; the added ones after them.
   static constexpr RecordChannels ch_{};
-  static constexpr std::size_t kFirstAdded = 10, kMaxAdded = 6;
+  static constexpr std::size_t kFirstAdded = 12, kMaxAdded = 6;
   std::array<std::uint16_t, kFirstAdded + kMaxAdded> file_channel_{};  // the open file's ids
   struct Added {
     std::string topic, schema_name, schema;
@@ -160,6 +168,7 @@ class Recorder final : public RecordSink {
   BoundedQueue<FrameRef, 32> frames_;
   BoundedQueue<std::uint32_t, 32> free_slots_;
   BoundedQueue<LogLine, 256> logs_;
+  BoundedQueue<Found, 128> found_;
   std::vector<std::vector<std::uint8_t>> slots_;
   std::array<std::uint64_t, 2> frame_count_{};  // per camera, for frame_every (each camera's own thread)
   std::mutex extra_mutex_;

@@ -83,7 +83,9 @@ TEST_F(Recording, TheMcapReaderReadsEveryChannelAndEveryMessageIsValid) {
       {"/detections", {"followd.Observation", 150}},
       {"/kobuki", {"followd.KobukiFeedback", 250}},
       {"/imu", {"followd.Imu", 200}},
-      {"/lidar", {"followd.Lidar", 250}}};
+      {"/lidar", {"followd.Lidar", 250}},
+      {"/camera/front/annotations", {"foxglove.ImageAnnotations", 170}},
+      {"/camera/rear/annotations", {"foxglove.ImageAnnotations", 170}}};
   for (const auto& [topic, expect] : want) {
     const YAML::Node t = ch[topic];
     ASSERT_TRUE(t) << topic << " missing: " << c.out;
