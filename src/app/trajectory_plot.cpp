@@ -172,7 +172,9 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
     if (!t.points.empty()) {
       const cv::Point at = mp(t.points.back().first, t.points.back().second);
       cv::circle(map, at, 2, colour, cv::FILLED);
-      text(map, "#" + std::to_string(t.id), at + cv::Point(4, 12), 0.35, colour);
+      char id[16];
+      std::snprintf(id, sizeof id, "#%u", static_cast<unsigned>(t.id));
+      text(map, id, at + cv::Point(4, 12), 0.35, colour);
     }
   }
   for (std::size_t i = 1; i < samples.size(); ++i) {

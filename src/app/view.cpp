@@ -185,7 +185,9 @@ class ViewCamera {
     std::string coasting;
     for (std::size_t i = 0; i < list.count; ++i) {
       const tracking::PersonTrack& t = list.tracks[i];
-      std::string name = "#" + std::to_string(t.id) + (t.followed ? " followed" : "");
+      char id[32];
+      std::snprintf(id, sizeof id, "#%u%s", static_cast<unsigned>(t.id), t.followed ? " followed" : "");
+      std::string name = id;
       if (t.code != tracking::BeaconCode::kUnknown) name += std::string(" code ") + beacon_code_name(t.code);
       w.begin_object().field("id", static_cast<std::int64_t>(t.id)).field("followed", t.followed);
       w.field("range_m", std::hypot(t.x_m, t.y_m)).field("bearing_rad", std::atan2(t.y_m, t.x_m));

@@ -476,7 +476,9 @@ void Recorder::write_tick(const TickSnapshot& s) {
       const record::Rgba colour =
           p.followed ? record::Rgba{0.1, 0.45, 0.8, 0.9} : record::Rgba{0.5, 0.25, 0.5, 0.8};
       e.sphere(p.x_m, p.y_m, 1.1, std::max(0.1, 2.0 * static_cast<double>(p.sigma_m)), colour);
-      e.text(p.x_m, p.y_m, 1.5, "#" + std::to_string(p.id) + (p.followed ? " followed" : ""), 14, colour);
+      char label[32];
+      std::snprintf(label, sizeof label, "#%u%s", static_cast<unsigned>(p.id), p.followed ? " followed" : "");
+      e.text(p.x_m, p.y_m, 1.5, label, 14, colour);
     }
     e.close();
   }
