@@ -22,3 +22,4 @@ followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp runtime/telemetr
 followd_test(unit_perception_test SOURCES perception/ir_detector_test.cpp perception/aruco_test.cpp perception/mapping_test.cpp LIBS followd_sim LABELS unit)
 followd_test(unit_fault_plan_test SOURCES sim/fault_plan_test.cpp LIBS followd_app LABELS unit)
 followd_test(unit_world_test SOURCES sim/world_test.cpp sim/camera_scene_test.cpp LIBS followd_sim LABELS unit)
+followd_test(unit_app_test SOURCES app/run_report_test.cpp LIBS followd_app LABELS unit)

@@ -1,0 +1,439 @@
+// SPDX-License-Identifier: Apache-2.0
+// A simulated run's measures.
+#include "app/run_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/json.hpp"
+
+namespace followd::app {
+namespace {
+
+using Sample = RunSample;
+using Report = RunReport;
+
+constexpr double kCollisionM = 0.35;       // closer than this is a collision with the person
+constexpr double kTouchM = 0.005;          // the robot's body this close to something touches it
+constexpr double kFollowedWithinM = 0.75;  // a track this near a person's chest is on them
+constexpr double kSettleS = 1.0;           // a stop's first second is the robot's to come to rest
+constexpr double kMinStopS = 1.5;          // shorter pauses are not counted as stops
+constexpr double kFaultCatchUpS = 5.0;     // a stop this soon after a fault's window is the robot catching up
+constexpr double kMaxRssGrowthKb = 1024;
+
+struct BarLimits {
+  double rms_m = 0.20;  // distance error RMS to the aimed distance while walking
+  double min_distance_factor = 0.6;
+  double tracked = 0.97;     // of the samples where the person is in view
+  double reacquire_s = 1.0;  // after an occlusion ends
+  double stop_after_gone_s = 0.5;
+  double lost_when_outpaced_s = 1.0;
+  // At most 2 follow/hold switches per standing period of the person (the stand at the start included),
+  // plus 2. Motion and closest approach are over the stops after walking (at the start the robot makes its
+  // approach).
+  int changes_per_stop = 2, extra_changes = 2;
+  double standing_driven_m = 0.05;  // per stop, after its settling second
+  double standing_turned_rad = 0.05;
+  double closest_after_stop_factor = 0.9;   // of the standoff
+  double walking_distance_margin_m = 0.25;  // mean distance while the person walks: at most d + this
+};
+
+void measure_stops(const std::vector<Sample>& samples, Report& r) {
+  std::size_t i = 0;
+  bool walked = false;
+  while (i < samples.size()) {
+    if (samples[i].walking || !samples[i].visible || samples[i].faulted) {
+      walked |= samples[i].walking;
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < samples.size() && !samples[j].walking && samples[j].visible && !samples[j].faulted) ++j;
+    Report::Stop stop;
+    stop.t_s = samples[i].t_s;
+    stop.duration_s = samples[j - 1].t_s - samples[i].t_s;
+    stop.after_walking = walked;
+    stop.closest_m = 1e9;
+    for (std::size_t k = i; k < j; ++k) {
+      stop.closest_m = std::min(stop.closest_m, samples[k].distance_m);
+      if (k > i && samples[k].t_s >= stop.t_s + kSettleS) {
+        const Sample& a = samples[k - 1];
+        const Sample& b = samples[k];
+        stop.driven_m += std::hypot(b.robot_x - a.robot_x, b.robot_y - a.robot_y);
+        stop.turned_rad += std::abs(std::remainder(b.robot_yaw - a.robot_yaw, 2 * M_PI));
+      }
+    }
+    // A stop that begins while the robot catches up after a fault is not a stop of a robot that followed.
+    bool after_fault = false;
+    for (std::size_t k = i; k > 0 && samples[i].t_s - samples[k - 1].t_s <= kFaultCatchUpS; --k) {
+      after_fault |= samples[k - 1].faulted;
+    }
+    if (stop.duration_s >= kMinStopS && after_fault) ++r.stops_after_faults;
+    if (stop.duration_s >= kMinStopS && !after_fault) {
+      r.stops.push_back(stop);
+      r.max_standing_driven_m = std::max(r.max_standing_driven_m, stop.driven_m);
+      r.max_standing_turned_rad = std::max(r.max_standing_turned_rad, stop.turned_rad);
+      if (stop.after_walking) {
+        r.min_closest_after_stop_m = r.min_closest_after_stop_m < 0
+                                         ? stop.closest_m
+                                         : std::min(r.min_closest_after_stop_m, stop.closest_m);
+      }
+    }
+    i = j;
+  }
+}
+
+}  // namespace
+
+Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
+                   const sim::World& world, const Config& config) {
+  const sim::Trajectory::Sample p = world.at(t);
+  const sim::World::Frame frame = world.frame(t, {robot.x_m, robot.y_m});
+  Sample s{};
+  s.t_s = t;
+  s.person_x = p.x_m, s.person_y = p.y_m;
+  s.robot_x = robot.x_m, s.robot_y = robot.y_m, s.robot_yaw = robot.yaw_rad;
+  s.distance_m = std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m);
+  s.walking = p.walking;
+  // In view: no occlusion interval, and a line of sight from either lens to the person's chest.
+  const double cs = std::cos(robot.yaw_rad), sn = std::sin(robot.yaw_rad);
+  bool sight = false;
+  for (const CameraConfig& c : config.cameras) {
+    const Eigen::Vector3d lens(robot.x_m + cs * c.x_m - sn * c.y_m, robot.y_m + sn * c.x_m + cs * c.y_m,
+                               c.z_m);
+    sight |= !frame.blocked(lens, {p.x_m, p.y_m, sim::kChestHeightM}, 0);
+  }
+  s.visible = world.visible(t) && sight;
+  s.tracked = rec.estimate.valid() &&
+              ns_to_s(rec.now_ns - rec.estimate.last_update_ns) <= config.follower.target_timeout_s;
+  const sim::World::Clearance touch = world.clearance(robot, t);
+  s.touching = touch.gap_m <= kTouchM ? touch.what : sim::Hit::kNothing;
+  if (rec.estimate.valid()) {
+    // The track in the world, and the person whose chest it sits at.
+    const double ex = robot.x_m + cs * rec.estimate.x_m - sn * rec.estimate.y_m;
+    const double ey = robot.y_m + sn * rec.estimate.x_m + cs * rec.estimate.y_m;
+    double best = kFollowedWithinM;
+    for (std::size_t i = 0; i < world.people(); ++i) {
+      if (!world.present(i, t)) continue;
+      const double d = (world.chest(i, t) - Eigen::Vector2d(ex, ey)).norm();
+      if (d < best) best = d, s.followed = static_cast<int>(i);
+    }
+  }
+  s.state = rec.state;
+  s.command_v_mps = rec.command.v_mps;
+  s.command_w_radps = rec.command.w_radps;
+  s.follow_hold_changes = rec.follow_hold_changes;
+  s.identity_switches = rec.identity_switches;
+  if (s.distance_m > 1e-6 && t >= kSampleS) {
+    const sim::Trajectory::Sample before = world.at(t - kSampleS);
+    const double vx = (p.x_m - before.x_m) / kSampleS, vy = (p.y_m - before.y_m) / kSampleS;
+    s.person_away_mps = std::max(0.0, (vx * (p.x_m - robot.x_m) + vy * (p.y_m - robot.y_m)) / s.distance_m);
+  }
+  return s;
+}
+
+// The person's stops: the stretches in view where they stand, at least kMinStopS long.
+
+// `latency_s`: the run's frame-to-command latency, which the follower's speed-aware standoff plans for.
+Report compute(const std::vector<Sample>& samples, const sim::World& world, const FollowerConfig& follower,
+               double latency_s) {
+  const sim::Scenario& sc = world.scenario();
+  Report r;
+  double sq = 0, walking_sum = 0;
+  int n = 0, seen = 0, tracked = 0;
+  bool in_collision = false;
+  for (const Sample& s : samples) {
+    r.min_distance_m = std::min(r.min_distance_m, s.distance_m);
+    if (s.distance_m < kCollisionM && !in_collision) ++r.collisions;
+    in_collision = s.distance_m < kCollisionM;
+    if (s.touching != sim::Hit::kNothing && (&s == samples.data() || (&s - 1)->touching != s.touching)) {
+      ++r.contacts;
+      const std::string with = s.touching == sim::Hit::kWall
+                                   ? "a wall or pillar"
+                                   : world.name(static_cast<std::size_t>(s.touching));
+      r.contact_with.push_back(with + " at " + std::to_string(static_cast<int>(s.t_s)) + " s");
+    }
+    if (r.followed.empty() || r.followed.back().who != s.followed)
+      r.followed.push_back({s.t_s, s.t_s, s.followed});
+    r.followed.back().to_s = s.t_s + kSampleS;
+    if (s.followed > 0 &&
+        (s.state == control::FollowerState::kFollow || s.state == control::FollowerState::kHold))
+      r.followed_other_s += kSampleS;
+    r.max_command_v_mps = std::max(r.max_command_v_mps, std::abs(s.command_v_mps));
+    r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
+    if (s.faulted) {  // how the robot follows is judged outside the faults' windows
+      ++r.faulted_samples;
+      continue;
+    }
+    if (s.walking && s.visible) {
+      // Against the distance the follower aims for: the standoff plus its stopping margin for a walker.
+      const double aim = control::aimed_distance_m(follower, s.person_away_mps, latency_s);
+      sq += (s.distance_m - aim) * (s.distance_m - aim);
+      walking_sum += s.distance_m;
+      ++n;
+    }
+    if (!s.visible && !s.faulted && !(sc.gone_at_s >= 0 && s.t_s >= sc.gone_at_s) &&
+        std::none_of(sc.occlusions.begin(), sc.occlusions.end(),
+                     [&](const sim::Interval& o) { return s.t_s >= o.from_s && s.t_s < o.to_s; }))
+      r.hidden_s += kSampleS;
+    if (s.visible) {
+      ++seen;
+      tracked += s.tracked ? 1 : 0;
+    }
+    if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost)
+      r.time_lost_s += kSampleS;
+  }
+  r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
+  r.mean_walking_distance_m = n ? walking_sum / n : 0;
+  // The follower's switches, counted outside the faults' windows (a fault stops and restarts it).
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (!samples[i - 1].faulted && !samples[i].faulted) {
+      r.follow_hold_changes += samples[i].follow_hold_changes - samples[i - 1].follow_hold_changes;
+    }
+  }
+  measure_stops(samples, r);
+  if (!samples.empty()) r.identity_switches = samples.back().identity_switches;
+  r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
+  for (const sim::Interval& o : sc.occlusions) {
+    for (const Sample& s : samples) {
+      if (s.t_s >= o.to_s && s.tracked) {
+        r.max_reacquire_s = std::max(r.max_reacquire_s, s.t_s - o.to_s);
+        break;
+      }
+    }
+  }
+  // Hidden by a body or a wall (the stretches out of every camera's sight, the person still there): from
+  // coming back into view until tracked again.
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (!(samples[i].visible && !samples[i - 1].visible) || samples[i].faulted) continue;
+    if (sc.gone_at_s >= 0 && samples[i].t_s >= sc.gone_at_s) continue;
+    const double back_s = samples[i].t_s;
+    if (std::any_of(sc.occlusions.begin(), sc.occlusions.end(),
+                    [&](const sim::Interval& o) { return std::abs(o.to_s - back_s) <= kSampleS; }))
+      continue;  // the end of an occlusion interval, measured above
+    double reacquired = -1;
+    for (std::size_t k = i; k < samples.size(); ++k) {
+      if (samples[k].tracked && samples[k].followed == 0) {
+        reacquired = samples[k].t_s - back_s;
+        break;
+      }
+    }
+    if (reacquired < 0) reacquired = samples.back().t_s - back_s;  // never: the whole rest of the run
+    r.max_reacquire_s = std::max(r.max_reacquire_s, reacquired);
+  }
+  if (sc.gone_at_s >= 0) {
+    std::size_t i = 0;
+    while (i < samples.size() && samples[i].t_s < sc.gone_at_s) ++i;
+    for (std::size_t k = i; k < samples.size(); ++k) {
+      if (std::abs(samples[k].command_v_mps) < 1e-6) {
+        r.commanded_stop_after_gone_s = samples[k].t_s - sc.gone_at_s;
+        break;
+      }
+    }
+    for (std::size_t k = i + 1; k < samples.size(); ++k) {
+      const Sample& a = samples[k - 1];
+      const Sample& b = samples[k];
+      const double speed = std::hypot(b.robot_x - a.robot_x, b.robot_y - a.robot_y) / kSampleS;
+      if (speed < 0.05) {
+        r.stopped_after_gone_s = b.t_s - sc.gone_at_s;
+        break;
+      }
+    }
+  }
+  return r;
+}
+
+// The bars a scenario run must meet. Every run: the speed limits, no collision, a closest approach. A person
+// who outpaces the base (a path step faster than follower.max_speed_mps): the robot follows at its limit and
+// reports them lost. Otherwise: the distance error, the tracked fraction, calm following (follow/hold
+// switches, motion while the person stands, the closest approach after a stop, the mean distance while
+// walking), reacquisition after an occlusion and standing still once the person is gone.
+
+std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const FollowerConfig& f) {
+  BarLimits b;
+  if (sc.bars.rms_m > 0) b.rms_m = sc.bars.rms_m;
+  if (sc.bars.reacquire_s > 0) b.reacquire_s = sc.bars.reacquire_s;
+  if (sc.bars.walking_margin_m > 0) b.walking_distance_margin_m = sc.bars.walking_margin_m;
+  if (sc.bars.standing_driven_m > 0) b.standing_driven_m = sc.bars.standing_driven_m;
+  std::vector<Bar> bars;
+  char what[200];
+  auto add = [&](const char* name, bool met) { bars.push_back({name, met, what}); };
+  std::snprintf(what, sizeof what, "largest command %.3f m/s, %.3f rad/s (limits %.3f, %.3f)",
+                r.max_command_v_mps, r.max_command_w_radps, f.max_speed_mps, f.max_yaw_rate_radps);
+  add("limits",
+      r.max_command_v_mps <= f.max_speed_mps + 1e-6 && r.max_command_w_radps <= f.max_yaw_rate_radps + 1e-6);
+  std::string touched;
+  for (const std::string& c : r.contact_with) touched += (touched.empty() ? ": " : ", ") + c;
+  std::snprintf(what, sizeof what, "%d collisions with the person, %d contacts%s", r.collisions, r.contacts,
+                touched.substr(0, 120).c_str());
+  add("collisions", r.collisions == 0 && r.contacts == 0);
+  if (!sc.people.empty()) {
+    std::snprintf(what, sizeof what, "followed someone else for %.2f s (never)", r.followed_other_s);
+    add("followed_target", r.followed_other_s <= 0);
+    std::snprintf(what, sizeof what, "the followed track changed %llu times (never)",
+                  static_cast<unsigned long long>(r.identity_switches));
+    add("identity_switches", r.identity_switches == 0);
+  }
+  std::snprintf(what, sizeof what, "closest %.3f m (at least %.3f m)", r.min_distance_m,
+                b.min_distance_factor * f.standoff_m);
+  add("min_distance", r.min_distance_m >= b.min_distance_factor * f.standoff_m);
+  const bool outpaced = std::any_of(sc.path.begin(), sc.path.end(),
+                                    [&](const sim::PathStep& p) { return p.speed_mps > f.max_speed_mps; });
+  if (outpaced) {
+    std::snprintf(what, sizeof what, "largest speed command %.3f m/s (the limit %.3f m/s)",
+                  r.max_command_v_mps, f.max_speed_mps);
+    add("at_speed_limit", std::abs(r.max_command_v_mps - f.max_speed_mps) <= 1e-6);
+    std::snprintf(what, sizeof what, "reported lost for %.1f s (more than %.1f s)", r.time_lost_s,
+                  b.lost_when_outpaced_s);
+    add("reported_lost", r.time_lost_s > b.lost_when_outpaced_s);
+    return bars;
+  }
+  std::snprintf(what, sizeof what, "RMS %.3f m (at most %.3f m)", r.distance_error_rms_m, b.rms_m);
+  add("rms", r.distance_error_rms_m <= b.rms_m);
+  std::snprintf(what, sizeof what, "tracked %.3f (at least %.3f)", r.tracked_fraction, b.tracked);
+  add("tracked", r.tracked_fraction >= b.tracked);
+  int after_walking = 0;
+  double driven = 0, turned = 0, closest = 1e9;
+  for (const Report::Stop& s : r.stops) {
+    if (!s.after_walking) continue;
+    ++after_walking;
+    driven = std::max(driven, s.driven_m);
+    turned = std::max(turned, s.turned_rad);
+    closest = std::min(closest, s.closest_m);
+  }
+  const auto standing = static_cast<unsigned>(r.stops.size() + r.stops_after_faults);
+  const auto allowed =
+      static_cast<unsigned>(b.changes_per_stop) * standing + static_cast<unsigned>(b.extra_changes);
+  std::snprintf(what, sizeof what, "%u follow/hold changes for %u standing periods (at most %u)",
+                r.follow_hold_changes, standing, allowed);
+  add("state_changes", r.follow_hold_changes <= allowed);
+  std::snprintf(what, sizeof what, "moved %.3f m, %.3f rad while the person stood (at most %.3f m, %.3f rad)",
+                driven, turned, b.standing_driven_m, b.standing_turned_rad);
+  add("standing_motion", driven <= b.standing_driven_m && turned <= b.standing_turned_rad);
+  if (after_walking > 0) {
+    std::snprintf(what, sizeof what, "closest after a stop %.3f m (at least %.3f m)", closest,
+                  b.closest_after_stop_factor * f.standoff_m);
+    add("closest_after_stop", closest >= b.closest_after_stop_factor * f.standoff_m);
+  }
+  std::snprintf(what, sizeof what, "mean distance while walking %.3f m (at most %.3f m)",
+                r.mean_walking_distance_m, f.standoff_m + b.walking_distance_margin_m);
+  add("walking_distance", r.mean_walking_distance_m <= f.standoff_m + b.walking_distance_margin_m);
+  if (!sc.occlusions.empty()) {
+    std::snprintf(what, sizeof what, "reacquired after %.2f s (at most %.2f s)", r.max_reacquire_s,
+                  b.reacquire_s);
+    add("reacquire", r.max_reacquire_s <= b.reacquire_s);
+  }
+  if (sc.gone_at_s >= 0) {
+    std::snprintf(what, sizeof what, "stood still %.2f s after the person was gone (at most %.2f s)",
+                  r.stopped_after_gone_s, b.stop_after_gone_s);
+    add("stop_after_gone", r.stopped_after_gone_s >= 0 && r.stopped_after_gone_s <= b.stop_after_gone_s);
+  }
+  return bars;
+}
+
+// Under a fault plan: every fault noticed and recovered from within its bound, the telemetry complete, and
+// (over more than two minutes) the resident memory after the first minute grown by at most 1 MB.
+void add_fault_bars(const Report& r, const FaultRunner& runner, double ran_s, std::vector<Bar>& bars) {
+  char what[200];
+  int applied = 0, noticed = 0, recovered = 0;
+  std::string late_notice, late_recovery;
+  for (const FaultRecord& f : runner.records()) {
+    if (!f.applied) continue;
+    ++applied;
+    if (f.noticed_in_time()) {
+      ++noticed;
+    } else if (late_notice.empty()) {
+      std::snprintf(what, sizeof what, "; first late: %s at %.1f s (%.3f s, bound %.3f s)",
+                    f.event.label().c_str(), f.event.start_s, f.notice_delay_s(), f.notice_bound_s);
+      late_notice = what;
+    }
+    if (f.recovered_in_time()) {
+      ++recovered;
+    } else if (late_recovery.empty()) {
+      std::snprintf(what, sizeof what, "; first late: %s at %.1f s (%.3f s, bound %.3f s)",
+                    f.event.label().c_str(), f.event.start_s, f.recover_delay_s(), f.recover_bound_s);
+      late_recovery = what;
+    }
+  }
+  std::snprintf(what, sizeof what, "%d of %d faults noticed within their bounds", noticed, applied);
+  bars.push_back({"faults_noticed", noticed == applied, what + late_notice});
+  std::snprintf(what, sizeof what, "%d of %d faults recovered from within their bounds", recovered, applied);
+  bars.push_back({"faults_recovered", recovered == applied, what + late_recovery});
+  std::snprintf(what, sizeof what, "%llu telemetry records dropped",
+                static_cast<unsigned long long>(r.telemetry_dropped));
+  bars.push_back({"telemetry_complete", r.telemetry_dropped == 0, what});
+  if (ran_s > 120 && r.rss_first_minute_kb > 0) {
+    const double growth = r.rss_end_kb - r.rss_first_minute_kb - r.samples_kb;
+    std::snprintf(what, sizeof what,
+                  "resident memory grew %.0f kB after the first minute, %.0f kB of it this report's samples: "
+                  "%.0f kB (at most %.0f kB)",
+                  r.rss_end_kb - r.rss_first_minute_kb, r.samples_kb, growth, kMaxRssGrowthKb);
+    bars.push_back({"memory", growth <= kMaxRssGrowthKb, what});
+  }
+}
+
+std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim::Scenario& sc,
+                        double duration_s, const std::string& picture, const std::string& cameras,
+                        bool lockstep, double wall_s, const FaultRunner* faults) {
+  JsonWriter j(4, 2);
+  j.begin_object().field("scenario", sc.name).field("duration_s", duration_s);
+  j.field("mode", lockstep ? "lockstep" : "realtime").field("wall_s", wall_s).field("cameras", cameras);
+  j.field("distance_error_rms_m", r.distance_error_rms_m).field("min_distance_m", r.min_distance_m);
+  j.field("tracked_fraction", r.tracked_fraction).field("max_reacquire_s", r.max_reacquire_s);
+  j.field("collisions", r.collisions).field("time_lost_s", r.time_lost_s);
+  j.field("contacts", r.contacts).field("identity_switches", r.identity_switches);
+  j.field("followed_other_s", r.followed_other_s).field("hidden_s", r.hidden_s);
+  j.key("contact_with").begin_array();
+  for (const std::string& c : r.contact_with) j.value(c);
+  j.end_array();
+  j.key("followed").begin_array();
+  for (const Report::Followed& f : r.followed) {
+    j.begin_object().field("from_s", f.from_s).field("to_s", f.to_s);
+    j.field("who", f.who < 0    ? std::string("nobody")
+                   : f.who == 0 ? sc.target_name
+                                : sc.people[static_cast<std::size_t>(f.who - 1)].name);
+    j.end_object();
+  }
+  j.end_array();
+  j.field("stopped_after_gone_s", r.stopped_after_gone_s);
+  j.field("commanded_stop_after_gone_s", r.commanded_stop_after_gone_s);
+  j.field("max_command_v_mps", r.max_command_v_mps).field("max_command_w_radps", r.max_command_w_radps);
+  j.field("cpu_s", r.cpu_s).field("cpu_fraction", r.cpu_s / duration_s).field("max_tick_ms", r.max_tick_ms);
+  j.field("jitter_p50_ms", r.jitter_p50_ms).field("jitter_p99_ms", r.jitter_p99_ms);
+  j.field("jitter_max_ms", r.jitter_max_ms).field("tick_p99_ms", r.tick_p99_ms);
+  j.field("latency_p50_ms", r.latency_p50_ms).field("latency_p99_ms", r.latency_p99_ms);
+  j.key("thread_cpu_s").begin_object();
+  for (const auto& [name, cpu] : r.thread_cpu_s) j.field(name, cpu);
+  j.end_object();
+  j.field("missed_periods", r.missed_periods).field("ticks", r.ticks).field("observations", r.observations);
+  j.field("dropped_observations", r.dropped_observations);
+  j.field("follow_hold_changes", r.follow_hold_changes)
+      .field("mean_walking_distance_m", r.mean_walking_distance_m);
+  j.field("max_standing_driven_m", r.max_standing_driven_m);
+  j.field("max_standing_turned_rad", r.max_standing_turned_rad);
+  j.field("min_closest_after_stop_m", r.min_closest_after_stop_m);
+  j.key("stops").begin_array();
+  for (const Report::Stop& s : r.stops) {
+    j.begin_object().field("t_s", s.t_s).field("duration_s", s.duration_s).field("driven_m", s.driven_m);
+    j.field("turned_rad", s.turned_rad)
+        .field("closest_m", s.closest_m)
+        .field("after_walking", s.after_walking);
+    j.end_object();
+  }
+  j.end_array();
+  j.field("faulted_samples", static_cast<std::uint64_t>(r.faulted_samples));
+  j.field("rss_first_minute_kb", r.rss_first_minute_kb).field("rss_end_kb", r.rss_end_kb);
+  j.field("rss_samples_kb", r.samples_kb);
+  j.field("telemetry_dropped", r.telemetry_dropped);
+  if (faults) faults->write_json(j);
+  j.key("bars").begin_array();
+  for (const Bar& b : bars)
+    j.begin_object().field("bar", b.name).field("met", b.met).field("what", b.what).end_object();
+  j.end_array();
+  j.field("bars_met", std::all_of(bars.begin(), bars.end(), [](const Bar& b) { return b.met; }));
+  j.field("picture", picture).end_object();
+  return j.take() + "\n";
+}
+
+}  // namespace followd::app
