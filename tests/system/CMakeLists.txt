@@ -38,9 +38,9 @@ target_compile_definitions(system_recording_test PRIVATE FOLLOWD_SOURCE_DIR="${C
                                                          FOLLOWD_BINARY="$<TARGET_FILE:followd>")
 add_dependencies(system_recording_test followd)
 gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "-RecorderEventsSynthetic.*" PROPERTIES LABELS rendered TIMEOUT 600)
+                     TEST_FILTER "-RecorderEventsSynthetic.*:RecordingSynthetic.*" PROPERTIES LABELS rendered TIMEOUT 600)
 gtest_discover_tests(system_recording_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "RecorderEventsSynthetic.*" PROPERTIES LABELS system TIMEOUT 600)
+                     TEST_FILTER "RecorderEventsSynthetic.*:RecordingSynthetic.*" PROPERTIES LABELS system TIMEOUT 600)
 
 # The fleet metrics through Debian's prometheus-node-exporter on loopback.
 followd_test(system_metrics_test SOURCES metrics_test.cpp run_process.cpp LIBS followd_core LABELS system)

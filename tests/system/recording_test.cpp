@@ -216,3 +216,31 @@ TEST(RecorderEventsSynthetic, ABumperFaultGivesOneFileAroundIt) {
 
 }  // namespace
 }  // namespace followd::test
+
+namespace followd::test {
+namespace {
+
+// A lockstep run recorded whole with synthetic cameras (no frames: detections from ground truth), for the
+// sanitizer builds: the recorder waits for room rather than drop, and the reader finds every tick.
+TEST(RecordingSynthetic, ALockstepRunIsRecordedWhole) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("followd-recording-synthetic-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path file = dir / "run.mcap";
+  const ProcessResult r = run_followd({"sim", "--lockstep", "--scenario", "swap", "--duration", "5",
+                                       "--record", file.string(), "--report", (dir / "report").string()},
+                                      240.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Checked c = check_mcap(file, false);
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  // 50 Hz ticks for 5 s, each with its transform and tracks; the world's truth at 10 Hz; no frame.
+  EXPECT_GE(c.summary["channels"]["/follow"]["messages"].as<int>(), 245) << c.out;
+  EXPECT_GE(c.summary["channels"]["/tracks"]["messages"].as<int>(), 245) << c.out;
+  EXPECT_GE(c.summary["channels"]["/sim/world"]["messages"].as<int>(), 45) << c.out;
+  EXPECT_EQ(c.summary["channels"]["/camera/front"]["messages"].as<int>(), 0) << c.out;
+  EXPECT_NE(r.err.find("dropped 0 ticks, 0 frames, 0 observations"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace followd::test
