@@ -80,7 +80,8 @@ endif()
 # The MCAP C++ library (header-only, MIT): recordings that Foxglove, Lichtblick and PlotJuggler open. Debian 12
 # does not package it; scripts/setup-deps puts upstream's tag, packed and pinned by sha256, in the cache
 # (scripts/fetch-mcap), and the build checks the sha256 again before unpacking. Chunks are not compressed: the
-# camera frames they mostly hold are JPEG and PNG already.
+# camera frames they mostly hold are JPEG and PNG already (zstd would win back the quarter that base64 adds,
+# at the price of libzstd in the static aarch64 build).
 set(FOLLOWD_MCAP_SHA256 7be98908d8d6d63c4b8418570821c980efd7a372e4fde4fae9a75ba398327ac3)
 if(DEFINED ENV{FOLLOWD_CACHE})
   set(_followd_cache "$ENV{FOLLOWD_CACHE}")
