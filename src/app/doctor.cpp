@@ -140,6 +140,31 @@ void check_recorder(Checks& c, const Config& config) {
   }
 }
 
+// The fleet metrics' file: whether its directory can be written (node_exporter's textfile collector reads
+// it).
+void check_metrics(Checks& c, const Config& config) {
+  if (config.metrics_textfile.empty()) return;
+  const std::filesystem::path file(config.metrics_textfile);
+  const std::string dir = file.has_parent_path() ? file.parent_path().string() : ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    c.fail("metrics", fmt("%s: its directory %s does not exist", file.c_str(), dir.c_str()),
+           "point metrics.textfile into node_exporter's --collector.textfile.directory");
+    return;
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    c.fail("metrics", fmt("%s: its directory %s cannot be written", file.c_str(), dir.c_str()),
+           "give the service's user write permission there, and the unit ReadWritePaths= for it");
+    return;
+  }
+  if (file.extension() != ".prom") {
+    c.warn("metrics", fmt("%s: node_exporter's textfile collector reads only *.prom files", file.c_str()),
+           "name the file followd.prom");
+    return;
+  }
+  c.ok("metrics", fmt("%s, every %.0f s", file.c_str(), config.metrics_every_s));
+}
+
 // Whether the node at `path` may be opened; a fail line says why not.
 bool check_node(Checks& c, const std::string& name, hal::DeviceKind kind, const std::string& path) {
   struct stat lst {};
@@ -799,6 +824,7 @@ DoctorReport run_doctor(const Config& config, const std::vector<std::string>& co
   }
   check_process(c, options);
   check_recorder(c, config);
+  check_metrics(c, config);
   const BadNodes bad = check_nodes(c, config);
   Mailbox<kobuki::KobukiSnapshot> no_base;
   auto base = check_kobuki(c, config, bad, devices, options);

@@ -112,6 +112,25 @@ TEST_F(Doctor, AHealthySimulatedRobotPassesEveryCheck) {
   EXPECT_NE(r.text().find("0 fail\n"), std::string::npos);
 }
 
+// The recorder and the metrics file: their directories must be writable (and a metrics file named *.prom).
+TEST_F(Doctor, TheRecorderAndTheMetricsFileAreChecked) {
+  config_.recorder.mode = RecorderMode::kEvents;
+  config_.recorder.dir = (dir_ / "recordings").string();
+  config_.metrics_textfile = (dir_ / "followd.prom").string();
+  DoctorReport r = run();
+  EXPECT_EQ(status(r, "recorder"), CheckStatus::kOk) << message(r, "recorder");
+  EXPECT_NE(message(r, "recorder").find("events in " + config_.recorder.dir + ": 0 recordings"),
+            std::string::npos)
+      << message(r, "recorder");
+  EXPECT_EQ(status(r, "metrics"), CheckStatus::kOk) << message(r, "metrics");
+  config_.recorder.dir = "/proc/followd-recordings";
+  config_.metrics_textfile = (dir_ / "missing" / "followd.prom").string();
+  r = run();
+  EXPECT_EQ(status(r, "recorder"), CheckStatus::kFail) << message(r, "recorder");
+  EXPECT_EQ(status(r, "metrics"), CheckStatus::kFail) << message(r, "metrics");
+  EXPECT_NE(message(r, "metrics").find("does not exist"), std::string::npos) << message(r, "metrics");
+}
+
 TEST_F(Doctor, ACameraWithoutTheConfiguredModeFails) {
   world().set_camera_formats(CameraId::kFront, {V4L2_PIX_FMT_YUYV});
   const DoctorReport r = run();
