@@ -7,11 +7,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
+#include "core/atomic_file.hpp"
 
 namespace followd::app {
 
@@ -41,15 +40,13 @@ int cmd_mark(const Args& args) {
       std::fprintf(stderr, "followd mark: the config has no status_file to find the daemon by; give --pid\n");
       return kExitUsage;
     }
-    std::ifstream in(path);
-    if (!in) {
-      std::fprintf(stderr, "followd mark: cannot read %s: is followd running?\n", path.c_str());
+    const Result<std::string> text = read_file(path);
+    if (!text) {
+      std::fprintf(stderr, "followd mark: %s: is followd running?\n", text.error().message.c_str());
       return kExitUnavailable;
     }
-    std::stringstream ss;
-    ss << in.rdbuf();
     try {
-      const YAML::Node status = YAML::Load(ss.str());
+      const YAML::Node status = YAML::Load(*text);
       if (status["pid"]) pid = status["pid"].as<long>();
     } catch (const YAML::Exception&) {
     }

@@ -70,15 +70,8 @@ Status Robot::open_recorder() {
   }
   o.wait_when_full = options_.record_wait;
   o.clock = clock_;
-  for (const CameraId id : kCameraIds) {
-    const CameraConfig& cam = config_.camera(id);
-    if (cam.device.is_disabled()) continue;
-    auto intrinsics = camera_intrinsics(id, cam);
-    if (!intrinsics) continue;
-    const perception::CameraModel model(*intrinsics, cam);
-    o.camera_known[static_cast<std::size_t>(id)] = true;
-    o.base_from_camera[static_cast<std::size_t>(id)] = model.base_from_camera();
-  }
+  o.camera_known = camera_known_;
+  o.base_from_camera = base_from_camera_;
   for (const KeySpec& k : config_schema()) o.config[k.path] = key_value_text(k, config_);
   recorder_ = std::make_unique<Recorder>(std::move(o));
   for (const RobotOptions::Channel& c : options_.record_channels)
@@ -155,6 +148,10 @@ Status Robot::build_cameras() {
     if (cam.device.is_disabled()) continue;
     auto intrinsics = camera_intrinsics(id, cam);
     if (!intrinsics) return intrinsics.error();
+    // Where it sits on the base, for the recorder's transforms.
+    camera_known_[static_cast<std::size_t>(id)] = true;
+    base_from_camera_[static_cast<std::size_t>(id)] =
+        perception::CameraModel(*intrinsics, cam).base_from_camera();
     auto unit = devices_.camera(id, config_, *intrinsics, *loop_);
     if (!unit) return unit.error();
     cameras_.push_back(std::move(*unit));
