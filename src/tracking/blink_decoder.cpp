@@ -74,11 +74,7 @@ void BlinkDecoder::decide(TimeNs now_ns, const BlinkParams& p) {
     head_ = (head_ + 1) % kOnsets;
     --count_;
   }
-  if (p.period_s <= 0) {
-    // The person's beacon is steady: one that pulses, again and again, is someone else's.
-    if (count_ >= 2) code_ = BeaconCode::kOther;
-    return;
-  }
+  if (p.period_s <= 0) return;  // (the person's beacon carries no code: nothing to read)
   // Lit all along, observed closely, for longer than a period and its pulse: no code, or not this one.
   if (lit_run_start_ns_ != 0 && ns_to_s(now_ns - lit_run_start_ns_) > p.period_s + p.dark_s + p.tolerance_s) {
     code_ = BeaconCode::kOther;

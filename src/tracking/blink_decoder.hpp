@@ -3,9 +3,9 @@
 // every period. The decoder is fed each of the track's observations in capture order (the apex lit or dark)
 // and keeps the onsets of the last few dark pulses (a dark run no longer than the pulse; a longer one is
 // the apex hidden, not a code). The code is the person's when the onsets fall on one phase of the person's
-// period (within the tolerance, a missed pulse allowed); someone else's when they do not, when pulses come
-// although the person's beacon is steady, or when the beacon stays lit, observed closely enough that a
-// pulse could not have been missed, for longer than a period. Trivially copyable; no allocation.
+// period (within the tolerance, a missed pulse allowed); someone else's when they do not, or when the beacon
+// stays lit, observed closely enough that a pulse could not have been missed, for longer than a period. Only
+// a coded person's beacon (period > 0) is read. Trivially copyable; no allocation.
 #pragma once
 
 #include <array>
@@ -16,7 +16,7 @@
 namespace followd::tracking {
 
 enum class BeaconCode : std::uint8_t {
-  kUnknown = 0,  // not read yet (or the person's beacon is steady and this one has shown no pulse)
+  kUnknown = 0,  // not read yet
   kPerson = 1,   // the person's code
   kOther = 2,    // another code, or none where the person's beacon has one
 };

@@ -271,7 +271,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
           ambiguous = true;
       }
       if (ambiguous || !pf_.apply_assigned(obs)) continue;
-      t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
+      if (coded()) t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
       t.last_ns = std::max(t.last_ns, obs.stamp_ns);
       ++t.hits;
       if (obs.identity != kNoIdentity) t.identity = obs.identity;
@@ -281,7 +281,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       person_v_ = t.x.tail<2>();
     } else {
       kf_update(t, odom[r][best_candidate_[r][idx(col)]], robot_at[r], dt_back[r]);
-      t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
+      if (coded()) t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
       t.last_ns = std::max(t.last_ns, obs.stamp_ns);
       if (!obs.apex_dark) t.newest = obs;  // the filter of a person starts on a beacon seen whole
       if (++t.hits >= config_.confirm_observations) t.confirmed = true;
