@@ -383,22 +383,28 @@ TEST(IrDetector, SteadyBeaconConfigReportsNoPairs) {
   EXPECT_FALSE(rig.run(scene, best));
 }
 
-// Two lamps level with each other and a dark wall between are not a beacon when their angle puts the
-// apex on a lit spot, and two LEDs of a lit beacon are never reported as a pair of their own.
+// A pair is reported only where the apex's place is dark. A lit beacon whose triangle is refused (here its
+// legs are shorter than min_side_px, its base is not) leaves its base LEDs free: they are still no pair,
+// since the apex shines where a dark beacon's apex would be.
 TEST(IrDetector, PairsNeedTheApexPlaceDark) {
   Rig rig;
   rig.config.beacon.blink_period_s = 0.5;
   rig.detector.set_config(rig.config.beacon);
   sim::IrScene scene;
   scene.beacon_in_base = sim::beacon_facing(2.0, 0.0, kChestM, 0.0);
-  scene.apex_level = 0.0;
-  // A bright source where the dark apex would be.
-  const Eigen::Isometry3d& pose = scene.beacon_in_base;
-  scene.point_sources.push_back(pose * Eigen::Vector3d(0, 2.0 / 3.0 * rig.config.beacon.height_m, 0));
   Eigen::Vector3d best;
-  if (rig.run(scene, best)) {
-    for (const BeaconDetection& d : rig.found) EXPECT_TRUE(d.apex_lit);
-  }
+  ASSERT_TRUE(rig.run(scene, best));
+  ASSERT_TRUE(rig.found[0].apex_lit);
+  const auto& px = rig.found[0].points_px;
+  const double leg = cv::norm(px[0] - px[1]), base = cv::norm(px[1] - px[2]);
+  ASSERT_LT(leg + 2, base);
+  rig.config.beacon.min_side_px = 0.5 * (leg + base);
+  rig.detector.set_config(rig.config.beacon);
+  scene.apex_level = 0.0;
+  ASSERT_TRUE(rig.run(scene, best)) << "the dark-apex beacon is reported by its base";
+  ASSERT_FALSE(rig.found[0].apex_lit);
+  scene.apex_level = 1.0;
+  EXPECT_FALSE(rig.run(scene, best)) << rig.found.size() << " found: a lit apex where the pair's would be";
 }
 
 }  // namespace

@@ -82,7 +82,9 @@ struct Outcome {
 };
 
 /// Frames at 30 fps for `seconds`, the robot standing at the origin, the ticks at 50 Hz between them.
-Outcome simulate(PeopleTracker& t, const std::vector<Walker>& walkers, double seconds) {
+/// `each`: called with every frame's followed estimate after the frame.
+Outcome simulate(PeopleTracker& t, const std::vector<Walker>& walkers, double seconds,
+                 const std::function<void(double, const TrackEstimate&)>& each = {}) {
   Outcome run;
   TimeNs now = kNsPerSecond;
   TimeNs next_frame = now;
@@ -104,6 +106,7 @@ Outcome simulate(PeopleTracker& t, const std::vector<Walker>& walkers, double se
     ++seq;
     t.update_frame(frame.data(), frame.size());
     const TrackEstimate e = t.estimate();
+    if (each) each(ts, e);
     if (run.first_followed == 0) run.first_followed = e.track_id;
     run.followed.emplace_back(ts, e.track_id);
     if (ts > 1.0 && e.valid() && walkers[0].seen(ts)) {
@@ -357,32 +360,15 @@ TEST(PeopleTracker, TheCodeKeepsTheFollowedPersonThroughADecoy) {
     PeopleTracker t(c, kNoIdentity);
     if (coded) t.set_person_code(kCode);
     const std::vector<Walker> w = decoy(coded ? 0.5 : 0.0);
-    // Frames, and where the followed estimate sits each frame.
-    TimeNs now = kNsPerSecond, next_frame = now;
-    std::uint64_t seq = 0;
+    // Where the followed estimate sits each frame.
     double on_stranger_s = 0, on_person_after_s = 0;
-    while (now < kNsPerSecond + 8 * kNsPerSecond) {
-      now += 20 * kNsPerMs;
-      t.predict(now, {});
-      if (now < next_frame) continue;
-      next_frame += kFrame;
-      const double ts = ns_to_s(now - kNsPerSecond);
-      std::vector<TargetObservation> frame;
-      for (const Walker& x : w) {
-        if (!x.seen(ts)) continue;
-        const auto [px, py] = x.at(ts);
-        frame.push_back(observe(now, seq, px, py, kNoIdentity));
-        frame.back().apex_dark = coded && x.dark(ts);
-      }
-      ++seq;
-      t.update_frame(frame.data(), frame.size());
-      const TrackEstimate e = t.estimate();
-      if (!e.valid() || e.state != TrackState::kTracking || ts < 3.2) continue;
+    (void)simulate(t, w, 8.0, [&](double ts, const TrackEstimate& e) {
+      if (!e.valid() || e.state != TrackState::kTracking || ts < 3.2) return;
       const auto [sx, sy] = w[1].at(ts);
       const auto [px, py] = w[0].at(ts);
       if (std::hypot(e.x_m - sx, e.y_m - sy) < 0.3) on_stranger_s += 1.0 / 30;
       if (ts > 6.5 && std::hypot(e.x_m - px, e.y_m - py) < 0.3) on_person_after_s += 1.0 / 30;
-    }
+    });
     if (coded) {
       EXPECT_LE(on_stranger_s, 0.5 + 0.1 + 0.07 + 1.0 / 30);
       EXPECT_GT(on_person_after_s, 1.2) << "followed again within a second and a half of reappearing";
