@@ -129,6 +129,10 @@ void six_people_in_view(double blink_period_s, bool recording) {
     o.dir = dir.string();
     o.pre_s = 2;
     o.post_s = 1;
+    // The ticks here run as fast as the machine goes, as in lockstep, not at 50 Hz: the control thread waits
+    // for room (sleeping, which allocates nothing) rather than drop, so that no record is lost however slow
+    // the writer thread is (under a sanitizer it is several times slower).
+    o.wait_when_full = true;
     recorder = std::make_unique<runtime::Recorder>(o);
     ASSERT_TRUE(recorder->open());
     recorder->start();
@@ -171,6 +175,7 @@ void six_people_in_view(double blink_period_s, bool recording) {
     const runtime::RecorderStats s = recorder->stats();
     EXPECT_GE(s.messages, 100u);
     EXPECT_EQ(s.dropped_ticks, 0u);
+    EXPECT_EQ(s.dropped_observations, 0u);
     EXPECT_GE(s.files, 1u);  // the people coming and going are events too, and the mark
     std::filesystem::remove_all(dir);
   }
