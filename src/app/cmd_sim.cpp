@@ -43,6 +43,7 @@ namespace {
 using Sample = RunSample;
 using Report = RunReport;
 
+constexpr double kMaxDurationS = 7 * 24 * 3600.0;  // the measures' memory is bounded: any length will do
 const char* const kInvalidReload = "follower.standoff_m=99";  // out of range: the loader refuses it
 
 double rss_kb() {
@@ -114,8 +115,9 @@ int cmd_sim(const Args& args) {
       if (!v) return kExitUsage;
       char* end = nullptr;
       duration_s = std::strtod(v->c_str(), &end);
-      if (*end != '\0' || !(duration_s > 0 && duration_s <= 3600)) {
-        std::fprintf(stderr, "followd sim: --duration expects seconds in (0, 3600], got '%s'\n", v->c_str());
+      if (*end != '\0' || !(duration_s > 0 && duration_s <= kMaxDurationS)) {
+        std::fprintf(stderr, "followd sim: --duration expects seconds in (0, %.0f] (a week), got '%s'\n",
+                     kMaxDurationS, v->c_str());
         return kExitUsage;
       }
     } else if (w == "--report") {
@@ -195,7 +197,7 @@ int cmd_sim(const Args& args) {
   std::unique_ptr<FaultRunner> runner;
   if (!plan.empty()) runner = std::make_unique<FaultRunner>(plan, config, lockstep ? 0.001 : kSampleS);
   double rss_first_minute_kb = -1;
-  std::size_t samples_at_first_minute = 0;
+  std::size_t picture_at_first_minute = 0;
   std::uint64_t telemetry_dropped = 0;
   std::error_code ec;
   std::filesystem::create_directories(report_dir, ec);
@@ -206,16 +208,28 @@ int cmd_sim(const Args& args) {
 
   const std::string telemetry_path = (std::filesystem::path(report_dir) / "telemetry.jsonl").string();
   std::filesystem::remove(telemetry_path, ec);  // each run's report has its own log
-  std::vector<Sample> samples;
+  // The run's measures, taken as it goes, and the samples its picture draws: bounded however long the run.
+  const sim::World report_world(*scenario);
+  RunMeasures measures(report_world, config.follower);
+  PictureSamples picture_samples;
+  SampleFlow samples(measures, picture_samples, runner.get());
   PlotTracks tracks;        // everyone the tracker followed or kept a track of, for the picture
   double next_world_s = 0;  // the recording's next ground truth
-  samples.reserve(static_cast<std::size_t>(scenario->duration_s / kSampleS) + 16);
   double next_progress = 1.0;
   auto progress = [&](const Sample& s) {
     if (s.t_s < next_progress) return;
     next_progress += 1.0;
     std::fprintf(stderr, "t=%5.1f s  state=%-11s distance=%.2f m  %s\n", s.t_s,
                  control::follower_state_name(s.state), s.distance_m, s.tracked ? "tracked" : "not tracked");
+  };
+  // Resident memory after the first simulated minute (the bar's base) and at every simulated hour.
+  std::vector<double> rss_hourly_kb;
+  auto memory = [&](double t) {
+    if (t >= 60 && rss_first_minute_kb < 0) {
+      rss_first_minute_kb = rss_kb();
+      picture_at_first_minute = picture_samples.bytes();
+    }
+    if (t >= 3600.0 * static_cast<double>(rss_hourly_kb.size() + 1)) rss_hourly_kb.push_back(rss_kb());
   };
   runtime::LoopStats stats;
   std::map<std::string, double>
@@ -269,14 +283,12 @@ int cmd_sim(const Args& args) {
     sim.run(
         scenario->duration_s,
         [&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
-          samples.push_back(make_sample(t, robot, rec, sim.world(), config));
+          const Sample smp = make_sample(t, robot, rec, sim.world(), config);
+          samples.add(smp);
           add_tracks(tracks, rec, robot);
           record_world(sim.recorder(), sim.world(), t, rec.now_ns, robot, next_world_s);
-          progress(samples.back());
-          if (t >= 60 && rss_first_minute_kb < 0) {
-            rss_first_minute_kb = rss_kb();
-            samples_at_first_minute = samples.size();
-          }
+          progress(smp);
+          memory(t);
         },
         each_step);
     stats = sim.loop().stats();
@@ -310,14 +322,12 @@ int cmd_sim(const Args& args) {
     };
     stop_signal = daemon.wait(scenario->duration_s, [&](double t) {
       const runtime::TickRecord rec = daemon.loop().records().load();
-      samples.push_back(make_sample(t, daemon.truth(), rec, world, config));
+      const Sample smp = make_sample(t, daemon.truth(), rec, world, config);
+      samples.add(smp);
       add_tracks(tracks, rec, daemon.truth());
       record_world(daemon.robot().recorder(), world, t, rec.now_ns, daemon.truth(), next_world_s);
-      progress(samples.back());
-      if (t >= 60 && rss_first_minute_kb < 0) {
-        rss_first_minute_kb = rss_kb();
-        samples_at_first_minute = samples.size();
-      }
+      progress(smp);
+      memory(t);
       if (runner && daemon.simulated()) {
         const RobotState st = robot_state(daemon.robot(), t, daemon.truth(), daemon.rejected_reloads());
         runner->apply(
@@ -334,16 +344,13 @@ int cmd_sim(const Args& args) {
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-  if (runner) {
-    for (Sample& smp : samples) smp.faulted = runner->faulted(smp.t_s, kFaultSettleS);
-  }
-  const sim::World report_world(*scenario);  // the run's own world is gone with its devices
-  Report r = compute(samples, report_world, config.follower,
-                     static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
+  samples.finish();
+  Report r = measures.report(static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
   r.rss_first_minute_kb = rss_first_minute_kb;
   r.rss_end_kb = rss_kb();
+  r.rss_hourly_kb = rss_hourly_kb;
   if (rss_first_minute_kb > 0) {
-    r.samples_kb = static_cast<double>((samples.size() - samples_at_first_minute) * sizeof(Sample)) / 1024.0;
+    r.samples_kb = static_cast<double>(picture_samples.bytes() - picture_at_first_minute) / 1024.0;
   }
   r.telemetry_dropped = telemetry_dropped;
   rusage ru{};
@@ -362,19 +369,19 @@ int cmd_sim(const Args& args) {
   r.ticks = stats.ticks;
   r.observations = stats.observations;
   r.dropped_observations = dropped;
-  const double ran_s = samples.empty() ? 0 : samples.back().t_s;
+  const double ran_s = samples.last_s();
   const std::string picture = (std::filesystem::path(report_dir) / "trajectory.png").string();
   const std::string json_path = (std::filesystem::path(report_dir) / "report.json").string();
   char title[256];
   std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
                 scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
-  if (auto st = draw_trajectory(samples, config.follower.standoff_m, title, "person (pale: hidden)", picture,
-                                plot_world(report_world, 0, ran_s), tracks);
+  if (auto st = draw_trajectory(picture_samples.samples(), config.follower.standoff_m, title,
+                                "person (pale: hidden)", picture, plot_world(report_world, 0, ran_s), tracks);
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }
   std::vector<Bar> bars = scenario_bars(r, *scenario, config.follower);
-  if (runner) add_fault_bars(r, *runner, samples.empty() ? 0 : samples.back().t_s, bars);
+  if (runner) add_fault_bars(r, *runner, ran_s, bars);
   const auto missed = std::count_if(bars.begin(), bars.end(), [](const Bar& b) { return !b.met; });
   if (auto st = write_file_atomically(
           json_path, report_json(r, bars, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras),
@@ -392,9 +399,9 @@ int cmd_sim(const Args& args) {
   std::printf("  distance error RMS   %.3f m (to the aimed distance; standoff %.2f m, mean %.2f m walking)\n",
               r.distance_error_rms_m, config.follower.standoff_m, r.mean_walking_distance_m);
   std::printf(
-      "  calm                 %u follow/hold changes, %zu stops; standing: at most %.3f m driven, %.3f rad "
+      "  calm                 %u follow/hold changes, %u stops; standing: at most %.3f m driven, %.3f rad "
       "turned; closest after a stop %.2f m\n",
-      r.follow_hold_changes, r.stops.size(), r.max_standing_driven_m, r.max_standing_turned_rad,
+      r.follow_hold_changes, r.stop_count, r.max_standing_driven_m, r.max_standing_turned_rad,
       r.min_closest_after_stop_m);
   std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);
   std::printf("  identity             followed someone else %.2f s, %llu identity switches\n",
@@ -419,7 +426,7 @@ int cmd_sim(const Args& args) {
     std::printf(
         "\n  faults               %zu injected; following judged on %zu of %zu samples outside their "
         "windows\n%s",
-        runner->records().size(), samples.size() - r.faulted_samples, samples.size(),
+        runner->records().size(), measures.samples() - r.faulted_samples, measures.samples(),
         runner->table().c_str());
     std::printf(
         "  memory               %.0f kB resident after the first minute, %.0f kB at the end (%.0f kB of it "
@@ -427,6 +434,11 @@ int cmd_sim(const Args& args) {
         "report's samples); %llu telemetry records dropped",
         r.rss_first_minute_kb, r.rss_end_kb, r.samples_kb,
         static_cast<unsigned long long>(r.telemetry_dropped));
+    if (!r.rss_hourly_kb.empty()) {
+      std::printf("\n  memory by the hour    ");
+      for (const double kb : r.rss_hourly_kb) std::printf(" %.0f", kb);
+      std::printf(" kB");
+    }
   }
   if (missed == 0) {
     std::printf("\n  bars                 all %zu met\n", bars.size());

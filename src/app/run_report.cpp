@@ -39,51 +39,6 @@ struct BarLimits {
   double walking_distance_margin_m = 0.25;  // mean distance while the person walks: at most d + this
 };
 
-void measure_stops(const std::vector<Sample>& samples, Report& r) {
-  std::size_t i = 0;
-  bool walked = false;
-  while (i < samples.size()) {
-    if (samples[i].walking || !samples[i].visible || samples[i].faulted) {
-      walked |= samples[i].walking;
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    while (j < samples.size() && !samples[j].walking && samples[j].visible && !samples[j].faulted) ++j;
-    Report::Stop stop;
-    stop.t_s = samples[i].t_s;
-    stop.duration_s = samples[j - 1].t_s - samples[i].t_s;
-    stop.after_walking = walked;
-    stop.closest_m = 1e9;
-    for (std::size_t k = i; k < j; ++k) {
-      stop.closest_m = std::min(stop.closest_m, samples[k].distance_m);
-      if (k > i && samples[k].t_s >= stop.t_s + kSettleS) {
-        const Sample& a = samples[k - 1];
-        const Sample& b = samples[k];
-        stop.driven_m += std::hypot(b.robot_x - a.robot_x, b.robot_y - a.robot_y);
-        stop.turned_rad += std::abs(std::remainder(b.robot_yaw - a.robot_yaw, 2 * M_PI));
-      }
-    }
-    // A stop that begins while the robot catches up after a fault is not a stop of a robot that followed.
-    bool after_fault = false;
-    for (std::size_t k = i; k > 0 && samples[i].t_s - samples[k - 1].t_s <= kFaultCatchUpS; --k) {
-      after_fault |= samples[k - 1].faulted;
-    }
-    if (stop.duration_s >= kMinStopS && after_fault) ++r.stops_after_faults;
-    if (stop.duration_s >= kMinStopS && !after_fault) {
-      r.stops.push_back(stop);
-      r.max_standing_driven_m = std::max(r.max_standing_driven_m, stop.driven_m);
-      r.max_standing_turned_rad = std::max(r.max_standing_turned_rad, stop.turned_rad);
-      if (stop.after_walking) {
-        r.min_closest_after_stop_m = r.min_closest_after_stop_m < 0
-                                         ? stop.closest_m
-                                         : std::min(r.min_closest_after_stop_m, stop.closest_m);
-      }
-    }
-    i = j;
-  }
-}
-
 }  // namespace
 
 Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec,
@@ -133,115 +88,207 @@ Sample make_sample(double t, const kobuki::Pose2d& robot, const runtime::TickRec
   return s;
 }
 
-// The person's stops: the stretches in view where they stand, at least kMinStopS long.
+RunMeasures::RunMeasures(const sim::World& world, const FollowerConfig& follower)
+    : sc_(world.scenario()), follower_(follower), occlusion_done_(world.scenario().occlusions.size(), false) {
+  names_.reserve(world.people());
+  for (std::size_t i = 0; i < world.people(); ++i) names_.push_back(world.name(i));
+}
 
-// `latency_s`: the run's frame-to-command latency, which the follower's speed-aware standoff plans for.
-Report compute(const std::vector<Sample>& samples, const sim::World& world, const FollowerConfig& follower,
-               double latency_s) {
-  const sim::Scenario& sc = world.scenario();
-  Report r;
-  double sq = 0, walking_sum = 0;
-  int n = 0, seen = 0, tracked = 0;
-  bool in_collision = false;
-  for (const Sample& s : samples) {
-    r.min_distance_m = std::min(r.min_distance_m, s.distance_m);
-    if (s.distance_m < kCollisionM && !in_collision) ++r.collisions;
-    in_collision = s.distance_m < kCollisionM;
-    if (s.touching != sim::Hit::kNothing && (&s == samples.data() || (&s - 1)->touching != s.touching)) {
-      ++r.contacts;
-      const std::string with = s.touching == sim::Hit::kWall
-                                   ? "a wall or pillar"
-                                   : world.name(static_cast<std::size_t>(s.touching));
-      r.contact_with.push_back(with + " at " + std::to_string(static_cast<int>(s.t_s)) + " s");
+void RunMeasures::add(const Sample& s) {
+  const bool first = count_ == 0;
+  const Sample& p = prev_;
+  ++count_;
+  r_.min_distance_m = std::min(r_.min_distance_m, s.distance_m);
+  if (s.distance_m < kCollisionM && !in_collision_) ++r_.collisions;
+  in_collision_ = s.distance_m < kCollisionM;
+  if (s.touching != sim::Hit::kNothing && (first || p.touching != s.touching)) {
+    ++r_.contacts;
+    if (r_.contact_with.size() < kMaxListed) {
+      const std::string with =
+          s.touching == sim::Hit::kWall ? "a wall or pillar" : names_[static_cast<std::size_t>(s.touching)];
+      r_.contact_with.push_back(with + " at " + std::to_string(static_cast<int>(s.t_s)) + " s");
     }
-    if (r.followed.empty() || r.followed.back().who != s.followed)
-      r.followed.push_back({s.t_s, s.t_s, s.followed});
-    r.followed.back().to_s = s.t_s + kSampleS;
-    if (s.followed > 0 &&
-        (s.state == control::FollowerState::kFollow || s.state == control::FollowerState::kHold))
-      r.followed_other_s += kSampleS;
-    r.max_command_v_mps = std::max(r.max_command_v_mps, std::abs(s.command_v_mps));
-    r.max_command_w_radps = std::max(r.max_command_w_radps, std::abs(s.command_w_radps));
-    if (s.faulted) {  // how the robot follows is judged outside the faults' windows
-      ++r.faulted_samples;
-      continue;
-    }
+  }
+  if (first || p.followed != s.followed) {
+    ++r_.followed_changes;
+    if (r_.followed.size() < kMaxListed) r_.followed.push_back({s.t_s, s.t_s, s.followed});
+  }
+  if (r_.followed_changes <= kMaxListed) r_.followed.back().to_s = s.t_s + kSampleS;
+  if (s.followed > 0 &&
+      (s.state == control::FollowerState::kFollow || s.state == control::FollowerState::kHold))
+    r_.followed_other_s += kSampleS;
+  r_.max_command_v_mps = std::max(r_.max_command_v_mps, std::abs(s.command_v_mps));
+  r_.max_command_w_radps = std::max(r_.max_command_w_radps, std::abs(s.command_w_radps));
+  if (s.faulted) {  // how the robot follows is judged outside the faults' windows
+    ++r_.faulted_samples;
+  } else {
     if (s.walking && s.visible) {
-      // Against the distance the follower aims for: the standoff plus its stopping margin for a walker.
-      const double aim = control::aimed_distance_m(follower, s.person_away_mps, latency_s);
-      sq += (s.distance_m - aim) * (s.distance_m - aim);
-      walking_sum += s.distance_m;
-      ++n;
+      // Against the distance the follower aims for: the standoff plus its stopping margin for a walker,
+      // whose latency term is taken at the end.
+      const double aim0 = control::aimed_distance_m(follower_, s.person_away_mps, 0.0);
+      const double v = control::aimed_distance_m(follower_, s.person_away_mps, 1.0) - aim0;
+      const double e = s.distance_m - aim0;
+      sum_e2_ += e * e, sum_ev_ += e * v, sum_v2_ += v * v;
+      sum_standoff2_ += (s.distance_m - follower_.standoff_m) * (s.distance_m - follower_.standoff_m);
+      walking_sum_ += s.distance_m;
+      ++walking_n_;
     }
-    if (!s.visible && !s.faulted && !(sc.gone_at_s >= 0 && s.t_s >= sc.gone_at_s) &&
-        std::none_of(sc.occlusions.begin(), sc.occlusions.end(),
+    if (!s.visible && !(sc_.gone_at_s >= 0 && s.t_s >= sc_.gone_at_s) &&
+        std::none_of(sc_.occlusions.begin(), sc_.occlusions.end(),
                      [&](const sim::Interval& o) { return s.t_s >= o.from_s && s.t_s < o.to_s; }))
-      r.hidden_s += kSampleS;
+      r_.hidden_s += kSampleS;
     if (s.visible) {
-      ++seen;
-      tracked += s.tracked ? 1 : 0;
+      ++seen_;
+      tracked_ += s.tracked ? 1 : 0;
     }
     if (s.state == control::FollowerState::kSearch || s.state == control::FollowerState::kLost)
-      r.time_lost_s += kSampleS;
+      r_.time_lost_s += kSampleS;
   }
-  r.distance_error_rms_m = n ? std::sqrt(sq / n) : 0;
-  r.mean_walking_distance_m = n ? walking_sum / n : 0;
   // The follower's switches, counted outside the faults' windows (a fault stops and restarts it).
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    if (!samples[i - 1].faulted && !samples[i].faulted) {
-      r.follow_hold_changes += samples[i].follow_hold_changes - samples[i - 1].follow_hold_changes;
-    }
-  }
-  measure_stops(samples, r);
-  if (!samples.empty()) r.identity_switches = samples.back().identity_switches;
-  r.tracked_fraction = seen ? static_cast<double>(tracked) / seen : 0;
-  for (const sim::Interval& o : sc.occlusions) {
-    for (const Sample& s : samples) {
-      if (s.t_s >= o.to_s && s.tracked) {
-        r.max_reacquire_s = std::max(r.max_reacquire_s, s.t_s - o.to_s);
-        break;
-      }
+  if (!first && !p.faulted && !s.faulted)
+    r_.follow_hold_changes += s.follow_hold_changes - p.follow_hold_changes;
+  r_.identity_switches = s.identity_switches;
+  // After each occlusion interval: the first sample tracked.
+  for (std::size_t i = 0; i < sc_.occlusions.size(); ++i) {
+    if (!occlusion_done_[i] && s.t_s >= sc_.occlusions[i].to_s && s.tracked) {
+      r_.max_reacquire_s = std::max(r_.max_reacquire_s, s.t_s - sc_.occlusions[i].to_s);
+      occlusion_done_[i] = true;
     }
   }
   // Hidden by a body or a wall (the stretches out of every camera's sight, the person still there): from
-  // coming back into view until tracked again.
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    if (!(samples[i].visible && !samples[i - 1].visible) || samples[i].faulted) continue;
-    if (sc.gone_at_s >= 0 && samples[i].t_s >= sc.gone_at_s) continue;
-    const double back_s = samples[i].t_s;
-    if (std::any_of(sc.occlusions.begin(), sc.occlusions.end(),
-                    [&](const sim::Interval& o) { return std::abs(o.to_s - back_s) <= kSampleS; }))
-      continue;  // the end of an occlusion interval, measured above
-    double reacquired = -1;
-    for (std::size_t k = i; k < samples.size(); ++k) {
-      if (samples[k].tracked && samples[k].followed == 0) {
-        reacquired = samples[k].t_s - back_s;
-        break;
-      }
-    }
-    if (reacquired < 0) reacquired = samples.back().t_s - back_s;  // never: the whole rest of the run
-    r.max_reacquire_s = std::max(r.max_reacquire_s, reacquired);
+  // coming back into view until tracked on the person again.
+  if (!first && s.visible && !p.visible && !s.faulted && !(sc_.gone_at_s >= 0 && s.t_s >= sc_.gone_at_s) &&
+      std::none_of(sc_.occlusions.begin(), sc_.occlusions.end(),
+                   [&](const sim::Interval& o) { return std::abs(o.to_s - s.t_s) <= kSampleS; }) &&
+      hidden_back_s_ < 0)
+    hidden_back_s_ = s.t_s;  // (the end of an occlusion interval is measured above)
+  if (hidden_back_s_ >= 0 && s.tracked && s.followed == 0) {
+    r_.max_reacquire_s = std::max(r_.max_reacquire_s, s.t_s - hidden_back_s_);
+    hidden_back_s_ = -1;
   }
-  if (sc.gone_at_s >= 0) {
-    std::size_t i = 0;
-    while (i < samples.size() && samples[i].t_s < sc.gone_at_s) ++i;
-    for (std::size_t k = i; k < samples.size(); ++k) {
-      if (std::abs(samples[k].command_v_mps) < 1e-6) {
-        r.commanded_stop_after_gone_s = samples[k].t_s - sc.gone_at_s;
-        break;
-      }
+  // The person's stops: the stretches in view where they stand and no fault is, at least kMinStopS long.
+  const bool standing = !s.walking && s.visible && !s.faulted;
+  if (standing && !in_stop_) {
+    in_stop_ = true;
+    stop_ = {};
+    stop_.t_s = s.t_s;
+    stop_.after_walking = walked_;
+    stop_.closest_m = 1e9;
+    // A stop that begins while the robot catches up after a fault is not a stop of a robot that followed.
+    stop_after_fault_ = s.t_s - last_faulted_s_ <= kFaultCatchUpS;
+  } else if (standing) {
+    if (s.t_s >= stop_.t_s + kSettleS) {
+      stop_.driven_m += std::hypot(s.robot_x - p.robot_x, s.robot_y - p.robot_y);
+      stop_.turned_rad += std::abs(std::remainder(s.robot_yaw - p.robot_yaw, 2 * M_PI));
     }
-    for (std::size_t k = i + 1; k < samples.size(); ++k) {
-      const Sample& a = samples[k - 1];
-      const Sample& b = samples[k];
-      const double speed = std::hypot(b.robot_x - a.robot_x, b.robot_y - a.robot_y) / kSampleS;
-      if (speed < 0.05) {
-        r.stopped_after_gone_s = b.t_s - sc.gone_at_s;
-        break;
-      }
-    }
+  } else if (in_stop_) {
+    end_stop();
   }
+  if (standing) {
+    stop_.closest_m = std::min(stop_.closest_m, s.distance_m);
+    stop_last_s_ = s.t_s;
+  }
+  walked_ |= s.walking;
+  if (s.faulted) last_faulted_s_ = s.t_s;
+  // Once the person is gone: when the command reached zero speed, and when the robot stood.
+  if (sc_.gone_at_s >= 0 && s.t_s >= sc_.gone_at_s) {
+    if (r_.commanded_stop_after_gone_s < 0 && std::abs(s.command_v_mps) < 1e-6)
+      r_.commanded_stop_after_gone_s = s.t_s - sc_.gone_at_s;
+    if (past_gone_ && r_.stopped_after_gone_s < 0 &&
+        std::hypot(s.robot_x - p.robot_x, s.robot_y - p.robot_y) / kSampleS < 0.05)
+      r_.stopped_after_gone_s = s.t_s - sc_.gone_at_s;
+    past_gone_ = true;
+  }
+  prev_ = s;
+}
+
+void RunMeasures::end_stop() {
+  in_stop_ = false;
+  stop_.duration_s = stop_last_s_ - stop_.t_s;
+  if (stop_.duration_s < kMinStopS) return;
+  if (stop_after_fault_) {
+    ++r_.stops_after_faults;
+    return;
+  }
+  ++r_.stop_count;
+  if (r_.stops.size() < kMaxListed) r_.stops.push_back(stop_);
+  r_.max_standing_driven_m = std::max(r_.max_standing_driven_m, stop_.driven_m);
+  r_.max_standing_turned_rad = std::max(r_.max_standing_turned_rad, stop_.turned_rad);
+  if (stop_.after_walking) {
+    ++r_.stops_after_walking;
+    r_.max_after_walking_driven_m = std::max(r_.max_after_walking_driven_m, stop_.driven_m);
+    r_.max_after_walking_turned_rad = std::max(r_.max_after_walking_turned_rad, stop_.turned_rad);
+    r_.min_closest_after_stop_m = r_.min_closest_after_stop_m < 0
+                                      ? stop_.closest_m
+                                      : std::min(r_.min_closest_after_stop_m, stop_.closest_m);
+  }
+}
+
+Report RunMeasures::report(double latency_s) const {
+  RunMeasures m = *this;  // the stop under way is ended in a copy: more samples may follow
+  if (m.in_stop_) m.end_stop();
+  Report r = m.r_;
+  if (walking_n_ > 0) {
+    const double n = static_cast<double>(walking_n_);
+    double sq = sum_standoff2_;  // an unknown latency: the follower aims at the standoff
+    if (std::isfinite(latency_s)) {
+      const double l = std::max(0.0, latency_s);
+      sq = sum_e2_ - 2 * l * sum_ev_ + l * l * sum_v2_;
+    }
+    r.distance_error_rms_m = std::sqrt(std::max(0.0, sq) / n);
+    r.mean_walking_distance_m = walking_sum_ / n;
+  }
+  r.tracked_fraction = seen_ ? static_cast<double>(tracked_) / static_cast<double>(seen_) : 0;
+  if (hidden_back_s_ >= 0)  // never tracked again: the whole rest of the run
+    r.max_reacquire_s = std::max(r.max_reacquire_s, prev_.t_s - hidden_back_s_);
   return r;
+}
+
+Report compute(const std::vector<Sample>& samples, const sim::World& world, const FollowerConfig& follower,
+               double latency_s) {
+  RunMeasures m(world, follower);
+  for (const Sample& s : samples) m.add(s);
+  return m.report(latency_s);
+}
+
+void PictureSamples::add(const Sample& s) {
+  if (seen_++ % stride_ != 0) return;
+  if (kept_.size() >= capacity_) {
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < kept_.size(); i += 2) kept_[w++] = kept_[i];
+    kept_.resize(w);
+    stride_ *= 2;
+    if ((seen_ - 1) % stride_ != 0) return;
+  }
+  if (kept_.capacity() == 0) kept_.reserve(capacity_);
+  kept_.push_back(s);
+  most_ = std::max(most_, kept_.size());
+}
+
+SampleFlow::SampleFlow(RunMeasures& measures, PictureSamples& picture, const FaultRunner* runner)
+    : measures_(measures), picture_(picture), runner_(runner) {
+  if (runner_ == nullptr) return;
+  for (const FaultRecord& f : runner_->records()) {
+    horizon_s_ = std::max(horizon_s_, f.event.duration_s + f.recover_bound_s + kFaultSettleS + 1.0);
+  }
+}
+
+void SampleFlow::add(const Sample& s) {
+  last_s_ = s.t_s;
+  held_.push_back(s);
+  while (!held_.empty() && held_.front().t_s < s.t_s - horizon_s_) release();
+}
+
+void SampleFlow::finish() {
+  while (!held_.empty()) release();
+}
+
+void SampleFlow::release() {
+  Sample s = held_.front();
+  held_.pop_front();
+  if (runner_ != nullptr) s.faulted = runner_->faulted(s.t_s, kFaultSettleS);
+  measures_.add(s);
+  picture_.add(s);
 }
 
 // The bars a scenario run must meet. Every run: the speed limits, no collision, a closest approach. A person
@@ -293,16 +340,10 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
   add("rms", r.distance_error_rms_m <= b.rms_m);
   std::snprintf(what, sizeof what, "tracked %.3f (at least %.3f)", r.tracked_fraction, b.tracked);
   add("tracked", r.tracked_fraction >= b.tracked);
-  int after_walking = 0;
-  double driven = 0, turned = 0, closest = 1e9;
-  for (const Report::Stop& s : r.stops) {
-    if (!s.after_walking) continue;
-    ++after_walking;
-    driven = std::max(driven, s.driven_m);
-    turned = std::max(turned, s.turned_rad);
-    closest = std::min(closest, s.closest_m);
-  }
-  const auto standing = static_cast<unsigned>(r.stops.size() + r.stops_after_faults);
+  const int after_walking = static_cast<int>(r.stops_after_walking);
+  const double driven = r.max_after_walking_driven_m, turned = r.max_after_walking_turned_rad;
+  const double closest = r.min_closest_after_stop_m;
+  const auto standing = static_cast<unsigned>(r.stop_count + r.stops_after_faults);
   const auto allowed =
       static_cast<unsigned>(b.changes_per_stop) * standing + static_cast<unsigned>(b.extra_changes);
   std::snprintf(what, sizeof what, "%u follow/hold changes for %u standing periods (at most %u)",
@@ -413,6 +454,8 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.field("max_standing_driven_m", r.max_standing_driven_m);
   j.field("max_standing_turned_rad", r.max_standing_turned_rad);
   j.field("min_closest_after_stop_m", r.min_closest_after_stop_m);
+  j.field("stop_count", r.stop_count).field("stops_after_walking", r.stops_after_walking);
+  j.field("followed_changes", r.followed_changes);
   j.key("stops").begin_array();
   for (const Report::Stop& s : r.stops) {
     j.begin_object().field("t_s", s.t_s).field("duration_s", s.duration_s).field("driven_m", s.driven_m);
@@ -425,6 +468,9 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.field("faulted_samples", static_cast<std::uint64_t>(r.faulted_samples));
   j.field("rss_first_minute_kb", r.rss_first_minute_kb).field("rss_end_kb", r.rss_end_kb);
   j.field("rss_samples_kb", r.samples_kb);
+  j.key("rss_hourly_kb").begin_array();
+  for (const double kb : r.rss_hourly_kb) j.value(kb);
+  j.end_array();
   j.field("telemetry_dropped", r.telemetry_dropped);
   if (faults) faults->write_json(j);
   j.key("bars").begin_array();

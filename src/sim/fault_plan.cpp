@@ -77,7 +77,7 @@ int resource(const FaultEvent& e) {
   return 9;
 }
 
-constexpr double kMaxTimeS = 24 * 3600.0;
+constexpr double kMaxTimeS = 7 * 24 * 3600.0;  // as long as `followd sim --duration` goes
 
 struct Reader {
   std::string file;

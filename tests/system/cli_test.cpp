@@ -110,6 +110,11 @@ TEST(Cli, UsageErrors) {
   EXPECT_NE(bad_seed.err.find("--seed expects a number in [0, 4294967295], got '12x'"), std::string::npos)
       << bad_seed.err;
   EXPECT_EQ(run_followd({"sim", "--lockstep", "--duration", "-3"}).exit_code, 64);
+  const ProcessResult too_long = run_followd({"sim", "--lockstep", "--duration", "700000"});
+  EXPECT_EQ(too_long.exit_code, 64);
+  EXPECT_NE(too_long.err.find("--duration expects seconds in (0, 604800] (a week), got '700000'"),
+            std::string::npos)
+      << too_long.err;
   EXPECT_EQ(run_followd({"sim", "--lockstep", "--scenario", "no-such-walk"}).exit_code, 66);
 }
 

@@ -110,5 +110,79 @@ TEST(RunReport, AFollowedStrangerWhileSearchingIsNotFollowingThem) {
   EXPECT_NEAR(r.time_lost_s, 30 * kSampleS, 1e-9);
 }
 
+// A day of a person who stops every 4 s: the report lists the first kMaxListed stops, and its figures and
+// bars are over all of them; the measures taken as the run went give, at any point, what the samples so far
+// give.
+TEST(RunReport, ADayOfStopsIsCountedWhereOnlyTheFirstAreListed) {
+  const sim::Scenario sc = scenario_with_a_stranger();
+  const sim::World world(sc);
+  FollowerConfig f;
+  RunMeasures m(world, f);
+  std::vector<RunSample> first_minute;
+  const std::size_t n = 1500 * 80;  // 1500 stops of 2 s after 2 s of walking each
+  double x = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    RunSample s;
+    s.t_s = static_cast<double>(i) * kSampleS;
+    s.visible = s.tracked = true;
+    s.followed = 0;
+    s.walking = (i / 40) % 2 == 0;
+    s.distance_m = s.walking ? 1.2 : 1.0 - 1e-6 * static_cast<double>(i);
+    s.state = control::FollowerState::kFollow;
+    // In the last half second of each stop the robot creeps 1 mm a sample; in the very last stop, 2 mm.
+    if (s.walking) x += 0.05;
+    if (!s.walking && i % 40 >= 30) x += i >= n - 40 ? 0.002 : 0.001;
+    s.robot_x = x;
+    m.add(s);
+    if (i < 1200) first_minute.push_back(s);
+    if (i == 1199) {
+      const RunReport so_far = m.report(0.05);
+      const RunReport again = compute(first_minute, world, f, 0.05);
+      EXPECT_EQ(so_far.stop_count, again.stop_count);
+      EXPECT_EQ(so_far.stop_count, 15u);  // the one under way at the minute is ended in the report
+      EXPECT_DOUBLE_EQ(so_far.distance_error_rms_m, again.distance_error_rms_m);
+      EXPECT_DOUBLE_EQ(so_far.max_standing_driven_m, again.max_standing_driven_m);
+    }
+  }
+  const RunReport r = m.report(0.05);
+  EXPECT_EQ(m.samples(), n);
+  EXPECT_EQ(r.stop_count, 1500u);
+  EXPECT_EQ(r.stops_after_walking, 1500u);
+  EXPECT_EQ(r.stops.size(), kMaxListed);
+  // 10 mm in a stop; the last stop's 20 mm, though it is not listed.
+  EXPECT_NEAR(r.max_after_walking_driven_m, 0.020, 1e-9);
+  EXPECT_NEAR(r.stops.front().driven_m, 0.010, 1e-9);
+  EXPECT_NEAR(r.min_closest_after_stop_m, 1.0 - 1e-6 * static_cast<double>(n - 1), 1e-9);
+  const std::vector<Bar> bars = scenario_bars(r, sc, f);
+  for (const Bar& b : bars) {
+    if (b.name == "standing_motion") {
+      EXPECT_TRUE(b.met) << b.what;
+    }
+    if (b.name == "state_changes") {
+      EXPECT_NE(b.what.find("1500 standing periods"), std::string::npos) << b.what;
+    }
+  }
+}
+
+// The picture's samples stay within their capacity however many come, evenly spread from the first to
+// about the last.
+TEST(PictureSamples, KeepsAtMostItsCapacityEvenlySpread) {
+  PictureSamples p(1000);
+  const std::size_t n = 1'728'000;  // a day at 20 samples a second
+  for (std::size_t i = 0; i < n; ++i) {
+    RunSample s;
+    s.t_s = static_cast<double>(i) * kSampleS;
+    p.add(s);
+  }
+  const std::vector<RunSample>& kept = p.samples();
+  ASSERT_LE(kept.size(), 1000u);
+  ASSERT_GE(kept.size(), 500u);
+  EXPECT_EQ(kept.front().t_s, 0.0);
+  const double step = kept[1].t_s - kept[0].t_s;
+  for (std::size_t i = 1; i < kept.size(); ++i) EXPECT_NEAR(kept[i].t_s - kept[i - 1].t_s, step, 1e-6);
+  EXPECT_GE(kept.back().t_s, static_cast<double>(n) * kSampleS - 2 * step);
+  EXPECT_LE(p.bytes(), 1000 * sizeof(RunSample));
+}
+
 }  // namespace
 }  // namespace followd::app
