@@ -35,11 +35,19 @@ struct LoopStats {
   DurationHistogram latency;   // from the newest applied frame's capture to its command handed to the driver
 };
 
+/// A tick's inputs from what it read: the odometry pose and the safety supervisor's view of the devices,
+/// judged with the tunables' timeouts. `overrun_periods`: the periods missed in a row up to this tick.
+TickInputs tick_inputs(const TickReadings& r, const Tunables& tunables, TimeNs link_timeout_ns,
+                       std::int64_t overrun_periods);
+
 /// Thread-safe API; the loop itself runs on its own thread ("followd-ctl").
 class ControlLoop {
  public:
   /// `clock`: the time the loop runs on (default CLOCK_MONOTONIC; the lockstep simulation's clock).
   ControlLoop(const Config& config, kobuki::KobukiDriver& kobuki, std::function<TimeNs()> clock = {});
+  /// A replay's loop: no driver and no thread. Frames go through FrameProcessors into its queue as on the
+  /// robot; replay() runs each tick on the readings a recording kept.
+  ControlLoop(const Config& config, std::function<TimeNs()> clock);
   ~ControlLoop();
   void start();
   /// Stops the loop; the driver is left to the caller (its stop() sends zero).
@@ -47,6 +55,9 @@ class ControlLoop {
   /// Without the thread (lockstep): begin() once, then one step() per tick on the caller's clock.
   void begin(TimeNs start_ns);
   void step(const Tick& tick);
+  /// One tick on recorded readings (after begin(readings.start_ns)): the observations in the queue are
+  /// applied, and the command goes nowhere.
+  void replay(const TickReadings& readings) { run_tick(readings); }
 
   DetectionQueue& detections() { return queue_; }
   /// Camera threads report each frame (detected or not), for camera health.
@@ -73,9 +84,10 @@ class ControlLoop {
 
  private:
   void run();
-  ControlConfig control_;   // restart-only: the rate and the real-time set-up
-  TimeNs link_timeout_ns_;  // restart-only: kobuki.link_timeout_s
-  kobuki::KobukiDriver& kobuki_;
+  void run_tick(const TickReadings& r);
+  ControlConfig control_;         // restart-only: the rate and the real-time set-up
+  TimeNs link_timeout_ns_;        // restart-only: kobuki.link_timeout_s
+  kobuki::KobukiDriver* kobuki_;  // null in a replay
   FollowPipeline pipeline_;
   DetectionQueue queue_;
   std::array<std::atomic<TimeNs>, 2> last_frame_ns_{};
@@ -83,6 +95,7 @@ class ControlLoop {
   const Mailbox<lidarlite::LidarSnapshot>* lidar_ = nullptr;
   TelemetryLog* telemetry_ = nullptr;
   RecordSink* recorder_ = nullptr;
+  TickSnapshot snapshot_;  // the tick handed to the recorder, built in place (it is large)
   Mailbox<TickRecord> records_;
   Mailbox<LoopStats> stats_;
   std::atomic<bool> running_{false};

@@ -115,6 +115,8 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     if (!elsewhere) idle_frames_ = 0;
   }
   found_shapes_.count = 0;
+  found_shapes_.sequence = sequence;
+  found_shapes_.after_tick = published.seq;
   // What to decode: the tracking window and the pixels the detector reads around it, or the whole frame.
   auto detect = [&](const cv::Mat& gray, const cv::Rect& roi, bool fallback) {
     if (detector_ == Detector::kIr) {

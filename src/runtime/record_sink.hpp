@@ -17,12 +17,31 @@
 
 namespace followd::runtime {
 
-struct TickSnapshot {
-  TickRecord tick;
+/// What one control tick read: its clock and the devices' newest readings. With the observations it applied
+/// and the tunables it ran with, it is all the tick decided on: a replay runs the tick again from it.
+struct TickReadings {
+  TimeNs now_ns = 0, period_ns = 0;
+  std::int64_t missed = 0;      // control periods missed just before this tick
+  TimeNs start_ns = 0;          // the loop's start (the start-up graces count from it)
+  TimeNs newest_frame_ns = 0;   // the newest frame any camera reported
   kobuki::KobukiSnapshot base;  // the base's newest feedback (the odometry pose the tick used)
   bool has_imu = false, has_lidar = false;
   bno055::ImuSnapshot imu;
   lidarlite::LidarSnapshot lidar;
+};
+
+/// A frame whose observations a tick applied.
+struct AppliedFrame {
+  CameraId camera = CameraId::kFront;
+  std::uint64_t frame_seq = 0;
+};
+
+struct TickSnapshot {
+  TickRecord tick;
+  TickReadings in;
+  static constexpr std::size_t kMaxApplied = 16;
+  std::array<AppliedFrame, kMaxApplied> applied{};  // one per observation applied, in the order applied
+  std::uint8_t applied_count = 0;
 };
 
 /// How a recorded frame's bytes are laid out.
@@ -42,6 +61,8 @@ struct FrameDetections {
   };
   std::array<Shape, 4> shapes{};
   std::uint8_t count = 0;
+  std::uint64_t sequence = 0;    // the frame's
+  std::uint64_t after_tick = 0;  // the control tick whose record the frame processing read (TickRecord::seq)
 };
 
 class RecordSink {

@@ -31,6 +31,8 @@ const char* const kObservationSchema = R"({"title":"followd.Observation","type":
 const char* const kKobukiSchema = R"({"title":"followd.KobukiFeedback","type":"object"})";
 const char* const kImuSchema = R"({"title":"followd.Imu","type":"object"})";
 const char* const kLidarSchema = R"({"title":"followd.Lidar","type":"object"})";
+const char* const kReplayTickSchema = R"({"title":"followd.ReplayTick","type":"object"})";
+const char* const kReplayFrameSchema = R"({"title":"followd.ReplayFrame","type":"object"})";
 
 record::LogLevel foxglove_level(LogLevel l) {
   switch (l) {
@@ -121,6 +123,8 @@ Status Recorder::open_file(const std::string& path) {
       file_.add_schema("foxglove.ImageAnnotations", record::schema::kImageAnnotations);
   add(ch_.annotations[0], "/camera/front/annotations", annotations);
   add(ch_.annotations[1], "/camera/rear/annotations", annotations);
+  add(ch_.replay_tick, "/replay/tick", file_.add_schema("followd.ReplayTick", kReplayTickSchema));
+  add(ch_.replay_frame, "/replay/frame", file_.add_schema("followd.ReplayFrame", kReplayFrameSchema));
   for (std::size_t i = 0; i < added_.size(); ++i) {
     const Added& a = added_[i];
     file_channel_[kFirstAdded + i] = file_.add_channel(a.topic, file_.add_schema(a.schema_name, a.schema));
@@ -448,8 +452,8 @@ void Recorder::write_tick(const TickSnapshot& s) {
   // Where the robot is (odometry), and where its cameras are on it.
   JsonWriter w(9, 0, true);
   w.begin_object().key("transforms").begin_array();
-  const double yaw = s.base.pose.yaw_rad;
-  record::write_transform(w, t, "odom", "base_link", s.base.pose.x_m, s.base.pose.y_m, 0, 0, 0,
+  const double yaw = s.in.base.pose.yaw_rad;
+  record::write_transform(w, t, "odom", "base_link", s.in.base.pose.x_m, s.in.base.pose.y_m, 0, 0, 0,
                           std::sin(yaw / 2), std::cos(yaw / 2));
   if (last_static_tf_ns_ < 0 || t - last_static_tf_ns_ >= kStaticTfEveryNs) {
     last_static_tf_ns_ = t;
@@ -464,7 +468,7 @@ void Recorder::write_tick(const TickSnapshot& s) {
   w.end_array().end_object();
   emit(ch_.tf, t, w.str());
   // The tick as the telemetry has it.
-  const TelemetryRecord rec{s.tick, s.base.pose.x_m, s.base.pose.y_m, s.base.pose.yaw_rad};
+  const TelemetryRecord rec{s.tick, s.in.base.pose.x_m, s.in.base.pose.y_m, s.in.base.pose.yaw_rad};
   emit(ch_.follow, t, telemetry_line(rec, 0));
   // Everyone tracked, where the robot sees them.
   JsonWriter scene(6, 0, true);
@@ -485,56 +489,98 @@ void Recorder::write_tick(const TickSnapshot& s) {
   scene.end_array().end_object();
   emit(ch_.tracks, t, scene.str());
   // The devices' readings, each once.
-  if (s.base.stamp_ns != last_base_ns_) {
-    last_base_ns_ = s.base.stamp_ns;
+  if (s.in.base.stamp_ns != last_base_ns_) {
+    last_base_ns_ = s.in.base.stamp_ns;
     JsonWriter k(6, 0, true);
     k.begin_object().key("timestamp");
-    record::write_time(k, s.base.stamp_ns);
-    k.field("link", kobuki::link_state_name(s.base.link))
-        .field("x_m", s.base.pose.x_m)
-        .field("y_m", s.base.pose.y_m)
-        .field("yaw_rad", s.base.pose.yaw_rad)
-        .field("v_mps", s.base.v_mps)
-        .field("w_radps", s.base.w_radps)
-        .field("bumper", static_cast<int>(s.base.bumper))
-        .field("cliff", static_cast<int>(s.base.cliff))
-        .field("wheel_drop", static_cast<int>(s.base.wheel_drop))
-        .field("battery_v", s.base.battery_v)
-        .field("battery_percent", s.base.battery_percent)
-        .field("packets", s.base.packets)
-        .field("checksum_errors", s.base.checksum_errors)
+    record::write_time(k, s.in.base.stamp_ns);
+    k.field("link", kobuki::link_state_name(s.in.base.link))
+        .field("x_m", s.in.base.pose.x_m)
+        .field("y_m", s.in.base.pose.y_m)
+        .field("yaw_rad", s.in.base.pose.yaw_rad)
+        .field("v_mps", s.in.base.v_mps)
+        .field("w_radps", s.in.base.w_radps)
+        .field("bumper", static_cast<int>(s.in.base.bumper))
+        .field("cliff", static_cast<int>(s.in.base.cliff))
+        .field("wheel_drop", static_cast<int>(s.in.base.wheel_drop))
+        .field("battery_v", s.in.base.battery_v)
+        .field("battery_percent", s.in.base.battery_percent)
+        .field("packets", s.in.base.packets)
+        .field("checksum_errors", s.in.base.checksum_errors)
         .end_object();
-    emit(ch_.kobuki, s.base.stamp_ns, k.str());
+    emit(ch_.kobuki, s.in.base.stamp_ns, k.str());
   }
-  if (s.has_imu && s.imu.stamp_ns != last_imu_ns_) {
-    last_imu_ns_ = s.imu.stamp_ns;
+  if (s.in.has_imu && s.in.imu.stamp_ns != last_imu_ns_) {
+    last_imu_ns_ = s.in.imu.stamp_ns;
     JsonWriter m(6, 0, true);
     m.begin_object().key("timestamp");
-    record::write_time(m, s.imu.stamp_ns);
-    m.field("health", bno055::health_name(s.imu.health)).field("yaw_rad", s.imu.yaw_rad);
-    m.key("orientation").begin_object().field("w", s.imu.qw).field("x", s.imu.qx).field("y", s.imu.qy);
-    m.field("z", s.imu.qz).end_object();
+    record::write_time(m, s.in.imu.stamp_ns);
+    m.field("health", bno055::health_name(s.in.imu.health)).field("yaw_rad", s.in.imu.yaw_rad);
+    m.key("orientation")
+        .begin_object()
+        .field("w", s.in.imu.qw)
+        .field("x", s.in.imu.qx)
+        .field("y", s.in.imu.qy);
+    m.field("z", s.in.imu.qz).end_object();
     m.key("gyro_radps").begin_array();
-    for (const double g : s.imu.gyro_radps) m.value(g);
-    m.end_array().field("calib_sys", static_cast<int>(s.imu.calib_sys)).end_object();
-    emit(ch_.imu, s.imu.stamp_ns, m.str());
+    for (const double g : s.in.imu.gyro_radps) m.value(g);
+    m.end_array().field("calib_sys", static_cast<int>(s.in.imu.calib_sys)).end_object();
+    emit(ch_.imu, s.in.imu.stamp_ns, m.str());
   }
-  if (s.has_lidar && s.lidar.stamp_ns != last_lidar_ns_) {
-    last_lidar_ns_ = s.lidar.stamp_ns;
+  write_replay_tick(s);
+  if (s.in.has_lidar && s.in.lidar.stamp_ns != last_lidar_ns_) {
+    last_lidar_ns_ = s.in.lidar.stamp_ns;
     JsonWriter l(6, 0, true);
     l.begin_object().key("timestamp");
-    record::write_time(l, s.lidar.stamp_ns);
-    l.field("health", bno055::health_name(s.lidar.health))
-        .field("valid", s.lidar.valid)
-        .field("range_m", s.lidar.range_m)
-        .field("signal", static_cast<int>(s.lidar.signal))
+    record::write_time(l, s.in.lidar.stamp_ns);
+    l.field("health", bno055::health_name(s.in.lidar.health))
+        .field("valid", s.in.lidar.valid)
+        .field("range_m", s.in.lidar.range_m)
+        .field("signal", static_cast<int>(s.in.lidar.signal))
         .end_object();
-    emit(ch_.lidar, s.lidar.stamp_ns, l.str());
+    emit(ch_.lidar, s.in.lidar.stamp_ns, l.str());
   }
 }
 
+// Exactly what the tick read and decided (17 digits: every double reads back as it was), for a replay.
+void Recorder::write_replay_tick(const TickSnapshot& s) {
+  const TickReadings& r = s.in;
+  JsonWriter w(17, 0, true);
+  w.begin_object().field("seq", s.tick.seq).field("now_ns", r.now_ns).field("period_ns", r.period_ns);
+  w.field("missed", r.missed).field("start_ns", r.start_ns).field("newest_frame_ns", r.newest_frame_ns);
+  w.key("base")
+      .begin_object()
+      .field("stamp_ns", r.base.stamp_ns)
+      .field("link", static_cast<int>(r.base.link));
+  w.field("x_m", r.base.pose.x_m).field("y_m", r.base.pose.y_m).field("yaw_rad", r.base.pose.yaw_rad);
+  w.field("bumper", static_cast<int>(r.base.bumper)).field("cliff", static_cast<int>(r.base.cliff));
+  w.field("wheel_drop", static_cast<int>(r.base.wheel_drop))
+      .field("battery", static_cast<int>(r.base.battery));
+  w.end_object();
+  if (r.has_imu) {
+    w.key("imu").begin_object().field("stamp_ns", r.imu.stamp_ns);
+    w.field("health", static_cast<int>(r.imu.health)).end_object();
+  }
+  if (r.has_lidar) {
+    w.key("lidar").begin_object().field("stamp_ns", r.lidar.stamp_ns).field("valid", r.lidar.valid);
+    w.field("range_m", r.lidar.range_m).end_object();
+  }
+  w.key("applied").begin_array();
+  for (std::size_t i = 0; i < s.applied_count && i < s.applied.size(); ++i) {
+    w.begin_array().value(static_cast<int>(s.applied[i].camera)).value(s.applied[i].frame_seq).end_array();
+  }
+  w.end_array();
+  const TickRecord& t = s.tick;
+  w.field("state", static_cast<int>(t.state)).field("reasons", t.safety_reasons);
+  w.key("wanted").begin_array().value(t.wanted.v_mps).value(t.wanted.w_radps).end_array();
+  w.key("command").begin_array().value(t.command.v_mps).value(t.command.w_radps).end_array();
+  w.end_object();
+  emit(ch_.replay_tick, r.now_ns, w.str());
+}
+
 void Recorder::write_observation(const TargetObservation& o) {
-  JsonWriter w(6, 0, true);
+  // 9 digits: every float reads back as it was (a replay compares detections exactly).
+  JsonWriter w(9, 0, true);
   w.begin_object().key("timestamp");
   record::write_time(w, o.stamp_ns);
   w.field("camera", camera_key_name(o.camera))
@@ -588,6 +634,15 @@ void Recorder::write_frame(const FrameRef& f) {
 }
 
 void Recorder::write_detections(const Found& f) {
+  {
+    JsonWriter m(6, 0, true);
+    m.begin_object().field("camera", static_cast<int>(f.camera)).field("stamp_ns", f.stamp_ns);
+    m.field("seq", f.d.sequence)
+        .field("after_tick", f.d.after_tick)
+        .field("found", static_cast<int>(f.d.count));
+    m.end_object();
+    emit(ch_.replay_frame, f.stamp_ns, m.str());
+  }
   // Each detection's outline (green; yellow for a coded beacon in its pulse, its apex where it would be) and
   // its range and bearing beside it.
   JsonWriter w(6, 0, true);

@@ -66,6 +66,8 @@ struct RecordChannels {
   std::uint16_t tf = 0, follow = 1, tracks = 2, detections = 3, kobuki = 4, imu = 5, lidar = 6, log = 7;
   std::array<std::uint16_t, 2> camera{8, 9};
   std::array<std::uint16_t, 2> annotations{10, 11};
+  // What `followd replay` runs on: each tick's readings, exactly, and each recorded frame's place.
+  std::uint16_t replay_tick = 12, replay_frame = 13;
 };
 
 struct RecorderStats {
@@ -139,6 +141,7 @@ class Recorder final : public RecordSink {
   void run();
   bool drain();  // writes what is queued; false when nothing was
   void write_tick(const TickSnapshot& s);
+  void write_replay_tick(const TickSnapshot& s);
   void write_observation(const TargetObservation& o);
   void write_frame(const FrameRef& f);
   void write_log(const LogLine& l);
@@ -157,7 +160,7 @@ class Recorder final : public RecordSink {
   record::McapFile file_;
   // followd's numbers for its channels, the same whatever file they go to; the added ones after them.
   static constexpr RecordChannels ch_{};
-  static constexpr std::size_t kFirstAdded = 12, kMaxAdded = 6;
+  static constexpr std::size_t kFirstAdded = 14, kMaxAdded = 6;
   std::array<std::uint16_t, kFirstAdded + kMaxAdded> file_channel_{};  // the open file's ids
   struct Added {
     std::string topic, schema_name, schema;

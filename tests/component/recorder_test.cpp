@@ -48,7 +48,7 @@ void feed(Recorder& r, int frames, TimeNs t0 = kNsPerSecond) {
     const TimeNs t = t0 + i * 33 * kNsPerMs;
     TickSnapshot s;
     s.tick.now_ns = t;
-    s.base.stamp_ns = t;
+    s.in.base.stamp_ns = t;
     r.tick(s);
     r.frame(CameraId::kFront, t, static_cast<std::uint64_t>(i), FrameBytes::kGray, 640, 480, px.data(),
             px.size());
