@@ -53,7 +53,7 @@ followd_layer(record
   DEPS followd_core followd_mcap)
 
 followd_layer(runtime
-  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/frame_processor.cpp runtime/camera_thread.cpp runtime/log_queue.cpp runtime/devices.cpp runtime/robot.cpp runtime/telemetry.cpp runtime/recorder.cpp
+  SOURCES runtime/rate_timer.cpp runtime/follow_pipeline.cpp runtime/control_loop.cpp runtime/sd_notify.cpp runtime/i2c_thread.cpp runtime/frame_processor.cpp runtime/camera_thread.cpp runtime/log_queue.cpp runtime/devices.cpp runtime/robot.cpp runtime/telemetry.cpp runtime/recorder.cpp runtime/record_json.cpp
   DEPS followd_drivers followd_tracking followd_control followd_perception followd_record)
 
 followd_layer(sim
@@ -67,7 +67,7 @@ followd_layer(sim
 set_source_files_properties(sim/ir_renderer.cpp sim/marker_renderer.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 
 followd_layer(app
-  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/run_report.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp app/cmd_detect.cpp app/trajectory_plot.cpp app/cmd_plot.cpp app/lockstep.cpp app/doctor.cpp app/cmd_doctor.cpp app/fault_runner.cpp app/view.cpp app/cmd_view.cpp app/cmd_mark.cpp
+  SOURCES app/cli.cpp app/cmd_config.cpp app/version.cpp app/cmd_kobuki_sim.cpp app/signals.cpp app/cmd_sim.cpp app/run_report.cpp app/cmd_run.cpp app/daemon.cpp app/cmd_calibrate.cpp app/cmd_detect.cpp app/trajectory_plot.cpp app/cmd_plot.cpp app/lockstep.cpp app/doctor.cpp app/cmd_doctor.cpp app/fault_runner.cpp app/view.cpp app/cmd_view.cpp app/cmd_mark.cpp app/replay.cpp app/cmd_replay.cpp
   DEPS followd_sim ${OpenCV_LIBS} ${FOLLOWD_HTTPLIB})
 target_include_directories(followd_app PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -87,6 +87,22 @@ const Command kCommands[] = {
      "is).\n"
      "  --scenario draws that simulated world beneath a simulated run (its walls, pillars and the other\n"
      "  people's paths; the run's odometry frame is the world's).\n"},
+    {"replay", cmd_replay, "put a flight recording through the detectors, tracker and follower again",
+     "followd replay FILE.mcap [--config FILE] [--set KEY=VALUE]... [--record OUT.mcap] [--report "
+     "FILE.json]\n"
+     "               [--reload-at S] [--max-lines N]\n"
+     "  Runs the recorded frames through each camera's frame processing and the recorded ticks (odometry,\n"
+     "  IMU, lidar, frame times) through the tracker, follower and safety supervisor, open loop: the "
+     "robot's\n"
+     "  recorded motion is what happened. The config is the recording's own (its metadata) with --set on\n"
+     "  top, or --config FILE instead; --reload-at S starts with the recording's and takes the changed\n"
+     "  tunables at S seconds of the robot's run, as a SIGHUP reload would. Prints each frame whose detections and each tick whose command or\n"
+     "  state differ from the recording's (at most N of each, default 20), then the figures per camera and\n"
+     "  for the commands. --record writes the replayed ticks (/follow) and detections beside the recorded\n"
+     "  ones (/recorded/...) and /replay/diff, for Foxglove or PlotJuggler; --report writes the figures as\n"
+     "  JSON. A frame the recording lacks (frames kept at recorder.frame_rate_hz) counts as missing and its\n"
+     "  recorded detections stand in; a file that starts mid-run starts the tracker afresh at its first "
+     "tick.\n"},
     {"mark", cmd_mark, "mark the running daemon's flight recording: the seconds around now are kept",
      "followd mark [--pid PID] [--config FILE]\n"
      "  Sends SIGUSR1 to the running daemon (found by the pid in the config's status_file, or --pid): with\n"

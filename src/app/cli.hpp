@@ -47,6 +47,7 @@ int cmd_detect(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_doctor(const Args& args);
 int cmd_mark(const Args& args);
+int cmd_replay(const Args& args);
 int cmd_view(const Args& args);
 void print_version();
 

@@ -5,10 +5,76 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <sstream>
 
 namespace followd::perception {
+
+void intrinsics_to_entries(const Intrinsics& k, const std::string& prefix,
+                           std::map<std::string, std::string>& out) {
+  auto number = [](double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  out[prefix + ".width"] = std::to_string(k.width);
+  out[prefix + ".height"] = std::to_string(k.height);
+  out[prefix + ".fx"] = number(k.fx);
+  out[prefix + ".fy"] = number(k.fy);
+  out[prefix + ".cx"] = number(k.cx);
+  out[prefix + ".cy"] = number(k.cy);
+  out[prefix + ".model"] = k.model == Distortion::kEquidistant ? "equidistant" : "plumb_bob";
+  std::string d;
+  for (const double v : k.d) d += (d.empty() ? "" : " ") + number(v);
+  out[prefix + ".d"] = d;
+}
+
+Result<Intrinsics> intrinsics_from_entries(const std::map<std::string, std::string>& in,
+                                           const std::string& prefix) {
+  Intrinsics k;
+  auto text = [&](const char* name) -> const std::string* {
+    const auto it = in.find(prefix + "." + name);
+    return it == in.end() ? nullptr : &it->second;
+  };
+  auto number = [&](const char* name, double& v) -> Status {
+    const std::string* t = text(name);
+    char* end = nullptr;
+    if (t == nullptr) return make_error(Errc::kInvalidArgument, prefix + "." + name + ": missing");
+    v = std::strtod(t->c_str(), &end);
+    if (t->empty() || *end != '\0' || !std::isfinite(v))
+      return make_error(Errc::kInvalidArgument, prefix + "." + name + ": '" + *t + "' is not a number");
+    return {};
+  };
+  double w = 0, h = 0;
+  for (auto [name, v] : {std::pair<const char*, double*>{"width", &w},
+                         {"height", &h},
+                         {"fx", &k.fx},
+                         {"fy", &k.fy},
+                         {"cx", &k.cx},
+                         {"cy", &k.cy}}) {
+    if (auto st = number(name, *v); !st) return st.error();
+  }
+  if (!(w >= 1 && w <= 1e5 && h >= 1 && h <= 1e5 && k.fx > 0 && k.fy > 0))
+    return make_error(Errc::kInvalidArgument, prefix + ": the size or focal length is out of range");
+  k.width = static_cast<int>(w), k.height = static_cast<int>(h);
+  const std::string* model = text("model");
+  if (model == nullptr || (*model != "equidistant" && *model != "plumb_bob"))
+    return make_error(Errc::kInvalidArgument, prefix + ".model: expected equidistant or plumb_bob");
+  k.model = *model == "equidistant" ? Distortion::kEquidistant : Distortion::kPlumbBob;
+  const std::string* d = text("d");
+  if (d == nullptr) return make_error(Errc::kInvalidArgument, prefix + ".d: missing");
+  const char* p = d->c_str();
+  for (double& v : k.d) {
+    char* end = nullptr;
+    v = std::strtod(p, &end);
+    if (end == p || !std::isfinite(v))
+      return make_error(Errc::kInvalidArgument, prefix + ".d: '" + *d + "' is not five numbers");
+    p = end;
+  }
+  return k;
+}
 
 Intrinsics simulated_fisheye() {
   Intrinsics k;

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <string>
 
 #include "core/config.hpp"
@@ -24,6 +25,12 @@ struct Intrinsics {
   std::array<double, 5> d{};  // equidistant: k1..k4; plumb_bob: k1, k2, p1, p2, k3
 };
 
+/// A lens as key-value text (`PREFIX.fx` and so on, every number to 17 digits: it reads back exactly), for
+/// a recording's metadata; and back, with an error naming the key that is missing or wrong.
+void intrinsics_to_entries(const Intrinsics& k, const std::string& prefix,
+                           std::map<std::string, std::string>& out);
+[[nodiscard]] Result<Intrinsics> intrinsics_from_entries(const std::map<std::string, std::string>& in,
+                                                         const std::string& prefix);
 /// The lens of the simulated cameras: 640x480 equidistant fisheye with about 200° across the width.
 Intrinsics simulated_fisheye();
 /// Loads a ROS camera_info YAML; errors name the file and the key.

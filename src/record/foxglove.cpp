@@ -27,6 +27,34 @@ void append_base64(const std::uint8_t* data, std::size_t size, std::string& out)
   }
 }
 
+bool decode_base64(std::string_view text, std::vector<std::uint8_t>& out) {
+  out.clear();
+  if (text.size() % 4 != 0) return false;
+  out.reserve(text.size() / 4 * 3);
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  for (std::size_t i = 0; i < text.size(); i += 4) {
+    const bool last = i + 4 == text.size();
+    const int pad = last ? (text[i + 3] == '=' ? (text[i + 2] == '=' ? 2 : 1) : 0) : 0;
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const int d = k >= 4 - static_cast<std::size_t>(pad) ? 0 : value(text[i + k]);
+      if (d < 0) return false;
+      v = v << 6 | static_cast<std::uint32_t>(d);
+    }
+    out.push_back(static_cast<std::uint8_t>(v >> 16));
+    if (pad < 2) out.push_back(static_cast<std::uint8_t>(v >> 8 & 0xff));
+    if (pad < 1) out.push_back(static_cast<std::uint8_t>(v & 0xff));
+  }
+  return true;
+}
+
 namespace schema {
 // The fields followd writes, with their types.
 #define FOLLOWD_TIME R"({"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}})"

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/json.hpp"
 #include "core/time.hpp"
@@ -17,6 +18,8 @@ namespace followd::record {
 
 /// Standard base64 (RFC 4648, with padding), appended to `out`.
 void append_base64(const std::uint8_t* data, std::size_t size, std::string& out);
+/// Its inverse; false (and `out` undefined) for text that is not padded base64.
+bool decode_base64(std::string_view text, std::vector<std::uint8_t>& out);
 
 namespace schema {
 extern const char* const kCompressedImage;   // foxglove.CompressedImage

@@ -24,7 +24,10 @@ std::size_t LogQueue::drain() {
   std::size_t n = 0;
   LogRecord r;
   while (queue_.pop(r)) {
-    log_sink().write(r.component.data(), r.level, r.text.data(), r.stamp_ns);
+    // The levels apply here, on the thread that may block: the hot thread pushed without asking.
+    if (log_sink().enabled(r.component.data(), r.level)) {
+      log_sink().write(r.component.data(), r.level, r.text.data(), r.stamp_ns);
+    }
     ++n;
   }
   return n;

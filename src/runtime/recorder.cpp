@@ -17,6 +17,7 @@
 #include "control/safety.hpp"
 #include "core/json.hpp"
 #include "record/foxglove.hpp"
+#include "runtime/record_json.hpp"
 #include "runtime/telemetry.hpp"
 
 namespace followd::runtime {
@@ -131,6 +132,15 @@ Status Recorder::open_file(const std::string& path) {
   }
   if (!options_.config.empty()) {
     if (auto st = file_.metadata("config", options_.config); !st) return st;
+  }
+  std::map<std::string, std::string> lenses;
+  for (const CameraId id : kCameraIds) {
+    const auto c = static_cast<std::size_t>(id);
+    if (options_.camera_known[c])
+      perception::intrinsics_to_entries(options_.intrinsics[c], camera_key_name(id), lenses);
+  }
+  if (!lenses.empty()) {
+    if (auto st = file_.metadata("intrinsics", lenses); !st) return st;
   }
   std::lock_guard lock(file_mutex_);
   current_file_ = path;
@@ -542,64 +552,13 @@ void Recorder::write_tick(const TickSnapshot& s) {
   }
 }
 
-// Exactly what the tick read and decided (17 digits: every double reads back as it was), for a replay.
+// Exactly what the tick read and decided, for a replay.
 void Recorder::write_replay_tick(const TickSnapshot& s) {
-  const TickReadings& r = s.in;
-  JsonWriter w(17, 0, true);
-  w.begin_object().field("seq", s.tick.seq).field("now_ns", r.now_ns).field("period_ns", r.period_ns);
-  w.field("missed", r.missed).field("start_ns", r.start_ns).field("newest_frame_ns", r.newest_frame_ns);
-  w.key("base")
-      .begin_object()
-      .field("stamp_ns", r.base.stamp_ns)
-      .field("link", static_cast<int>(r.base.link));
-  w.field("x_m", r.base.pose.x_m).field("y_m", r.base.pose.y_m).field("yaw_rad", r.base.pose.yaw_rad);
-  w.field("bumper", static_cast<int>(r.base.bumper)).field("cliff", static_cast<int>(r.base.cliff));
-  w.field("wheel_drop", static_cast<int>(r.base.wheel_drop))
-      .field("battery", static_cast<int>(r.base.battery));
-  w.end_object();
-  if (r.has_imu) {
-    w.key("imu").begin_object().field("stamp_ns", r.imu.stamp_ns);
-    w.field("health", static_cast<int>(r.imu.health)).end_object();
-  }
-  if (r.has_lidar) {
-    w.key("lidar").begin_object().field("stamp_ns", r.lidar.stamp_ns).field("valid", r.lidar.valid);
-    w.field("range_m", r.lidar.range_m).end_object();
-  }
-  w.key("applied").begin_array();
-  for (std::size_t i = 0; i < s.applied_count && i < s.applied.size(); ++i) {
-    w.begin_array().value(static_cast<int>(s.applied[i].camera)).value(s.applied[i].frame_seq).end_array();
-  }
-  w.end_array();
-  const TickRecord& t = s.tick;
-  w.field("state", static_cast<int>(t.state)).field("reasons", t.safety_reasons);
-  w.key("wanted").begin_array().value(t.wanted.v_mps).value(t.wanted.w_radps).end_array();
-  w.key("command").begin_array().value(t.command.v_mps).value(t.command.w_radps).end_array();
-  w.end_object();
-  emit(ch_.replay_tick, r.now_ns, w.str());
+  emit(ch_.replay_tick, s.in.now_ns, replay_tick_json(s));
 }
 
 void Recorder::write_observation(const TargetObservation& o) {
-  // 9 digits: every float reads back as it was (a replay compares detections exactly).
-  JsonWriter w(9, 0, true);
-  w.begin_object().key("timestamp");
-  record::write_time(w, o.stamp_ns);
-  w.field("camera", camera_key_name(o.camera))
-      .field("detector", o.detector == DetectorKind::kAruco ? "aruco" : "ir")
-      .field("frame_seq", o.frame_seq)
-      .field("quality", static_cast<double>(o.quality));
-  if (o.identity != kNoIdentity) w.field("identity", static_cast<std::int64_t>(o.identity));
-  if (o.apex_dark) w.field("apex_dark", true);
-  w.key("candidates").begin_array();
-  for (std::size_t i = 0; i < o.count && i < kMaxCandidates; ++i) {
-    const TargetCandidate& c = o.candidates[i];
-    w.begin_object()
-        .field("x_m", static_cast<double>(c.x_m))
-        .field("y_m", static_cast<double>(c.y_m))
-        .field("reprojection_px", static_cast<double>(c.reprojection_px))
-        .end_object();
-  }
-  w.end_array().end_object();
-  emit(ch_.detections, o.stamp_ns, w.str());
+  emit(ch_.detections, o.stamp_ns, observation_json(o));
 }
 
 void Recorder::write_frame(const FrameRef& f) {
@@ -634,15 +593,7 @@ void Recorder::write_frame(const FrameRef& f) {
 }
 
 void Recorder::write_detections(const Found& f) {
-  {
-    JsonWriter m(6, 0, true);
-    m.begin_object().field("camera", static_cast<int>(f.camera)).field("stamp_ns", f.stamp_ns);
-    m.field("seq", f.d.sequence)
-        .field("after_tick", f.d.after_tick)
-        .field("found", static_cast<int>(f.d.count));
-    m.end_object();
-    emit(ch_.replay_frame, f.stamp_ns, m.str());
-  }
+  emit(ch_.replay_frame, f.stamp_ns, replay_frame_json(f.camera, f.stamp_ns, f.d));
   // Each detection's outline (green; yellow for a coded beacon in its pulse, its apex where it would be) and
   // its range and bearing beside it.
   JsonWriter w(6, 0, true);

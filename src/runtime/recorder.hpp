@@ -30,6 +30,7 @@
 
 #include "core/log.hpp"
 #include "core/result.hpp"
+#include "perception/camera_model.hpp"
 #include "record/mcap_file.hpp"
 #include "runtime/bounded_queue.hpp"
 #include "runtime/record_sink.hpp"
@@ -56,6 +57,7 @@ struct RecorderOptions {
   std::array<bool, 2> camera_known{};
   std::array<Eigen::Isometry3d, 2> base_from_camera{Eigen::Isometry3d::Identity(),
                                                     Eigen::Isometry3d::Identity()};
+  std::array<perception::Intrinsics, 2> intrinsics{};  // each known camera's lens (metadata "intrinsics")
   std::map<std::string, std::string> config;  // the effective config, key → value (metadata "config")
   std::uint64_t chunk_bytes = 1 << 20;
   std::function<TimeNs()> clock;  // the robot's time, for the log lines (empty: CLOCK_MONOTONIC)

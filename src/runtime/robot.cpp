@@ -71,6 +71,7 @@ Status Robot::open_recorder() {
   o.wait_when_full = options_.record_wait;
   o.clock = clock_;
   o.camera_known = camera_known_;
+  o.intrinsics = intrinsics_;
   o.base_from_camera = base_from_camera_;
   for (const KeySpec& k : config_schema()) o.config[k.path] = key_value_text(k, config_);
   recorder_ = std::make_unique<Recorder>(std::move(o));
@@ -150,6 +151,7 @@ Status Robot::build_cameras() {
     if (!intrinsics) return intrinsics.error();
     // Where it sits on the base, for the recorder's transforms.
     camera_known_[static_cast<std::size_t>(id)] = true;
+    intrinsics_[static_cast<std::size_t>(id)] = *intrinsics;
     base_from_camera_[static_cast<std::size_t>(id)] =
         perception::CameraModel(*intrinsics, cam).base_from_camera();
     auto unit = devices_.camera(id, config_, *intrinsics, *loop_);

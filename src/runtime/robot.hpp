@@ -118,6 +118,7 @@ class Robot {
   std::unique_ptr<ControlLoop> loop_;
   std::unique_ptr<TelemetryLog> telemetry_;
   std::unique_ptr<Recorder> recorder_;
+  std::array<perception::Intrinsics, 2> intrinsics_{};
   std::array<bool, 2> camera_known_{};  // the cameras built, and where each sits on the base
   std::array<Eigen::Isometry3d, 2> base_from_camera_{Eigen::Isometry3d::Identity(),
                                                      Eigen::Isometry3d::Identity()};

@@ -100,6 +100,23 @@ TEST(LogQueue, LinesReachTheSinkInOrderAndAFullQueueDropsAndCounts) {
   EXPECT_LT(more[0].size(), 250u);
 }
 
+// The configured levels hold for the hot threads' lines too: they are filtered where the queue is drained.
+TEST(LogQueue, TheConfiguredLevelsHoldForQueuedLines) {
+  std::vector<std::string> lines;
+  log_sink().set_writer([&](std::string_view l) { lines.emplace_back(l); });
+  ASSERT_TRUE(log_sink().set_levels("control=warn,*=info"));
+  LogQueue q;
+  EXPECT_TRUE(q.push(LogLevel::kInfo, "control", 1, "follow: the person is in view"));
+  EXPECT_TRUE(q.push(LogLevel::kWarn, "control", 2, "safety: stale detection"));
+  EXPECT_TRUE(q.push(LogLevel::kInfo, "camera", 3, "front: streaming"));
+  EXPECT_EQ(q.drain(), 3u);
+  ASSERT_TRUE(log_sink().set_levels("*=info"));
+  log_sink().set_writer({});
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[0].find("stale detection"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find("streaming"), std::string::npos) << lines[1];
+}
+
 TEST(RateTimer, KeepsTheRateAndSkipsMissedPeriods) {
   RateTimer timer(200.0);  // 5 ms
   Tick t = timer.wait();
