@@ -107,9 +107,10 @@ int cmd_replay(const Args& args) {
     if (!report_config_errors(before)) return kExitConfig;
     for (const KeySpec& k : config_schema()) {
       if (k.tunable || key_value_text(k, before.config()) == key_value_text(k, config)) continue;
-      std::fprintf(stderr,
-                   "followd replay: %s is not reloaded by SIGHUP: with --reload-at only the tunables may change\n",
-                   k.path.c_str());
+      std::fprintf(
+          stderr,
+          "followd replay: %s is not reloaded by SIGHUP: with --reload-at only the tunables may change\n",
+          k.path.c_str());
       return kExitUsage;
     }
     o.reload = tunables_of(config, 1);
@@ -142,6 +143,9 @@ int cmd_replay(const Args& args) {
     return figures.error().code == Errc::kIo ? kExitIoErr : kExitDataErr;
   }
   const ReplayFigures& f = *figures;
+  if (!f.read_problem.empty()) {
+    std::fprintf(stderr, "followd replay: %s; replayed up to there\n", f.read_problem.c_str());
+  }
   std::printf("ticks         %llu, %.2f s to %.2f s of the robot's run\n",
               static_cast<unsigned long long>(f.ticks), f.from_s, f.to_s);
   for (const CameraId id : kCameraIds) {
@@ -156,9 +160,11 @@ int cmd_replay(const Args& args) {
         static_cast<unsigned long long>(c.identical), static_cast<unsigned long long>(c.differ),
         static_cast<unsigned long long>(c.recorded_only), static_cast<unsigned long long>(c.replayed_only));
   }
-  std::printf("observations  %llu applied by the robot's ticks, %llu by the replay's\n",
-              static_cast<unsigned long long>(f.recorded_observations),
-              static_cast<unsigned long long>(f.replayed_observations));
+  std::printf(
+      "observations  %llu applied by the robot's ticks, %llu by the replay's (%llu of them as recorded: "
+      "their frames are not in the recording)\n",
+      static_cast<unsigned long long>(f.recorded_observations),
+      static_cast<unsigned long long>(f.replayed_observations), static_cast<unsigned long long>(f.stand_ins));
   std::printf("commands      %llu of %llu within %.0e (largest difference %.3g m/s, %.3g rad/s)",
               static_cast<unsigned long long>(f.commands_equal), static_cast<unsigned long long>(f.ticks),
               o.tolerance, f.max_dv_mps, f.max_dw_radps);

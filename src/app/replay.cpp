@@ -338,8 +338,10 @@ class Replayer {
         apply.insert(apply.end(), s->second.found.begin(), s->second.found.end());
         staged_.erase(s);
       } else if (!replayed_.contains(key)) {
-        if (const auto r = recorded_.find(key); r != recorded_.end())
+        if (const auto r = recorded_.find(key); r != recorded_.end()) {
           apply.insert(apply.end(), r->second.begin(), r->second.end());
+          figures_.stand_ins += r->second.size();
+        }
       }
       recorded_.erase(key);
     }
@@ -451,7 +453,9 @@ Result<ReplayFigures> replay_recording(const Config& config, const ReplayOptions
         r.message(topic, stamp_ns, data);
       });
   auto figures = r.finish();
-  if (!read) return read.error();
+  // A file cut short (the robot lost power while writing) is replayed up to its last complete chunk.
+  if (!read && figures) figures->read_problem = read.error().message;
+  if (!read && !figures) return read.error();
   return figures;
 }
 
@@ -472,11 +476,12 @@ std::string replay_json(const ReplayFigures& f, const ReplayOptions& o) {
   j.end_object();
   j.field("recorded_observations", f.recorded_observations)
       .field("replayed_observations", f.replayed_observations);
+  j.field("stand_ins", f.stand_ins);
   j.field("commands_equal", f.commands_equal).field("tolerance", o.tolerance);
   j.field("max_dv_mps", f.max_dv_mps).field("max_dw_radps", f.max_dw_radps);
   j.field("first_difference_s", f.first_difference_s).field("states_differ", f.states_differ);
   j.field("reasons_differ", f.reasons_differ).field("unapplied_frames", f.unapplied_frames);
-  j.field("reloaded_at_s", f.reloaded_at_s);
+  j.field("reloaded_at_s", f.reloaded_at_s).field("read_problem", f.read_problem);
   j.key("recorded_states").begin_object();
   for (const auto& [name, n] : f.recorded_states) j.field(name, n);
   j.end_object().key("replayed_states").begin_object();

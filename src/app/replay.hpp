@@ -45,13 +45,15 @@ struct ReplayFigures {
   double from_s = 0, to_s = 0;  // the ticks' span, seconds since the loop started
   std::array<ReplayCamera, 2> cameras{};
   std::uint64_t recorded_observations = 0, replayed_observations = 0;  // applied by the ticks
-  std::uint64_t commands_equal = 0;                                    // within the tolerance
+  std::uint64_t stand_ins = 0;       // of the replay's: as recorded, their frame not in the recording
+  std::uint64_t commands_equal = 0;  // within the tolerance
   double max_dv_mps = 0, max_dw_radps = 0;
   double first_difference_s = -1;  // the first tick whose command or state differs (-1: none)
   std::uint64_t states_differ = 0, reasons_differ = 0;
   std::map<std::string, std::uint64_t> recorded_states, replayed_states;  // ticks in each follower state
   std::uint64_t unapplied_frames = 0;  // replayed frames whose observations no tick took (the robot's did)
-  double reloaded_at_s = -1;  // when the --reload-at tunables were taken (-1: not)
+  double reloaded_at_s = -1;           // when the --reload-at tunables were taken (-1: not)
+  std::string read_problem;            // a file cut short or damaged: replayed up to where it could be read
 };
 
 /// Replays `options.path` with `config`; `out` gets the lines that say where replay and recording differ.

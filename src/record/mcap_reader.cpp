@@ -4,6 +4,7 @@
 
 #include <array>
 #include <fstream>
+#include <limits>
 #include <mcap/reader.hpp>
 #include <optional>
 
@@ -38,10 +39,41 @@ Status read_messages(
   mcap::ReadMessageOptions options;
   options.topicFilter = [&](std::string_view t) { return wanted(t); };
   options.readOrder = mcap::ReadMessageOptions::ReadOrder::LogTimeOrder;
+  std::uint64_t delivered = 0;
   for (const mcap::MessageView& m : reader.readMessages(on_problem, options)) {
+    ++delivered;
     each(m.channel ? std::string_view(m.channel->topic) : std::string_view(),
          static_cast<TimeNs>(m.message.logTime),
          std::string_view(reinterpret_cast<const char*>(m.message.data), m.message.dataSize));
+  }
+  if (delivered == 0 && !problem.empty()) {
+    // No index to read in time order by (a file cut short has no summary): in file order, put back into time
+    // order within a window wider than the writer's batches.
+    constexpr TimeNs kReorderNs = 5 * kNsPerSecond;
+    problem.clear();
+    options.readOrder = mcap::ReadMessageOptions::ReadOrder::FileOrder;
+    std::multimap<std::pair<TimeNs, std::uint64_t>, std::pair<std::string, std::string>> held;
+    TimeNs newest = std::numeric_limits<TimeNs>::min();
+    std::uint64_t n = 0;
+    auto release = [&](TimeNs before) {
+      while (!held.empty() && held.begin()->first.first < before) {
+        const auto& [key, message] = *held.begin();
+        each(message.first, key.first, message.second);
+        held.erase(held.begin());
+      }
+    };
+    for (const mcap::MessageView& m : reader.readMessages(on_problem, options)) {
+      const auto t = static_cast<TimeNs>(m.message.logTime);
+      held.emplace(std::pair{t, n++},
+                   std::pair{m.channel ? m.channel->topic : std::string(),
+                             std::string(reinterpret_cast<const char*>(m.message.data), m.message.dataSize)});
+      newest = std::max(newest, t);
+      release(newest - kReorderNs);
+    }
+    release(std::numeric_limits<TimeNs>::max());
+    if (problem.empty() && !reader.footer())
+      problem =
+          "the file ends before its summary (cut short while written): read up to its last complete chunk";
   }
   reader.close();
   if (!problem.empty()) return Error{Errc::kInvalidArgument, path + ": " + problem};

@@ -140,6 +140,103 @@ TEST_F(Recording, FollowdPlotDrawsTheRecording) {
   EXPECT_NE(r.out.find("follow"), std::string::npos) << r.out;
 }
 
+YAML::Node replay_report(const fs::path& report) {
+  try {
+    return YAML::LoadFile(report.string());
+  } catch (const YAML::Exception&) {
+    return YAML::Node();
+  }
+}
+
+// Replayed with its own config, the recording comes out as it went in: every frame's detections identical,
+// every command within 1e-9 (here: equal), every state the same; the replay's own recording reads.
+TEST_F(Recording, ReplayedWithItsOwnConfigItReproducesTheRun) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const fs::path report = dir_ / "replay.json", out = dir_ / "replayed.mcap";
+  const ProcessResult r =
+      run_followd({"replay", file_.string(), "--report", report.string(), "--record", out.string()}, 240.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const YAML::Node j = replay_report(report);
+  ASSERT_TRUE(j["ticks"]) << r.out;
+  const int ticks = j["ticks"].as<int>();
+  EXPECT_GE(ticks, 290);
+  for (const char* cam : {"front", "rear"}) {
+    const YAML::Node c = j["cameras"][cam];
+    EXPECT_GE(c["frames"].as<int>(), 170) << cam;
+    EXPECT_EQ(c["missing"].as<int>(), 0) << cam;
+    EXPECT_EQ(c["identical"].as<int>(), c["detected"].as<int>()) << cam << ": " << r.out;
+    EXPECT_EQ(c["differ"].as<int>() + c["recorded_only"].as<int>() + c["replayed_only"].as<int>(), 0) << cam;
+  }
+  EXPECT_GE(j["cameras"]["front"]["detected"].as<int>(), 150) << r.out;
+  EXPECT_EQ(j["recorded_observations"].as<int>(), j["replayed_observations"].as<int>());
+  EXPECT_EQ(j["stand_ins"].as<int>(), 0);
+  EXPECT_EQ(j["commands_equal"].as<int>(), ticks) << r.out;
+  EXPECT_LE(j["max_dv_mps"].as<double>(), 1e-9);
+  EXPECT_LE(j["max_dw_radps"].as<double>(), 1e-9);
+  EXPECT_EQ(j["states_differ"].as<int>(), 0);
+  EXPECT_TRUE(j["identical"].as<bool>()) << r.out;
+  EXPECT_GT(j["recorded_states"]["follow"].as<int>(), 100) << r.out;
+  // Both side by side in a recording the MCAP reader reads.
+  const Checked c = check_mcap(out, false);
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  EXPECT_EQ(c.summary["channels"]["/follow"]["messages"].as<int>(), ticks) << c.out;
+  EXPECT_EQ(c.summary["channels"]["/replay/diff"]["messages"].as<int>(), ticks) << c.out;
+  EXPECT_GE(c.summary["channels"]["/recorded/follow"]["messages"].as<int>(), ticks) << c.out;
+  EXPECT_GE(c.summary["channels"]["/detections"]["messages"].as<int>(), 150) << c.out;
+}
+
+// With the beacon's threshold at 255 nothing is detected: from the start, the robot never sees the person;
+// taken as a reload at 2 s, it loses them there and would have searched.
+TEST_F(Recording, ReplayedWithTheThresholdAt255ItDetectsNothingAndWouldHaveSearched) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const fs::path report = dir_ / "replay-255.json";
+  const ProcessResult r = run_followd(
+      {"replay", file_.string(), "--set", "beacon.threshold=255", "--report", report.string()}, 240.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const YAML::Node j = replay_report(report);
+  ASSERT_TRUE(j["ticks"]) << r.out;
+  EXPECT_EQ(j["replayed_observations"].as<int>(), 0) << r.out;
+  EXPECT_EQ(j["cameras"]["front"]["identical"].as<int>(), 0);
+  EXPECT_GE(j["cameras"]["front"]["recorded_only"].as<int>(), 150);
+  EXPECT_FALSE(j["replayed_states"]["follow"]) << r.out;
+  EXPECT_FALSE(j["identical"].as<bool>());
+  EXPECT_NE(r.out.find("replayed none"), std::string::npos) << r.out;
+
+  const fs::path reload = dir_ / "replay-255-at-2.json";
+  const ProcessResult at = run_followd({"replay", file_.string(), "--set", "beacon.threshold=255",
+                                        "--reload-at", "2", "--report", reload.string()},
+                                       240.0);
+  ASSERT_EQ(at.exit_code, 0) << at.err << at.out;
+  const YAML::Node k = replay_report(reload);
+  ASSERT_TRUE(k["ticks"]) << at.out;
+  EXPECT_NEAR(k["reloaded_at_s"].as<double>(), 2.0, 0.021);
+  EXPECT_GE(k["cameras"]["front"]["identical"].as<int>(), 50) << "the frames before the reload";
+  EXPECT_GE(k["cameras"]["front"]["recorded_only"].as<int>(), 100) << "the frames after it";
+  EXPECT_GT(k["replayed_states"]["search"].as<int>(), 10) << at.out;
+  EXPECT_GT(k["first_difference_s"].as<double>(), 2.0);
+}
+
+// A recording cut short replays up to its last complete chunk and says so.
+TEST_F(Recording, AFileCutShortReplaysUpToItsLastCompleteChunk) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const fs::path cut = dir_ / "cut-for-replay.mcap";
+  {
+    std::ifstream in(file_, std::ios::binary);
+    std::ofstream out(cut, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
+  }
+  const fs::path report = dir_ / "replay-cut.json";
+  const ProcessResult r = run_followd({"replay", cut.string(), "--report", report.string()}, 240.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.err.find("replayed up to there"), std::string::npos) << r.err;
+  const YAML::Node j = replay_report(report);
+  ASSERT_TRUE(j["ticks"]) << r.out;
+  EXPECT_GT(j["ticks"].as<int>(), 50);
+  EXPECT_LT(j["to_s"].as<double>(), 5.0);
+  EXPECT_EQ(j["commands_equal"].as<int>(), j["ticks"].as<int>()) << r.out;
+}
+
 TEST_F(Recording, AFlippedByteFailsItsChunksCrc) {
   ASSERT_EQ(run_.exit_code, 0) << run_.err;
   const fs::path bad = dir_ / "flipped.mcap";
@@ -222,6 +319,57 @@ namespace {
 
 // A lockstep run recorded whole with synthetic cameras (no frames: detections from ground truth), for the
 // sanitizer builds: the recorder waits for room rather than drop, and the reader finds every tick.
+// A run with synthetic cameras has no frames: the replay applies the recorded observations, and the ticks
+// come out as recorded; what is wrong with a replay's input is said, with its exit code.
+TEST(RecordingSynthetic, ARunWithoutFramesReplaysFromItsObservationsAndBadInputIsNamed) {
+  const fs::path dir = fs::temp_directory_path() / ("followd-replay-synthetic-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path file = dir / "run.mcap", report = dir / "replay.json", out = dir / "replayed.mcap";
+  const ProcessResult sim = run_followd({"sim", "--lockstep", "--scenario", "stop-and-go", "--duration", "6",
+                                         "--record", file.string(), "--report", (dir / "report").string()},
+                                        240.0);
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const ProcessResult r =
+      run_followd({"replay", file.string(), "--report", report.string(), "--record", out.string()}, 240.0);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const YAML::Node j = YAML::LoadFile(report.string());
+  EXPECT_GE(j["ticks"].as<int>(), 290);
+  EXPECT_EQ(j["cameras"]["front"]["frames"].as<int>(), 0);
+  EXPECT_GT(j["stand_ins"].as<int>(), 100);
+  EXPECT_EQ(j["stand_ins"].as<int>(), j["recorded_observations"].as<int>());
+  EXPECT_EQ(j["commands_equal"].as<int>(), j["ticks"].as<int>()) << r.out;
+  EXPECT_TRUE(j["identical"].as<bool>()) << r.out;
+  // A tunable changed from the start changes what the follower does.
+  const ProcessResult closer =
+      run_followd({"replay", file.string(), "--set", "follower.standoff_m=0.8", "--max-lines", "2"}, 240.0);
+  ASSERT_EQ(closer.exit_code, 0) << closer.err;
+  EXPECT_NE(closer.out.find("tick "), std::string::npos) << closer.out;
+  // Bad input, each with its own exit code and a message naming what is wrong.
+  const ProcessResult none = run_followd({"replay", (dir / "no-such.mcap").string()});
+  EXPECT_EQ(none.exit_code, 66);
+  EXPECT_NE(none.err.find("no-such.mcap: no such file"), std::string::npos) << none.err;
+  { std::ofstream(dir / "text.mcap") << "not a recording\n"; }
+  const ProcessResult text = run_followd({"replay", (dir / "text.mcap").string()});
+  EXPECT_EQ(text.exit_code, 65);
+  EXPECT_NE(text.err.find("not an MCAP recording"), std::string::npos) << text.err;
+  const ProcessResult replayed = run_followd({"replay", out.string()});
+  EXPECT_EQ(replayed.exit_code, 65) << replayed.err;
+  EXPECT_NE(replayed.err.find("no /replay/tick messages"), std::string::npos) << replayed.err;
+  const ProcessResult bad_set = run_followd({"replay", file.string(), "--set", "follower.standoff_m=99"});
+  EXPECT_EQ(bad_set.exit_code, 78);
+  EXPECT_NE(bad_set.err.find("follower.standoff_m"), std::string::npos) << bad_set.err;
+  const ProcessResult restart =
+      run_followd({"replay", file.string(), "--set", "control.rate_hz=100", "--reload-at", "1"});
+  EXPECT_EQ(restart.exit_code, 64);
+  EXPECT_NE(restart.err.find("control.rate_hz is not reloaded by SIGHUP"), std::string::npos) << restart.err;
+  const ProcessResult overwrite = run_followd({"replay", file.string(), "--record", file.string()});
+  EXPECT_EQ(overwrite.exit_code, 64);
+  const ProcessResult no_file = run_followd({"replay"});
+  EXPECT_EQ(no_file.exit_code, 64);
+  fs::remove_all(dir);
+}
+
 TEST(RecordingSynthetic, ALockstepRunIsRecordedWhole) {
   const fs::path dir =
       fs::temp_directory_path() / ("followd-recording-synthetic-" + std::to_string(::getpid()));
