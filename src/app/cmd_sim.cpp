@@ -227,7 +227,7 @@ int cmd_sim(const Args& args) {
   auto memory = [&](double t) {
     if (t >= 60 && rss_first_minute_kb < 0) {
       rss_first_minute_kb = rss_kb();
-      picture_at_first_minute = picture_samples.bytes();
+      picture_at_first_minute = picture_samples.bytes() + tracks.bytes();
     }
     if (t >= 3600.0 * static_cast<double>(rss_hourly_kb.size() + 1)) rss_hourly_kb.push_back(rss_kb());
   };
@@ -350,7 +350,8 @@ int cmd_sim(const Args& args) {
   r.rss_end_kb = rss_kb();
   r.rss_hourly_kb = rss_hourly_kb;
   if (rss_first_minute_kb > 0) {
-    r.samples_kb = static_cast<double>(picture_samples.bytes() - picture_at_first_minute) / 1024.0;
+    r.samples_kb =
+        static_cast<double>(picture_samples.bytes() + tracks.bytes() - picture_at_first_minute) / 1024.0;
   }
   r.telemetry_dropped = telemetry_dropped;
   rusage ru{};

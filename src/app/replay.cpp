@@ -91,7 +91,9 @@ std::string describe(const std::vector<TargetObservation>& found) {
 // The image of a foxglove.CompressedImage the recorder wrote: its format and its bytes.
 bool image_of(std::string_view json, Image& out) {
   auto field = [&](std::string_view name) -> std::string_view {
-    const std::string key = "\"" + std::string(name) + "\":\"";
+    std::string key = "\"";
+    key += name;
+    key += "\":\"";
     const std::size_t at = json.find(key);
     if (at == std::string_view::npos) return {};
     const std::size_t from = at + key.size();
@@ -196,7 +198,9 @@ class Replayer {
   void fail(std::string_view topic, TimeNs stamp_ns, const std::string& what) {
     char at[64];
     std::snprintf(at, sizeof at, " message at %.3f s: ", ns_to_s(stamp_ns));
-    problem_ = std::string(topic) + at + what;
+    problem_ = topic;
+    problem_ += at;
+    problem_ += what;
   }
 
   void write_out(std::uint16_t channel, TimeNs stamp_ns, std::string_view json) {

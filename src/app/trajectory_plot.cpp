@@ -67,8 +67,6 @@ PlotWorld plot_world(const sim::World& world, double t0_s, double t1_s) {
 
 void PlotTracks::add(std::uint32_t id, bool followed, double bx, double by, double rx, double ry,
                      double ryaw) {
-  constexpr double kMinStepM = 0.05;
-  constexpr std::size_t kMaxTracks = 2000, kMaxPoints = 20000;  // a day's run stays drawable
   if (id == 0 || !std::isfinite(bx) || !std::isfinite(by)) return;
   const double x = rx + std::cos(ryaw) * bx - std::sin(ryaw) * by;
   const double y = ry + std::sin(ryaw) * bx + std::cos(ryaw) * by;
@@ -83,10 +81,22 @@ void PlotTracks::add(std::uint32_t id, bool followed, double bx, double by, doub
     t = &tracks.back();
   }
   t->followed = t->followed || followed;
-  if (t->points.size() >= kMaxPoints) return;
-  if (!t->points.empty() && std::hypot(t->points.back().first - x, t->points.back().second - y) < kMinStepM)
+  if (!t->points.empty() && std::hypot(t->points.back().first - x, t->points.back().second - y) < min_step_m_)
     return;
+  if (points_ >= kMaxPoints) {
+    points_ = 0;
+    for (Track& k : tracks) {
+      std::size_t w = 0;
+      for (std::size_t i = 0; i < k.points.size(); i += 2) k.points[w++] = k.points[i];
+      if (!k.points.empty() && (k.points.size() - 1) % 2 != 0) k.points[w++] = k.points.back();  // its end
+      k.points.resize(w);
+      k.points.shrink_to_fit();
+      points_ += w;
+    }
+    min_step_m_ *= 2;
+  }
   t->points.emplace_back(x, y);
+  most_ = std::max(most_, ++points_);
 }
 
 Status draw_trajectory(const std::vector<TrajectorySample>& samples, double standoff_m,

@@ -65,8 +65,18 @@ struct PlotTracks {
   };
   std::vector<Track> tracks;
   /// A track's position (x_m, y_m in the base frame) seen from the robot at (rx, ry, ryaw); a point within
-  /// 5 cm of the track's last one is left out, so that a long run's picture stays small.
+  /// 5 cm of the track's last one is left out. Past kMaxPoints in all, every track keeps every other point
+  /// and the spacing doubles, so that a day's run is drawn from as much memory as an hour's.
   void add(std::uint32_t id, bool followed, double bx, double by, double rx, double ry, double ryaw);
+  /// The memory the points have filled (its high-water mark), and the tracks'.
+  std::size_t bytes() const {
+    return most_ * sizeof(std::pair<double, double>) + tracks.size() * sizeof(Track);
+  }
+  static constexpr std::size_t kMaxTracks = 2000, kMaxPoints = 100000;
+
+ private:
+  double min_step_m_ = 0.05;
+  std::size_t points_ = 0, most_ = 0;
 };
 
 /// The walls, pillars and other people's paths of `world` from `t0_s` to `t1_s` (world time).

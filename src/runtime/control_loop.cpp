@@ -98,6 +98,7 @@ TickInputs tick_inputs(const TickReadings& r, const Tunables& tun, TimeNs link_t
   in.now_ns = r.now_ns;
   in.dt_s = ns_to_s(r.period_ns);
   in.robot = {base.pose.x_m, base.pose.y_m, base.pose.yaw_rad};
+  in.odometry_breaks = base.odometry_discontinuities;
   control::SafetyInputs& s = in.safety;
   s.base_link_up = base.link == kobuki::LinkState::kUp && r.now_ns - base.stamp_ns <= link_timeout_ns;
   s.bumper = base.bumper;

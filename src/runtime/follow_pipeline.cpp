@@ -134,9 +134,20 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
   const tracking::RobotPose& r = in.robot;
   const double cs = std::cos(r.yaw_rad), sn = std::sin(r.yaw_rad);
   const bool fresh = est.valid() && age_s <= fc.target_timeout_s;
+  // The odometry missed a motion of the robot (its link was down too long to tell it): what was kept in its
+  // frame is no longer where it was.
+  if (in.odometry_breaks != odometry_breaks_) {
+    odometry_breaks_ = in.odometry_breaks;
+    trail_.clear();
+    obstacles_.clear();
+    planner_.reset();
+  }
   // Where the person is in the odometry frame, once each tick they are seen.
   const double px = r.x_m + cs * est.x_m - sn * est.y_m, py = r.y_m + sn * est.x_m + cs * est.y_m;
   if (fresh) {
+    // Seen again after longer than a trail is driven: the trail kept is not the way to them any more (it
+    // would bend the way to them for good).
+    if (last_seen_ns_ != 0 && ns_to_s(in.now_ns - last_seen_ns_) > fc.trail_max_s) trail_.clear();
     trail_.add(px, py);
     last_seen_ns_ = in.now_ns;
   }

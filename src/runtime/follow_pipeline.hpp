@@ -22,8 +22,9 @@ namespace followd::runtime {
 struct TickInputs {
   TimeNs now_ns = 0;
   double dt_s = 0;
-  tracking::RobotPose robot;     // odometry pose
-  control::SafetyInputs safety;  // filled by the caller except now/last_detection/searching
+  tracking::RobotPose robot;          // odometry pose
+  std::uint64_t odometry_breaks = 0;  // the odometry's discontinuities so far (a motion it missed)
+  control::SafetyInputs safety;       // filled by the caller except now/last_detection/searching
   bool lidar_valid = false;
   double lidar_range_m = 0;
   TimeNs lidar_stamp_ns = 0;
@@ -76,6 +77,7 @@ class FollowPipeline {
   TimeNs last_blocked_ns_ = 0;  // ...and with the line to the person blocked
   TimeNs last_reached_ns_ = 0;  // the newest tick the robot reached a point of the trail
   TimeNs last_hold_ns_ = 0;     // ...and the follower held
+  std::uint64_t odometry_breaks_ = 0;
   control::TrailPlanner planner_;
   control::Follower follower_;
   control::SafetySupervisor safety_;

@@ -137,6 +137,7 @@ std::string replay_tick_json(const TickSnapshot& s) {
   w.field("bumper", static_cast<int>(r.base.bumper)).field("cliff", static_cast<int>(r.base.cliff));
   w.field("wheel_drop", static_cast<int>(r.base.wheel_drop))
       .field("battery", static_cast<int>(r.base.battery));
+  w.field("odometry_breaks", r.base.odometry_discontinuities);
   w.end_object();
   if (r.has_imu) {
     w.key("imu").begin_object().field("stamp_ns", r.imu.stamp_ns);
@@ -182,6 +183,8 @@ Result<RecordedTick> replay_tick_from_json(std::string_view json) {
   r.base.wheel_drop = static_cast<std::uint8_t>(f.get<int>(b, "wheel_drop", "base.wheel_drop"));
   r.base.battery =
       enum_in<kobuki::BatteryLevel>(f, f.get<int>(b, "battery", "base.battery"), 3, "base.battery");
+  r.base.odometry_discontinuities =
+      f.get<std::uint64_t>(b, "odometry_breaks", "base.odometry_breaks", 0, true);
   if (const YAML::Node m = f.ok() ? n["imu"] : YAML::Node(); m) {
     r.has_imu = true;
     r.imu.stamp_ns = f.get<TimeNs>(m, "stamp_ns", "imu.stamp_ns");

@@ -105,7 +105,8 @@ bool KobukiDriver::connect(TimeNs now) {
     return false;
   }
   parser_.reset();
-  odometry_.reseed();
+  lost_packet_ns_ = last_packet_ns_;  // the last packet before the gap, if there was one
+  resuming_ = true;
   connected_ns_ = now;
   last_packet_ns_ = now;
   state_.link = LinkState::kHandshake;
@@ -165,7 +166,17 @@ void KobukiDriver::handle(const Feedback& fb, TimeNs now) {
   }
   if (fb.has(FeedbackId::kBasicSensorData)) {
     const BasicSensorData& b = fb.basic;
+    if (resuming_) {
+      // The first sample after a reconnect: the motion during the gap, when the counters can tell it.
+      resuming_ = false;
+      if (lost_packet_ns_ > 0) {
+        odometry_.resume(ns_to_s(now - lost_packet_ns_));
+      } else {
+        odometry_.reseed();
+      }
+    }
     odometry_.update(b, fb.has(FeedbackId::kInertial) ? &fb.inertial : nullptr);
+    state_.odometry_discontinuities = odometry_.discontinuities();
     const OdometryState& o = odometry_.state();
     state_.pose = o.pose;
     state_.v_mps = o.v_mps;

@@ -37,6 +37,7 @@ struct KobukiSnapshot {
   Udid udid;
   bool versions_known = false;
   std::uint64_t packets = 0, checksum_errors = 0, resyncs = 0, malformed = 0, reconnects = 0;
+  std::uint64_t odometry_discontinuities = 0;  // reconnects whose gap's motion the odometry could not know
   std::uint64_t commands_written = 0, watchdog_zeros = 0;
   TimeNs last_command_written_ns = 0;  // when the newest Base Control left for the base
   std::uint64_t last_command_seq = 0;  // the control tick it carried
@@ -101,6 +102,8 @@ class KobukiDriver {
   Odometry odometry_;
   KobukiSnapshot state_;
   TimeNs last_packet_ns_ = 0, connected_ns_ = 0, next_attempt_ns_ = 0, backoff_ns_ = 0;
+  TimeNs lost_packet_ns_ = 0;  // the last packet before a reconnect
+  bool resuming_ = false;      // the first sample after a reconnect is still to come
   TimeNs last_command_ns_ = 0, last_watchdog_zero_ns_ = 0;
   BaseControl last_sent_;
 };

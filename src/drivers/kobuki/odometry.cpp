@@ -31,6 +31,16 @@ void Odometry::reset() {
 }
 
 void Odometry::update(const BasicSensorData& basic, const Inertial* inertial) {
+  if (resuming_) {
+    resuming_ = false;
+    constexpr double kClockToleranceS = 0.25;
+    const double base_dt_s =
+        static_cast<double>(static_cast<std::uint16_t>(basic.timestamp_ms - last_timestamp_)) / 1000.0;
+    if (!(gap_s_ >= 0 && gap_s_ <= kMaxResumeS && std::abs(base_dt_s - gap_s_) <= kClockToleranceS)) {
+      seeded_ = false;
+      ++discontinuities_;
+    }
+  }
   if (!seeded_) {
     last_left_ = basic.left_encoder;
     last_right_ = basic.right_encoder;

@@ -29,15 +29,32 @@ class Odometry {
   explicit Odometry(bool use_gyro_heading) : use_gyro_(use_gyro_heading) {}
   /// One feedback packet; `inertial` when the packet carried one.
   void update(const BasicSensorData& basic, const Inertial* inertial);
-  /// After a gap in the stream (reconnect): the next sample re-seeds the encoders and the gyro offset so the
-  /// pose continues where it was instead of jumping by whatever happened during the gap.
-  void reseed() { seeded_ = false; }
+  /// After a gap in the stream: the next sample re-seeds the encoders and the gyro offset so the pose
+  /// continues where it was instead of jumping by whatever happened during the gap.
+  void reseed() {
+    seeded_ = false;
+    resuming_ = false;
+  }
+  /// After a gap of `gap_s` on the driver's clock (a reconnect), before the first sample after it: when the
+  /// base's own clock ran the same time (the same base, not restarted) and the gap is short enough for the
+  /// 16-bit counters to tell the wheels' travel (kMaxResumeS), the motion during the gap (the base keeps its
+  /// last command while its link is down) is integrated; otherwise the sample re-seeds, and the pose has
+  /// missed that motion (counted in discontinuities()).
+  void resume(double gap_s) {
+    resuming_ = seeded_;
+    gap_s_ = gap_s;
+  }
+  static constexpr double kMaxResumeS = 3.0;  // 0.7 m/s for 3 s is 2.1 m: 25000 ticks, inside ±32767
+  std::uint64_t discontinuities() const { return discontinuities_; }
   void reset();
   const OdometryState& state() const { return state_; }
 
  private:
   bool use_gyro_;
   bool seeded_ = false;
+  bool resuming_ = false;
+  double gap_s_ = 0;
+  std::uint64_t discontinuities_ = 0;
   std::uint16_t last_left_ = 0, last_right_ = 0, last_timestamp_ = 0;
   double gyro_offset_rad_ = 0;
   OdometryState state_;

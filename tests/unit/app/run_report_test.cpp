@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "app/trajectory_plot.hpp"
 #include "control/follower.hpp"
 
 namespace followd::app {
@@ -182,6 +183,33 @@ TEST(PictureSamples, KeepsAtMostItsCapacityEvenlySpread) {
   for (std::size_t i = 1; i < kept.size(); ++i) EXPECT_NEAR(kept[i].t_s - kept[i - 1].t_s, step, 1e-6);
   EXPECT_GE(kept.back().t_s, static_cast<double>(n) * kSampleS - 2 * step);
   EXPECT_LE(p.bytes(), 1000 * sizeof(RunSample));
+}
+
+// The picture's tracks stay within kMaxPoints however long the run, every track drawn end to end.
+TEST(PlotTracks, ADayOfTracksStaysWithinItsPoints) {
+  PlotTracks t;
+  // 24 h at 20 samples a second: the person walks a 20 m loop at 0.5 m/s, a new track every 10 minutes,
+  // a stranger's beside it.
+  const std::size_t n = 1'728'000;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = static_cast<double>(i) * kSampleS * 0.5;
+    const double a = std::fmod(s, 20.0) / 20.0 * 2 * M_PI;
+    const auto id = static_cast<std::uint32_t>(1 + i / 12000 * 2);
+    t.add(id, true, 3 * std::cos(a), 2 * std::sin(a), 0, 0, 0);
+    t.add(id + 1, false, 3 * std::cos(a) + 1, 2 * std::sin(a), 0, 0, 0);
+  }
+  std::size_t points = 0;
+  for (const PlotTracks::Track& k : t.tracks) {
+    points += k.points.size();
+    EXPECT_GE(k.points.size(), 2u) << "track " << k.id;
+  }
+  EXPECT_EQ(t.tracks.size(), 2 * (n / 12000));
+  EXPECT_LE(points, PlotTracks::kMaxPoints);
+  EXPECT_GE(points, PlotTracks::kMaxPoints / 4);
+  EXPECT_LE(t.bytes(), PlotTracks::kMaxPoints * sizeof(std::pair<double, double>) +
+                           t.tracks.size() * sizeof(PlotTracks::Track));
+  EXPECT_TRUE(t.tracks.front().followed);
+  EXPECT_FALSE(t.tracks[1].followed);
 }
 
 }  // namespace

@@ -74,6 +74,39 @@ TEST(KobukiOdometry, ReseedKeepsThePoseAcrossAGap) {
   EXPECT_NEAR(o.state().pose.yaw_rad, before.yaw_rad, 1e-9);  // heading continues from where it was
 }
 
+// A short gap (a cable pulled and put back, the base driving on at its last command): the base's clock ran
+// the same time, and the wheels' travel during it is integrated. A base that restarted (its clock does not
+// match) or a gap too long for the counters re-seeds, and says so.
+TEST(KobukiOdometry, ResumeTakesTheMotionOfAShortGap) {
+  Odometry o(true);
+  Inertial in{0, 0};
+  o.update(sample(0, 0, 0), &in);
+  o.update(sample(20, 100, 100), &in);
+  const Pose2d before = o.state().pose;
+  o.resume(2.0);
+  in = {1000, 0};                // 10 degrees turned by the gyro
+  constexpr int kTicks = 20000;  // 1.7 m on each wheel
+  o.update(sample(2020, 100 + kTicks, 100 + kTicks), &in);
+  const double travel = kTicks * kTickToRad * kWheelRadiusM;
+  EXPECT_NEAR(o.state().pose.x_m - before.x_m, travel, 1e-9);
+  EXPECT_NEAR(o.state().pose.yaw_rad, 10.0 * std::numbers::pi / 180.0, 1e-9);
+  EXPECT_EQ(o.discontinuities(), 0u);
+
+  const Pose2d resumed = o.state().pose;
+  o.resume(2.0);
+  o.update(sample(40, 5000, 5000), &in);  // the base restarted: its clock says 40 ms
+  EXPECT_DOUBLE_EQ(o.state().pose.x_m, resumed.x_m);
+  EXPECT_EQ(o.discontinuities(), 1u);
+
+  o.resume(5.0);  // too long for the counters
+  o.update(sample(5040, 9000, 9000), &in);
+  EXPECT_DOUBLE_EQ(o.state().pose.x_m, resumed.x_m);
+  EXPECT_EQ(o.discontinuities(), 2u);
+  o.update(sample(5060, 9100, 9100), &in);  // and goes on from there, heading 10 degrees
+  EXPECT_NEAR(std::hypot(o.state().pose.x_m - resumed.x_m, o.state().pose.y_m - resumed.y_m),
+              100 * kTickToRad * kWheelRadiusM, 1e-9);
+}
+
 TEST(KobukiOdometry, WrapAngle) {
   EXPECT_NEAR(std::abs(wrap_angle(3 * std::numbers::pi)), std::numbers::pi, 1e-9);
   EXPECT_NEAR(std::abs(wrap_angle(-3 * std::numbers::pi)), std::numbers::pi, 1e-9);
