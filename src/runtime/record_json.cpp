@@ -27,7 +27,7 @@ class Fields {
   template <class T>
   T get(const YAML::Node& node, const char* name, const char* path, T fallback = T{}, bool optional = false) {
     if (!problem_.empty()) return fallback;
-    const YAML::Node v = node.IsMap() ? node[name] : YAML::Node();
+    const YAML::Node v = node && node.IsMap() ? node[name] : YAML::Node();  // a missing one is not a map
     if (!v) {
       if (!optional) problem_ = std::string(path) + ": missing";
       return fallback;
@@ -172,7 +172,7 @@ Result<RecordedTick> replay_tick_from_json(std::string_view json) {
   r.start_ns = f.get<TimeNs>(n, "start_ns", "start_ns");
   r.newest_frame_ns = f.get<TimeNs>(n, "newest_frame_ns", "newest_frame_ns");
   const YAML::Node b = f.ok() ? n["base"] : YAML::Node();
-  if (f.ok() && !b.IsMap()) f.fail("base: missing");
+  if (f.ok() && (!b || !b.IsMap())) f.fail("base: missing");
   r.base.stamp_ns = f.get<TimeNs>(b, "stamp_ns", "base.stamp_ns");
   r.base.link = enum_in<kobuki::LinkState>(f, f.get<int>(b, "link", "base.link"), 5, "base.link");
   r.base.pose.x_m = f.get<double>(b, "x_m", "base.x_m");

@@ -18,7 +18,7 @@ followd_test(unit_closed_loop_test
 followd_test(unit_no_alloc_test
   SOURCES control/no_alloc_test.cpp
   LIBS followd_sim LABELS unit)
-followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp runtime/telemetry_test.cpp LIBS followd_runtime LABELS "unit;concurrency")
+followd_test(unit_runtime_test SOURCES runtime/runtime_test.cpp runtime/telemetry_test.cpp runtime/record_json_test.cpp LIBS followd_runtime LABELS "unit;concurrency")
 followd_test(unit_perception_test SOURCES perception/ir_detector_test.cpp perception/aruco_test.cpp perception/mapping_test.cpp LIBS followd_sim LABELS unit)
 followd_test(unit_fault_plan_test SOURCES sim/fault_plan_test.cpp LIBS followd_app LABELS unit)
 followd_test(unit_world_test SOURCES sim/world_test.cpp sim/camera_scene_test.cpp LIBS followd_sim LABELS unit)
