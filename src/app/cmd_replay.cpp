@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
@@ -92,8 +93,12 @@ int cmd_replay(const Args& args) {
                    o.reload_at_s >= 0 ? "" : "; give --config FILE");
       return kExitDataErr;
     }
+    // Not carried over: the format's version, and the robot's own files (a replay writes none of them, and a
+    // path of that machine may not be one here: a simulated run's state directory is relative).
+    static const std::set<std::string> kNotCarried = {"version", "state_dir", "status_file", "recorder.dir",
+                                                      "metrics.textfile"};
     for (const auto& [key, value] : *recorded) {
-      if (key != "version") recorded_keys.push_back(key + "=" + value);  // the format's, not a setting
+      if (!kNotCarried.contains(key)) recorded_keys.push_back(key + "=" + value);
     }
   }
   std::vector<std::string> overrides = args.common.config_given ? std::vector<std::string>{} : recorded_keys;

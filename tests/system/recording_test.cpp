@@ -297,6 +297,21 @@ void expect_one_file_around_the_bumper(const std::string& cameras, const std::ve
   EXPECT_NEAR(last - at, 2.0, 0.15) << "post_s after the event";
   // Ticks all through it at 50 Hz.
   EXPECT_GE(c.summary["channels"]["/follow"]["messages"].as<int>(), 240);
+  // It replays: the frames it kept (5 a second) through the frame processing, the rest's observations as
+  // recorded; the tracker starts afresh at the file's first tick, so the first ticks differ, the bumper's
+  // safety stop does not.
+  const fs::path report = dir / "replay.json";
+  const ProcessResult rp = run_followd({"replay", files[0].string(), "--report", report.string()}, 240.0);
+  ASSERT_EQ(rp.exit_code, 0) << rp.err << rp.out;
+  const YAML::Node j = YAML::LoadFile(report.string());
+  EXPECT_GE(j["ticks"].as<int>(), 240);
+  EXPECT_GT(j["stand_ins"].as<int>(), 0) << rp.out;
+  if (cameras == "rendered") {
+    EXPECT_GT(j["cameras"]["front"]["frames"].as<int>(), 15) << rp.out;
+  }
+  EXPECT_GT(j["recorded_states"]["safety_stop"].as<int>(), 10) << rp.out;
+  EXPECT_EQ(j["replayed_states"]["safety_stop"].as<int>(), j["recorded_states"]["safety_stop"].as<int>())
+      << rp.out;
   fs::remove_all(dir);
 }
 
