@@ -181,6 +181,16 @@ int cmd_replay(const Args& args) {
   for (const auto& [name, n] : f.replayed_states)
     std::printf(" %s %llu", name.c_str(), static_cast<unsigned long long>(n));
   std::printf("\n");
+  const ReplayMeasures &a = f.recorded, &b = f.replayed;
+  std::printf(
+      "measures      robot -> replay: an estimate in %.3f -> %.3f of the ticks, searching or lost %.2f -> "
+      "%.2f s, "
+      "follow/hold switches %u -> %u, identity switches %llu -> %llu, largest command %.3f -> %.3f m/s, "
+      "%.3f -> %.3f rad/s\n",
+      a.tracked, b.tracked, a.lost_s, b.lost_s, a.follow_hold_changes, b.follow_hold_changes,
+      static_cast<unsigned long long>(a.identity_switches),
+      static_cast<unsigned long long>(b.identity_switches), a.max_v_mps, b.max_v_mps, a.max_w_radps,
+      b.max_w_radps);
   if (!o.out_path.empty())
     std::printf("recording     %s (/follow replayed beside /recorded/follow, /replay/diff)\n",
                 o.out_path.c_str());

@@ -14,6 +14,7 @@
 #include <set>
 #include <vector>
 
+#include "app/run_report.hpp"
 #include "core/json.hpp"
 #include "record/foxglove.hpp"
 #include "record/mcap_file.hpp"
@@ -23,6 +24,7 @@
 #include "runtime/frame_processor.hpp"
 #include "runtime/record_json.hpp"
 #include "runtime/telemetry.hpp"
+#include "sim/world.hpp"
 
 namespace followd::app {
 namespace {
@@ -108,7 +110,13 @@ bool image_of(std::string_view json, Image& out) {
 class Replayer {
  public:
   Replayer(const Config& config, const ReplayOptions& o, std::FILE* out)
-      : config_(config), options_(o), out_(out), loop_(config, [this] { return now_ns_; }) {}
+      : config_(config),
+        options_(o),
+        out_(out),
+        loop_(config, [this] { return now_ns_; }),
+        nowhere_(sim::Scenario{}),
+        recorded_measures_(nowhere_, config.follower),
+        replayed_measures_(nowhere_, config.follower) {}
 
   Status open() {
     for (const CameraId id : kCameraIds) {
@@ -187,6 +195,8 @@ class Replayer {
       if (!st && problem_.empty()) problem_ = st.error().message;
     }
     if (!problem_.empty()) return Error{Errc::kInvalidArgument, options_.path + ": " + problem_};
+    figures_.recorded = measures_of(recorded_measures_);
+    figures_.replayed = measures_of(replayed_measures_);
     if (figures_.ticks == 0) {
       return Error{Errc::kInvalidArgument,
                    options_.path + ": no /replay/tick messages: not a recording followd can replay"};
@@ -375,9 +385,41 @@ class Replayer {
     });
   }
 
+  // A run's measures on the ticks, one sample in each kSampleS as a simulated run takes them: what needs the
+  // world (distances, whom the track sat on, the person's stops) is not known here and not reported.
+  static RunSample sample_of(double t_s, control::FollowerState state, const control::VelocityCommand& c,
+                             bool tracked, std::uint32_t follow_hold, std::uint64_t switches,
+                             const kobuki::Pose2d& pose) {
+    RunSample s;
+    s.t_s = t_s;
+    s.state = state;
+    s.command_v_mps = c.v_mps;
+    s.command_w_radps = c.w_radps;
+    s.tracked = tracked;
+    s.visible = true;  // the tracked figure is then of every tick
+    s.follow_hold_changes = follow_hold;
+    s.identity_switches = switches;
+    s.robot_x = pose.x_m, s.robot_y = pose.y_m, s.robot_yaw = pose.yaw_rad;
+    s.distance_m = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
+
+  static ReplayMeasures measures_of(const RunMeasures& m) {
+    const RunReport r = m.report(0);
+    return {r.tracked_fraction,  r.time_lost_s,       r.follow_hold_changes,
+            r.identity_switches, r.max_command_v_mps, r.max_command_w_radps};
+  }
+
   void compare(const RecordedTick& t, const runtime::TickRecord& rec) {
     ReplayFigures& f = figures_;
     ++f.ticks;
+    if (const double ts = seconds(t.in.now_ns); ts + 1e-9 >= next_sample_s_) {
+      next_sample_s_ = (next_sample_s_ < 0 ? ts : next_sample_s_) + kSampleS;
+      recorded_measures_.add(sample_of(ts, t.state, t.command, t.tracked, t.follow_hold_changes,
+                                       t.identity_switches, t.in.base.pose));
+      replayed_measures_.add(sample_of(ts, rec.state, rec.command, rec.estimate.valid(),
+                                       rec.follow_hold_changes, rec.identity_switches, t.in.base.pose));
+    }
     f.to_s = seconds(t.in.now_ns);
     const double dv = std::abs(rec.command.v_mps - t.command.v_mps);
     const double dw = std::abs(rec.command.w_radps - t.command.w_radps);
@@ -434,6 +476,9 @@ class Replayer {
   std::map<Key, Staged> staged_;                            // the replay's, until a tick applies them
   std::set<Key> replayed_;                                  // frames put through the processing again
   ReplayFigures figures_;
+  const sim::World nowhere_;  // the measures' world: none is known
+  RunMeasures recorded_measures_, replayed_measures_;
+  double next_sample_s_ = -1;
   std::size_t frame_lines_ = 0, tick_lines_ = 0;
   std::string problem_;
   record::McapFile out_file_;
@@ -494,6 +539,13 @@ std::string replay_json(const ReplayFigures& f, const ReplayOptions& o) {
   const bool identical = f.commands_equal == f.ticks && f.states_differ == 0 &&
                          std::all_of(f.cameras.begin(), f.cameras.end(),
                                      [](const ReplayCamera& c) { return c.identical == c.detected; });
+  j.key("measures").begin_object();
+  for (const auto& [name, m] : {std::pair{"recorded", &f.recorded}, {"replayed", &f.replayed}}) {
+    j.key(name).begin_object().field("tracked", m->tracked).field("lost_s", m->lost_s);
+    j.field("follow_hold_changes", m->follow_hold_changes).field("identity_switches", m->identity_switches);
+    j.field("max_v_mps", m->max_v_mps).field("max_w_radps", m->max_w_radps).end_object();
+  }
+  j.end_object();
   j.field("identical", identical).end_object();
   return j.take() + "\n";
 }

@@ -40,6 +40,16 @@ struct ReplayCamera {
   std::uint64_t identical = 0, differ = 0, recorded_only = 0, replayed_only = 0;
 };
 
+/// A run's measures that need no ground truth (app/run_report's, on the ticks): the same for the robot's
+/// ticks and the replay's.
+struct ReplayMeasures {
+  double tracked = 0;  // of the ticks, with an estimate
+  double lost_s = 0;   // searching or lost
+  std::uint32_t follow_hold_changes = 0;
+  std::uint64_t identity_switches = 0;
+  double max_v_mps = 0, max_w_radps = 0;
+};
+
 struct ReplayFigures {
   std::uint64_t ticks = 0;
   double from_s = 0, to_s = 0;  // the ticks' span, seconds since the loop started
@@ -54,6 +64,7 @@ struct ReplayFigures {
   std::uint64_t unapplied_frames = 0;  // replayed frames whose observations no tick took (the robot's did)
   double reloaded_at_s = -1;           // when the --reload-at tunables were taken (-1: not)
   std::string read_problem;            // a file cut short or damaged: replayed up to where it could be read
+  ReplayMeasures recorded, replayed;   // app/run_report's measures on the robot's ticks and the replay's
 };
 
 /// Replays `options.path` with `config`; `out` gets the lines that say where replay and recording differ.

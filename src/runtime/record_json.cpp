@@ -156,6 +156,8 @@ std::string replay_tick_json(const TickSnapshot& s) {
   w.field("state", static_cast<int>(t.state)).field("reasons", t.safety_reasons);
   w.key("wanted").begin_array().value(t.wanted.v_mps).value(t.wanted.w_radps).end_array();
   w.key("command").begin_array().value(t.command.v_mps).value(t.command.w_radps).end_array();
+  w.field("tracked", t.estimate.valid()).field("follow_hold_changes", t.follow_hold_changes);
+  w.field("identity_switches", t.identity_switches);
   w.end_object();
   return w.take();
 }
@@ -226,6 +228,9 @@ Result<RecordedTick> replay_tick_from_json(std::string_view json) {
   };
   pair("wanted", t.wanted);
   pair("command", t.command);
+  t.tracked = f.get<bool>(n, "tracked", "tracked", false, true);
+  t.follow_hold_changes = f.get<std::uint32_t>(n, "follow_hold_changes", "follow_hold_changes", 0, true);
+  t.identity_switches = f.get<std::uint64_t>(n, "identity_switches", "identity_switches", 0, true);
   if (f.ok() && !(r.period_ns >= 0 && r.now_ns >= r.start_ns)) f.fail("now_ns: before the loop's start");
   if (!f.ok()) return f.error("a tick");
   return t;

@@ -26,6 +26,9 @@ struct RecordedTick {
   control::FollowerState state = control::FollowerState::kIdle;
   std::uint32_t safety_reasons = 0;
   control::VelocityCommand wanted, command;
+  bool tracked = false;                   // the estimate valid
+  std::uint32_t follow_hold_changes = 0;  // since the start, as the tick record counts them
+  std::uint64_t identity_switches = 0;
 };
 
 std::string replay_tick_json(const TickSnapshot& s);

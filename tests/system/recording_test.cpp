@@ -176,6 +176,12 @@ TEST_F(Recording, ReplayedWithItsOwnConfigItReproducesTheRun) {
   EXPECT_EQ(j["states_differ"].as<int>(), 0);
   EXPECT_TRUE(j["identical"].as<bool>()) << r.out;
   EXPECT_GT(j["recorded_states"]["follow"].as<int>(), 100) << r.out;
+  // The run's measures (app/run_report's) come out the same on the replayed ticks.
+  const YAML::Node m = j["measures"];
+  for (const char* k : {"tracked", "lost_s", "follow_hold_changes", "identity_switches", "max_v_mps"}) {
+    EXPECT_EQ(m["recorded"][k].as<double>(), m["replayed"][k].as<double>()) << k;
+  }
+  EXPECT_GT(m["recorded"]["tracked"].as<double>(), 0.9);
   // Both side by side in a recording the MCAP reader reads.
   const Checked c = check_mcap(out, false);
   ASSERT_EQ(c.exit_code, 0) << c.out;
@@ -213,6 +219,9 @@ TEST_F(Recording, ReplayedWithTheThresholdAt255ItDetectsNothingAndWouldHaveSearc
   EXPECT_GE(k["cameras"]["front"]["identical"].as<int>(), 50) << "the frames before the reload";
   EXPECT_GE(k["cameras"]["front"]["recorded_only"].as<int>(), 100) << "the frames after it";
   EXPECT_GT(k["replayed_states"]["search"].as<int>(), 10) << at.out;
+  EXPECT_GT(k["measures"]["replayed"]["lost_s"].as<double>(),
+            k["measures"]["recorded"]["lost_s"].as<double>() + 1.0)
+      << at.out;
   EXPECT_GT(k["first_difference_s"].as<double>(), 2.0);
 }
 

@@ -41,6 +41,8 @@ TEST(RecordJson, ATickReadsBackBitForBit) {
     s.tick.safety_reasons = static_cast<std::uint32_t>(rng());
     s.tick.command = {u(rng) / 1000, u(rng) / 1000};
     s.tick.wanted = {u(rng) / 1000, u(rng) / 1000};
+    s.tick.follow_hold_changes = static_cast<std::uint32_t>(rng() % 100000);
+    s.tick.identity_switches = rng() % 1000;
     const auto t = replay_tick_from_json(replay_tick_json(s));
     ASSERT_TRUE(t) << t.error().message;
     EXPECT_EQ(t->seq, s.tick.seq);
@@ -72,6 +74,9 @@ TEST(RecordJson, ATickReadsBackBitForBit) {
     EXPECT_EQ(t->command.v_mps, s.tick.command.v_mps);
     EXPECT_EQ(t->command.w_radps, s.tick.command.w_radps);
     EXPECT_EQ(t->wanted.v_mps, s.tick.wanted.v_mps);
+    EXPECT_EQ(t->follow_hold_changes, s.tick.follow_hold_changes);
+    EXPECT_EQ(t->identity_switches, s.tick.identity_switches);
+    EXPECT_EQ(t->tracked, s.tick.estimate.valid());
   }
 }
 
