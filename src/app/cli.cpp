@@ -96,14 +96,15 @@ const Command kCommands[] = {
      "robot's\n"
      "  recorded motion is what happened. The config is the recording's own (its metadata) with --set on\n"
      "  top, or --config FILE instead; --reload-at S starts with the recording's and takes the changed\n"
-     "  tunables at S seconds of the robot's run, as a SIGHUP reload would. Prints each frame whose "
-     "detections and each tick whose command or\n"
-     "  state differ from the recording's (at most N of each, default 20), then the figures per camera and\n"
-     "  for the commands. --record writes the replayed ticks (/follow) and detections beside the recorded\n"
-     "  ones (/recorded/...) and /replay/diff, for Foxglove or PlotJuggler; --report writes the figures as\n"
-     "  JSON. A frame the recording lacks (frames kept at recorder.frame_rate_hz) counts as missing and its\n"
-     "  recorded detections stand in; a file that starts mid-run starts the tracker afresh at its first "
-     "tick.\n"},
+     "  tunables at S seconds of the robot's run, as a SIGHUP reload would.\n"
+     "  Prints each frame whose detections and each tick whose command or state differ from the\n"
+     "  recording's (at most N of each, default 20), then the figures per camera, for the commands, and the\n"
+     "  run's measures on the robot's ticks beside the replay's. --record writes the replayed ticks "
+     "(/follow)\n"
+     "  and detections beside the recorded ones (/recorded/...) and /replay/diff, for Foxglove or\n"
+     "  PlotJuggler; --report writes the figures as JSON. Where the recording lacks a frame (frames kept at\n"
+     "  recorder.frame_rate_hz), its recorded observations stand in (counted); a file that starts mid-run\n"
+     "  starts the tracker afresh at its first tick.\n"},
     {"mark", cmd_mark, "mark the running daemon's flight recording: the seconds around now are kept",
      "followd mark [--pid PID] [--config FILE]\n"
      "  Sends SIGUSR1 to the running daemon (found by the pid in the config's status_file, or --pid): with\n"
