@@ -191,6 +191,30 @@ TEST_F(KobukiDriverTest, UnplugAndReplugRecoverWithoutOdometryJump) {
   EXPECT_EQ(sim_->truth().last_command.speed_mmps, 200);
 }
 
+// Unplugged while it drives, the base drives on at its last command (the simulator's worst case); plugged
+// back within seconds, the odometry takes the way it went from the wheel counters, as the base's own clock
+// ran the same gap.
+TEST_F(KobukiDriverTest, AShortUnplugWhileDrivingKeepsTheWayTheBaseWent) {
+  ASSERT_TRUE(link_up());
+  drive(0.3, 0.0, 1.0);
+  const auto before = driver_->latest();
+  const auto truth_before = sim_->truth();
+  sim_->unplug();
+  ASSERT_TRUE(wait_until([&] { return driver_->latest().link == LinkState::kDisconnected; }, 1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(sim_->replug());
+  ASSERT_TRUE(link_up(4.0));
+  const auto after = driver_->latest();
+  const auto truth_after = sim_->truth();
+  const double driven =
+      std::hypot(truth_after.pose.x_m - truth_before.pose.x_m, truth_after.pose.y_m - truth_before.pose.y_m);
+  ASSERT_GT(driven, 0.15) << "the base drove on while unplugged";
+  const double seen = std::hypot(after.pose.x_m - before.pose.x_m, after.pose.y_m - before.pose.y_m);
+  EXPECT_NEAR(seen, driven, 0.03);
+  EXPECT_EQ(after.odometry_discontinuities, 0u);
+  drive(0.0, 0.0, 0.2);
+}
+
 TEST_F(KobukiDriverTest, StopLeavesTheBaseAtZero) {
   ASSERT_TRUE(link_up());
   drive(0.25, 0.3, 0.3);

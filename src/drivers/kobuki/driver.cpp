@@ -105,7 +105,6 @@ bool KobukiDriver::connect(TimeNs now) {
     return false;
   }
   parser_.reset();
-  lost_packet_ns_ = last_packet_ns_;  // the last packet before the gap, if there was one
   resuming_ = true;
   connected_ns_ = now;
   last_packet_ns_ = now;
@@ -169,13 +168,14 @@ void KobukiDriver::handle(const Feedback& fb, TimeNs now) {
     if (resuming_) {
       // The first sample after a reconnect: the motion during the gap, when the counters can tell it.
       resuming_ = false;
-      if (lost_packet_ns_ > 0) {
-        odometry_.resume(ns_to_s(now - lost_packet_ns_));
+      if (last_sample_ns_ > 0) {
+        odometry_.resume(ns_to_s(now - last_sample_ns_));
       } else {
         odometry_.reseed();
       }
     }
     odometry_.update(b, fb.has(FeedbackId::kInertial) ? &fb.inertial : nullptr);
+    last_sample_ns_ = now;
     state_.odometry_discontinuities = odometry_.discontinuities();
     const OdometryState& o = odometry_.state();
     state_.pose = o.pose;

@@ -102,7 +102,7 @@ class KobukiDriver {
   Odometry odometry_;
   KobukiSnapshot state_;
   TimeNs last_packet_ns_ = 0, connected_ns_ = 0, next_attempt_ns_ = 0, backoff_ns_ = 0;
-  TimeNs lost_packet_ns_ = 0;  // the last packet before a reconnect
+  TimeNs last_sample_ns_ = 0;  // the newest encoder sample (a connection attempt without one is no sample)
   bool resuming_ = false;      // the first sample after a reconnect is still to come
   TimeNs last_command_ns_ = 0, last_watchdog_zero_ns_ = 0;
   BaseControl last_sent_;
