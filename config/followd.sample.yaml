@@ -255,6 +255,10 @@ aruco:
   aruco3: false
   # margin of the tracking window around the predicted marker [0, 1000] px; reloaded by SIGHUP
   roi_margin_px: 60.0
+  # while tracking, one frame in this many is searched whole instead of the tracking window, so that other wearers of a marker are seen (and tracked) before they come near the person; 1 = every frame [1, 1000]; reloaded by SIGHUP
+  search_every: 10
+  # ...and one in this many while someone else is tracked (a marker outside the window would go unseen) [1, 1000]; reloaded by SIGHUP
+  others_search_every: 2
 
 tracker:
   # particle count [16, 1e+05]

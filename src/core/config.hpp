@@ -145,6 +145,8 @@ struct ArucoConfig {
   double marker_length_m = 0.20;
   bool aruco3 = false;
   double roi_margin_px = 60.0;
+  std::int64_t search_every = 10;
+  std::int64_t others_search_every = 2;
 };
 
 struct TrackerConfig {

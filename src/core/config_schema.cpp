@@ -418,6 +418,15 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "aruco.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted marker",
       [](Config & c) -> auto& { return c.aruco.roi_margin_px; });
+  b.add(
+      "aruco.search_every", "", 1, 1000,
+      "while tracking, one frame in this many is searched whole instead of the tracking window, so that "
+      "other wearers of a marker are seen (and tracked) before they come near the person; 1 = every frame",
+      [](Config & c) -> auto& { return c.aruco.search_every; });
+  b.add(
+      "aruco.others_search_every", "", 1, 1000,
+      "...and one in this many while someone else is tracked (a marker outside the window would go unseen)",
+      [](Config & c) -> auto& { return c.aruco.others_search_every; });
 
   b.tunable = false;
   b.add(

@@ -42,8 +42,16 @@ void ArucoDetector::set_config(const ArucoConfig& config) {
 void ArucoDetector::note_found(const std::vector<MarkerDetection>& out) {
   module_px_ = 0;
   if (out.empty()) return;
+  // The window's threshold is sized on the configured marker where it is among those found.
+  const MarkerDetection* m = &out[0];
+  for (const MarkerDetection& d : out) {
+    if (d.id == config_.marker_id) {
+      m = &d;
+      break;
+    }
+  }
   double side = 0;
-  for (std::size_t c = 0; c < 4; ++c) side += cv::norm(out[0].corners_px[c] - out[0].corners_px[(c + 1) % 4]);
+  for (std::size_t c = 0; c < 4; ++c) side += cv::norm(m->corners_px[c] - m->corners_px[(c + 1) % 4]);
   module_px_ = side / 4 / (dictionary_->markerSize + 2);
 }
 

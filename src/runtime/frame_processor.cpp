@@ -49,7 +49,7 @@ FrameProcessor::FrameProcessor(CameraId id, const Config& config, const percepti
       camera_(intrinsics, config.camera(id)),
       loop_(loop),
       ir_(config.beacon, camera_),
-      aruco_(config.aruco, camera_),
+      aruco_(config.aruco, camera_, /*any_id=*/true),
       builder_(camera_, config.camera(id), id) {
   beacons_.reserve(perception::IrBeaconDetector::kMaxDetections);
   take_tunables();
@@ -72,6 +72,8 @@ void FrameProcessor::take_tunables() {
     // A new dictionary or marker rebuilds OpenCV's detector (it allocates; only on a reload).
     if (!same_aruco(aruco_.config(), t.aruco)) aruco_.set_config(t.aruco);
     roi_margin_px_ = t.aruco.roi_margin_px;
+    search_every_ = t.aruco.search_every;
+    others_search_every_ = t.aruco.others_search_every;
     reach_px_ =
         6;  // the corners' sub-pixel refinement window (OpenCV's cornerRefinementWinSize 5) and one more
   }
@@ -89,6 +91,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   std::array<TargetObservation, kMaxFrameBeacons> obs;
   std::size_t found_count = 0;
   bool found = false;
+  bool person_found = true;  // (ArUco: the person's own marker among those found)
   // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
   // and warm-start the beacon's pose from the last one.
   bool tracking = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
@@ -99,11 +102,10 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   // beacon the tracking window follows.
   const TickRecord published = loop_.records().load();
   const tracking::TrackEstimate& est = published.estimate;
-  // The beacon's window holds the person; other wearers (a stranger coming to cross in front) are seen on
-  // the frames searched whole, more often while someone else is tracked, so that each keeps a track of
-  // their own and none is taken for the person when it passes through the window. (Only the configured
-  // marker is ever detected: the ArUco window needs none.)
-  if (tracking && detector_ == Detector::kIr) {
+  // The window holds the person's beacon or marker; other wearers (a stranger coming to cross in front) are
+  // seen on the frames searched whole, more often while someone else is tracked, so that each keeps a track
+  // of their own and none is taken for the person when it passes through the window.
+  if (tracking) {
     const std::int64_t every = published.tracks.others > 0 ? others_search_every_ : search_every_;
     if (++since_whole_ >= every) tracking = false;
   }
@@ -152,15 +154,25 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       }
       return found_count > 0;
     }
-    const bool hit = aruco_.detect(gray, roi, markers_, fallback) > 0 &&
-                     builder_.from_marker(markers_[0], stamp_ns, obs[0]);
-    found_count = hit ? 1 : 0;
-    if (hit && recorder_ != nullptr) note_shape(markers_[0].corners_px.data(), 4, false, obs[0]);
-    if (hit) {
+    // Every marker of the dictionary goes to the tracker with its id: the person's id is theirs, another is
+    // someone else, who keeps a track of their own (and so does not pull the person's when passing). The
+    // window follows the person's marker; a window that holds only someone else's is a miss.
+    const int n = aruco_.detect(gray, roi, markers_, fallback);
+    found_count = 0;
+    bool person = false;
+    for (int i = 0; i < n && found_count < kMaxFrameBeacons; ++i) {
+      const perception::MarkerDetection& m = markers_[static_cast<std::size_t>(i)];
+      TargetObservation& o = obs[found_count];
+      if (!builder_.from_marker(m, stamp_ns, o)) continue;
+      if (recorder_ != nullptr) note_shape(m.corners_px.data(), 4, false, o);
+      ++found_count;
+      if (person || m.id != aruco_.config().marker_id) continue;
+      person = true;
       if (aruco_.used_roi()) ++stats_.tracked;
-      window_ = tracking_window(markers_[0].corners_px, roi_margin_px_);
+      window_ = tracking_window(m.corners_px, roi_margin_px_);
     }
-    return hit;
+    person_found = person;
+    return person || (fallback && found_count > 0);
   };
   bool corrupt = false;
   if (idle) {
@@ -192,12 +204,12 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   if (corrupt) ++stats_.corrupt;
   if (recorder_ != nullptr) recorder_->detections(id_, stamp_ns, found_shapes_);
   if (found) {
-    last_found_ns_ = stamp_ns;
+    if (person_found) last_found_ns_ = stamp_ns;
     for (std::size_t i = 0; i < found_count; ++i) {
       obs[i].frame_seq = sequence;
       (void)loop_.detections().push(obs[i]);
     }
-    ++stats_.detections;
+    if (person_found) ++stats_.detections;  // (ArUco: frames with the person's marker)
   }
   ++stats_.frames;
   return found;

@@ -25,6 +25,7 @@
 namespace followd::runtime {
 
 struct CameraStats {
+  // detections: frames with a beacon in view, or with the person's marker (another marker is passed on too)
   std::uint64_t frames = 0, detections = 0, skipped = 0, corrupt = 0, stalls = 0, reopens = 0;
   std::uint64_t closes = 0;      // the capture closed on an error (an unplug), to reopen
   std::uint64_t tracked = 0;     // frames found inside the tracking window (warm-started for the beacon)
@@ -66,9 +67,10 @@ class FrameProcessor {
   std::uint64_t tunables_seen_ = 0;  // the mailbox version last taken
   std::uint64_t revision_ = 0;
   double roi_margin_px_ = 0;
-  std::int64_t search_every_ = 1, others_search_every_ = 1;  // beacon: one frame in this many searched whole
-  std::int64_t since_whole_ = 0;                             // tracked frames since the last whole one
-  int reach_px_ = 0;  // how far outside a blob or a corner the detector reads pixels
+  std::int64_t search_every_ = 1,
+               others_search_every_ = 1;  // beacon: one frame in this many searched whole (both detectors)
+  std::int64_t since_whole_ = 0;          // tracked frames since the last whole one
+  int reach_px_ = 0;                      // how far outside a blob or a corner the detector reads pixels
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
   RecordSink* recorder_ = nullptr;

@@ -36,6 +36,7 @@ CameraScene::CameraScene(const Config& config, const CameraConfig& camera,
   dictionary_ = perception::to_opencv(config.aruco.dictionary);
   if (aruco_) {
     const int ids = cv::aruco::getPredefinedDictionary(dictionary_)->bytesList.rows;
+    marker_ids_ = std::max(1, ids);
     distractor_id_ = ids > 1 ? static_cast<int>((config.aruco.marker_id + 1) % ids) : 0;
   }
 }
@@ -172,10 +173,12 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
     scene.length_m = visible ? aruco_config_.marker_length_m : kHiddenLengthM;
     scene.marker_in_base = beacon_facing(b.x(), b.y(), kChestHeightM, 0.0);
     // A distractor wears a marker of the same dictionary and size with another id; so does anyone else
-    // wearing one. Bodies and walls hide them pixel by pixel (lamps too, by their depth).
+    // wearing one, each their own (the person's id + i for the world's i-th person, as the synthetic cameras
+    // give). Bodies and walls hide them pixel by pixel (lamps too, by their depth).
     for (const Eigen::Vector3d& d : distractors)
       scene.others.emplace_back(distractor_id_, beacon_facing(d.x(), d.y(), d.z(), 0.0));
-    for (const auto& [who, pose] : others) scene.others.emplace_back(distractor_id_, pose);
+    for (const auto& [who, pose] : others)
+      scene.others.emplace_back(static_cast<int>((aruco_config_.marker_id + who) % marker_ids_), pose);
     scene.lamps = std::move(lamps);
     scene.occluder_depth = &occluder_depth_;
     scene.occluder_shade = &occluder_shade_;

@@ -50,6 +50,7 @@ class CameraScene {
   BeaconConfig beacon_config_;
   int dictionary_ = 0;
   int distractor_id_ = 0;  // the id a distractor's marker wears: the next after the person's
+  int marker_ids_ = 1;     // the dictionary's ids: wearer i's marker is the person's id + i, modulo these
   perception::BeaconGeometry ir_geometry_;
   IrRenderer ir_;
   std::vector<Eigen::Vector3f> rays_;  // for the marker, computed on first use

@@ -21,6 +21,7 @@ constexpr double kLidarAcrossSigmaM = 0.1;      // how sharply that bounds the p
 constexpr TimeNs kTentativeStaleNs = 300 * kNsPerMs;  // an acquiring track unseen this long gives way
 constexpr double kMinRangeSigmaM = 0.02;
 constexpr TimeNs kChallengeUnsupportedNs = 250 * kNsPerMs;  // unseen this long, a track may be replaced
+constexpr TimeNs kHiddenHoldTickNs = 50 * kNsPerMs;         // a hold this recent still holds
 // An observation within the gate updates the track only if some particle explains it within this many
 // sigmas: one farther off belongs to someone else (a second person beside the target), and pulling the
 // cloud toward it a frame at a time would walk the track over to them.
@@ -94,7 +95,7 @@ void TargetTracker::set_config(const TrackerConfig& config) {
 void TargetTracker::reset() {
   state_ = TrackState::kNone;
   tentative_hits_ = challenger_hits_ = 0;
-  lidar_support_ns_ = lidar_refuted_ns_ = 0;
+  lidar_support_ns_ = lidar_refuted_ns_ = hidden_hold_ns_ = 0;
   estimate_ = {};
 }
 
@@ -104,7 +105,7 @@ TargetTracker::Point TargetTracker::to_odom(const TargetCandidate& c, const Robo
 }
 
 void TargetTracker::initialise(const Point& at, double spread_m, double vx_mps, double vy_mps) {
-  lidar_support_ns_ = lidar_refuted_ns_ = 0;
+  lidar_support_ns_ = lidar_refuted_ns_ = hidden_hold_ns_ = 0;
   const auto spread = static_cast<float>(spread_m);
   const auto vx = static_cast<float>(vx_mps), vy = static_cast<float>(vy_mps);
   for (Particle& p : particles_) {
@@ -134,13 +135,18 @@ void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
     }
   }
   if (state_ == TrackState::kTracking) {
-    const double age = ns_to_s(now_ns_ - std::max(last_update_ns_, lidar_support_ns_));
+    const double age = ns_to_s(now_ns_ - std::max({last_update_ns_, lidar_support_ns_, hidden_hold_ns_}));
     refresh_estimate();
     // The lidar sees through where the person should stand, and no camera has seen them since.
     const bool refuted = config_.lidar_refute_s > 0 && lidar_refuted_ns_ != 0 &&
                          last_update_ns_ < lidar_refuted_ns_ &&
                          ns_to_s(now_ns_ - lidar_refuted_ns_) >= config_.lidar_refute_s;
-    if (age > config_.lost_after_s || estimate_.position_sigma_m > config_.max_position_sigma_m || refuted) {
+    // Hidden behind someone tracked (held this tick or the last): the spread grows while the person goes
+    // unseen, but where they are is bounded by the one who hides them; the hold itself ends the track in
+    // time.
+    const bool hidden = hidden_hold_ns_ != 0 && now_ns_ - hidden_hold_ns_ <= kHiddenHoldTickNs;
+    const bool spread = estimate_.position_sigma_m > config_.max_position_sigma_m && !hidden;
+    if (age > config_.lost_after_s || spread || refuted) {
       state_ = TrackState::kLost;
       lidar_refuted_ns_ = 0;
     }
@@ -473,6 +479,12 @@ OdomState TargetTracker::odom_state() const {
   return o;
 }
 
+void TargetTracker::hold_hidden(TimeNs now_ns) {
+  if (state_ != TrackState::kTracking || ns_to_s(now_ns - last_update_ns_) > config_.lidar_hold_s) return;
+  hidden_hold_ns_ = std::max(hidden_hold_ns_, now_ns);
+  refresh_estimate();
+}
+
 void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   if (state_ != TrackState::kTracking || !std::isfinite(range_m) || range_m <= 0) return;
   if (std::abs(estimate_.y_m) > kLidarHalfWidthM || estimate_.x_m <= 0) return;  // not in the beam
@@ -516,7 +528,7 @@ void TargetTracker::refresh_estimate() {
   e.state = state_;
   e.stamp_ns = now_ns_;
   e.last_update_ns = last_update_ns_;
-  e.supported_ns = std::max(last_update_ns_, lidar_support_ns_);
+  e.supported_ns = std::max({last_update_ns_, lidar_support_ns_, hidden_hold_ns_});
   if (state_ != TrackState::kTracking && state_ != TrackState::kLost) {
     e.confidence = 0;
     return;

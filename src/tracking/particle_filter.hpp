@@ -96,6 +96,10 @@ class TargetTracker {
   OdomState odom_state() const;
   /// Applies the forward lidar's range when the track lies in its beam.
   void update_lidar(TimeNs stamp_ns, double range_m);
+  /// Someone else the association tracks stands between the robot and where the person is predicted
+  /// (PeopleTracker): the person's going unseen is explained, and the track holds on its prediction as the
+  /// lidar holds it, for up to tracker.lidar_hold_s after the last camera observation.
+  void hold_hidden(TimeNs now_ns);
   /// The estimate in the base frame at the last predict time.
   const TrackEstimate& estimate() const { return estimate_; }
   void reset();
@@ -130,6 +134,7 @@ class TargetTracker {
   Point tentative_{0, 0};
   TimeNs tentative_ns_ = 0;
   TimeNs lidar_support_ns_ = 0;  // the newest observation that supported the tentative track
+  TimeNs hidden_hold_ns_ = 0;    // the newest tick the person was hidden behind someone tracked
   // Since when the forward lidar has seen past the track while it lies in the beam (0: it has not): with no
   // camera observation either, the person has gone from where the track says.
   TimeNs lidar_refuted_ns_ = 0;

@@ -28,6 +28,9 @@ constexpr double kMinRangeSigmaM = 0.02;
 constexpr double kMaxGateSigmaM = 0.5;  // someone else's gate grows with their uncertainty up to this
 constexpr double kRelockGates = 2.0;    // the person's lost track takes an observation this many gates off
 constexpr double kInitialVelocitySigmaMps = 1.0;
+constexpr TimeNs kHidingSeenNs = 200 * kNsPerMs;  // someone seen this lately may hide the person...
+constexpr double kHidingNearerM = 0.2;            // ...standing at least this much nearer the robot...
+constexpr double kShadowHalfWidthM = 0.4;  // ...and this near the line of sight (a body and the beacon)
 constexpr double kInitialPositionSigmaM = 0.3;
 
 }  // namespace
@@ -113,6 +116,10 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
     t.at_ns = now_ns;
   }
   sync_followed();
+  // The person unseen behind someone tracked, who stands in the line of sight: their going unseen is
+  // explained, and the person's track holds on its prediction (as the lidar holds it on their body).
+  if (followed_ >= 0 && now_ns - tracks_[idx(followed_)].last_ns > kBesideNs / 2 && hiding_person() >= 0)
+    pf_.hold_hidden(now_ns);
   // Tracks end: an unconfirmed one soon, someone else's after a time that grows with how long they were
   // seen, the person's after tracker.hidden_hold_s.
   for (std::size_t i = 0; i < kMaxTracks; ++i) {
@@ -135,6 +142,25 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   }
   choose_person();
   publish();
+}
+
+int PeopleTracker::hiding_person() const {
+  if (followed_ < 0) return -1;
+  const Eigen::Vector2d robot(robot_.x_m, robot_.y_m);
+  const Eigen::Vector2d to_person = tracks_[idx(followed_)].x.head<2>() - robot;
+  const double range = to_person.norm();
+  if (!(range > kHidingNearerM)) return -1;
+  const Eigen::Vector2d axis = to_person / range;
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    const Track& t = tracks_[i];
+    if (!t.used || !t.confirmed || static_cast<int>(i) == followed_ || now_ns_ - t.last_ns > kHidingSeenNs)
+      continue;
+    const Eigen::Vector2d d = t.x.head<2>() - robot;
+    const double along = d.dot(axis), across = std::abs(axis.x() * d.y() - axis.y() * d.x());
+    if (along > 0 && along < range - kHidingNearerM && across <= kShadowHalfWidthM)
+      return static_cast<int>(i);
+  }
+  return -1;
 }
 
 void PeopleTracker::sync_followed() {

@@ -12,10 +12,12 @@
 
 #include "drivers/v4l2/capture.hpp"
 #include "loop_rig.hpp"
+#include "perception/aruco_detector.hpp"
 #include "runtime/camera_thread.hpp"
 #include "runtime/control_loop.hpp"
 #include "sim/emulated_v4l2.hpp"
 #include "sim/ir_renderer.hpp"
+#include "sim/marker_renderer.hpp"
 
 namespace followd {
 namespace {
@@ -331,6 +333,66 @@ TEST(CameraThread, EveryBeaconOfAFrameIsPassedOnAndTheWindowTakesTheNearer) {
     EXPECT_FALSE(rig.loop.detections().pop(o)) << "one beacon in the window";
   }
   EXPECT_EQ(front.stats().tracked, 4u);
+}
+
+// Two people in view wearing markers, the person's id and another: both go to the tracker with their ids
+// (the other keeps a track of their own, and does not pull the person's when passing in front); the window
+// follows the person's marker, a frame in aruco.search_every is searched whole, and a window that holds only
+// someone else's marker is no sighting of the person.
+TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePersons) {
+  Config config;
+  config.detector = Detector::kAruco;
+  config.aruco.search_every = 4;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::MarkerScene scene;
+  scene.dictionary = perception::to_opencv(config.aruco.dictionary);
+  scene.id = static_cast<int>(config.aruco.marker_id);
+  scene.length_m = config.aruco.marker_length_m;
+  scene.marker_in_base = sim::beacon_facing(2.0, 0.6, 1.1, 0.0);
+  const int other_id = static_cast<int>(config.aruco.marker_id + 1);
+  scene.others.emplace_back(other_id, sim::beacon_facing(1.5, -0.5, 1.1, 0.0));
+  cv::Mat frame;
+  sim::render_marker(model, scene, frame);
+  auto drain = [&] {
+    std::vector<TargetObservation> got;
+    TargetObservation o;
+    while (rig.loop.detections().pop(o)) got.push_back(o);
+    std::sort(got.begin(), got.end(), [](const auto& a, const auto& b) { return a.identity < b.identity; });
+    return got;
+  };
+  ASSERT_TRUE(front.process(frame, rig.now, 1));
+  std::vector<TargetObservation> got = drain();
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].identity, config.aruco.marker_id);
+  EXPECT_NEAR(got[0].candidates[0].x_m, 2.0, 0.25);
+  EXPECT_NEAR(got[0].candidates[0].y_m, 0.6, 0.2);
+  EXPECT_EQ(got[1].identity, other_id);
+  EXPECT_NEAR(got[1].candidates[0].x_m, 1.5, 0.25);
+  EXPECT_NEAR(got[1].candidates[0].y_m, -0.5, 0.2);
+  // Tracking: the window holds the person's marker alone; every fourth frame is searched whole.
+  std::vector<std::size_t> counts;
+  for (std::uint64_t seq = 2; seq < 10; ++seq) {
+    ASSERT_TRUE(front.process(frame, rig.now, seq));
+    got = drain();
+    ASSERT_FALSE(got.empty());
+    EXPECT_EQ(got[0].identity, config.aruco.marker_id);
+    counts.push_back(got.size());
+  }
+  EXPECT_EQ(counts, (std::vector<std::size_t>{1, 1, 1, 2, 1, 1, 1, 2}));
+  // The person's marker gone (hidden): the other's is still passed on, from the whole frame, and is no
+  // sighting of the person (the window does not move to it).
+  scene.marker_in_base = sim::beacon_facing(60.0, 0.0, 1.1, 0.0);  // a dot far away
+  sim::render_marker(model, scene, frame);
+  const std::uint64_t tracked = front.stats().tracked;
+  for (std::uint64_t seq = 10; seq < 14; ++seq) {
+    ASSERT_TRUE(front.process(frame, rig.now, seq));
+    got = drain();
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].identity, other_id);
+  }
+  EXPECT_EQ(front.stats().tracked, tracked) << "someone else's marker is never the window's";
 }
 
 // The frame processor decodes what it looks at: an MJPEG frame of an idle camera not at all, a tracked one

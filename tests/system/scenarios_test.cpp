@@ -65,27 +65,15 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"synthetic+direct", "corner", "rms"},
     {"synthetic+direct", "corner", "tracked"},
     {"synthetic+direct", "corner", "walking_distance"},
-    // Several wearers, rendered frames. ArUco: the stranger's marker (another id) is never detected, so the
-    // stranger has no track of their own; while they pass in front and hide the person, the person's coasting
-    // estimate sits nearer the stranger for 0.1-0.25 s. IR: where one hides the other at a crossing, the
-    // estimate sits nearer the stranger for 0.2 s (swap), or the person's track takes the other's
-    // observations (group-split).
-    {"aruco", "stranger-crossing-near", "followed_target"},
-    {"aruco", "swap", "followed_target"},
-    {"aruco", "overtake", "followed_target"},
-    {"ir", "swap", "followed_target"},
+    // Several wearers, rendered IR frames: where one hides the other as the group splits, the person's track
+    // takes the other's observations.
     {"ir", "group-split", "followed_target"},
     {"ir", "group-split", "rms"},
     {"ir", "group-split", "walking_distance"},
     // too-fast, ArUco: the people tracker keeps the outpacing person's track while their marker is seen now
     // and then at long range (tracked 0.71 of the time where the single-target filter had 0.35), so the
     // follower never reports them lost for more than a second.
-    {"aruco", "too-fast", "reported_lost"},
-    // The person's beacon coded: where the person bears right across the path of the one on their right
-    // (group-split) the person's track takes the other's steady beacon for 0.2 s, until it stays lit through
-    // the person's next pulse; the person's new track is followed again once two pulses fall on their phase.
-    {"synthetic+coded", "group-split", "followed_target"},
-    {"synthetic+coded", "group-split", "tracked"}};
+    {"aruco", "too-fast", "reported_lost"}};
 // Bars at the limit, met for some seeds and missed for others: reported, not asserted.
 //  - gone, ArUco: stands still after 0.50 s for seed 1 (0.55 and 0.45 s for seeds 2 and 3).
 //  - gone: the simulated base decelerates at 1.5 m/s² (the real base's limit is not documented) behind a
@@ -260,27 +248,21 @@ INSTANTIATE_TEST_SUITE_P(
 // bars on seed 1 (kKnownGaps). (Label long-rendered: `scripts/test --long` in the dev build.)
 // Open problems, asserted strictly so that the list stays honest. Where the person bears right across the
 // path of the one who walked on their right (group-split), one hides the other at the crossing and on seeds
-// 3 and 5 the person's track takes the other's observations; the swap's crossing leaves the robot a little
-// behind on some seeds (0.257-0.292 m) and on seed 5 the estimate sits nearer the stranger for 0.1 s where
-// the two pass 0.5 m apart.
+// 3 and 5 the person's track takes the other's observations; in the swap, on seed 5, the person's last
+// sighting before the stranger hides them leaves their speed estimate near zero: the held prediction stops
+// short, the robot with it (0.271 m), and the estimate sits nearer the stranger for 0.25 s.
 const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGaps = {
     {"group-split", 3, "followed_target"},
     {"group-split", 3, "rms"},
     {"group-split", 5, "followed_target"},
     {"group-split", 5, "rms"},
-    {"swap", 2, "rms"},
-    {"swap", 3, "rms"},
-    {"swap", 4, "rms"},
     {"swap", 5, "rms"},
     {"swap", 5, "followed_target"}};
-// With the person's beacon coded (everyone else's steady): the swap leaves the robot 0.257-0.259 m behind on
-// seeds 3 and 4; in the group's split the person's track takes the other's beacon for 0.1-0.15 s on seeds 3
-// and 5 (and on seed 5 the person is tracked 0.967 of the time), until it stays lit through a pulse.
+// With the person's beacon coded (everyone else's steady): in the group's split the person's track takes the
+// other's beacon for 0.1-0.15 s on seeds 3 and 5 (and on seed 5 the person is tracked 0.967 of the time),
+// until it stays lit through a pulse.
 const std::set<std::tuple<std::string, std::uint32_t, std::string>> kCodedIdentityGaps = {
-    {"swap", 3, "rms"},
-    {"swap", 4, "rms"},
-    {"group-split", 3, "followed_target"},
-    {"group-split", 5, "followed_target"}};
+    {"group-split", 3, "followed_target"}, {"group-split", 5, "followed_target"}};
 
 TEST(Identity, KeptAcrossSeedsRendered) {
   for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
@@ -309,13 +291,10 @@ TEST(Identity, KeptAcrossSeedsRendered) {
 
 // The scenarios of several wearers with rendered IR frames and the person's beacon coded (everyone else's
 // steady), seed 1. Open problems, asserted strictly: the person's track takes a stranger's beacon where one
-// hides the other (swap, group-split, the stranger at the corner) for 0.25-0.4 s, until that beacon stays
-// lit through the person's next pulse; in the swap the person is then tracked 0.965 of the time.
+// hides the other (group-split, the stranger at the corner) for 0.25-0.4 s, until that beacon stays lit
+// through the person's next pulse.
 const std::set<std::pair<std::string, std::string>> kCodedRenderedGaps = {
-    {"swap", "followed_target"},
-    {"swap", "tracked"},
-    {"group-split", "followed_target"},
-    {"corner-stranger", "followed_target"}};
+    {"group-split", "followed_target"}, {"corner-stranger", "followed_target"}};
 
 TEST(Identity, CodedBeaconRendered) {
   for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",

@@ -243,6 +243,44 @@ TEST(PeopleTracker, AnotherMarkerIdIsNeverThePersonAndTheirOwnIsAnywhere) {
   EXPECT_NEAR(t.estimate().x_m, 3.0, 0.2);
 }
 
+// The person walks away at 0.5 m/s and is hidden for `hidden_s` from 2 s; `with_stranger`: by someone
+// tracked who crosses slowly between them and the robot meanwhile. Returns whether the estimate stayed valid
+// throughout, and the largest distance of a valid estimate from the person while hidden.
+std::pair<bool, double> hidden_walk(bool with_stranger, double hidden_s) {
+  Walker person{[](double ts) {
+                  return std::pair{2.0 + 0.5 * ts, 0.0};
+                },
+                [=](double ts) { return ts < 2.0 || ts > 2.0 + hidden_s; }};
+  Walker stranger{[](double ts) {
+                    return std::pair{1.2 + 0.5 * ts, 0.3 * (2.0 + 0.65 - ts)};
+                  },
+                  [](double ts) { return ts > 1.2; }};
+  std::vector<Walker> walkers = {person};
+  if (with_stranger) walkers.push_back(stranger);
+  PeopleTracker t(test_config(), kNoIdentity);
+  bool held = true;
+  double worst = 0;
+  (void)simulate(t, walkers, 2.0 + hidden_s, [&](double ts, const TrackEstimate& e) {
+    if (ts < 2.0) return;
+    held &= e.valid();
+    if (e.valid()) worst = std::max(worst, std::hypot(e.x_m - person.at(ts).first, e.y_m));
+  });
+  return {held, worst};
+}
+
+TEST(PeopleTracker, APersonHiddenBehindSomeoneTrackedIsHeldOnTheirPrediction) {
+  // 1.4 s hidden, more than tracker.lost_after_s: alone, the track is lost; behind someone tracked who stands
+  // in the line of sight, it holds on its prediction (the person walked on 0.7 m meanwhile).
+  const auto [alone_held, alone_worst] = hidden_walk(false, 1.4);
+  EXPECT_FALSE(alone_held);
+  const auto [held, worst] = hidden_walk(true, 1.4);
+  EXPECT_TRUE(held);
+  EXPECT_LT(worst, 0.5);
+  // Not for longer than tracker.lidar_hold_s after the last sighting, whoever stands between.
+  EXPECT_FALSE(hidden_walk(true, test_config().lidar_hold_s + 0.3).first);
+  (void)alone_worst;
+}
+
 TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
   // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam 0.4 m nearer, in view: their
   // lidar return, within the single-target filter's 0.5 m of the person's range, must not hold the person's
