@@ -255,12 +255,15 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       // Another marker id is someone else: never the person's observation, nor another wearer's.
       if (obs.identity != kNoIdentity && t.identity != kNoIdentity && obs.identity != t.identity) continue;
       if (followed && person_identity_ != kNoIdentity && obs.identity != person_identity_) continue;
+      // The cost of a pair is its negative log-likelihood: the squared distance and the log of the
+      // innovation's determinant. On the squared distance alone, a track whose uncertainty has grown while
+      // hidden (someone behind the person) would take the person's observation from their own certain track.
       double best = AssignmentProblem::kForbidden;
       for (std::size_t c = 0; c < obs.count; ++c) {
         double nll = 0;
         const double d2 = cost(t, followed, odom[r][c], robot_at[r], dt_back[r], &nll);
-        if (d2 < best) {
-          best = d2;
+        if (d2 < AssignmentProblem::kForbidden && nll < best) {
+          best = nll;
           best_candidate_[r][col] = static_cast<std::uint8_t>(c);
           nll_[r][col] = nll;
         }

@@ -65,11 +65,6 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
     {"synthetic+direct", "corner", "rms"},
     {"synthetic+direct", "corner", "tracked"},
     {"synthetic+direct", "corner", "walking_distance"},
-    // Several wearers, rendered IR frames: where one hides the other as the group splits, the person's track
-    // takes the other's observations.
-    {"ir", "group-split", "followed_target"},
-    {"ir", "group-split", "rms"},
-    {"ir", "group-split", "walking_distance"},
     // too-fast, ArUco: the people tracker keeps the outpacing person's track while their marker is seen now
     // and then at long range (tracked 0.71 of the time where the single-target filter had 0.35), so the
     // follower never reports them lost for more than a second.
@@ -244,25 +239,16 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 // The scenarios of several wearers on four more seeds: the robot follows its person and nobody else, the
-// followed track id never changes, and it follows well. Synthetic cameras: the rendered ones still miss
-// bars on seed 1 (kKnownGaps). (Label long-rendered: `scripts/test --long` in the dev build.)
-// Open problems, asserted strictly so that the list stays honest. Where the person bears right across the
-// path of the one who walked on their right (group-split), one hides the other at the crossing and on seeds
-// 3 and 5 the person's track takes the other's observations; in the swap, on seed 5, the person's last
-// sighting before the stranger hides them leaves their speed estimate near zero: the held prediction stops
-// short, the robot with it (0.271 m), and the estimate sits nearer the stranger for 0.25 s.
+// followed track id never changes, and it follows well. Synthetic cameras. (Label long-rendered:
+// `scripts/test
+// --long` in the dev build.) Open problems, asserted strictly so that the list stays honest: in the swap, on
+// seed 5, the person's last sighting before the stranger hides them leaves their speed estimate near zero:
+// the held prediction stops short, the robot with it (0.271 m), and the estimate sits nearer the stranger for
+// 0.25 s.
 const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGaps = {
-    {"group-split", 3, "followed_target"},
-    {"group-split", 3, "rms"},
-    {"group-split", 5, "followed_target"},
-    {"group-split", 5, "rms"},
-    {"swap", 5, "rms"},
-    {"swap", 5, "followed_target"}};
-// With the person's beacon coded (everyone else's steady): in the group's split the person's track takes the
-// other's beacon for 0.1-0.15 s on seeds 3 and 5 (and on seed 5 the person is tracked 0.967 of the time),
-// until it stays lit through a pulse.
-const std::set<std::tuple<std::string, std::uint32_t, std::string>> kCodedIdentityGaps = {
-    {"group-split", 3, "followed_target"}, {"group-split", 5, "followed_target"}};
+    {"swap", 5, "rms"}, {"swap", 5, "followed_target"}};
+// With the person's beacon coded (everyone else's steady): none.
+const std::set<std::tuple<std::string, std::uint32_t, std::string>> kCodedIdentityGaps = {};
 
 TEST(Identity, KeptAcrossSeedsRendered) {
   for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
@@ -290,11 +276,9 @@ TEST(Identity, KeptAcrossSeedsRendered) {
 }
 
 // The scenarios of several wearers with rendered IR frames and the person's beacon coded (everyone else's
-// steady), seed 1. Open problems, asserted strictly: the person's track takes a stranger's beacon where one
-// hides the other (group-split, the stranger at the corner) for 0.25-0.4 s, until that beacon stays lit
-// through the person's next pulse.
-const std::set<std::pair<std::string, std::string>> kCodedRenderedGaps = {
-    {"group-split", "followed_target"}, {"corner-stranger", "followed_target"}};
+// steady), seed 1. Open problem, asserted strictly: where the person crosses in front of the one on their
+// right (group-split), the person's track takes the other's beacon for 0.4 s (steady beacons: none).
+const std::set<std::pair<std::string, std::string>> kCodedRenderedGaps = {{"group-split", "followed_target"}};
 
 TEST(Identity, CodedBeaconRendered) {
   for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",

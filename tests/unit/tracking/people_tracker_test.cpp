@@ -281,6 +281,38 @@ TEST(PeopleTracker, APersonHiddenBehindSomeoneTrackedIsHeldOnTheirPrediction) {
   (void)alone_worst;
 }
 
+TEST(PeopleTracker, ATrackGrownUncertainWhileHiddenDoesNotTakeThePersonsObservations) {
+  // The person walks away at 0.3 m/s, always in view; a stranger with the same beacon walks 1 m behind them
+  // and crosses their line of sight, hidden behind them from 3.2 s to 4.8 s. The stranger's track grows
+  // uncertain meanwhile: on the squared distance alone it was the cheaper home for the person's own
+  // observation, and took it (the group's split).
+  // (The person's observations wobble by a detector's few centimetres.)
+  Walker person{[](double ts) {
+    return std::pair{2.0 + 0.3 * ts + 0.08 * std::sin(23.0 * ts), 0.05 * std::cos(17.0 * ts)};
+  }};
+  Walker stranger{[](double ts) {
+                    return std::pair{3.0 + 0.3 * ts, 1.0 - 0.25 * ts};
+                  },
+                  [](double ts) { return std::abs(1.0 - 0.25 * ts) > 0.2; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  double worst_other_m = 10;  // the nearest any other track came to the person while the stranger was hidden
+  const Outcome run = simulate(t, {person, stranger}, 4.8, [&](double ts, const TrackEstimate&) {
+    if (ts < 3.2) return;
+    const TrackList& list = t.tracks();
+    for (std::size_t i = 0; i < list.count; ++i) {
+      const PersonTrack& p = list.tracks[i];
+      if (!p.followed) worst_other_m = std::min(worst_other_m, std::hypot(p.x_m - 2.0 - 0.3 * ts, p.y_m));
+    }
+  });
+  for (const auto& [ts, id] : run.followed) {
+    if (ts > 0.5) {
+      ASSERT_EQ(id, run.first_followed) << ts;
+    }
+  }
+  EXPECT_LT(run.worst_error_m, 0.25);
+  EXPECT_GT(worst_other_m, 0.4) << "the stranger's track took the person's observations";
+}
+
 TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
   // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam 0.4 m nearer, in view: their
   // lidar return, within the single-target filter's 0.5 m of the person's range, must not hold the person's
