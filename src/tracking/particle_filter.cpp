@@ -485,6 +485,14 @@ void TargetTracker::hold_hidden(TimeNs now_ns) {
   refresh_estimate();
 }
 
+void TargetTracker::set_mean_velocity(double vx_mps, double vy_mps) {
+  if (state_ != TrackState::kTracking || !std::isfinite(vx_mps) || !std::isfinite(vy_mps)) return;
+  const OdomState o = odom_state();
+  const auto dvx = static_cast<float>(vx_mps - o.vx_mps), dvy = static_cast<float>(vy_mps - o.vy_mps);
+  for (Particle& p : particles_) p.vx += dvx, p.vy += dvy;
+  refresh_estimate();
+}
+
 void TargetTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   if (state_ != TrackState::kTracking || !std::isfinite(range_m) || range_m <= 0) return;
   if (std::abs(estimate_.y_m) > kLidarHalfWidthM || estimate_.x_m <= 0) return;  // not in the beam

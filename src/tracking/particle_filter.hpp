@@ -100,6 +100,9 @@ class TargetTracker {
   /// (PeopleTracker): the person's going unseen is explained, and the track holds on its prediction as the
   /// lidar holds it, for up to tracker.lidar_hold_s after the last camera observation.
   void hold_hidden(TimeNs now_ns);
+  /// Moves the particles' mean velocity (odometry frame) to (vx, vy), their spread about it kept: the pace
+  /// the person walked over the last second, for a prediction that coasts while they are hidden.
+  void set_mean_velocity(double vx_mps, double vy_mps);
   /// The estimate in the base frame at the last predict time.
   const TrackEstimate& estimate() const { return estimate_; }
   void reset();

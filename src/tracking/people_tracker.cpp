@@ -31,6 +31,7 @@ constexpr double kInitialVelocitySigmaMps = 1.0;
 constexpr TimeNs kHidingSeenNs = 200 * kNsPerMs;  // someone seen this lately may hide the person...
 constexpr double kHidingNearerM = 0.2;            // ...standing at least this much nearer the robot...
 constexpr double kShadowHalfWidthM = 0.4;  // ...and this near the line of sight (a body and the beacon)
+constexpr double kWalkedOverS = 1.0;  // the hidden person's prediction coasts at their pace over this long
 constexpr double kInitialPositionSigmaM = 0.3;
 
 }  // namespace
@@ -53,6 +54,29 @@ void PeopleTracker::reset() {
   person_known_ = false;
   person_onset_ns_ = 0;
   published_ = {};
+  sightings_count_ = sightings_next_ = 0;
+  hidden_held_ = false;
+}
+
+void PeopleTracker::note_sighting(TimeNs t_ns, const Eigen::Vector2d& at) {
+  sightings_[sightings_next_] = {t_ns, at};
+  sightings_next_ = (sightings_next_ + 1) % kSightings;
+  sightings_count_ = std::min(sightings_count_ + 1, kSightings);
+}
+
+bool PeopleTracker::walked_velocity(Eigen::Vector2d& v) const {
+  if (sightings_count_ < 2) return false;
+  const Sighting& newest = sightings_[(sightings_next_ + kSightings - 1) % kSightings];
+  const Sighting* oldest = &newest;
+  for (std::size_t back = 2; back <= sightings_count_; ++back) {
+    const Sighting& s = sightings_[(sightings_next_ + kSightings - back) % kSightings];
+    if (ns_to_s(newest.t_ns - s.t_ns) > kWalkedOverS) break;
+    oldest = &s;
+  }
+  const double dt = ns_to_s(newest.t_ns - oldest->t_ns);
+  if (dt < kWalkedOverS / 2) return false;
+  v = (newest.at - oldest->at) / dt;
+  return v.allFinite();
 }
 
 Eigen::Matrix2d PeopleTracker::observation_noise(const Eigen::Vector2d& z,
@@ -118,8 +142,15 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   sync_followed();
   // The person unseen behind someone tracked, who stands in the line of sight: their going unseen is
   // explained, and the person's track holds on its prediction (as the lidar holds it on their body).
-  if (followed_ >= 0 && now_ns - tracks_[idx(followed_)].last_ns > kBesideNs / 2 && hiding_person() >= 0)
+  const bool hidden =
+      followed_ >= 0 && now_ns - tracks_[idx(followed_)].last_ns > kBesideNs / 2 && hiding_person() >= 0;
+  if (hidden) {
+    // (Coasting at the pace they walked over the last second.)
+    Eigen::Vector2d v;
+    if (!hidden_held_ && walked_velocity(v)) pf_.set_mean_velocity(v.x(), v.y());
     pf_.hold_hidden(now_ns);
+  }
+  hidden_held_ = hidden;
   // Tracks end: an unconfirmed one soon, someone else's after a time that grows with how long they were
   // seen, the person's after tracker.hidden_hold_s.
   for (std::size_t i = 0; i < kMaxTracks; ++i) {
@@ -308,6 +339,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       person_seen_ns_ = t.last_ns;
       person_at_ = t.x.head<2>();
       person_v_ = t.x.tail<2>();
+      note_sighting(t.last_ns, person_at_);
     } else {
       kf_update(t, odom[r][best_candidate_[r][idx(col)]], robot_at[r], dt_back[r]);
       if (coded()) t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
@@ -453,6 +485,8 @@ void PeopleTracker::adopt(int i, bool keep_person_id) {
   // The filter starts at the track's newest observation, standing, as the single-target filter started on
   // a confirmed target (a velocity from a few frames is mostly noise).
   pf_.start_at(t.newest);
+  sightings_count_ = sightings_next_ = 0;
+  hidden_held_ = false;
   person_seen_ns_ = t.last_ns;
   person_at_ = t.x.head<2>();
   person_v_ = t.x.tail<2>();

@@ -120,6 +120,18 @@ class PeopleTracker {
   TimeNs person_seen_ns_ = 0, person_ended_ns_ = 0;
   Eigen::Vector2d person_at_{0, 0}, person_v_{0, 0};
   std::uint64_t identity_switches_ = 0;
+  // The person's track's positions at their newest sightings (odometry frame): the pace they walked over the
+  // last second, which the hidden person's prediction coasts at (the filter's own velocity is a few frames').
+  struct Sighting {
+    TimeNs t_ns = 0;
+    Eigen::Vector2d at{0, 0};
+  };
+  static constexpr std::size_t kSightings = 64;
+  std::array<Sighting, kSightings> sightings_{};
+  std::size_t sightings_count_ = 0, sightings_next_ = 0;
+  bool hidden_held_ = false;  // the person's track held behind someone, since the tick it began
+  void note_sighting(TimeNs t_ns, const Eigen::Vector2d& at);
+  bool walked_velocity(Eigen::Vector2d& v) const;
   // The newest pulse of the person's coded beacon: its phase, for a new track's first pulse to match.
   TimeNs person_onset_ns_ = 0;
   bool in_phase(const Track& t) const;

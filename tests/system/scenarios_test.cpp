@@ -241,12 +241,8 @@ INSTANTIATE_TEST_SUITE_P(
 // The scenarios of several wearers on four more seeds: the robot follows its person and nobody else, the
 // followed track id never changes, and it follows well. Synthetic cameras. (Label long-rendered:
 // `scripts/test
-// --long` in the dev build.) Open problems, asserted strictly so that the list stays honest: in the swap, on
-// seed 5, the person's last sighting before the stranger hides them leaves their speed estimate near zero:
-// the held prediction stops short, the robot with it (0.271 m), and the estimate sits nearer the stranger for
-// 0.25 s.
-const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGaps = {
-    {"swap", 5, "rms"}, {"swap", 5, "followed_target"}};
+// --long` in the dev build.) Open problems would be listed here, asserted strictly: none now.
+const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGaps = {};
 // With the person's beacon coded (everyone else's steady): none.
 const std::set<std::tuple<std::string, std::uint32_t, std::string>> kCodedIdentityGaps = {};
 

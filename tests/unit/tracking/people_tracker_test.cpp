@@ -246,9 +246,12 @@ TEST(PeopleTracker, AnotherMarkerIdIsNeverThePersonAndTheirOwnIsAnywhere) {
 // The person walks away at 0.5 m/s and is hidden for `hidden_s` from 2 s; `with_stranger`: by someone
 // tracked who crosses slowly between them and the robot meanwhile. Returns whether the estimate stayed valid
 // throughout, and the largest distance of a valid estimate from the person while hidden.
-std::pair<bool, double> hidden_walk(bool with_stranger, double hidden_s) {
-  Walker person{[](double ts) {
-                  return std::pair{2.0 + 0.5 * ts, 0.0};
+std::pair<bool, double> hidden_walk(bool with_stranger, double hidden_s, bool seen_stopping = false) {
+  // (`seen_stopping`: the last 0.2 s of observations before they are hidden place them standing, as a
+  // beacon seen past the stranger's shoulder may, which leaves the filter's velocity near zero.)
+  Walker person{[=](double ts) {
+                  const double lag = seen_stopping && ts > 1.8 && ts < 2.0 ? 0.5 * (ts - 1.8) : 0.0;
+                  return std::pair{2.0 + 0.5 * ts - lag, 0.0};
                 },
                 [=](double ts) { return ts < 2.0 || ts > 2.0 + hidden_s; }};
   Walker stranger{[](double ts) {
@@ -263,7 +266,7 @@ std::pair<bool, double> hidden_walk(bool with_stranger, double hidden_s) {
   (void)simulate(t, walkers, 2.0 + hidden_s, [&](double ts, const TrackEstimate& e) {
     if (ts < 2.0) return;
     held &= e.valid();
-    if (e.valid()) worst = std::max(worst, std::hypot(e.x_m - person.at(ts).first, e.y_m));
+    if (e.valid()) worst = std::max(worst, std::hypot(e.x_m - 2.0 - 0.5 * ts, e.y_m));
   });
   return {held, worst};
 }
@@ -276,6 +279,11 @@ TEST(PeopleTracker, APersonHiddenBehindSomeoneTrackedIsHeldOnTheirPrediction) {
   const auto [held, worst] = hidden_walk(true, 1.4);
   EXPECT_TRUE(held);
   EXPECT_LT(worst, 0.5);
+  // The prediction coasts at the pace they walked over the last second, not at the filter's velocity of the
+  // last frames.
+  const auto [stopping_held, stopping_worst] = hidden_walk(true, 1.4, true);
+  EXPECT_TRUE(stopping_held);
+  EXPECT_LT(stopping_worst, 0.35);
   // Not for longer than tracker.lidar_hold_s after the last sighting, whoever stands between.
   EXPECT_FALSE(hidden_walk(true, test_config().lidar_hold_s + 0.3).first);
   (void)alone_worst;
