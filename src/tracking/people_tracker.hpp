@@ -7,11 +7,11 @@
 // and the observation's range-dependent noise). The followed person's track is the paper's particle filter
 // (TargetTracker), fed only what the assignment gives it. Hidden behind someone tracked, it holds on its
 // prediction, coasting at the pace they walked. It is kept while hidden for tracker.hidden_hold_s and never
-// handed to another track for going unseen; once it has ended, a track becomes the person only on evidence: the person's marker id,
-// or a track that appeared where the person was predicted to reappear after they vanished. Someone seen at
-// the same time as the person is never them. Where the person's IR beacon carries a blink code, a track is
-// the person only while its beacon shows their code.
-// Thread-bound; no allocation after construction.
+// handed to another track for going unseen; once it has ended, a track becomes the person only on evidence:
+// the person's marker id, or a track that appeared where the person was predicted to reappear after they
+// vanished. Someone seen at the same time as the person is never them. Where the person's IR beacon carries a
+// blink code, a track is the person only while its beacon shows their code. Thread-bound; no allocation after
+// construction.
 #pragma once
 
 #include <Eigen/Core>
