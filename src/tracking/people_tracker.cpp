@@ -265,6 +265,9 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
   std::array<std::array<Eigen::Vector2d, kMaxCandidates>, AssignmentProblem::kCapacity> odom{};
   std::array<Eigen::Vector2d, AssignmentProblem::kCapacity> robot_at{};
   std::array<double, AssignmentProblem::kCapacity> dt_back{};
+  std::array<double, AssignmentProblem::kCapacity> person_d2;  // each observation's distance from the person
+  person_d2.fill(AssignmentProblem::kForbidden);
+  int person_col = -1;
   for (std::size_t r = 0; r < rows; ++r) {
     const TargetObservation& obs = frame[r];
     valid[r] = obs.count > 0 && obs.count <= kMaxCandidates && obs.stamp_ns > 0;
@@ -297,9 +300,21 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
           best = nll;
           best_candidate_[r][col] = static_cast<std::uint8_t>(c);
           nll_[r][col] = nll;
+          if (followed) person_d2[r] = d2;
         }
       }
       problem_.set(r, col, best);
+      if (followed) person_col = static_cast<int>(col);
+    }
+  }
+  // The person's track is gated in metres alone (it relocks on an observation off its prediction), but where
+  // an observation of this frame fits it, one that does not is never theirs: the assignment, placing as many
+  // observations as the gates allow, would otherwise give the person's own to the one beside them and the
+  // other's to the person (the group's split, coded: the person's track took the other's beacon).
+  if (person_col >= 0 && std::any_of(person_d2.begin(), person_d2.begin() + static_cast<std::ptrdiff_t>(rows),
+                                     [](double d2) { return d2 <= kGateChi2; })) {
+    for (std::size_t r = 0; r < rows; ++r) {
+      if (person_d2[r] > kGateChi2) problem_.set(r, idx(person_col), AssignmentProblem::kForbidden);
     }
   }
   (void)problem_.solve();

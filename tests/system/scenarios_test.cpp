@@ -272,9 +272,8 @@ TEST(Identity, KeptAcrossSeedsRendered) {
 }
 
 // The scenarios of several wearers with rendered IR frames and the person's beacon coded (everyone else's
-// steady), seed 1. Open problem, asserted strictly: where the person crosses in front of the one on their
-// right (group-split), the person's track takes the other's beacon for 0.4 s (steady beacons: none).
-const std::set<std::pair<std::string, std::string>> kCodedRenderedGaps = {{"group-split", "followed_target"}};
+// steady), seed 1. Open problems would be listed here, asserted strictly: none now.
+const std::set<std::pair<std::string, std::string>> kCodedRenderedGaps = {};
 
 TEST(Identity, CodedBeaconRendered) {
   for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
