@@ -67,10 +67,11 @@ class FrameProcessor {
   std::uint64_t tunables_seen_ = 0;  // the mailbox version last taken
   std::uint64_t revision_ = 0;
   double roi_margin_px_ = 0;
-  std::int64_t search_every_ = 1,
-               others_search_every_ = 1;  // beacon: one frame in this many searched whole (both detectors)
-  std::int64_t since_whole_ = 0;          // tracked frames since the last whole one
-  int reach_px_ = 0;                      // how far outside a blob or a corner the detector reads pixels
+  // One tracked frame in this many searched whole (beacon.* or aruco.*), and in that many while someone else
+  // is tracked.
+  std::int64_t search_every_ = 1, others_search_every_ = 1;
+  std::int64_t since_whole_ = 0;  // tracked frames since the last whole one
+  int reach_px_ = 0;              // how far outside a blob or a corner the detector reads pixels
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
   RecordSink* recorder_ = nullptr;

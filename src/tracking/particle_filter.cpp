@@ -21,7 +21,6 @@ constexpr double kLidarAcrossSigmaM = 0.1;      // how sharply that bounds the p
 constexpr TimeNs kTentativeStaleNs = 300 * kNsPerMs;  // an acquiring track unseen this long gives way
 constexpr double kMinRangeSigmaM = 0.02;
 constexpr TimeNs kChallengeUnsupportedNs = 250 * kNsPerMs;  // unseen this long, a track may be replaced
-constexpr TimeNs kHiddenHoldTickNs = 50 * kNsPerMs;         // a hold this recent still holds
 // An observation within the gate updates the track only if some particle explains it within this many
 // sigmas: one farther off belongs to someone else (a second person beside the target), and pulling the
 // cloud toward it a frame at a time would walk the track over to them.
@@ -117,6 +116,7 @@ void TargetTracker::initialise(const Point& at, double spread_m, double vx_mps, 
 
 void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   if (!std::isfinite(robot.x_m) || !std::isfinite(robot.y_m) || !std::isfinite(robot.yaw_rad)) return;
+  const TimeNs previous_ns = now_ns_;  // (a hold behind someone made in the last tick still holds)
   const double dt = now_ns_ == 0 ? 0.0 : ns_to_s(now_ns - now_ns_);
   if (now_ns_ != 0 && dt < 0) return;  // time going backwards: keep the last state
   now_ns_ = now_ns;
@@ -141,10 +141,10 @@ void TargetTracker::predict(TimeNs now_ns, const RobotPose& robot) {
     const bool refuted = config_.lidar_refute_s > 0 && lidar_refuted_ns_ != 0 &&
                          last_update_ns_ < lidar_refuted_ns_ &&
                          ns_to_s(now_ns_ - lidar_refuted_ns_) >= config_.lidar_refute_s;
-    // Hidden behind someone tracked (held this tick or the last): the spread grows while the person goes
+    // Hidden behind someone tracked (held in the last tick): the spread grows while the person goes
     // unseen, but where they are is bounded by the one who hides them; the hold itself ends the track in
     // time.
-    const bool hidden = hidden_hold_ns_ != 0 && now_ns_ - hidden_hold_ns_ <= kHiddenHoldTickNs;
+    const bool hidden = hidden_hold_ns_ != 0 && hidden_hold_ns_ >= previous_ns;
     const bool spread = estimate_.position_sigma_m > config_.max_position_sigma_m && !hidden;
     if (age > config_.lost_after_s || spread || refuted) {
       state_ = TrackState::kLost;

@@ -143,7 +143,7 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   // The person unseen behind someone tracked, who stands in the line of sight: their going unseen is
   // explained, and the person's track holds on its prediction (as the lidar holds it on their body).
   const bool hidden =
-      followed_ >= 0 && now_ns - tracks_[idx(followed_)].last_ns > kBesideNs / 2 && hiding_person() >= 0;
+      followed_ >= 0 && now_ns - tracks_[idx(followed_)].last_ns > kBesideNs / 2 && someone_hides_person();
   if (hidden) {
     // (Coasting at the pace they walked over the last second.)
     Eigen::Vector2d v;
@@ -175,12 +175,12 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   publish();
 }
 
-int PeopleTracker::hiding_person() const {
-  if (followed_ < 0) return -1;
+bool PeopleTracker::someone_hides_person() const {
+  if (followed_ < 0) return false;
   const Eigen::Vector2d robot(robot_.x_m, robot_.y_m);
   const Eigen::Vector2d to_person = tracks_[idx(followed_)].x.head<2>() - robot;
   const double range = to_person.norm();
-  if (!(range > kHidingNearerM)) return -1;
+  if (!(range > kHidingNearerM)) return false;
   const Eigen::Vector2d axis = to_person / range;
   for (std::size_t i = 0; i < kMaxTracks; ++i) {
     const Track& t = tracks_[i];
@@ -188,10 +188,9 @@ int PeopleTracker::hiding_person() const {
       continue;
     const Eigen::Vector2d d = t.x.head<2>() - robot;
     const double along = d.dot(axis), across = std::abs(axis.x() * d.y() - axis.y() * d.x());
-    if (along > 0 && along < range - kHidingNearerM && across <= kShadowHalfWidthM)
-      return static_cast<int>(i);
+    if (along > 0 && along < range - kHidingNearerM && across <= kShadowHalfWidthM) return true;
   }
-  return -1;
+  return false;
 }
 
 void PeopleTracker::sync_followed() {

@@ -93,9 +93,8 @@ class PeopleTracker {
   double cost(const Track& t, bool followed, const Eigen::Vector2d& c, const Eigen::Vector2d& robot,
               double dt_back_s, double* nll = nullptr) const;
   void sync_followed();
-  // The track of someone seen lately who stands between the robot and the person's prediction (and so may
-  // hide them), or -1.
-  int hiding_person() const;
+  // Whether someone seen lately stands between the robot and the person's prediction (and so may hide them).
+  bool someone_hides_person() const;
   void kf_update(Track& t, const Eigen::Vector2d& z, const Eigen::Vector2d& robot, double dt_back_s);
   int birth(const TargetObservation& obs, const Eigen::Vector2d& at);
   void adopt(int i, bool keep_person_id);
