@@ -59,7 +59,7 @@ followd_layer(runtime
 followd_layer(sim
   SOURCES sim/kobuki_sim.cpp sim/pty.cpp sim/scenario.cpp sim/world.cpp sim/synthetic_camera.cpp sim/rendered_camera.cpp sim/simulated_devices.cpp sim/i2c_sim.cpp
           sim/ir_renderer.cpp sim/world_scene.cpp sim/marker_renderer.cpp sim/sensor_noise.cpp sim/emulated_v4l2.cpp
-          sim/camera_scene.cpp sim/camera_fault.cpp sim/fault_plan.cpp
+          sim/camera_scene.cpp sim/camera_fault.cpp sim/fault_plan.cpp sim/i2c_dev_server.cpp
   DEPS followd_runtime followd_perception)
 
 # The renderers' per-pixel loops are test infrastructure that debug and sanitizer builds run thousands of
@@ -82,4 +82,21 @@ if(FOLLOWD_STATIC)
     COMMAND sh -c "echo \"followd: $(stat -c %s \$0) bytes stripped, $(stat -c %s \$1) unstripped\""
             $<TARGET_FILE:followd>.stripped $<TARGET_FILE:followd>
     VERBATIM)
+endif()
+
+# The box's I2C chips (scripts/box): the register models behind i2c-dev's ioctls on a CUSE character device,
+# with libfuse3 (Debian's libfuse3-dev, whose archive the static build links). Not installed: the box copies
+# it into its guest; the robot's package has no use for it.
+find_path(FOLLOWD_FUSE3_INCLUDE_DIR fuse3/cuse_lowlevel.h)
+find_library(FOLLOWD_FUSE3_LIBRARY NAMES fuse3)
+if(FOLLOWD_FUSE3_INCLUDE_DIR AND FOLLOWD_FUSE3_LIBRARY)
+  add_executable(followd-box-i2c app/box_i2c_main.cpp)
+  target_compile_options(followd-box-i2c PRIVATE ${FOLLOWD_WARNINGS})
+  target_include_directories(followd-box-i2c SYSTEM PRIVATE ${FOLLOWD_FUSE3_INCLUDE_DIR}/fuse3)
+  target_link_libraries(followd-box-i2c PRIVATE followd_sim ${FOLLOWD_FUSE3_LIBRARY} Threads::Threads ${CMAKE_DL_LIBS})
+  if(FOLLOWD_STATIC)
+    target_link_options(followd-box-i2c PRIVATE -static)
+  endif()
+else()
+  message(STATUS "libfuse3 not found: followd-box-i2c (the box's I2C chips) is not built")
 endif()

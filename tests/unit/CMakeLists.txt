@@ -23,3 +23,4 @@ followd_test(unit_perception_test SOURCES perception/ir_detector_test.cpp percep
 followd_test(unit_fault_plan_test SOURCES sim/fault_plan_test.cpp LIBS followd_app LABELS unit)
 followd_test(unit_world_test SOURCES sim/world_test.cpp sim/camera_scene_test.cpp LIBS followd_sim LABELS unit)
 followd_test(unit_app_test SOURCES app/run_report_test.cpp LIBS followd_app LABELS unit)
+followd_test(unit_i2c_dev_server_test SOURCES sim/i2c_dev_server_test.cpp LIBS followd_sim LABELS unit)
