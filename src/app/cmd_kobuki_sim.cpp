@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// `followd kobuki-sim --link PATH`: the simulated base on a pseudo-terminal, for anything that speaks Kobuki.
+// `followd kobuki-sim --link PATH [--status FILE]`: the simulated base on a pseudo-terminal, for anything
+// that speaks Kobuki. With --status, what it received is written to FILE ten times a second (JSON, replaced
+// atomically): the command count, the last Base Control command and its age, the feedback packets sent.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -7,16 +9,39 @@
 
 #include "app/cli.hpp"
 #include "app/signals.hpp"
+#include "core/atomic_file.hpp"
 #include "sim/kobuki_sim.hpp"
 
 namespace followd::app {
 
+namespace {
+
+std::string status_json(const sim::KobukiSim& sim) {
+  const sim::KobukiTruth t = sim.truth();
+  const TimeNs now = monotonic_now_ns();
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "{\"commands\": %llu, \"speed_mmps\": %d, \"radius_mm\": %d, \"last_command_age_s\": %.3f, "
+                "\"feedback_packets\": %llu, \"x_m\": %.4f, \"y_m\": %.4f, \"v_mps\": %.4f, "
+                "\"w_radps\": %.4f}\n",
+                static_cast<unsigned long long>(t.commands), t.last_command.speed_mmps,
+                t.last_command.radius_mm, t.commands == 0 ? -1.0 : ns_to_s(now - t.last_command_ns),
+                static_cast<unsigned long long>(sim.feedback_packets()), t.pose.x_m, t.pose.y_m, t.v_mps,
+                t.w_radps);
+  return buf;
+}
+
+}  // namespace
+
 int cmd_kobuki_sim(const Args& args) {
   sim::KobukiSimOptions options;
+  std::string status_file;
   for (std::size_t i = 0; i < args.rest.size(); ++i) {
     const std::string& w = args.rest[i];
     if (w == "--link" && i + 1 < args.rest.size()) {
       options.link = args.rest[++i];
+    } else if (w == "--status" && i + 1 < args.rest.size()) {
+      status_file = args.rest[++i];
     } else if (w == "--slip" && i + 1 < args.rest.size()) {
       char* end = nullptr;
       options.slip_fraction = std::strtod(args.rest[++i].c_str(), &end);
@@ -26,7 +51,8 @@ int cmd_kobuki_sim(const Args& args) {
       }
     } else {
       std::fprintf(stderr,
-                   "followd kobuki-sim: unexpected argument '%s' (usage: followd kobuki-sim --link PATH)\n",
+                   "followd kobuki-sim: unexpected argument '%s' (usage: followd kobuki-sim --link PATH "
+                   "[--status FILE] [--slip F])\n",
                    w.c_str());
       return kExitUsage;
     }
@@ -44,7 +70,17 @@ int cmd_kobuki_sim(const Args& args) {
   sim.start();
   std::printf("%s\n", sim.path().c_str());
   std::fflush(stdout);
-  const int sig = wait_for_termination_signal(-1);
+  int sig = 0;
+  while (sig == 0) {
+    if (!status_file.empty()) {
+      if (auto st = write_file_atomically(status_file, status_json(sim)); !st) {
+        std::fprintf(stderr, "followd kobuki-sim: --status: %s\n", st.error().message.c_str());
+        sim.stop();
+        return kExitIoErr;
+      }
+    }
+    sig = wait_for_termination_signal(status_file.empty() ? -1 : 100);
+  }
   sim.stop();
   const sim::KobukiTruth truth = sim.truth();
   std::printf("last command: speed %d mm/s radius %d mm (%llu commands)\n", truth.last_command.speed_mmps,
