@@ -32,8 +32,10 @@ const Command kCommands[] = {
      "  Runs the daemon: cameras, detectors, tracker, follower, safety and the Kobuki, IMU and lidar "
      "drivers.\n"},
     {"check-config", cmd_check_config, "check a config file and its drop-ins",
-     "followd check-config [FILE] [--set KEY=VALUE]...\n"
-     "  Exits 0 when the configuration is valid, 78 with one line per error otherwise.\n"},
+     "followd check-config [FILE] [--set KEY=VALUE]... [--root DIR]\n"
+     "  Exits 0 when the configuration is valid and the files it names that the daemon reads at start-up\n"
+     "  (the cameras' camera_info) load, 78 with one line per error otherwise.\n"
+     "  --root DIR judges a config installed in the staging root DIR: its absolute file paths under DIR.\n"},
     {"print-config", cmd_print_config, "print the effective configuration as YAML",
      "followd print-config [--config FILE | --defaults] [--set KEY=VALUE]... [--annotated]\n"
      "  Prints the configuration after layering defaults < FILE < FILE.d/*.yaml < --set.\n"

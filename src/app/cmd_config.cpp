@@ -5,6 +5,7 @@
 #include "app/cli.hpp"
 #include "app/config_load.hpp"
 #include "core/config.hpp"
+#include "runtime/devices.hpp"
 
 namespace followd::app {
 
@@ -20,7 +21,18 @@ bool report_config_errors(const ConfigLoader& loader) {
 
 int cmd_check_config(const Args& args) {
   CommonOptions common = args.common;
-  for (const std::string& w : args.rest) {
+  std::string root;  // --root DIR: the config as installed in a staging root (its absolute paths under DIR)
+  for (std::size_t i = 0; i < args.rest.size(); ++i) {
+    const std::string& w = args.rest[i];
+    if (w == "--root" && i + 1 < args.rest.size()) {
+      root = args.rest[++i];
+      if (root.empty() || root.front() != '/') {
+        std::fprintf(stderr, "followd check-config: --root expects an absolute directory, got '%s'\n",
+                     root.c_str());
+        return kExitUsage;
+      }
+      continue;
+    }
     if (w.starts_with("-")) {
       std::fprintf(stderr, "followd check-config: unknown option '%s'\n", w.c_str());
       return kExitUsage;
@@ -34,6 +46,19 @@ int cmd_check_config(const Args& args) {
   }
   const ConfigLoader loader = load_from_args(common);
   if (!report_config_errors(loader)) return kExitConfig;
+  // The files the config names and the daemon reads at start-up: a camera's intrinsics (a real camera has
+  // none built in), so that the unit's ExecStartPre and scripts/deploy refuse what the daemon would refuse.
+  bool files_ok = true;
+  for (const CameraId id : kCameraIds) {
+    CameraConfig cam = loader.config().camera(id);
+    if (cam.device.is_disabled()) continue;
+    if (!root.empty() && cam.camera_info.starts_with("/")) cam.camera_info = root + cam.camera_info;
+    if (auto k = runtime::camera_intrinsics(id, cam); !k) {
+      std::fprintf(stderr, "%s\n", k.error().message.c_str());
+      files_ok = false;
+    }
+  }
+  if (!files_ok) return kExitConfig;
   std::printf("%s: ok\n", common.config_given ? common.config_path.c_str() : "built-in defaults");
   return kExitOk;
 }

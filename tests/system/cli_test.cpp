@@ -71,10 +71,36 @@ TEST(Cli, SimRejectsEveryBrokenScenarioNamingFileLineAndKey) {
 }
 
 TEST(Cli, ShippedConfigsAreValid) {
-  for (const char* f : {"config/followd.yaml", "config/sim.yaml", "config/followd.sample.yaml"}) {
+  for (const char* f : {"config/sim.yaml", "config/followd.sample.yaml"}) {
     const ProcessResult r = run_followd({"check-config", (kSource / f).string()});
     EXPECT_EQ(r.exit_code, 0) << f << ": " << r.err;
   }
+  // The robot's config as the package installs it: with the cameras' nominal camera_info beside it.
+  const std::string nominal = (kSource / "config/camera-nominal.yaml").string();
+  const ProcessResult robot =
+      run_followd({"check-config", (kSource / "config/followd.yaml").string(), "--set",
+                   "cameras.front.camera_info=" + nominal, "--set", "cameras.rear.camera_info=" + nominal});
+  EXPECT_EQ(robot.exit_code, 0) << robot.err;
+}
+
+// A config whose camera cannot read its intrinsics is refused by check-config as the daemon would refuse it
+// (the unit's ExecStartPre and scripts/deploy rely on that), and --root looks for the file in a staging root.
+TEST(Cli, CheckConfigRefusesACameraWithoutItsIntrinsics) {
+  const fs::path root = fs::temp_directory_path() / ("followd-check-root-" + std::to_string(::getpid()));
+  fs::create_directories(root / "etc/followd");
+  const ProcessResult missing =
+      run_followd({"check-config", (kSource / "config/followd.yaml").string(), "--set",
+                   "cameras.front.camera_info=/etc/followd/no-such-lens.yaml"});
+  EXPECT_EQ(missing.exit_code, 78);
+  EXPECT_NE(missing.err.find("cameras.front.camera_info: /etc/followd/no-such-lens.yaml"), std::string::npos)
+      << missing.err;
+  fs::copy_file(kSource / "config/camera-nominal.yaml", root / "etc/followd/camera-front.yaml");
+  fs::copy_file(kSource / "config/camera-nominal.yaml", root / "etc/followd/camera-rear.yaml");
+  const ProcessResult staged =
+      run_followd({"check-config", (kSource / "config/followd.yaml").string(), "--root", root.string()});
+  EXPECT_EQ(staged.exit_code, 0) << staged.err;
+  EXPECT_EQ(run_followd({"check-config", "--root", "relative"}).exit_code, 64);
+  fs::remove_all(root);
 }
 
 TEST(Cli, SampleConfigMatchesTheSchema) {
