@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -51,13 +52,6 @@ std::string fmt(const char* format, ...) {
 void sleep_until_ns(TimeNs t) {
   const TimeNs now = monotonic_now_ns();
   if (t > now) std::this_thread::sleep_for(std::chrono::nanoseconds(t - now));
-}
-
-std::string fourcc_name(std::uint32_t f) {
-  std::string s;
-  for (int i = 0; i < 4; ++i) s += static_cast<char>((f >> (8 * i)) & 0xff);
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
 }
 
 class Checks {
@@ -642,10 +636,20 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
       found = m.rates.empty() || std::any_of(m.rates.begin(), m.rates.end(),
                                              [&](double r) { return std::abs(r - cam.fps_hz) < 0.5; });
     }
+    // What the camera offers in the formats followd reads (a test driver such as vivid offers dozens more).
+    std::vector<Mode> readable;
+    for (const Mode& m : modes) {
+      if (m.fourcc == V4L2_PIX_FMT_MJPEG || m.fourcc == V4L2_PIX_FMT_YUYV || m.fourcc == V4L2_PIX_FMT_GREY) {
+        readable.push_back(m);
+      }
+    }
+    const std::string offered =
+        readable.empty() ? fmt("none of MJPEG, YUYV and GREY (%zu modes in other formats)", modes.size())
+                         : describe(readable);
     if (found) {
-      c.ok(key + ".modes", wanted + " is offered; the camera offers " + describe(modes));
+      c.ok(key + ".modes", wanted + " is offered; the camera offers " + offered);
     } else {
-      c.fail(key + ".modes", wanted + " is not offered; the camera offers " + describe(modes),
+      c.fail(key + ".modes", wanted + " is not offered; the camera offers " + offered,
              "set " + key +
                  ".pixel_format, width_px, height_px and fps_hz to an offered mode (and calibrate at "
                  "that size)");
@@ -746,6 +750,25 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
 }
 
 }  // namespace
+
+// A fourcc as v4l2-ctl prints it: its four characters (a byte that is not printable as \xNN), "-BE" for the
+// big-endian flag (bit 31, V4L2_PIX_FMT_FLAG_BE_FOURCC).
+std::string fourcc_name(std::uint32_t f) {
+  constexpr std::uint32_t kBigEndian = 1u << 31;
+  const bool be = (f & kBigEndian) != 0;
+  f &= ~kBigEndian;
+  std::string s;
+  for (int i = 0; i < 4; ++i) {
+    const auto ch = static_cast<unsigned char>((f >> (8 * i)) & 0xff);
+    if (std::isprint(ch) != 0) {
+      s += static_cast<char>(ch);
+    } else {
+      s += fmt("\\x%02x", ch);
+    }
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return be ? s + "-BE" : s;
+}
 
 const char* check_status_name(CheckStatus s) {
   switch (s) {

@@ -14,6 +14,8 @@ namespace followd::app {
 
 enum class CheckStatus : std::uint8_t { kOk, kWarn, kFail };
 const char* check_status_name(CheckStatus s);
+/// A V4L2 fourcc as v4l2-ctl prints it ("MJPG", "Y16-BE"; a byte that is not printable as \xNN).
+std::string fourcc_name(std::uint32_t fourcc);
 
 struct Check {
   std::string name;  // "kobuki.battery", "cameras.front.modes"

@@ -73,6 +73,15 @@ class Doctor : public ::testing::Test {
   std::unique_ptr<sim::SimulatedDevices> world_;
 };
 
+// A driver's fourccs as v4l2-ctl prints them: vivid offers big-endian ones (bit 31 set), whose last byte
+// printed as it is was not text.
+TEST(DoctorFourcc, NamesAreTextWithTheBigEndianFlagSpelledOut) {
+  EXPECT_EQ(fourcc_name(V4L2_PIX_FMT_MJPEG), "MJPG");
+  EXPECT_EQ(fourcc_name(V4L2_PIX_FMT_Y10), "Y10");
+  EXPECT_EQ(fourcc_name(V4L2_PIX_FMT_Y16_BE), "Y16-BE");
+  EXPECT_EQ(fourcc_name(v4l2_fourcc('X', 'R', '1', 0x01)), "XR1\\x01");
+}
+
 TEST_F(Doctor, AHealthySimulatedRobotPassesEveryCheck) {
   const DoctorReport r = run();
   EXPECT_TRUE(r.ok()) << r.text();
