@@ -176,7 +176,9 @@ void Daemon::reload() {
 
 int Daemon::wait(double duration_s, const std::function<void(double)>& each_sample) {
   const TimeNs watchdog = notifier_.watchdog_ns();
-  TimeNs next_status = monotonic_now_ns(), next_watchdog = monotonic_now_ns(),
+  // The first keep-alive half a period after READY (systemd's timer starts there), judged on what the threads
+  // did since start-up: right at READY a camera may not have gone round yet.
+  TimeNs next_status = monotonic_now_ns(), next_watchdog = monotonic_now_ns() + watchdog / 2,
          next_metrics = monotonic_now_ns();
   for (;;) {
     const int sig = wait_for_termination_signal(static_cast<int>(kSampleNs / kNsPerMs));

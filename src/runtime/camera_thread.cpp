@@ -44,8 +44,10 @@ void CameraThread::run() {
   while (running_.load(std::memory_order_acquire)) {
     if (round(timeout_ms)) continue;
     const TimeNs until = monotonic_now_ns() + backoff_ns_;
-    while (running_.load() && monotonic_now_ns() < until)
+    while (running_.load() && monotonic_now_ns() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      turns_.fetch_add(1, std::memory_order_relaxed);
+    }
     backoff_ns_ = std::min(backoff_ns_ * 2, kMaxBackoffNs);
   }
 }
@@ -55,6 +57,7 @@ void CameraThread::service(TimeNs /*now_ns*/) {
 }
 
 bool CameraThread::round(int timeout_ms) {
+  turns_.fetch_add(1, std::memory_order_relaxed);
   if (!capture_.is_open()) {
     if (auto st = capture_.open(); !st) {
       log_.warn("%s; retrying", st.error().message.c_str());

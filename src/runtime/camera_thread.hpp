@@ -30,6 +30,7 @@ class CameraThread final : public CameraUnit {
   /// is ready.
   void service(TimeNs now_ns) override;
   std::uint64_t frames() const override { return frames_.load(std::memory_order_relaxed); }
+  std::uint64_t heartbeats() const override { return turns_.load(std::memory_order_relaxed); }
   CameraStats stats() const override { return stats_.load(); }
 
  private:
@@ -44,6 +45,7 @@ class CameraThread final : public CameraUnit {
   Logger log_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> frames_{0};
+  std::atomic<std::uint64_t> turns_{0};  // rounds and backoff waits: the heartbeat
   Mailbox<CameraStats> stats_;
   // Owned by whoever runs the camera (its thread, or the lockstep caller).
   std::uint64_t skipped_ = 0, corrupt_ = 0, stalls_ = 0, reopens_ = 0, closes_ = 0;

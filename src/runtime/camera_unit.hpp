@@ -22,8 +22,12 @@ class CameraUnit {
   virtual void stop() = 0;
   /// Without the thread: does what is due at `now_ns` on the caller's clock, without waiting.
   virtual void service(TimeNs now_ns) = 0;
-  /// Frames seen so far: the watchdog's heartbeat.
+  /// Frames seen so far.
   virtual std::uint64_t frames() const = 0;
+  /// The watchdog's heartbeat: moves while the camera's thread goes round, also while its device is away and
+  /// being reopened (a camera without frames is the camera's fault, reported as such; a thread stuck in a
+  /// driver call is the daemon's). By default the frames.
+  virtual std::uint64_t heartbeats() const { return frames(); }
   virtual CameraStats stats() const = 0;
   /// The flight recorder, given each frame as it is processed (before start()); a camera that has no frames
   /// (detections simulated from ground truth) records none.

@@ -260,7 +260,7 @@ bool Robot::heartbeats_fresh() {
   fresh &= wakeups != last_kobuki_wakeups_;
   last_kobuki_wakeups_ = wakeups;
   for (std::size_t k = 0; k < cameras_.size(); ++k) {
-    const std::uint64_t f = cameras_[k]->frames();
+    const std::uint64_t f = cameras_[k]->heartbeats();
     fresh &= f != last_frames_[k];
     last_frames_[k] = f;
   }

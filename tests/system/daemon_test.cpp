@@ -198,6 +198,42 @@ TEST_P(DaemonTest, ReadyStatusReloadAndStopWithZeroOnTheWire) {
 INSTANTIATE_TEST_SUITE_P(NotifySocket, DaemonTest, ::testing::Values(false, true),
                          [](const auto& p) { return p.param ? "Abstract" : "Path"; });
 
+// The watchdog is fed while every thread goes round, also while a camera's device is away and being reopened
+// (its absence is reported, and the robot runs on the other camera); it was fed only while frames came, so
+// systemd would have killed a daemon whose camera was unplugged, and its first check came before the cameras
+// had gone round once.
+TEST(Daemon, AnAbsentCameraDoesNotStarveTheWatchdog) {
+  const std::string tag = std::to_string(::getpid()) + "w";
+  const std::string link = "/tmp/followd-daemon-kobuki-" + tag;
+  const std::string config = "/tmp/followd-daemon-" + tag + ".yaml";
+  const std::string state_dir = "/tmp/followd-daemon-state-" + tag;
+  std::filesystem::remove_all(state_dir);
+  Background base({"kobuki-sim", "--link", link});
+  ASSERT_EQ(base.first_line(10), link) << base.err();
+  write(config,
+        "version: 1\nkobuki:\n  device: \"" + link +
+            "\"\nimu:\n  device: disabled\nlidar:\n  device: disabled\nstate_dir: \"" + state_dir +
+            "\"\ncameras:\n  rear:\n    device: \"/dev/followd-no-such-camera\"\n    camera_info: \"" +
+            std::string(FOLLOWD_SOURCE_DIR) + "/config/camera-nominal.yaml\"\n");
+  NotifyListener notify(false);
+  ASSERT_TRUE(notify.bound());
+  Background daemon({"run", "--config", config}, {notify.env(), "WATCHDOG_USEC=400000"});
+  ASSERT_NE(notify.wait_for("READY=1", 15).find("READY=1"), std::string::npos) << daemon.err();
+  const std::string got = notify.wait_for("no such message", 3);
+  std::size_t keepalives = 0;
+  for (std::size_t at = got.find("WATCHDOG=1"); at != std::string::npos; at = got.find("WATCHDOG=1", at + 1))
+    ++keepalives;
+  EXPECT_GE(keepalives, 10u) << "keep-alives in 3 s at a 0.4 s watchdog: " << keepalives << "\n"
+                             << daemon.err();
+  EXPECT_EQ(daemon.err().find("stopped making progress"), std::string::npos) << daemon.err();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10), 0) << daemon.err();
+  base.signal(SIGTERM);
+  EXPECT_EQ(base.wait(10), 0);
+  ::unlink(config.c_str());
+  std::filesystem::remove_all(state_dir);
+}
+
 TEST(Daemon, RefusesABadConfigWithExit78) {
   const std::string config = "/tmp/followd-daemon-bad-" + std::to_string(::getpid()) + ".yaml";
   write(config, "version: 1\nkobuki:\n  devce: sim\n");
