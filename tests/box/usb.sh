@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# The Kobuki's USB adapter pulled out and put back (QEMU device_del / device_add): the daemon reports the base
+# link down with zero commanded, and takes it up again under whatever name the kernel gave the port.
+source "$(dirname "$0")/lib.sh"
+link() { status kobuki.link; }
+[[ $(link) == up ]] || fail "the Kobuki link is not up before the unplug ($(link))"
+note "before: /dev/kobuki -> $(in_box readlink -f /dev/kobuki)"
+box unplug
+down() { [[ $(link) != up ]]; }
+took=$(wait_until 10 "the link reported down" down)
+note "link $(link) ${took} s after the unplug; command v $(status command.v_mps) m/s, w $(status command.w_radps) rad/s"
+[[ $(status command.v_mps) == 0 && $(status command.w_radps) == 0 ]] || fail "a command with the base gone"
+in_box test ! -e /dev/kobuki || fail "/dev/kobuki still there with the adapter out"
+sleep 2
+active || fail "followd did not stay up without its base"
+box plug
+up() { [[ $(link) == up ]]; }
+took=$(wait_until 30 "the link up again" up)
+note "link up ${took} s after the plug; /dev/kobuki -> $(in_box readlink -f /dev/kobuki); reconnects $(status kobuki.reconnects)"
+in_box journalctl -u followd.service --no-pager -o cat | grep -i 'kobuki' | tail -n 6
