@@ -137,6 +137,7 @@ include(GNUInstallDirs)
 install(TARGETS followd RUNTIME DESTINATION bin)
 install(FILES systemd/followd.sysusers DESTINATION lib/sysusers.d RENAME followd.conf)
 install(FILES systemd/60-followd.rules DESTINATION lib/udev/rules.d)
+install(FILES systemd/followd.modules-load DESTINATION lib/modules-load.d RENAME followd.conf)
 install(FILES config/followd.sample.yaml config/sim.yaml README.md LICENSE DESTINATION share/doc/followd)
 # The scenarios are data `followd sim --scenario NAME` looks up (<prefix>/share/followd/scenarios).
 install(DIRECTORY config/scenarios DESTINATION share/followd)

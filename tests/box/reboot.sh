@@ -9,3 +9,9 @@ note "power-on to READY: $(awk -v u="$ready" 'BEGIN { printf "%.1f", u / 1e6 }')
 in_box systemd-analyze time --no-pager || true
 link_up() { [[ $(status kobuki.link) == up ]]; }
 wait_until 30 "the Kobuki link up after the reboot" link_up >/dev/null
+status_ok() { [[ $(status 'cameras[0].frames') -gt 10 && $(status 'cameras[1].frames') -gt 10 ]]; }
+wait_until 30 "both cameras capturing after the reboot" status_ok >/dev/null
+# Every device class the sandbox admits resolved at the start (their modules loaded before it).
+if in_box journalctl -b -u followd.service --no-pager -o cat | grep -Ei 'permission denied|operation not permitted'; then
+  fail "the sandbox refused a device after the reboot (above)"
+fi

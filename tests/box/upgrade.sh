@@ -14,7 +14,7 @@ repack() {
   dpkg-deb -R "$deb" "$work/tree"
   sed -i "s/^Version: .*/Version: $1/" "$work/tree/DEBIAN/control"
   if [[ -n "${2:-}" ]]; then
-    printf '#!/bin/sh\ncase "$1" in --version) echo "followd %s (broken)";; check-config) exit 0;; esac\necho "followd: broken on purpose" >&2\nexit 70\n' "$1" \
+    printf '#!/bin/sh\ncase "$1" in --version) echo "followd %s (broken)"; exit 0;; check-config) exit 0;; esac\necho "followd: broken on purpose" >&2\nexit 70\n' "$1" \
       >"$work/tree/usr/bin/followd"
   fi
   (cd "$work/tree/DEBIAN" && sed -i '/ usr\/bin\/followd$/d' md5sums 2>/dev/null || true)
