@@ -197,6 +197,7 @@ int cmd_sim(const Args& args) {
   std::unique_ptr<FaultRunner> runner;
   if (!plan.empty()) runner = std::make_unique<FaultRunner>(plan, config, lockstep ? 0.001 : kSampleS);
   double rss_first_minute_kb = -1;
+  double rss_end_kb = -1;  // at the run's end, while the robot still runs (its shutdown frees its buffers)
   std::size_t picture_at_first_minute = 0;
   std::uint64_t telemetry_dropped = 0;
   std::error_code ec;
@@ -291,6 +292,7 @@ int cmd_sim(const Args& args) {
           memory(t);
         },
         each_step);
+    rss_end_kb = rss_kb();
     stats = sim.loop().stats();
     dropped = sim.loop().detections().dropped();
     if (sim.robot().telemetry()) telemetry_dropped = sim.robot().telemetry()->dropped();
@@ -336,6 +338,7 @@ int cmd_sim(const Args& args) {
         runner->observe(st);
       }
     });
+    rss_end_kb = rss_kb();
     stats = daemon.loop().stats();
     if (daemon.telemetry()) telemetry_dropped = daemon.telemetry()->dropped();
     for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
@@ -347,7 +350,7 @@ int cmd_sim(const Args& args) {
   samples.finish();
   Report r = measures.report(static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
   r.rss_first_minute_kb = rss_first_minute_kb;
-  r.rss_end_kb = rss_kb();
+  r.rss_end_kb = rss_end_kb;
   r.rss_hourly_kb = rss_hourly_kb;
   if (rss_first_minute_kb > 0) {
     r.samples_kb =
