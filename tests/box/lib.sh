@@ -7,7 +7,8 @@ run=${FOLLOWD_BOX_RUN:-$root/build/box}
 box() { "$root/scripts/box" --run "$run" "$@"; }
 in_box() { box ssh "$@"; }
 fail() { echo "FAIL: $*" >&2; exit 1; }
-note() { echo "[$(date -u +%H:%M:%S)] $*"; }
+# note TEXT: a figure of the check, printed and kept in the run's figures.log (scripts/box check prints it).
+note() { echo "[$(date -u +%H:%M:%S)] $*" | tee -a "$run/figures.log"; }
 [[ -f "$run/qemu.pid" ]] && kill -0 "$(cat "$run/qemu.pid")" 2>/dev/null ||
   { echo "the box is not running (scripts/box boot)" >&2; exit 1; }
 

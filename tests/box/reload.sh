@@ -10,7 +10,7 @@ in_box "printf 'version: 1\nfollower:\n  standoff_m: 1.1\n' >$dropin"
 in_box systemctl reload followd.service
 moved() { [[ $(status config.revision) != "$rev0" ]]; }
 took=$(wait_until 10 "the config revision to move after a reload" moved)
-note "reload taken in ${took} s: revision $rev0 -> $(status config.revision)"
+note "reload: reload taken in ${took} s: revision $rev0 -> $(status config.revision)"
 rev1=$(status config.revision)
 since=$(in_box date +%s)
 in_box "printf 'version: 1\nfollower:\n  standoff_m: 9.5\n' >$dropin"

@@ -8,7 +8,7 @@ frames() { [[ $(status 'cameras[0].frames') -gt 10 && $(status 'cameras[1].frame
 link_up() { [[ $(status kobuki.link) == up ]]; }
 wait_until 60 "both cameras capturing" frames >/dev/null
 wait_until 30 "the Kobuki link up" link_up >/dev/null
-note "cameras: $(status 'cameras[0].frames') and $(status 'cameras[1].frames') frames; kobuki $(status kobuki.link), $(status kobuki.packets) packets"
+note "sandbox: cameras: $(status 'cameras[0].frames') and $(status 'cameras[1].frames') frames; kobuki $(status kobuki.link), $(status kobuki.packets) packets"
 journal=$(in_box journalctl -b -u followd.service --no-pager -o cat)
 if grep -Ei 'permission denied|operation not permitted|EPERM|EACCES' <<<"$journal"; then
   fail "the sandbox refused something (journal lines above)"
@@ -31,4 +31,4 @@ for dev in /dev/kobuki /dev/i2c-1 /dev/followd-cam-front /dev/followd-cam-rear; 
 done
 if grep -a '^fail' <<<"$doctor"; then fail "followd doctor failed a check (above)"; fi
 exposure=$(in_box systemd-analyze security followd.service --no-pager | tail -n 1)
-note "systemd-analyze security: $exposure"
+note "sandbox: systemd-analyze security: $exposure"

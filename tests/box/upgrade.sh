@@ -27,7 +27,7 @@ deploy --package "$up" || fail "the upgrade to $version+box1 failed"
 [[ $(in_box dpkg-query -W -f '\${Version}' followd) == "$version+box1" ]] || fail "not upgraded"
 in_box grep -q 'edited on the robot' /etc/followd/followd.yaml || fail "the upgrade lost the edited config"
 active || fail "followd is not active after the upgrade"
-note "upgraded to $version+box1 with the edited config kept"
+note "upgrade: upgraded to $version+box1 with the edited config kept"
 broken=$(repack "$version+box2" broken)
 rc=0
 deploy --package "$broken" || rc=$?
@@ -35,4 +35,4 @@ deploy --package "$broken" || rc=$?
 [[ $(in_box dpkg-query -W -f '\${Version}' followd) == "$version+box1" ]] || fail "not rolled back"
 wait_until 30 "followd active again after the rollback" active >/dev/null
 in_box grep -q 'edited on the robot' /etc/followd/followd.yaml || fail "the rollback lost the edited config"
-note "the broken $version+box2 was rolled back to $version+box1, active"
+note "upgrade: the broken $version+box2 was rolled back to $version+box1, active"

@@ -6,11 +6,11 @@ source "$(dirname "$0")/lib.sh"
 link() { status kobuki.link; }
 [[ $(link) == up ]] || fail "the Kobuki link is not up before the unplug ($(link))"
 before=$(in_box readlink -f /dev/kobuki)
-note "before: /dev/kobuki -> $before"
+note "usb: before: /dev/kobuki -> $before"
 box unplug
 down() { [[ $(link) != up ]]; }
 took=$(wait_until 10 "the link reported down" down)
-note "link $(link) ${took} s after the unplug; command v $(status command.v_mps) m/s, w $(status command.w_radps) rad/s"
+note "usb: link $(link) ${took} s after the unplug; command v $(status command.v_mps) m/s, w $(status command.w_radps) rad/s"
 [[ $(status command.v_mps) == 0 && $(status command.w_radps) == 0 ]] || fail "a command with the base gone"
 in_box test ! -e /dev/kobuki || fail "/dev/kobuki still there with the adapter out"
 # Another FTDI adapter comes in while the Kobuki's is out and takes the first free name, so that the
@@ -25,7 +25,7 @@ box plug
 up() { [[ $(link) == up ]]; }
 took=$(wait_until 30 "the link up again" up)
 after=$(in_box readlink -f /dev/kobuki)
-note "link up ${took} s after the plug; /dev/kobuki -> $after; reconnects $(status kobuki.reconnects)"
+note "usb: link up ${took} s after the plug; /dev/kobuki -> $after; reconnects $(status kobuki.reconnects)"
 [[ "$after" != "$before" ]] || fail "the adapter came back under its old name $before: the check did not check a new one"
 box unplug-other
 in_box journalctl -u followd.service --no-pager -o cat | grep -i 'kobuki' | tail -n 6

@@ -13,7 +13,7 @@ sleep 0.3
 c1=$(kobuki commands)
 sleep 0.5
 [[ $(kobuki commands) == "$c1" ]] || fail "the base still receives commands from a stopped daemon"
-note "last command before the stop: speed $(kobuki speed_mmps) mm/s, radius $(kobuki radius_mm) mm"
+note "watchdog: last command before the stop: speed $(kobuki speed_mmps) mm/s, radius $(kobuki radius_mm) mm"
 [[ $(kobuki speed_mmps) == 0 && $(kobuki radius_mm) == 0 ]] || fail "the last command was not zero"
 restarted() { local p; p=$(main_pid); [[ $p -gt 0 && $p != "$pid" ]]; }
 wait_until 30 "a new main process" restarted >/dev/null
@@ -25,6 +25,6 @@ timeout=$(awk '/Watchdog timeout/ { print $1; exit }' <<<"$lines")
 starting=$(awk '/Starting followd.service/ { print $1; exit }' <<<"$lines")
 ready=$(awk '/Started followd.service/ { print $1; exit }' <<<"$lines")
 [[ -n "$timeout" && -n "$starting" && -n "$ready" ]] || { echo "$lines"; fail "no watchdog timeout and restart in the journal"; }
-note "SIGSTOP at ${stopped} s; watchdog timeout $(awk -v a="$stopped" -v b="$timeout" 'BEGIN { printf "%.2f", b - a }') s later, the restart $(awk -v a="$stopped" -v b="$starting" 'BEGIN { printf "%.2f", b - a }') s, READY again $(awk -v a="$stopped" -v b="$ready" 'BEGIN { printf "%.2f", b - a }') s (WatchdogSec 2 s, RestartSec 2 s)"
+note "watchdog: SIGSTOP at ${stopped} s; watchdog timeout $(awk -v a="$stopped" -v b="$timeout" 'BEGIN { printf "%.2f", b - a }') s later, the restart $(awk -v a="$stopped" -v b="$starting" 'BEGIN { printf "%.2f", b - a }') s, READY again $(awk -v a="$stopped" -v b="$ready" 'BEGIN { printf "%.2f", b - a }') s (WatchdogSec 2 s, RestartSec 2 s)"
 awk -v a="$stopped" -v b="$starting" 'BEGIN { exit !(b - a <= 4.5) }' ||
   fail "the restart began more than WatchdogSec + RestartSec (and 0.5 s) after the stop"
