@@ -2,6 +2,7 @@
 // Wheel odometry from the Kobuki's encoders (hardware.md 1.7).
 #include "drivers/kobuki/odometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -31,6 +32,7 @@ void Odometry::reset() {
 }
 
 void Odometry::update(const BasicSensorData& basic, const Inertial* inertial) {
+  const bool after_gap = resuming_;
   if (resuming_) {
     resuming_ = false;
     constexpr double kClockToleranceS = 0.25;
@@ -45,8 +47,12 @@ void Odometry::update(const BasicSensorData& basic, const Inertial* inertial) {
     last_left_ = basic.left_encoder;
     last_right_ = basic.right_encoder;
     last_timestamp_ = basic.timestamp_ms;
-    if (inertial != nullptr) gyro_offset_rad_ = gyro_angle_rad(*inertial) - state_.pose.yaw_rad;
+    if (inertial != nullptr) {
+      gyro_offset_rad_ = gyro_angle_rad(*inertial) - state_.pose.yaw_rad;
+      last_gyro_rad_ = gyro_angle_rad(*inertial);
+    }
     seeded_ = true;
+    implausible_in_row_ = 0;
     state_.v_mps = state_.w_radps = 0;
     return;
   }
@@ -54,6 +60,31 @@ void Odometry::update(const BasicSensorData& basic, const Inertial* inertial) {
   const double dr = kTickToRad * delta16(basic.right_encoder, last_right_);
   const double dt_s =
       static_cast<double>(static_cast<std::uint16_t>(basic.timestamp_ms - last_timestamp_)) / 1000.0;
+  // A packet whose checksum passed by chance (an 8-bit XOR passes one corrupted packet in 256) can carry any
+  // counter: a flipped bit 15 of an encoder is 2.8 m of one wheel. A step faster than the base can turn its
+  // wheels, or a heading step faster than it can turn, is not motion: the packet is left out and the next
+  // step is taken from the last good counters. (After a link gap the step is the gap's motion, judged by the
+  // base's clock instead.) Several in a row mean the counters really moved (a base restarted without a gap
+  // in the stream): the next sample re-seeds, counted as a discontinuity.
+  if (!after_gap) {
+    const double period_s = std::clamp(dt_s, kNominalPeriodS, kMaxPlausiblePeriodS);
+    const double max_wheel_rad = (kMaxWheelSpeedMps * period_s + kWheelSlackM) / kWheelRadiusM;
+    bool implausible = std::abs(dl) > max_wheel_rad || std::abs(dr) > max_wheel_rad;
+    if (use_gyro_ && inertial != nullptr) {
+      const double dyaw = wrap_angle(gyro_angle_rad(*inertial) - last_gyro_rad_);
+      implausible = implausible || std::abs(dyaw) > kMaxYawRateRadps * period_s + kYawSlackRad;
+    }
+    if (implausible) {
+      ++implausible_;
+      if (++implausible_in_row_ >= kMaxImplausibleInRow) {
+        seeded_ = false;
+        ++discontinuities_;
+      }
+      return;
+    }
+  }
+  implausible_in_row_ = 0;
+  if (inertial != nullptr) last_gyro_rad_ = gyro_angle_rad(*inertial);
   last_left_ = basic.left_encoder;
   last_right_ = basic.right_encoder;
   last_timestamp_ = basic.timestamp_ms;

@@ -46,6 +46,18 @@ class Odometry {
   }
   static constexpr double kMaxResumeS = 3.0;  // 0.7 m/s for 3 s is 2.1 m: 25000 ticks, inside ±32767
   std::uint64_t discontinuities() const { return discontinuities_; }
+  /// Packets left out because their counters stepped faster than the base can move (see update()).
+  std::uint64_t implausible_steps() const { return implausible_; }
+  // The plausibility bounds of one packet's step: the Kobuki's wheels turn at most about 1 m/s at the rim
+  // (0.7 m/s ahead and 180 deg/s on the spot), so 1.5 m/s with slack; a step is judged over the base's own
+  // time since the last packet, taken between the nominal 20 ms and 100 ms.
+  static constexpr double kMaxWheelSpeedMps = 1.5;
+  static constexpr double kWheelSlackM = 0.005;
+  static constexpr double kMaxYawRateRadps = 2 * 3.141592653589793;
+  static constexpr double kYawSlackRad = 0.05;
+  static constexpr double kNominalPeriodS = 0.02;
+  static constexpr double kMaxPlausiblePeriodS = 0.1;
+  static constexpr int kMaxImplausibleInRow = 3;
   void reset();
   const OdometryState& state() const { return state_; }
 
@@ -55,6 +67,9 @@ class Odometry {
   bool resuming_ = false;
   double gap_s_ = 0;
   std::uint64_t discontinuities_ = 0;
+  std::uint64_t implausible_ = 0;
+  int implausible_in_row_ = 0;
+  double last_gyro_rad_ = 0;
   std::uint16_t last_left_ = 0, last_right_ = 0, last_timestamp_ = 0;
   double gyro_offset_rad_ = 0;
   OdometryState state_;

@@ -43,8 +43,13 @@ TEST(KobukiOdometry, RotationInPlace) {
   o.update(sample(0, 1000, 1000), nullptr);
   // a quarter turn: Δψ = r (dR − dL) / b = π/2 with dR = −dL
   const double ticks = (std::numbers::pi / 2) * kWheelbaseM / (2 * kWheelRadiusM * kTickToRad);
-  const auto t = static_cast<std::uint16_t>(std::lround(ticks));
-  o.update(sample(20, static_cast<std::uint16_t>(1000 - t), static_cast<std::uint16_t>(1000 + t)), nullptr);
+  // over ten packets (the base turns at most about 180 deg/s: a quarter turn in one packet is not motion)
+  for (int k = 1; k <= 10; ++k) {
+    const auto t = static_cast<std::uint16_t>(std::lround(ticks * k / 10));
+    o.update(sample(static_cast<std::uint16_t>(20 * k), static_cast<std::uint16_t>(1000 - t),
+                    static_cast<std::uint16_t>(1000 + t)),
+             nullptr);
+  }
   EXPECT_NEAR(o.state().pose.yaw_rad, std::numbers::pi / 2, 0.002);
   EXPECT_NEAR(o.state().pose.x_m, 0.0, 1e-12);
 }
@@ -53,9 +58,9 @@ TEST(KobukiOdometry, GyroHeadingOverridesWheels) {
   Odometry o(true);
   Inertial in{9000, 0};  // the first reading is the zero heading
   o.update(sample(0, 0, 0), &in);
-  in = {9000 + 4500, 1000};
+  in = {9000 + 450, 1000};  // 4.5 degrees in a packet (a quarter of the base's fastest turn)
   o.update(sample(20, 0, 0), &in);
-  EXPECT_NEAR(o.state().pose.yaw_rad, std::numbers::pi / 4, 1e-9);
+  EXPECT_NEAR(o.state().pose.yaw_rad, std::numbers::pi / 40, 1e-9);
   EXPECT_NEAR(o.state().w_radps, 10.0 * std::numbers::pi / 180.0, 1e-9);
 }
 
@@ -112,6 +117,55 @@ TEST(KobukiOdometry, WrapAngle) {
   EXPECT_NEAR(std::abs(wrap_angle(-3 * std::numbers::pi)), std::numbers::pi, 1e-9);
   EXPECT_NEAR(wrap_angle(0.5), 0.5, 1e-12);
   EXPECT_EQ(wrap_angle(std::nan("")), 0.0);
+}
+
+// A packet that passed the checksum by chance with bit 15 of an encoder flipped: 2.8 m of one wheel in 20 ms.
+// Found by a day's soak (seed 9): two such packets moved the pose 1.4 m each, the person's track with it,
+// and the robot turned away from them and lost them for 25 s.
+TEST(KobukiOdometry, AnImplausibleStepIsLeftOut) {
+  Odometry o(false);
+  o.update(sample(0, 1000, 1000), nullptr);
+  o.update(sample(20, 1010, 1010), nullptr);  // 10 ticks: 8.5 mm
+  const double step_m = 10 * kTickToRad * kWheelRadiusM;
+  EXPECT_NEAR(o.state().pose.x_m, step_m, 1e-12);
+  o.update(sample(40, static_cast<std::uint16_t>(1020 ^ 0x8000), 1020), nullptr);
+  EXPECT_NEAR(o.state().pose.x_m, step_m, 1e-12) << "the corrupted step was taken";
+  EXPECT_EQ(o.implausible_steps(), 1u);
+  o.update(sample(60, 1030, 1030), nullptr);  // from the last good counters: 20 ticks
+  EXPECT_NEAR(o.state().pose.x_m, 3 * step_m, 1e-12);
+  EXPECT_NEAR(o.state().pose.yaw_rad, 0.0, 1e-12);
+  EXPECT_EQ(o.discontinuities(), 0u);
+  // The fastest the base really drives is taken: 0.7 m/s ahead for one packet.
+  const auto fast = static_cast<std::uint16_t>(1030 + std::lround(0.7 * 0.02 / (kTickToRad * kWheelRadiusM)));
+  o.update(sample(80, fast, fast), nullptr);
+  EXPECT_NEAR(o.state().v_mps, 0.7, 0.01);
+  EXPECT_EQ(o.implausible_steps(), 1u);
+}
+
+TEST(KobukiOdometry, AGyroHeadingThatJumpsIsLeftOut) {
+  Odometry o(true);
+  Inertial in{0, 0};
+  o.update(sample(0, 0, 0), &in);
+  in = {9000, 0};  // 90 degrees in 20 ms
+  o.update(sample(20, 0, 0), &in);
+  EXPECT_NEAR(o.state().pose.yaw_rad, 0.0, 1e-12);
+  EXPECT_EQ(o.implausible_steps(), 1u);
+  in = {100, 500};
+  o.update(sample(40, 0, 0), &in);
+  EXPECT_NEAR(o.state().pose.yaw_rad, std::numbers::pi / 180.0, 1e-9);
+}
+
+TEST(KobukiOdometry, CountersThatStayFarOffReseed) {
+  Odometry o(false);
+  o.update(sample(0, 1000, 1000), nullptr);
+  for (int i = 1; i <= Odometry::kMaxImplausibleInRow; ++i) {
+    o.update(sample(static_cast<std::uint16_t>(20 * i), static_cast<std::uint16_t>(30000 + 10 * i), 30000),
+             nullptr);
+  }
+  EXPECT_EQ(o.discontinuities(), 1u);
+  o.update(sample(100, 30040, 30000), nullptr);  // re-seeds here
+  o.update(sample(120, 30050, 30010), nullptr);
+  EXPECT_NEAR(o.state().pose.x_m, 10 * kTickToRad * kWheelRadiusM, 1e-12);
 }
 
 }  // namespace
