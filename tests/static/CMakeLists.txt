@@ -9,10 +9,15 @@ add_test(NAME static.binary COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_binar
                                     ${FOLLOWD_STATIC_SIZE_LIMIT})
 add_test(NAME static.version COMMAND ${FOLLOWD_QEMU} ${bin} --version)
 set_tests_properties(static.version PROPERTIES PASS_REGULAR_EXPRESSION "aarch64.*static")
-foreach(config followd.yaml followd.sample.yaml sim.yaml)
+foreach(config followd.sample.yaml sim.yaml)
   add_test(NAME static.check-config.${config}
            COMMAND ${FOLLOWD_QEMU} ${bin} check-config --config ${PROJECT_SOURCE_DIR}/config/${config})
 endforeach()
+# The robot's config as the package installs it, with the cameras' nominal camera_info beside it.
+add_test(NAME static.check-config.followd.yaml
+         COMMAND ${FOLLOWD_QEMU} ${bin} check-config --config ${PROJECT_SOURCE_DIR}/config/followd.yaml
+                 --set cameras.front.camera_info=${PROJECT_SOURCE_DIR}/config/camera-nominal.yaml
+                 --set cameras.rear.camera_info=${PROJECT_SOURCE_DIR}/config/camera-nominal.yaml)
 add_test(NAME static.detect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_detect.sh ${FOLLOWD_QEMU} ${bin}
                                     ${PROJECT_SOURCE_DIR}/tests/data)
 # 20 s of the walk-around scenario in lockstep with rendered IR frames through the emulated cameras, the IR
