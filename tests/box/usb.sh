@@ -4,7 +4,9 @@
 # link down with zero commanded, and takes it up again under whatever name the kernel gave the port.
 source "$(dirname "$0")/lib.sh"
 link() { status kobuki.link; }
-[[ $(link) == up ]] || fail "the Kobuki link is not up before the unplug ($(link))"
+# Up before the unplug (under TCG the emulated serial path drops the link for 100 ms now and then).
+link_up() { [[ $(link) == up ]]; }
+wait_until 15 "the Kobuki link up before the unplug" link_up >/dev/null
 before=$(in_box readlink -f /dev/kobuki)
 note "usb: before: /dev/kobuki -> $before"
 box unplug
