@@ -10,6 +10,7 @@
 #include "app/cli.hpp"
 #include "app/signals.hpp"
 #include "core/atomic_file.hpp"
+#include "core/json.hpp"
 #include "sim/kobuki_sim.hpp"
 
 namespace followd::app {
@@ -18,17 +19,16 @@ namespace {
 
 std::string status_json(const sim::KobukiSim& sim) {
   const sim::KobukiTruth t = sim.truth();
-  const TimeNs now = monotonic_now_ns();
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "{\"commands\": %llu, \"speed_mmps\": %d, \"radius_mm\": %d, \"last_command_age_s\": %.3f, "
-                "\"feedback_packets\": %llu, \"x_m\": %.4f, \"y_m\": %.4f, \"v_mps\": %.4f, "
-                "\"w_radps\": %.4f}\n",
-                static_cast<unsigned long long>(t.commands), t.last_command.speed_mmps,
-                t.last_command.radius_mm, t.commands == 0 ? -1.0 : ns_to_s(now - t.last_command_ns),
-                static_cast<unsigned long long>(sim.feedback_packets()), t.pose.x_m, t.pose.y_m, t.v_mps,
-                t.w_radps);
-  return buf;
+  JsonWriter j;
+  j.begin_object().field("commands", t.commands);
+  j.field("speed_mmps", static_cast<int>(t.last_command.speed_mmps));
+  j.field("radius_mm", static_cast<int>(t.last_command.radius_mm));
+  j.key("last_command_age_s")
+      .fixed(t.commands == 0 ? -1.0 : ns_to_s(monotonic_now_ns() - t.last_command_ns), 3);
+  j.field("feedback_packets", sim.feedback_packets());
+  j.key("x_m").fixed(t.pose.x_m, 4).key("y_m").fixed(t.pose.y_m, 4);
+  j.key("v_mps").fixed(t.v_mps, 4).key("w_radps").fixed(t.w_radps, 4).end_object();
+  return j.take() + "\n";
 }
 
 }  // namespace

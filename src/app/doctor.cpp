@@ -639,9 +639,7 @@ void check_camera(Checks& c, CameraId id, const Config& config, const BadNodes& 
     // What the camera offers in the formats followd reads (a test driver such as vivid offers dozens more).
     std::vector<Mode> readable;
     for (const Mode& m : modes) {
-      if (m.fourcc == V4L2_PIX_FMT_MJPEG || m.fourcc == V4L2_PIX_FMT_YUYV || m.fourcc == V4L2_PIX_FMT_GREY) {
-        readable.push_back(m);
-      }
+      if (v4l2::is_readable_fourcc(m.fourcc)) readable.push_back(m);
     }
     const std::string offered =
         readable.empty() ? fmt("none of MJPEG, YUYV and GREY (%zu modes in other formats)", modes.size())

@@ -42,7 +42,7 @@ Status Robot::build(TimeNs t0_ns) {
   if (lidar_) loop_->attach_lidar(&lidar_->snapshot());
   open_telemetry();
   if (auto st = build_cameras(); !st) return st;
-  last_frames_.assign(cameras_.size(), 0);
+  last_camera_heartbeats_.assign(cameras_.size(), 0);
   if (auto st = open_recorder(); !st) return st;
   return {};
 }
@@ -261,8 +261,8 @@ bool Robot::heartbeats_fresh() {
   last_kobuki_wakeups_ = wakeups;
   for (std::size_t k = 0; k < cameras_.size(); ++k) {
     const std::uint64_t f = cameras_[k]->heartbeats();
-    fresh &= f != last_frames_[k];
-    last_frames_[k] = f;
+    fresh &= f != last_camera_heartbeats_[k];
+    last_camera_heartbeats_[k] = f;
   }
   return fresh;
 }

@@ -137,7 +137,7 @@ class Robot {
   TimeNs period_ns_ = 0, next_tick_ns_ = 0, last_tick_ns_ = 0, next_flush_ns_ = 0;
   // Heartbeats seen at the previous watchdog check.
   std::uint64_t last_ticks_ = 0, last_kobuki_wakeups_ = 0;
-  std::vector<std::uint64_t> last_frames_;
+  std::vector<std::uint64_t> last_camera_heartbeats_;
 };
 
 }  // namespace followd::runtime

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <numbers>
 #include <optional>
 
 #include "drivers/kobuki/protocol.hpp"
@@ -53,7 +54,7 @@ class Odometry {
   // time since the last packet, taken between the nominal 20 ms and 100 ms.
   static constexpr double kMaxWheelSpeedMps = 1.5;
   static constexpr double kWheelSlackM = 0.005;
-  static constexpr double kMaxYawRateRadps = 2 * 3.141592653589793;
+  static constexpr double kMaxYawRateRadps = 2 * std::numbers::pi;
   static constexpr double kYawSlackRad = 0.05;
   static constexpr double kNominalPeriodS = 0.02;
   static constexpr double kMaxPlausiblePeriodS = 0.1;

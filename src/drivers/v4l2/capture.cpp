@@ -13,6 +13,10 @@
 
 namespace followd::v4l2 {
 
+bool is_readable_fourcc(std::uint32_t fourcc) {
+  return fourcc == V4L2_PIX_FMT_MJPEG || fourcc == V4L2_PIX_FMT_YUYV || fourcc == V4L2_PIX_FMT_GREY;
+}
+
 std::uint32_t fourcc_for(const std::string& pixel_format) {
   if (pixel_format == "mjpeg") return V4L2_PIX_FMT_MJPEG;
   if (pixel_format == "yuyv") return V4L2_PIX_FMT_YUYV;
@@ -57,7 +61,7 @@ Status V4l2Capture::open() {
   if (video_.ioctl(fd_, VIDIOC_S_FMT, &fmt) < 0) return fail("VIDIOC_S_FMT");
   // The driver adjusts what it cannot do: use what it set.
   const std::uint32_t got = fmt.fmt.pix.pixelformat;
-  if (got != V4L2_PIX_FMT_MJPEG && got != V4L2_PIX_FMT_YUYV && got != V4L2_PIX_FMT_GREY) {
+  if (!is_readable_fourcc(got)) {
     close();
     return make_error(Errc::kUnsupported, path_ + ": the driver offers neither MJPEG, YUYV nor GREY");
   }

@@ -68,5 +68,7 @@ class V4l2Capture {
 };
 
 std::uint32_t fourcc_for(const std::string& pixel_format);
+/// The pixel formats the frame decoder reads: MJPEG, YUYV and GREY.
+bool is_readable_fourcc(std::uint32_t fourcc);
 
 }  // namespace followd::v4l2
