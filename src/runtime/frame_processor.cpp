@@ -158,6 +158,12 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     // someone else, who keeps a track of their own (and so does not pull the person's when passing). The
     // window follows the person's marker; a window that holds only someone else's is a miss.
     const int n = aruco_.detect(gray, roi, markers_, fallback);
+    // The person's marker first: with more markers in view than are passed on, theirs is never the one left
+    // out (the window would never follow it, and every frame would be searched whole).
+    const auto theirs =
+        std::find_if(markers_.begin(), markers_.end(),
+                     [&](const perception::MarkerDetection& m) { return m.id == aruco_.config().marker_id; });
+    if (theirs != markers_.end()) std::rotate(markers_.begin(), theirs, theirs + 1);
     found_count = 0;
     bool person = false;
     for (int i = 0; i < n && found_count < kMaxFrameBeacons; ++i) {

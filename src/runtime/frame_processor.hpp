@@ -54,7 +54,9 @@ class FrameProcessor {
   std::uint64_t revision() const { return revision_; }
 
  private:
-  static constexpr std::size_t kMaxFrameBeacons = 3;  // beacons of one frame passed on, best first
+  // Beacons or markers of one frame passed on: the person's and up to five others' (three other wearers in
+  // view and a ghost or two), best first, the person's marker always among them.
+  static constexpr std::size_t kMaxFrameBeacons = 6;
   void take_tunables();
   CameraId id_;
   Detector detector_;

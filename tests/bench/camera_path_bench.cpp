@@ -155,6 +155,8 @@ void run_path(benchmark::State& state, Detector detector, Mode mode, bool photo,
   }
   state.counters["found_fraction"] = static_cast<double>(found) / static_cast<double>(i);
   state.counters["decoded_px"] = static_cast<double>(p.processor.stats().decoded_px) / static_cast<double>(i);
+  state.counters["tracked_fraction"] =
+      static_cast<double>(p.processor.stats().tracked) / static_cast<double>(i);
 }
 
 // Before decoding on demand: every frame decoded whole by imdecode, then processed.

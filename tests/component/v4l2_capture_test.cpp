@@ -395,6 +395,41 @@ TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePer
   EXPECT_EQ(front.stats().tracked, tracked) << "someone else's marker is never the window's";
 }
 
+// More markers in view than a frame passes on (the person's and seven others'): the person's is always among
+// those passed on, and the window follows it (a crowd of wearers would otherwise have every frame searched
+// whole, and the person's sightings dropped).
+TEST(CameraThread, ThePersonsMarkerIsPassedOnInACrowdOfMarkers) {
+  Config config;
+  config.detector = Detector::kAruco;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::MarkerScene scene;
+  scene.dictionary = perception::to_opencv(config.aruco.dictionary);
+  scene.id = static_cast<int>(config.aruco.marker_id);
+  scene.length_m = config.aruco.marker_length_m;
+  scene.marker_in_base = sim::beacon_facing(2.4, 0.0, 1.6, 0.0);  // the highest in the image
+  for (int k = 0; k < 7; ++k) {
+    const double y = 1.2 - 0.3 * k;
+    scene.others.emplace_back(static_cast<int>(config.aruco.marker_id) + 1 + k,
+                              sim::beacon_facing(2.0 + 0.4 * (k % 2), y, k % 2 == 0 ? 1.1 : 0.7, 0.0));
+  }
+  cv::Mat frame;
+  sim::render_marker(model, scene, frame);
+  for (std::uint64_t seq = 1; seq <= 10; ++seq) {
+    ASSERT_TRUE(front.process(frame, rig.now, seq));
+    bool person = false;
+    std::size_t n = 0;
+    TargetObservation o;
+    while (rig.loop.detections().pop(o)) {
+      ++n;
+      person = person || o.identity == config.aruco.marker_id;
+    }
+    EXPECT_TRUE(person) << "frame " << seq << ": " << n << " markers passed on, none the person's";
+  }
+  EXPECT_GE(front.stats().tracked, 8u) << "the window follows the person's marker";
+}
+
 // The frame processor decodes what it looks at: an MJPEG frame of an idle camera not at all, a tracked one
 // only around the target, the whole frame when it searches; and a frame whose data is corrupt is counted, not
 // used.
