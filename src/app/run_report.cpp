@@ -21,6 +21,15 @@ constexpr double kSettleS = 1.0;           // a stop's first second is the robot
 constexpr double kMinStopS = 1.5;          // shorter pauses are not counted as stops
 constexpr double kFaultCatchUpS = 5.0;     // a stop this soon after a fault's window is the robot catching up
 constexpr double kMaxRssGrowthKb = 1024;
+// What a byte of the report's own samples costs in resident memory. Under GCC's ThreadSanitizer every byte
+// the program writes has its shadow (four cells of eight bytes per eight bytes) and half a byte of meta
+// shadow: 5.5 bytes resident per byte. Measured: the ten-minute soak's 1336 kB of samples grew the resident
+// set by 7420 and 7472 kB in two runs, the rest of the process by 72 and 124 kB.
+#if defined(__SANITIZE_THREAD__)
+constexpr double kResidentPerSampleByte = 5.5;
+#else
+constexpr double kResidentPerSampleByte = 1.0;
+#endif
 
 struct BarLimits {
   double rms_m = 0.20;  // distance error RMS to the aimed distance while walking
@@ -405,11 +414,14 @@ void add_fault_bars(const Report& r, const FaultRunner& runner, double ran_s, st
                 static_cast<unsigned long long>(r.telemetry_dropped));
   bars.push_back({"telemetry_complete", r.telemetry_dropped == 0, what});
   if (ran_s > 120 && r.rss_first_minute_kb > 0) {
-    const double growth = r.rss_end_kb - r.rss_first_minute_kb - r.samples_kb;
-    std::snprintf(what, sizeof what,
-                  "resident memory grew %.0f kB after the first minute, %.0f kB of it this report's samples: "
-                  "%.0f kB (at most %.0f kB)",
-                  r.rss_end_kb - r.rss_first_minute_kb, r.samples_kb, growth, kMaxRssGrowthKb);
+    const double samples_kb = r.samples_kb * kResidentPerSampleByte;
+    const double growth = r.rss_end_kb - r.rss_first_minute_kb - samples_kb;
+    std::snprintf(
+        what, sizeof what,
+        "resident memory grew %.0f kB after the first minute, %.0f kB of it this report's samples%s: "
+        "%.0f kB (at most %.0f kB)",
+        r.rss_end_kb - r.rss_first_minute_kb, samples_kb,
+        kResidentPerSampleByte > 1 ? " with their sanitizer shadow" : "", growth, kMaxRssGrowthKb);
     bars.push_back({"memory", growth <= kMaxRssGrowthKb, what});
   }
 }
