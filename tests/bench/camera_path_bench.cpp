@@ -9,6 +9,7 @@
 // OpenCV's imdecode, then processed.
 #include <benchmark/benchmark.h>
 #include <linux/videodev2.h>
+#include <valgrind/callgrind.h>
 
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -36,18 +37,21 @@ std::vector<std::uint8_t> encode(const cv::Mat& image, int restart) {
   return out;
 }
 
-enum class Frame { kIr, kDark, kMarker, kPhoto };
+enum class Frame { kIr, kDark, kMarker, kPhoto, kIrCrowd, kMarkerCrowd };
 
 struct Jpegs {
   cv::Mat ir, marker, photo, dark;  // as rendered (the photo as read: colour)
+  cv::Mat ir_crowd, marker_crowd;   // the person and three other wearers
   std::map<std::pair<Frame, int>, std::vector<std::uint8_t>> encoded;
   const std::vector<std::uint8_t>& get(Frame f, int restart) {
     std::vector<std::uint8_t>& out = encoded[{f, restart}];
     if (out.empty()) {
-      const cv::Mat& image = f == Frame::kIr       ? ir
-                             : f == Frame::kDark   ? dark
-                             : f == Frame::kMarker ? marker
-                                                   : photo;
+      const cv::Mat& image = f == Frame::kIr            ? ir
+                             : f == Frame::kDark        ? dark
+                             : f == Frame::kMarker      ? marker
+                             : f == Frame::kIrCrowd     ? ir_crowd
+                             : f == Frame::kMarkerCrowd ? marker_crowd
+                                                        : photo;
       out = encode(image, restart);
     }
     return out;
@@ -66,6 +70,18 @@ struct Jpegs {
     ms.length_m = config.aruco.marker_length_m;
     ms.marker_in_base = sim::beacon_facing(1.5, 0.2, 0.6, 0.0);
     sim::render_marker(camera, ms, marker);
+    // Three other wearers beside the person, nearer and farther, left and right (the same steady beacon,
+    // markers of other ids).
+    const std::array<Eigen::Vector3d, 3> others = {
+        Eigen::Vector3d(1.6, -0.9, 1.1), Eigen::Vector3d(3.0, 1.2, 1.1), Eigen::Vector3d(2.6, -1.8, 1.1)};
+    for (const Eigen::Vector3d& o : others) {
+      scene.other_beacons.push_back({sim::beacon_facing(o.x(), o.y(), o.z(), 0.0), 0, 1.0});
+      ms.others.emplace_back(
+          static_cast<int>(config.aruco.marker_id) + 1 + static_cast<int>(ms.others.size()),
+          sim::beacon_facing(o.x() - 0.5, o.y() * 0.8, 0.6, 0.0));
+    }
+    renderer.render(scene, ir_crowd);
+    sim::render_marker(camera, ms, marker_crowd);
     photo = cv::imread(FOLLOWD_SOURCE_DIR "/tests/data/aruco/singlemarkersoriginal.jpg");
   }
 };
@@ -77,31 +93,43 @@ Jpegs& jpegs() {
 
 enum class Mode { kSearch, kTracked, kIdle };
 
+// One path: the detector, what the frames show, how they are encoded, and whether the camera searches, tracks
+// or idles. A crowd's control loop is stepped after each frame, so that the others have tracks of their own
+// (as in a run, where that changes how the camera searches for them).
+struct Case {
+  Detector detector;
+  Mode mode;
+  Frame frame;
+  int restart;
+  bool crowd() const { return frame == Frame::kIrCrowd || frame == Frame::kMarkerCrowd; }
+};
+
 // A camera's frame processor against a control loop that is never stepped (the queue drops what it cannot
-// hold). Idle: the track is the front camera's, fresh, and this camera (the rear) skips its frames.
+// hold) unless the case is a crowd. Idle: the track is the front camera's, fresh, and this camera (the rear)
+// skips its frames.
 struct Path {
   Config config;
   kobuki::KobukiDriver base;
   runtime::ControlLoop loop;
   runtime::FrameProcessor processor;
   TimeNs now = kNsPerSecond;
-  static Config make(Detector detector, Mode mode, bool photo) {
-    Config c;
-    c.detector = detector;
-    c.camera(CameraId::kRear).idle_detect_every = mode == Mode::kIdle ? 1000000 : 1;
-    if (photo) {
-      c.aruco.dictionary = ArucoDictionary::k6x6_250;
-      c.aruco.marker_id = 23;
+  static Config make(const Case& c) {
+    Config config;
+    config.detector = c.detector;
+    config.camera(CameraId::kRear).idle_detect_every = c.mode == Mode::kIdle ? 1000000 : 1;
+    if (c.frame == Frame::kPhoto) {
+      config.aruco.dictionary = ArucoDictionary::k6x6_250;
+      config.aruco.marker_id = 23;
     }
-    return c;
+    return config;
   }
-  Path(Detector detector, Mode mode, bool photo = false)
-      : config(make(detector, mode, photo)),
+  explicit Path(const Case& c)
+      : config(make(c)),
         base(config.kobuki, "/nonexistent", hal::make_libserial_link()),
         loop(config, base, [this] { return now; }),
         processor(CameraId::kRear, config, perception::simulated_fisheye(), loop) {
     loop.begin(now);
-    if (mode == Mode::kIdle) {
+    if (c.mode == Mode::kIdle) {
       for (int i = 0; i < 10; ++i) {
         TargetObservation obs;
         obs.stamp_ns = now;
@@ -117,12 +145,14 @@ struct Path {
   }
 };
 
+constexpr TimeNs kFrameNs = 33 * kNsPerMs;
+
 // Stamps: tracked frames 33 ms apart (inside the tracking window), searched frames a second apart (outside
 // it), idle frames all at one instant just before the front camera's last update (the track stays fresh).
 TimeNs stamp_for(Mode mode, Path& p, std::uint64_t i) {
   switch (mode) {
     case Mode::kTracked:
-      return p.now + static_cast<TimeNs>(i) * 33 * kNsPerMs;
+      return p.now + static_cast<TimeNs>(i) * kFrameNs;
     case Mode::kSearch:
       return p.now + static_cast<TimeNs>(i) * kNsPerSecond;
     case Mode::kIdle:
@@ -131,28 +161,41 @@ TimeNs stamp_for(Mode mode, Path& p, std::uint64_t i) {
   return p.now - 10 * kNsPerMs;
 }
 
-const std::vector<std::uint8_t>& bytes_for(Detector detector, Mode mode, bool photo, int restart) {
-  Jpegs& j = jpegs();
-  if (mode == Mode::kIdle) return j.get(Frame::kDark, restart);
-  if (detector == Detector::kIr) return j.get(Frame::kIr, restart);
-  return j.get(photo ? Frame::kPhoto : Frame::kMarker, restart);
+const std::vector<std::uint8_t>& bytes_for(const Case& c) {
+  return jpegs().get(c.mode == Mode::kIdle ? Frame::kDark : c.frame, c.restart);
 }
 
-void run_path(benchmark::State& state, Detector detector, Mode mode, bool photo, int restart) {
-  Path p(detector, mode, photo);
-  const std::vector<std::uint8_t>& bytes = bytes_for(detector, mode, photo, restart);
+// Under callgrind (scripts/bench) each frame's instructions are a dump of their own (`dump`), the control
+// loop's step of a crowd left out of them: a frame's cost is the camera thread's.
+void step_crowd(const Case& c, Path& p, TimeNs stamp) {
+  if (!c.crowd()) return;
+  CALLGRIND_TOGGLE_COLLECT;
+  p.now = stamp;  // the loop's clock
+  p.loop.note_frame(CameraId::kRear, stamp);
+  p.loop.step({stamp, kFrameNs, 0});
+  CALLGRIND_TOGGLE_COLLECT;
+}
+
+void run_path(benchmark::State& state, const Case& c, bool dump) {
+  // The loop's clock starts where the frames' stamps start (a crowd's loop is stepped on them).
+  Path p(c);
+  const std::vector<std::uint8_t>& bytes = bytes_for(c);
   v4l2::EncodedFrame frame;
   std::uint64_t i = 0, found = 0;
-  if (mode == Mode::kTracked) {  // the first frame finds the target; the timed ones track it
+  const TimeNs t0 = p.now;
+  auto one = [&] {
+    const TimeNs stamp =
+        c.mode == Mode::kTracked ? t0 + static_cast<TimeNs>(i) * kFrameNs : stamp_for(c.mode, p, i);
     (void)frame.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, bytes.data(), bytes.size());
-    found += p.processor.process(frame, stamp_for(mode, p, i), i) ? 1u : 0u;
+    found += p.processor.process(frame, stamp, i) ? 1u : 0u;
+    if (dump) CALLGRIND_DUMP_STATS;
+    step_crowd(c, p, stamp);
     ++i;
-  }
-  for (auto _ : state) {
-    (void)frame.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, bytes.data(), bytes.size());
-    found += p.processor.process(frame, stamp_for(mode, p, i), i) ? 1u : 0u;
-    ++i;
-  }
+  };
+  // Frames before the timed ones (and before the counted dumps): the first finds the target, a crowd's first
+  // second gives the others their tracks.
+  for (int k = 0; k < (c.crowd() ? 30 : 1); ++k) one();
+  for (auto _ : state) one();
   state.counters["found_fraction"] = static_cast<double>(found) / static_cast<double>(i);
   state.counters["decoded_px"] = static_cast<double>(p.processor.stats().decoded_px) / static_cast<double>(i);
   state.counters["tracked_fraction"] =
@@ -160,51 +203,68 @@ void run_path(benchmark::State& state, Detector detector, Mode mode, bool photo,
 }
 
 // Before decoding on demand: every frame decoded whole by imdecode, then processed.
-void run_whole_decode_path(benchmark::State& state, Detector detector, Mode mode, bool photo, int restart) {
-  Path p(detector, mode, photo);
-  const std::vector<std::uint8_t>& bytes = bytes_for(detector, mode, photo, restart);
+void run_whole_decode_path(benchmark::State& state, const Case& c, bool dump) {
+  Path p(c);
+  const std::vector<std::uint8_t>& bytes = bytes_for(c);
   cv::Mat gray(480, 640, CV_8UC1);
   std::uint64_t i = 0, found = 0;
+  const TimeNs t0 = p.now;
   auto one = [&] {
+    const TimeNs stamp =
+        c.mode == Mode::kTracked ? t0 + static_cast<TimeNs>(i) * kFrameNs : stamp_for(c.mode, p, i);
     const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
                           const_cast<std::uint8_t*>(bytes.data()));
     cv::imdecode(encoded, cv::IMREAD_GRAYSCALE, &gray);
-    found += p.processor.process(gray, stamp_for(mode, p, i), i) ? 1u : 0u;
+    found += p.processor.process(gray, stamp, i) ? 1u : 0u;
+    if (dump) CALLGRIND_DUMP_STATS;
+    step_crowd(c, p, stamp);
     ++i;
   };
-  if (mode == Mode::kTracked) one();
+  for (int k = 0; k < (c.crowd() ? 30 : 1); ++k) one();
   for (auto _ : state) one();
   state.counters["found_fraction"] = static_cast<double>(found) / static_cast<double>(i);
   state.counters["decoded_px"] = 640.0 * 480.0;
 }
 
-#define FOLLOWD_PATH(name, detector, mode, photo, restart)                                            \
-  void BM_Path##name(benchmark::State& s) {                                                           \
-    run_path(s, detector, mode, photo, restart);                                                      \
-  }                                                                                                   \
-  void BM_PathWholeDecode##name(benchmark::State& s) {                                                \
-    run_whole_decode_path(s, detector, mode, photo, restart);                                         \
-  }                                                                                                   \
-  BENCHMARK(BM_Path##name)->Unit(benchmark::kMicrosecond);                                            \
-  BENCHMARK(BM_PathWholeDecode##name)->Unit(benchmark::kMicrosecond);                                 \
-  BENCHMARK(BM_Path##name)->Name("Callgrind_Path" #name "/20")->Iterations(20);                       \
-  BENCHMARK(BM_Path##name)->Name("Callgrind_Path" #name "/120")->Iterations(120);                     \
-  BENCHMARK(BM_PathWholeDecode##name)->Name("Callgrind_PathWholeDecode" #name "/20")->Iterations(20); \
-  BENCHMARK(BM_PathWholeDecode##name)->Name("Callgrind_PathWholeDecode" #name "/120")->Iterations(120)
+// Each path: BM_Path* (timed), BM_PathWholeDecode* (its baseline) and, for scripts/bench under callgrind,
+// Frames_Path* and Frames_PathWholeDecode*: 100 frames, each its own dump.
+#define FOLLOWD_PATH(name, ...)                                       \
+  void BM_Path##name(benchmark::State& s) {                           \
+    run_path(s, Case{__VA_ARGS__}, false);                            \
+  }                                                                   \
+  void BM_PathWholeDecode##name(benchmark::State& s) {                \
+    run_whole_decode_path(s, Case{__VA_ARGS__}, false);               \
+  }                                                                   \
+  void Frames_Path##name(benchmark::State& s) {                       \
+    run_path(s, Case{__VA_ARGS__}, true);                             \
+  }                                                                   \
+  void Frames_PathWholeDecode##name(benchmark::State& s) {            \
+    run_whole_decode_path(s, Case{__VA_ARGS__}, true);                \
+  }                                                                   \
+  BENCHMARK(BM_Path##name)->Unit(benchmark::kMicrosecond);            \
+  BENCHMARK(BM_PathWholeDecode##name)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK(Frames_Path##name)->Iterations(kCountedFrames);           \
+  BENCHMARK(Frames_PathWholeDecode##name)->Iterations(kCountedFrames)
 
-FOLLOWD_PATH(IrSearch, Detector::kIr, Mode::kSearch, false, kNoRestart);
-FOLLOWD_PATH(IrTracked, Detector::kIr, Mode::kTracked, false, kNoRestart);
-FOLLOWD_PATH(IrIdle, Detector::kIr, Mode::kIdle, false, kNoRestart);
-FOLLOWD_PATH(ArucoSearch, Detector::kAruco, Mode::kSearch, false, kNoRestart);
-FOLLOWD_PATH(ArucoTracked, Detector::kAruco, Mode::kTracked, false, kNoRestart);
-FOLLOWD_PATH(ArucoPhotoSearch, Detector::kAruco, Mode::kSearch, true, kNoRestart);
-FOLLOWD_PATH(ArucoPhotoTracked, Detector::kAruco, Mode::kTracked, true, kNoRestart);
-FOLLOWD_PATH(IrTrackedRestart4, Detector::kIr, Mode::kTracked, false, kRestart4);
-FOLLOWD_PATH(IrTrackedRestartRow, Detector::kIr, Mode::kTracked, false, kRestartRow);
-FOLLOWD_PATH(IrSearchRestart4, Detector::kIr, Mode::kSearch, false, kRestart4);
-FOLLOWD_PATH(ArucoTrackedRestart4, Detector::kAruco, Mode::kTracked, false, kRestart4);
-FOLLOWD_PATH(ArucoTrackedRestartRow, Detector::kAruco, Mode::kTracked, false, kRestartRow);
-FOLLOWD_PATH(ArucoPhotoTrackedRestart4, Detector::kAruco, Mode::kTracked, true, kRestart4);
+constexpr int kCountedFrames = 100;
+using enum Mode;
+constexpr Detector kIrDetector = Detector::kIr, kArucoDetector = Detector::kAruco;
+
+FOLLOWD_PATH(IrSearch, kIrDetector, kSearch, Frame::kIr, kNoRestart);
+FOLLOWD_PATH(IrTracked, kIrDetector, kTracked, Frame::kIr, kNoRestart);
+FOLLOWD_PATH(IrIdle, kIrDetector, kIdle, Frame::kIr, kNoRestart);
+FOLLOWD_PATH(IrCrowdTracked, kIrDetector, kTracked, Frame::kIrCrowd, kNoRestart);
+FOLLOWD_PATH(ArucoSearch, kArucoDetector, kSearch, Frame::kMarker, kNoRestart);
+FOLLOWD_PATH(ArucoTracked, kArucoDetector, kTracked, Frame::kMarker, kNoRestart);
+FOLLOWD_PATH(ArucoCrowdTracked, kArucoDetector, kTracked, Frame::kMarkerCrowd, kNoRestart);
+FOLLOWD_PATH(ArucoPhotoSearch, kArucoDetector, kSearch, Frame::kPhoto, kNoRestart);
+FOLLOWD_PATH(ArucoPhotoTracked, kArucoDetector, kTracked, Frame::kPhoto, kNoRestart);
+FOLLOWD_PATH(IrTrackedRestart4, kIrDetector, kTracked, Frame::kIr, kRestart4);
+FOLLOWD_PATH(IrTrackedRestartRow, kIrDetector, kTracked, Frame::kIr, kRestartRow);
+FOLLOWD_PATH(IrSearchRestart4, kIrDetector, kSearch, Frame::kIr, kRestart4);
+FOLLOWD_PATH(ArucoTrackedRestart4, kArucoDetector, kTracked, Frame::kMarker, kRestart4);
+FOLLOWD_PATH(ArucoTrackedRestartRow, kArucoDetector, kTracked, Frame::kMarker, kRestartRow);
+FOLLOWD_PATH(ArucoPhotoTrackedRestart4, kArucoDetector, kTracked, Frame::kPhoto, kRestart4);
 
 }  // namespace
 }  // namespace followd
