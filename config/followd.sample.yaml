@@ -235,10 +235,10 @@ beacon:
   newton_max_iterations: 30
   # margin of the tracking window around the predicted beacon [0, 1000] px; reloaded by SIGHUP
   roi_margin_px: 40.0
-  # while tracking, one frame in this many is searched whole instead of the tracking window, so that other wearers of a beacon are seen (and tracked) before they come near the person; 1 = every frame [1, 1000]; reloaded by SIGHUP
+  # while tracking, one frame in this many is searched whole instead of the tracking window, so that wearers of a beacon who come into view are seen (and tracked) before they come near the person (each one seen keeps a window of their own, searched in turn on the other frames); 1 = every frame [1, 1000]; reloaded by SIGHUP
   search_every: 10
-  # ...and one in this many while someone else is tracked (a beacon outside the window would go unseen) [1, 1000]; reloaded by SIGHUP
-  others_search_every: 2
+  # ...and one in this many while someone else is tracked [1, 1000]; reloaded by SIGHUP
+  others_search_every: 10
   # the person's beacon code: its apex LED goes dark for blink_dark_s once every this long, and a beacon that blinks otherwise, or not at all, is someone else's; 0 = a steady beacon (no code: wearers are told apart by their motion alone) [0, 10] s; reloaded by SIGHUP
   blink_period_s: 0.0
   # how long the coded beacon's apex LED stays dark each period (at least three frame times) [0.02, 1] s; reloaded by SIGHUP
@@ -255,10 +255,10 @@ aruco:
   aruco3: false
   # margin of the tracking window around the predicted marker [0, 1000] px; reloaded by SIGHUP
   roi_margin_px: 60.0
-  # while tracking, one frame in this many is searched whole instead of the tracking window, so that other wearers of a marker are seen (and tracked) before they come near the person; 1 = every frame [1, 1000]; reloaded by SIGHUP
+  # while tracking, one frame in this many is searched whole instead of the tracking window, so that wearers of a marker who come into view are seen (and tracked) before they come near the person (each one seen keeps a window of their own, searched in turn on the other frames); 1 = every frame [1, 1000]; reloaded by SIGHUP
   search_every: 10
-  # ...and one in this many while someone else is tracked (a marker outside the window would go unseen) [1, 1000]; reloaded by SIGHUP
-  others_search_every: 2
+  # ...and one in this many while someone else is tracked [1, 1000]; reloaded by SIGHUP
+  others_search_every: 10
 
 tracker:
   # particle count [16, 1e+05]

@@ -132,7 +132,7 @@ struct BeaconConfig {
   std::int64_t newton_max_iterations = 30;
   double roi_margin_px = 40.0;
   std::int64_t search_every = 10;
-  std::int64_t others_search_every = 2;
+  std::int64_t others_search_every = 10;
   // The person's beacon code: the apex LED dark for blink_dark_s once every blink_period_s (0: a steady
   // beacon, no code).
   double blink_period_s = 0.0;
@@ -146,7 +146,7 @@ struct ArucoConfig {
   bool aruco3 = false;
   double roi_margin_px = 60.0;
   std::int64_t search_every = 10;
-  std::int64_t others_search_every = 2;
+  std::int64_t others_search_every = 10;
 };
 
 struct TrackerConfig {

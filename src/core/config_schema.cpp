@@ -386,11 +386,11 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "beacon.search_every", "", 1, 1000,
       "while tracking, one frame in this many is searched whole instead of the tracking window, so that "
-      "other wearers of a beacon are seen (and tracked) before they come near the person; 1 = every frame",
+      "wearers of a beacon who come into view are seen (and tracked) before they come near the person (each "
+      "one seen keeps a window of their own, searched in turn on the other frames); 1 = every frame",
       [](Config & c) -> auto& { return c.beacon.search_every; });
   b.add(
-      "beacon.others_search_every", "", 1, 1000,
-      "...and one in this many while someone else is tracked (a beacon outside the window would go unseen)",
+      "beacon.others_search_every", "", 1, 1000, "...and one in this many while someone else is tracked",
       [](Config & c) -> auto& { return c.beacon.others_search_every; });
   b.add(
       "beacon.blink_period_s", "s", 0, 10,
@@ -421,11 +421,11 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "aruco.search_every", "", 1, 1000,
       "while tracking, one frame in this many is searched whole instead of the tracking window, so that "
-      "other wearers of a marker are seen (and tracked) before they come near the person; 1 = every frame",
+      "wearers of a marker who come into view are seen (and tracked) before they come near the person (each "
+      "one seen keeps a window of their own, searched in turn on the other frames); 1 = every frame",
       [](Config & c) -> auto& { return c.aruco.search_every; });
   b.add(
-      "aruco.others_search_every", "", 1, 1000,
-      "...and one in this many while someone else is tracked (a marker outside the window would go unseen)",
+      "aruco.others_search_every", "", 1, 1000, "...and one in this many while someone else is tracked",
       [](Config & c) -> auto& { return c.aruco.others_search_every; });
 
   b.tunable = false;

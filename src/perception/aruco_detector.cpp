@@ -50,9 +50,29 @@ void ArucoDetector::note_found(const std::vector<MarkerDetection>& out) {
       break;
     }
   }
+  module_px_ = module_px_of(*m);
+}
+
+double ArucoDetector::module_px_of(const MarkerDetection& m) const {
   double side = 0;
-  for (std::size_t c = 0; c < 4; ++c) side += cv::norm(m->corners_px[c] - m->corners_px[(c + 1) % 4]);
-  module_px_ = side / 4 / (dictionary_->markerSize + 2);
+  for (std::size_t c = 0; c < 4; ++c) side += cv::norm(m.corners_px[c] - m.corners_px[(c + 1) % 4]);
+  return side / 4 / (dictionary_->markerSize + 2);
+}
+
+int ArucoDetector::search(const cv::Mat& gray, const cv::Rect& area, double module_px,
+                          std::vector<MarkerDetection>& out) {
+  if (gray.empty() || gray.type() != CV_8UC1) return 0;
+  const cv::Rect a = area & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (a.area() <= 0) return 0;
+  int n = 0;
+  if (module_px > 0) {
+    const int w = std::clamp(2 * static_cast<int>(std::lround(module_px / 2)) + 1, 3, 23);
+    sized_params_->adaptiveThreshWinSizeMin = sized_params_->adaptiveThreshWinSizeMax = w;
+    n = detect_in(gray, a, sized_params_, more_);
+  }
+  if (n == 0) n = detect_in(gray, a, params_, more_);
+  out.insert(out.end(), more_.begin(), more_.end());
+  return n;
 }
 
 int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,

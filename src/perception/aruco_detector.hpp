@@ -34,6 +34,13 @@ class ArucoDetector {
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
              bool fallback = true);
   bool used_roi() const { return used_roi_; }
+  /// Searches `area` alone and appends what it finds to `out`, leaving the tracking state (the last marker's
+  /// size, used_roi) as it was: a band of the frame or another wearer's window on a tracked frame. With
+  /// `module_px` > 0 (the marker's side over its modules, as module_px_of gives) one adaptive threshold
+  /// sized to it first, OpenCV's three when that finds none.
+  int search(const cv::Mat& gray, const cv::Rect& area, double module_px, std::vector<MarkerDetection>& out);
+  /// A detection's side over its modules (bits and border) in this dictionary.
+  double module_px_of(const MarkerDetection& m) const;
   /// The last detection came from the window's one threshold sized to the marker found before.
   bool used_sized() const { return used_sized_; }
   /// Takes a reloaded config (allocates: dictionary and parameters are rebuilt, between frames only).
@@ -59,6 +66,7 @@ class ArucoDetector {
   double module_px_ = 0;  // the last marker's side over its modules (bits and border); 0: none found
   std::vector<std::vector<cv::Point2f>> corners_, rejected_;
   std::vector<int> ids_;
+  std::vector<MarkerDetection> more_;  // search()'s, before they are appended
   cv::Point2f rejected_origin_;
   bool used_roi_ = false, used_sized_ = false;
 };

@@ -10,6 +10,9 @@ namespace followd::runtime {
 namespace {
 // A detection older than this no longer predicts where the target is: the next frame is searched whole.
 constexpr TimeNs kTrackWindowNs = 200 * kNsPerMs;
+// Another wearer's window is searched one frame in as many as there are others (in turn): it is kept this
+// long after they were last seen in it.
+constexpr TimeNs kOtherWindowNs = 500 * kNsPerMs;
 
 // The window around the last detection's image points, widened by the configured margin.
 template <std::size_t N>
@@ -102,9 +105,11 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   // beacon the tracking window follows.
   const TickRecord published = loop_.records().load();
   const tracking::TrackEstimate& est = published.estimate;
-  // The window holds the person's beacon or marker; other wearers (a stranger coming to cross in front) are
-  // seen on the frames searched whole, more often while someone else is tracked, so that each keeps a track
-  // of their own and none is taken for the person when it passes through the window.
+  // The window holds the person's beacon or marker. Every other wearer seen in this camera keeps a window of
+  // their own, searched on each tracked frame beside the person's, so that each keeps a track of their own
+  // and none is taken for the person when it passes through the window; a wearer not seen yet (a stranger
+  // coming into view) is found on the frames searched whole, one in beacon.search_every (aruco.*), one in
+  // others_search_every while someone else is tracked.
   if (tracking) {
     const std::int64_t every = published.tracks.others > 0 ? others_search_every_ : search_every_;
     if (++since_whole_ >= every) tracking = false;
@@ -119,45 +124,53 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   found_shapes_.count = 0;
   found_shapes_.sequence = sequence;
   found_shapes_.after_tick = published.seq;
-  // What to decode: the tracking window and the pixels the detector reads around it, or the whole frame.
-  auto detect = [&](const cv::Mat& gray, const cv::Rect& roi, bool fallback) {
-    if (detector_ == Detector::kIr) {
-      ir_.set_prior(tracking ? &last_pose_ : nullptr);
-      const int n = ir_.detect(gray, roi, beacons_, fallback);
-      // Every beacon in view goes to the tracker, which tells the person's from another's; the tracking
-      // window follows the one nearest the track, or while there is none the one nearest the robot (the
-      // tracker acquires the nearest person).
-      found_count = 0;
-      const double to_x = est.valid() ? est.x_m : 0.0, to_y = est.valid() ? est.y_m : 0.0;
-      std::size_t window_beacon = 0;
-      double nearest = std::numeric_limits<double>::infinity();
-      std::array<std::size_t, kMaxFrameBeacons> taken{};
-      for (int i = 0; i < n && found_count < kMaxFrameBeacons; ++i) {
-        // Another beacon has LEDs of its own: a triangle that borrows a blob from a better one is a ghost
-        // of it (a LED and a lamp), not a second person.
-        const perception::BeaconDetection& b = beacons_[static_cast<std::size_t>(i)];
-        const bool ghost = std::any_of(taken.begin(), taken.begin() + found_count, [&](std::size_t k) {
-          return shares_blob(b.points_px, beacons_[k].points_px);
-        });
-        TargetObservation& o = obs[found_count];
-        if (ghost || !builder_.from_beacon(b, stamp_ns, o)) continue;
-        taken[found_count] = static_cast<std::size_t>(i);
-        if (recorder_ != nullptr) note_shape(b.points_px.data(), 3, !b.apex_lit, o);
-        const double d = std::hypot(o.candidates[0].x_m - to_x, o.candidates[0].y_m - to_y);
-        if (d < nearest) nearest = d, window_beacon = static_cast<std::size_t>(i);
-        ++found_count;
-      }
-      if (found_count > 0) {
-        if (ir_.stats().used_roi) ++stats_.tracked;
-        window_ = tracking_window(beacons_[window_beacon].points_px, roi_margin_px_);
-        last_pose_ = beacons_[window_beacon].poses[0];
-      }
-      return found_count > 0;
+  const cv::Rect frame_rect(0, 0, frame.width(), frame.height());
+  auto widened = [&](const cv::Rect& r) {
+    return cv::Rect(r.x - reach_px_, r.y - reach_px_, r.width + 2 * reach_px_, r.height + 2 * reach_px_) &
+           frame_rect;
+  };
+  auto fresh = [&](const OtherWindow& w) { return stamp_ns - w.seen_ns <= kOtherWindowNs; };
+  // IR: every beacon found goes to the tracker, which tells the person's from another's; the tracking window
+  // follows the one nearest the track, or while there is none the one nearest the robot (the tracker
+  // acquires the nearest person); the others keep windows of their own.
+  auto take_beacons = [&]() {
+    found_count = 0;
+    kept_count_ = 0;
+    const double to_x = est.valid() ? est.x_m : 0.0, to_y = est.valid() ? est.y_m : 0.0;
+    std::size_t window_beacon = 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    std::array<std::size_t, kMaxFrameBeacons> taken{};
+    for (std::size_t i = 0; i < beacons_.size() && found_count < kMaxFrameBeacons; ++i) {
+      // Another beacon has LEDs of its own: a triangle that borrows a blob from a better one is a ghost of it
+      // (a LED and a lamp), not a second person; and a beacon found in two windows is one beacon.
+      const perception::BeaconDetection& b = beacons_[i];
+      const bool ghost = std::any_of(taken.begin(), taken.begin() + found_count, [&](std::size_t k) {
+        return shares_blob(b.points_px, beacons_[k].points_px);
+      });
+      TargetObservation& o = obs[found_count];
+      if (ghost || !builder_.from_beacon(b, stamp_ns, o)) continue;
+      taken[found_count] = i;
+      if (recorder_ != nullptr) note_shape(b.points_px.data(), 3, !b.apex_lit, o);
+      const double d = std::hypot(o.candidates[0].x_m - to_x, o.candidates[0].y_m - to_y);
+      if (d < nearest) nearest = d, window_beacon = i;
+      ++found_count;
     }
-    // Every marker of the dictionary goes to the tracker with its id: the person's id is theirs, another is
-    // someone else, who keeps a track of their own (and so does not pull the person's when passing). The
-    // window follows the person's marker; a window that holds only someone else's is a miss.
-    const int n = aruco_.detect(gray, roi, markers_, fallback);
+    if (found_count == 0) return false;
+    window_ = tracking_window(beacons_[window_beacon].points_px, roi_margin_px_);
+    last_pose_ = beacons_[window_beacon].poses[0];
+    for (std::size_t k = 0; k < found_count; ++k) {
+      if (taken[k] != window_beacon) {
+        keep_other(tracking_window(beacons_[taken[k]].points_px, roi_margin_px_), stamp_ns, 0,
+                   beacons_[taken[k]].poses[0]);
+      }
+    }
+    return true;
+  };
+  // ArUco: every marker of the dictionary goes to the tracker with its id: the person's id is theirs,
+  // another is someone else, who keeps a track of their own (and so does not pull the person's when
+  // passing) and a window of their own. The window follows the person's marker; a window that holds only
+  // someone else's is a miss.
+  auto take_markers = [&](bool whole) {
     // The person's marker first: with more markers in view than are passed on, theirs is never the one left
     // out (the window would never follow it, and every frame would be searched whole).
     const auto theirs =
@@ -165,45 +178,110 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
                      [&](const perception::MarkerDetection& m) { return m.id == aruco_.config().marker_id; });
     if (theirs != markers_.end()) std::rotate(markers_.begin(), theirs, theirs + 1);
     found_count = 0;
+    kept_count_ = 0;
     bool person = false;
-    for (int i = 0; i < n && found_count < kMaxFrameBeacons; ++i) {
-      const perception::MarkerDetection& m = markers_[static_cast<std::size_t>(i)];
+    for (std::size_t i = 0; i < markers_.size() && found_count < kMaxFrameBeacons; ++i) {
+      const perception::MarkerDetection& m = markers_[i];
+      // A marker found in two windows is one marker.
+      const bool twice = std::any_of(markers_.begin(), markers_.begin() + static_cast<std::ptrdiff_t>(i),
+                                     [&](const perception::MarkerDetection& e) {
+                                       return e.id == m.id && cv::norm(e.corners_px[0] - m.corners_px[0]) < 2;
+                                     });
       TargetObservation& o = obs[found_count];
-      if (!builder_.from_marker(m, stamp_ns, o)) continue;
+      if (twice || !builder_.from_marker(m, stamp_ns, o)) continue;
       if (recorder_ != nullptr) note_shape(m.corners_px.data(), 4, false, o);
       ++found_count;
-      if (person || m.id != aruco_.config().marker_id) continue;
+      if (person || m.id != aruco_.config().marker_id) {
+        keep_other(tracking_window(m.corners_px, roi_margin_px_), stamp_ns, aruco_.module_px_of(m), {});
+        continue;
+      }
       person = true;
-      if (aruco_.used_roi()) ++stats_.tracked;
       window_ = tracking_window(m.corners_px, roi_margin_px_);
     }
     person_found = person;
-    return person || (fallback && found_count > 0);
+    return person || (whole && found_count > 0);
+  };
+  // A tracked frame searches one other wearer's window beside the person's, each in turn (a frame's cost
+  // does not grow with the crowd), unless the person's window holds it.
+  const std::size_t turn = other_count_ > 0 ? next_other_++ % other_count_ : 0;
+  auto searched = [&](std::size_t k, const cv::Rect& roi) {
+    const OtherWindow& w = others_[k];
+    return k == turn && fresh(w) && (w.window & frame_rect & roi) != (w.window & frame_rect);
   };
   bool corrupt = false;
   if (idle) {
     ++stats_.idle;
   } else {
     const std::uint64_t before = frame.decoded_px();
-    if (tracking) {
-      const cv::Rect frame_rect(0, 0, frame.width(), frame.height());
-      const cv::Rect roi = window_ & frame_rect;
-      const cv::Rect wide(roi.x - reach_px_, roi.y - reach_px_, roi.width + 2 * reach_px_,
-                          roi.height + 2 * reach_px_);
+    const cv::Rect roi = tracking ? window_ & frame_rect : cv::Rect();
+    if (roi.area() > 0) {
+      // One decode for what a tracked frame looks at: the person's window and the others', with the pixels
+      // the detector reads around them.
+      cv::Rect wanted = widened(roi);
+      for (std::size_t k = 0; k < other_count_; ++k) {
+        if (searched(k, roi)) wanted |= widened(others_[k].window & frame_rect);
+      }
       cv::Rect decoded;
-      if (roi.area() > 0) {
-        const cv::Mat* gray = frame.window(wide, decoded);
-        corrupt = gray == nullptr;
-        if (gray) {
-          found = detect(*gray, roi, false);
+      const cv::Mat* gray = frame.window(wanted, decoded);
+      corrupt = gray == nullptr;
+      if (gray) {
+        if (detector_ == Detector::kIr) {
+          ir_.set_prior(&last_pose_);
+          ir_.detect(*gray, roi, beacons_, false);
+          if (!beacons_.empty()) {
+            ++stats_.tracked;
+            ir_.set_prior(nullptr);
+            for (std::size_t k = 0; k < other_count_; ++k) {
+              if (!searched(k, roi)) continue;
+              ir_.set_prior(&others_[k].pose);
+              ir_.detect(*gray, others_[k].window & frame_rect, more_beacons_, false);
+              beacons_.insert(beacons_.end(), more_beacons_.begin(), more_beacons_.end());
+            }
+            found = take_beacons();
+          }
+        } else {
+          aruco_.detect(*gray, roi, markers_, false);
+          if (std::any_of(markers_.begin(), markers_.end(), [&](const perception::MarkerDetection& m) {
+                return m.id == aruco_.config().marker_id;
+              })) {
+            ++stats_.tracked;
+            for (std::size_t k = 0; k < other_count_; ++k) {
+              if (searched(k, roi)) {
+                aruco_.search(*gray, others_[k].window & frame_rect, others_[k].module_px, markers_);
+              }
+            }
+            found = take_markers(false);
+          }
         }
       }
     }
     if (!found && !corrupt) {
+      // Not tracking, or the window held nothing: the whole frame.
       const cv::Mat* gray = frame.all();
       corrupt = gray == nullptr;
-      // Not tracking, or the window held nothing: the whole frame.
-      if (gray) found = detect(*gray, cv::Rect(), true);
+      if (gray) {
+        if (detector_ == Detector::kIr) {
+          ir_.set_prior(nullptr);
+          ir_.detect(*gray, cv::Rect(), beacons_, true);
+          found = take_beacons();
+        } else {
+          aruco_.detect(*gray, cv::Rect(), markers_, true);
+          found = take_markers(true);
+        }
+      }
+    }
+    if (!corrupt) {
+      // The others seen this frame, and those seen lately that it did not find again (a wearer hidden for a
+      // frame keeps their window while it is fresh), none inside the person's window.
+      for (std::size_t k = 0; k < other_count_ && kept_count_ < kMaxOthers; ++k) {
+        const OtherWindow& w = others_[k];
+        const bool again =
+            std::any_of(kept_.begin(), kept_.begin() + static_cast<std::ptrdiff_t>(kept_count_),
+                        [&](const OtherWindow& n) { return (n.window & w.window).area() > 0; });
+        if (!again && fresh(w) && (w.window & window_).area() == 0) kept_[kept_count_++] = w;
+      }
+      others_ = kept_;
+      other_count_ = kept_count_;
     }
     stats_.decoded_px += frame.decoded_px() - before;
   }
@@ -219,6 +297,12 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   }
   ++stats_.frames;
   return found;
+}
+
+void FrameProcessor::keep_other(const cv::Rect& window, TimeNs stamp_ns, double module_px,
+                                const perception::PoseSolution& pose) {
+  if (kept_count_ >= kMaxOthers) return;
+  kept_[kept_count_++] = {window, stamp_ns, module_px, pose};
 }
 
 void FrameProcessor::note_shape(const cv::Point2f* points, std::size_t n, bool apex_dark,

@@ -57,7 +57,17 @@ class FrameProcessor {
   // Beacons or markers of one frame passed on: the person's and up to five others' (three other wearers in
   // view and a ghost or two), best first, the person's marker always among them.
   static constexpr std::size_t kMaxFrameBeacons = 6;
+  static constexpr std::size_t kMaxOthers = kMaxFrameBeacons - 1;  // other wearers' windows kept
+  // Another wearer seen in this camera: the window a tracked frame searches for them.
+  struct OtherWindow {
+    cv::Rect window;
+    TimeNs seen_ns = 0;
+    double module_px = 0;           // ArUco: their marker's side over its modules (the window's threshold)
+    perception::PoseSolution pose;  // IR: their beacon's last pose (the window's solves start from it)
+  };
   void take_tunables();
+  void keep_other(const cv::Rect& window, TimeNs stamp_ns, double module_px,
+                  const perception::PoseSolution& pose);
   CameraId id_;
   Detector detector_;
   std::int64_t idle_detect_every_;
@@ -73,7 +83,14 @@ class FrameProcessor {
   // is tracked.
   std::int64_t search_every_ = 1, others_search_every_ = 1;
   std::int64_t since_whole_ = 0;  // tracked frames since the last whole one
-  int reach_px_ = 0;              // how far outside a blob or a corner the detector reads pixels
+  // The other wearers seen lately, each with a window of their own that tracked frames search too.
+  std::array<OtherWindow, kMaxOthers> others_{};
+  std::size_t other_count_ = 0;
+  std::size_t next_other_ = 0;  // the one whose window the next tracked frame searches (one a frame, in turn)
+  std::array<OtherWindow, kMaxOthers> kept_{};  // this frame's, becoming others_
+  std::size_t kept_count_ = 0;
+  std::vector<perception::BeaconDetection> more_beacons_;  // another wearer's window's
+  int reach_px_ = 0;  // how far outside a blob or a corner the detector reads pixels
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
   RecordSink* recorder_ = nullptr;

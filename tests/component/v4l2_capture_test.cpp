@@ -324,21 +324,72 @@ TEST(CameraThread, EveryBeaconOfAFrameIsPassedOnAndTheWindowTakesTheNearer) {
     return std::abs(g.candidates[0].x_m - 1.4f) < 0.2f && std::abs(g.candidates[0].y_m + 0.1f) < 0.15f;
   });
   EXPECT_NE(near, got.end()) << "the nearer beacon";
-  // The next frames are searched in the window around the nearer beacon only.
+  // The next frames are searched in the window around the nearer beacon, and in the farther one's own
+  // window: both are passed on, the window's first, and the LED-like source makes no third.
   for (std::uint64_t seq = 8; seq < 12; ++seq) {
     ASSERT_TRUE(front.process(frame, rig.now, seq));
     ASSERT_TRUE(rig.loop.detections().pop(o));
     EXPECT_NEAR(o.candidates[0].x_m, 1.4, 0.2);
     EXPECT_NEAR(o.candidates[0].y_m, -0.1, 0.15);
-    EXPECT_FALSE(rig.loop.detections().pop(o)) << "one beacon in the window";
+    ASSERT_TRUE(rig.loop.detections().pop(o)) << "the other beacon, from its own window";
+    EXPECT_NEAR(o.candidates[0].x_m, 2.2, 0.3);
+    EXPECT_NEAR(o.candidates[0].y_m, 0.9, 0.2);
+    EXPECT_FALSE(rig.loop.detections().pop(o)) << "two beacons in view";
   }
   EXPECT_EQ(front.stats().tracked, 4u);
 }
 
+// A wearer who comes into view while the person is tracked is found by the whole-frame search within 0.5 s
+// at 30 frames a second (beacon.search_every), and is then seen in a window of their own on every frame
+// that searches it: three others in view, each searched in turn, none dropped.
+TEST(CameraThread, ANewWearerIsFoundWithinHalfASecondAndKeepsAWindow) {
+  Config config;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, 1.1, 0.0);
+  cv::Mat frame;
+  renderer.render(scene, frame);
+  constexpr TimeNs kFrameNs = 33 * kNsPerMs;
+  TimeNs t = rig.now;
+  std::uint64_t seq = 1;
+  auto count = [&] {
+    std::size_t n = 0;
+    TargetObservation o;
+    while (rig.loop.detections().pop(o)) ++n;
+    return n;
+  };
+  for (; seq <= 5; ++seq, t += kFrameNs) {
+    ASSERT_TRUE(front.process(frame, t, seq));
+    EXPECT_EQ(count(), 1u);
+  }
+  scene.other_beacons.push_back({sim::beacon_facing(2.5, 1.3, 1.1, 0.0), 0u, 1.0});
+  scene.other_beacons.push_back({sim::beacon_facing(3.0, -1.2, 1.1, 0.0), 0u, 1.0});
+  scene.other_beacons.push_back({sim::beacon_facing(2.0, -2.0, 1.1, 0.0), 0u, 1.0});
+  renderer.render(scene, frame);
+  const TimeNs entered = t;
+  TimeNs found_at = -1;
+  for (int k = 0; k < 40; ++k, ++seq, t += kFrameNs) {
+    ASSERT_TRUE(front.process(frame, t, seq));
+    const std::size_t n = count();
+    if (n == 4 && found_at < 0) found_at = t;
+    // Once found, each frame passes on the person's and one other's (its turn), or all four when searched
+    // whole; none is ever lost for good.
+    if (found_at >= 0) {
+      EXPECT_GE(n, 2u) << "frame " << seq;
+    }
+  }
+  ASSERT_GE(found_at, 0) << "the new wearers were never found";
+  EXPECT_LE(found_at - entered, 500 * kNsPerMs);
+  EXPECT_GE(front.stats().tracked, 30u) << "tracked frames, not whole searches";
+}
+
 // Two people in view wearing markers, the person's id and another: both go to the tracker with their ids
 // (the other keeps a track of their own, and does not pull the person's when passing in front); the window
-// follows the person's marker, a frame in aruco.search_every is searched whole, and a window that holds only
-// someone else's marker is no sighting of the person.
+// follows the person's marker, the other's has a window of its own, a frame in aruco.search_every is searched
+// whole, and a window that holds only someone else's marker is no sighting of the person.
 TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePersons) {
   Config config;
   config.detector = Detector::kAruco;
@@ -371,7 +422,8 @@ TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePer
   EXPECT_EQ(got[1].identity, other_id);
   EXPECT_NEAR(got[1].candidates[0].x_m, 1.5, 0.25);
   EXPECT_NEAR(got[1].candidates[0].y_m, -0.5, 0.2);
-  // Tracking: the window holds the person's marker alone; every fourth frame is searched whole.
+  // Tracking: the window holds the person's marker; the other's is seen in its own window on every frame
+  // (and on every fourth, searched whole).
   std::vector<std::size_t> counts;
   for (std::uint64_t seq = 2; seq < 10; ++seq) {
     ASSERT_TRUE(front.process(frame, rig.now, seq));
@@ -380,7 +432,8 @@ TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePer
     EXPECT_EQ(got[0].identity, config.aruco.marker_id);
     counts.push_back(got.size());
   }
-  EXPECT_EQ(counts, (std::vector<std::size_t>{1, 1, 1, 2, 1, 1, 1, 2}));
+  EXPECT_EQ(counts, (std::vector<std::size_t>{2, 2, 2, 2, 2, 2, 2, 2}));
+  EXPECT_EQ(front.stats().tracked, 6u) << "one frame in four searched whole";
   // The person's marker gone (hidden): the other's is still passed on, from the whole frame, and is no
   // sighting of the person (the window does not move to it).
   scene.marker_in_base = sim::beacon_facing(60.0, 0.0, 1.1, 0.0);  // a dot far away
