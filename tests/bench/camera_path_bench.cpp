@@ -9,7 +9,6 @@
 // OpenCV's imdecode, then processed.
 #include <benchmark/benchmark.h>
 #include <linux/videodev2.h>
-#include <valgrind/callgrind.h>
 
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -23,6 +22,19 @@
 #include "runtime/frame_processor.hpp"
 #include "sim/ir_renderer.hpp"
 #include "sim/marker_renderer.hpp"
+
+// Callgrind's client requests (a dump after each frame); without valgrind's headers (the aarch64 build,
+// counted under QEMU instead) they are nothing.
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_DUMP_STATS \
+  do {                       \
+  } while (0)
+#define CALLGRIND_TOGGLE_COLLECT \
+  do {                           \
+  } while (0)
+#endif
 
 namespace followd {
 namespace {
@@ -227,26 +239,30 @@ void run_whole_decode_path(benchmark::State& state, const Case& c, bool dump) {
 }
 
 // Each path: BM_Path* (timed), BM_PathWholeDecode* (its baseline) and, for scripts/bench under callgrind,
-// Frames_Path* and Frames_PathWholeDecode*: 100 frames, each its own dump.
-#define FOLLOWD_PATH(name, ...)                                       \
-  void BM_Path##name(benchmark::State& s) {                           \
-    run_path(s, Case{__VA_ARGS__}, false);                            \
-  }                                                                   \
-  void BM_PathWholeDecode##name(benchmark::State& s) {                \
-    run_whole_decode_path(s, Case{__VA_ARGS__}, false);               \
-  }                                                                   \
-  void Frames_Path##name(benchmark::State& s) {                       \
-    run_path(s, Case{__VA_ARGS__}, true);                             \
-  }                                                                   \
-  void Frames_PathWholeDecode##name(benchmark::State& s) {            \
-    run_whole_decode_path(s, Case{__VA_ARGS__}, true);                \
-  }                                                                   \
-  BENCHMARK(BM_Path##name)->Unit(benchmark::kMicrosecond);            \
-  BENCHMARK(BM_PathWholeDecode##name)->Unit(benchmark::kMicrosecond); \
-  BENCHMARK(Frames_Path##name)->Iterations(kCountedFrames);           \
-  BENCHMARK(Frames_PathWholeDecode##name)->Iterations(kCountedFrames)
+// Frames_Path* and Frames_PathWholeDecode*: 100 frames, each its own dump (and Short_Path*: 20 of them).
+#define FOLLOWD_PATH(name, ...)                                        \
+  void BM_Path##name(benchmark::State& s) {                            \
+    run_path(s, Case{__VA_ARGS__}, false);                             \
+  }                                                                    \
+  void BM_PathWholeDecode##name(benchmark::State& s) {                 \
+    run_whole_decode_path(s, Case{__VA_ARGS__}, false);                \
+  }                                                                    \
+  void Frames_Path##name(benchmark::State& s) {                        \
+    run_path(s, Case{__VA_ARGS__}, true);                              \
+  }                                                                    \
+  void Frames_PathWholeDecode##name(benchmark::State& s) {             \
+    run_whole_decode_path(s, Case{__VA_ARGS__}, true);                 \
+  }                                                                    \
+  BENCHMARK(BM_Path##name)->Unit(benchmark::kMicrosecond);             \
+  BENCHMARK(BM_PathWholeDecode##name)->Unit(benchmark::kMicrosecond);  \
+  BENCHMARK(Frames_Path##name)->Iterations(kCountedFrames);            \
+  BENCHMARK(Frames_PathWholeDecode##name)->Iterations(kCountedFrames); \
+  BENCHMARK(Frames_Path##name)->Name("Short_Path" #name)->Iterations(kShortFrames)
 
 constexpr int kCountedFrames = 100;
+// A counter of the whole process (QEMU's instruction-counting plugin: scripts/bench --arch arm64) takes the
+// difference of Frames_Path* and Short_Path* over the frames between them: start-up cancels out.
+constexpr int kShortFrames = 20;
 using enum Mode;
 constexpr Detector kIrDetector = Detector::kIr, kArucoDetector = Detector::kAruco;
 
