@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
@@ -25,7 +26,8 @@ int fail(int e) {
 void EmulatedV4l2::add_device(const std::string& path, EmulatedCameraOptions options, Source source) {
   std::lock_guard lock(mutex_);
   if (options.formats.empty()) options.formats = {V4L2_PIX_FMT_MJPEG, V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_GREY};
-  if (options.frame_rates.empty()) options.frame_rates = {60, 30, 15};
+  // MJPEG at 640x480 and 120 fps, as many UVC fisheye cameras offer it.
+  if (options.frame_rates.empty()) options.frame_rates = {120, 60, 30, 15};
   Device& d = devices_[path];
   d.options = options;
   d.source = std::move(source);
@@ -266,8 +268,16 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
     case VIDIOC_S_PARM: {
       auto* p = static_cast<v4l2_streamparm*>(arg);
       if (p->parm.capture.timeperframe.numerator > 0 && p->parm.capture.timeperframe.denominator > 0) {
-        d.options.fps = std::min(60.0, static_cast<double>(p->parm.capture.timeperframe.denominator) /
-                                           p->parm.capture.timeperframe.numerator);
+        // The nearest rate it offers at or below the one asked for (the slowest when all are faster).
+        const double asked = static_cast<double>(p->parm.capture.timeperframe.denominator) /
+                             p->parm.capture.timeperframe.numerator;
+        double rate = *std::min_element(d.options.frame_rates.begin(), d.options.frame_rates.end());
+        for (const double r : d.options.frame_rates) {
+          if (r <= asked + 1e-9) rate = std::max(rate, r);
+        }
+        d.options.fps = rate;
+        p->parm.capture.timeperframe.numerator = 1000;
+        p->parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(rate * 1000));
       }
       return 0;
     }

@@ -22,7 +22,7 @@ struct EmulatedCameraOptions {
   int width = 640, height = 480;
   double fps = 30;
   std::vector<std::uint32_t> formats;  // empty: MJPEG, YUYV, GREY
-  std::vector<double> frame_rates;     // the rates it enumerates; empty: 60, 30 and 15 Hz
+  std::vector<double> frame_rates;     // the rates it enumerates; empty: 120, 60, 30 and 15 Hz
   std::uint32_t max_buffers = 4;
   int jpeg_restart_mcus = 0;  // the MJPEG frames' restart interval in MCUs; 0 = no restart markers
 };

@@ -112,7 +112,7 @@ TEST_F(Doctor, AHealthySimulatedRobotPassesEveryCheck) {
     EXPECT_NE(r.find(name), nullptr) << name;
   }
   EXPECT_NE(message(r, "kobuki").find("firmware 1.2.0"), std::string::npos) << message(r, "kobuki");
-  EXPECT_NE(message(r, "cameras.front.modes").find("MJPG 640x480 @60/30/15 Hz"), std::string::npos)
+  EXPECT_NE(message(r, "cameras.front.modes").find("MJPG 640x480 @120/60/30/15 Hz"), std::string::npos)
       << message(r, "cameras.front.modes");
   EXPECT_NE(message(r, "lidar").find("range 1."), std::string::npos) << message(r, "lidar");  // patrol: 1.1 m
   const std::string json = r.json();
@@ -146,7 +146,7 @@ TEST_F(Doctor, ACameraWithoutTheConfiguredModeFails) {
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(status(r, "cameras.front.modes"), CheckStatus::kFail);
   EXPECT_NE(message(r, "cameras.front.modes")
-                .find("mjpeg 640x480 @30 Hz is not offered; the camera offers YUYV 640x480 @60/30/15 Hz"),
+                .find("mjpeg 640x480 @30 Hz is not offered; the camera offers YUYV 640x480 @120/60/30/15 Hz"),
             std::string::npos)
       << message(r, "cameras.front.modes");
   EXPECT_EQ(status(r, "cameras.rear.modes"), CheckStatus::kOk);
