@@ -46,6 +46,16 @@ using Report = RunReport;
 constexpr double kMaxDurationS = 7 * 24 * 3600.0;  // the measures' memory is bounded: any length will do
 const char* const kInvalidReload = "follower.standoff_m=99";  // out of range: the loader refuses it
 
+std::vector<Report::CameraFigures> camera_figures(const runtime::Robot& robot) {
+  std::vector<Report::CameraFigures> out;
+  for (const auto& camera : robot.cameras()) {
+    const runtime::CameraStats st = camera->stats();
+    out.push_back(
+        {runtime::camera_thread_name(camera->id()), st.frames, st.skipped, st.corrupt, st.tracked, st.idle});
+  }
+  return out;
+}
+
 double rss_kb() {
   std::ifstream in("/proc/self/statm");
   long pages = 0, resident = 0;
@@ -236,6 +246,7 @@ int cmd_sim(const Args& args) {
   std::map<std::string, double>
       per_thread;  // threads of one kind (e.g. the two camera threads) add up by name
   std::uint64_t dropped = 0;
+  std::vector<Report::CameraFigures> cameras;
   int stop_signal = 0;
   const auto wall_start = std::chrono::steady_clock::now();
   if (lockstep) {
@@ -296,6 +307,7 @@ int cmd_sim(const Args& args) {
     stats = sim.loop().stats();
     dropped = sim.loop().detections().dropped();
     if (sim.robot().telemetry()) telemetry_dropped = sim.robot().telemetry()->dropped();
+    cameras = camera_figures(sim.robot());
     for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
   } else {
     block_termination_signals();
@@ -341,6 +353,7 @@ int cmd_sim(const Args& args) {
     rss_end_kb = rss_kb();
     stats = daemon.loop().stats();
     if (daemon.telemetry()) telemetry_dropped = daemon.telemetry()->dropped();
+    cameras = camera_figures(daemon.robot());
     for (const ThreadCpu& t : thread_cpu_times()) per_thread[t.name] += t.cpu_s;
     dropped = daemon.loop().detections().dropped();
     daemon.stop();
@@ -370,6 +383,7 @@ int cmd_sim(const Args& args) {
   r.latency_p99_ms = static_cast<double>(stats.latency.percentile(0.99)) / 1e6;
   r.missed_periods = stats.missed_periods;
   r.thread_cpu_s = per_thread;
+  r.cameras = cameras;
   r.ticks = stats.ticks;
   r.observations = stats.observations;
   r.dropped_observations = dropped;
@@ -408,8 +422,11 @@ int cmd_sim(const Args& args) {
       r.follow_hold_changes, r.stop_count, r.max_standing_driven_m, r.max_standing_turned_rad,
       r.min_closest_after_stop_m);
   std::printf("  min distance         %.2f m, collisions %d\n", r.min_distance_m, r.collisions);
-  std::printf("  identity             followed someone else %.2f s, %llu identity switches\n",
-              r.followed_other_s, static_cast<unsigned long long>(r.identity_switches));
+  std::printf(
+      "  identity             followed someone else %.2f s, %llu identity switches (judged on the truth), "
+      "%llu changes of the followed track (the tracker's)\n",
+      r.followed_other_s, static_cast<unsigned long long>(r.identity_switches),
+      static_cast<unsigned long long>(r.followed_track_changes));
   std::printf("  tracked fraction     %.3f, max reacquire %.2f s, time lost %.1f s\n", r.tracked_fraction,
               r.max_reacquire_s, r.time_lost_s);
   if (scenario->gone_at_s >= 0) {
@@ -422,7 +439,14 @@ int cmd_sim(const Args& args) {
   std::printf("  tick period jitter   p50 %.3f ms, p99 %.3f ms, max %.3f ms; tick duration p99 %.3f ms\n",
               r.jitter_p50_ms, r.jitter_p99_ms, r.jitter_max_ms, r.tick_p99_ms);
   std::printf("  frame to command     p50 %.1f ms, p99 %.1f ms\n", r.latency_p50_ms, r.latency_p99_ms);
-  std::printf("  CPU per thread       ");
+  std::printf("  cameras              ");
+  for (const Report::CameraFigures& c : r.cameras) {
+    std::printf("%s %llu frames (%llu tracked, %llu idle), %llu skipped, %llu corrupt  ", c.name.c_str(),
+                static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.tracked),
+                static_cast<unsigned long long>(c.idle), static_cast<unsigned long long>(c.skipped),
+                static_cast<unsigned long long>(c.corrupt));
+  }
+  std::printf("\n  CPU per thread       ");
   for (const auto& [name, cpu] : per_thread) {
     if (cpu >= 0.01) std::printf("%s %.2f s  ", name.c_str(), cpu);
   }

@@ -123,9 +123,15 @@ void RunMeasures::add(const Sample& s) {
     if (r_.followed.size() < kMaxListed) r_.followed.push_back({s.t_s, s.t_s, s.followed});
   }
   if (r_.followed_changes <= kMaxListed) r_.followed.back().to_s = s.t_s + kSampleS;
-  if (s.followed > 0 &&
-      (s.state == control::FollowerState::kFollow || s.state == control::FollowerState::kHold))
-    r_.followed_other_s += kSampleS;
+  const bool following =
+      s.state == control::FollowerState::kFollow || s.state == control::FollowerState::kHold;
+  if (s.followed > 0 && following) r_.followed_other_s += kSampleS;
+  // The followed track's wearer, while the robot follows it: a change from one person to another is an
+  // identity switch (a stretch on nobody between two sightings of one person is none).
+  if (following && s.followed >= 0) {
+    if (last_wearer_ >= 0 && s.followed != last_wearer_) ++r_.identity_switches;
+    last_wearer_ = s.followed;
+  }
   r_.max_command_v_mps = std::max(r_.max_command_v_mps, std::abs(s.command_v_mps));
   r_.max_command_w_radps = std::max(r_.max_command_w_radps, std::abs(s.command_w_radps));
   if (s.faulted) {  // how the robot follows is judged outside the faults' windows
@@ -156,7 +162,7 @@ void RunMeasures::add(const Sample& s) {
   // The follower's switches, counted outside the faults' windows (a fault stops and restarts it).
   if (!first && !p.faulted && !s.faulted)
     r_.follow_hold_changes += s.follow_hold_changes - p.follow_hold_changes;
-  r_.identity_switches = s.identity_switches;
+  r_.followed_track_changes = s.identity_switches;
   // After each occlusion interval: the first sample tracked.
   for (std::size_t i = 0; i < sc_.occlusions.size(); ++i) {
     if (!occlusion_done_[i] && s.t_s >= sc_.occlusions[i].to_s && s.tracked) {
@@ -327,8 +333,11 @@ std::vector<Bar> scenario_bars(const Report& r, const sim::Scenario& sc, const F
   if (!sc.people.empty()) {
     std::snprintf(what, sizeof what, "followed someone else for %.2f s (never)", r.followed_other_s);
     add("followed_target", r.followed_other_s <= 0);
-    std::snprintf(what, sizeof what, "the followed track changed %llu times (never)",
-                  static_cast<unsigned long long>(r.identity_switches));
+    std::snprintf(what, sizeof what,
+                  "the followed track's wearer changed %llu times (never); the tracker changed the followed "
+                  "track %llu times",
+                  static_cast<unsigned long long>(r.identity_switches),
+                  static_cast<unsigned long long>(r.followed_track_changes));
     add("identity_switches", r.identity_switches == 0);
   }
   std::snprintf(what, sizeof what, "closest %.3f m (at least %.3f m)", r.min_distance_m,
@@ -436,6 +445,7 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.field("tracked_fraction", r.tracked_fraction).field("max_reacquire_s", r.max_reacquire_s);
   j.field("collisions", r.collisions).field("time_lost_s", r.time_lost_s);
   j.field("contacts", r.contacts).field("identity_switches", r.identity_switches);
+  j.field("followed_track_changes", r.followed_track_changes);
   j.field("followed_other_s", r.followed_other_s).field("hidden_s", r.hidden_s);
   j.key("contact_with").begin_array();
   for (const std::string& c : r.contact_with) j.value(c);
@@ -456,6 +466,12 @@ std::string report_json(const Report& r, const std::vector<Bar>& bars, const sim
   j.field("jitter_p50_ms", r.jitter_p50_ms).field("jitter_p99_ms", r.jitter_p99_ms);
   j.field("jitter_max_ms", r.jitter_max_ms).field("tick_p99_ms", r.tick_p99_ms);
   j.field("latency_p50_ms", r.latency_p50_ms).field("latency_p99_ms", r.latency_p99_ms);
+  j.key("camera_frames").begin_array();
+  for (const Report::CameraFigures& c : r.cameras) {
+    j.begin_object().field("name", c.name).field("frames", c.frames).field("skipped", c.skipped);
+    j.field("corrupt", c.corrupt).field("tracked", c.tracked).field("idle", c.idle).end_object();
+  }
+  j.end_array();
   j.key("thread_cpu_s").begin_object();
   for (const auto& [name, cpu] : r.thread_cpu_s) j.field(name, cpu);
   j.end_object();

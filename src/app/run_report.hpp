@@ -36,9 +36,13 @@ struct RunReport {
   int collisions = 0;
   int contacts = 0;                       // the robot's body touching anything: a person, a wall, a pillar
   std::vector<std::string> contact_with;  // the first kMaxListed contacts
-  std::uint64_t identity_switches = 0;    // the tracker's: times the followed track id changed
-  double followed_other_s = 0;            // the robot following someone else than the target
-  double hidden_s = 0;                    // the person out of every camera's sight behind a body or a wall
+  // Judged on the truth (CLEAR-MOT's identity switches, from the followed track's side): the times the
+  // person the followed track sits on changes from one person to another while the robot follows it, so
+  // that a track that slides onto someone else counts.
+  std::uint64_t identity_switches = 0;
+  std::uint64_t followed_track_changes = 0;  // the tracker's own: times the followed track's id changed
+  double followed_other_s = 0;               // the robot following someone else than the target
+  double hidden_s = 0;                       // the person out of every camera's sight behind a body or a wall
   struct Followed {
     double from_s = 0, to_s = 0;
     int who = -2;
@@ -54,6 +58,12 @@ struct RunReport {
   double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0, tick_p99_ms = 0;
   double latency_p50_ms = 0, latency_p99_ms = 0;
   std::map<std::string, double> thread_cpu_s;  // seconds of CPU per thread name
+  // Each camera's frames: processed, and skipped by the capture (a newer frame was waiting: dropped).
+  struct CameraFigures {
+    std::string name;
+    std::uint64_t frames = 0, skipped = 0, corrupt = 0, tracked = 0, idle = 0;
+  };
+  std::vector<CameraFigures> cameras;
   // Calm following: the follower's switches between follow and hold, and each stop of the person.
   std::uint32_t follow_hold_changes = 0;
   struct Stop {
@@ -115,6 +125,7 @@ class RunMeasures {
   double sum_e2_ = 0, sum_ev_ = 0, sum_v2_ = 0, sum_standoff2_ = 0, walking_sum_ = 0;
   std::uint64_t walking_n_ = 0, seen_ = 0, tracked_ = 0;
   bool in_collision_ = false;
+  int last_wearer_ = -1;  // whom the followed track last sat on while followed (-1: nobody yet)
   std::vector<bool> occlusion_done_;
   double hidden_back_s_ = -1;  // the earliest return into view not yet tracked again (-1: none)
   bool walked_ = false;

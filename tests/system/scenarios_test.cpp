@@ -358,6 +358,16 @@ TEST(Realtime, AShortScenarioMeetsTheBarsAsInLockstep) {
     std::printf("%-22s real time %.3f, lockstep %.3f (ratio %.2f)\n", key, a, b, b != 0 ? a / b : 0.0);
   }
   expect_met(rt, {"rms", "min_distance", "tracked", "collisions", "limits"}, "real time");
+  // Each camera's frames: at 30 fps for the run, none skipped in lockstep (each frame is processed in turn).
+  for (const YAML::Node* r : {&rt, &ls}) {
+    ASSERT_EQ((*r)["camera_frames"].size(), 2u) << (*r)["mode"].as<std::string>();
+    for (const auto& c : (*r)["camera_frames"]) {
+      EXPECT_GE(c["frames"].as<double>(), 0.8 * 30 * kSeconds) << c["name"].as<std::string>();
+      if (r == &ls) {
+        EXPECT_EQ(c["skipped"].as<int>(), 0) << c["name"].as<std::string>();
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -69,13 +69,14 @@ TEST(RunReport, TrackedFractionCollisionsAndWhomTheTrackSatOn) {
     if ((i >= 20 && i < 24) || (i >= 60 && i < 62)) s[i].distance_m = 0.3;
     if (i >= 100 && i < 130) s[i].followed = 1;
   }
-  s.back().identity_switches = 2;
+  s.back().identity_switches = 5;  // the tracker's count of followed-track changes
   const RunReport r = compute(s, world, f, 0.05);
   EXPECT_NEAR(r.tracked_fraction, 0.75, 0.01);
   EXPECT_EQ(r.collisions, 2);
   EXPECT_NEAR(r.min_distance_m, 0.3, 1e-12);
   EXPECT_NEAR(r.followed_other_s, 30 * kSampleS, 1e-9);
-  EXPECT_EQ(r.identity_switches, 2u);
+  EXPECT_EQ(r.identity_switches, 2u) << "onto the stranger and back: judged on the truth";
+  EXPECT_EQ(r.followed_track_changes, 5u);
   // The bars it decides where the scenario has other people.
   const std::vector<Bar> bars = scenario_bars(r, sc, f);
   auto met = [&](const std::string& name) {
@@ -93,8 +94,31 @@ TEST(RunReport, TrackedFractionCollisionsAndWhomTheTrackSatOn) {
   const YAML::Node j =
       YAML::Load(report_json(r, bars, sc, 10, "picture.png", "synthetic", true, 1.0, nullptr));
   EXPECT_EQ(j["identity_switches"].as<int>(), 2);
+  EXPECT_EQ(j["followed_track_changes"].as<int>(), 5);
   EXPECT_NEAR(j["followed_other_s"].as<double>(), 1.5, 1e-6);
   EXPECT_FALSE(j["bars_met"].as<bool>());
+}
+
+// The followed track slides onto the stranger and stays there: the tracker never changed the followed track,
+// and it is one identity switch (CLEAR-MOT's, judged on whom the track sits on); a stretch on nobody between
+// two sightings of the person is none.
+TEST(RunReport, ATrackThatSlidesOntoSomeoneElseIsAnIdentitySwitch) {
+  const sim::Scenario sc = scenario_with_a_stranger();
+  const sim::World world(sc);
+  FollowerConfig f;
+  std::vector<RunSample> s = walking(1.2, 0.5);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (i >= 40 && i < 50) s[i].followed = -1;  // on nobody, then the person again
+    if (i >= 120) s[i].followed = 1;            // slid onto the stranger
+  }
+  const RunReport r = compute(s, world, f, 0.05);
+  EXPECT_EQ(r.followed_track_changes, 0u);
+  EXPECT_EQ(r.identity_switches, 1u);
+  bool switches_met = true;
+  for (const Bar& b : scenario_bars(r, sc, f)) {
+    if (b.name == "identity_switches") switches_met = b.met;
+  }
+  EXPECT_FALSE(switches_met);
 }
 
 TEST(RunReport, AFollowedStrangerWhileSearchingIsNotFollowingThem) {
