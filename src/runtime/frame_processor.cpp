@@ -229,8 +229,6 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
           ir_.set_prior(&last_pose_);
           ir_.detect(*gray, roi, beacons_, false);
           if (!beacons_.empty()) {
-            ++stats_.tracked;
-            ir_.set_prior(nullptr);
             for (std::size_t k = 0; k < other_count_; ++k) {
               if (!searched(k, roi)) continue;
               ir_.set_prior(&others_[k].pose);
@@ -238,19 +236,20 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
               beacons_.insert(beacons_.end(), more_beacons_.begin(), more_beacons_.end());
             }
             found = take_beacons();
+            if (found) ++stats_.tracked;  // (a window whose beacons all fail is searched whole below)
           }
         } else {
           aruco_.detect(*gray, roi, markers_, false);
           if (std::any_of(markers_.begin(), markers_.end(), [&](const perception::MarkerDetection& m) {
                 return m.id == aruco_.config().marker_id;
               })) {
-            ++stats_.tracked;
             for (std::size_t k = 0; k < other_count_; ++k) {
               if (searched(k, roi)) {
                 aruco_.search(*gray, others_[k].window & frame_rect, others_[k].module_px, markers_);
               }
             }
             found = take_markers(false);
+            if (found) ++stats_.tracked;
           }
         }
       }
