@@ -64,15 +64,24 @@ int ArucoDetector::search(const cv::Mat& gray, const cv::Rect& area, double modu
   if (gray.empty() || gray.type() != CV_8UC1) return 0;
   const cv::Rect a = area & cv::Rect(0, 0, gray.cols, gray.rows);
   if (a.area() <= 0) return 0;
-  int n = 0;
-  if (module_px > 0) {
-    const int w = std::clamp(2 * static_cast<int>(std::lround(module_px / 2)) + 1, 3, 23);
-    sized_params_->adaptiveThreshWinSizeMin = sized_params_->adaptiveThreshWinSizeMax = w;
-    n = detect_in(gray, a, sized_params_, more_);
-  }
-  if (n == 0) n = detect_in(gray, a, params_, more_);
+  bool sized = false;
+  const int n = detect_window(gray, a, module_px, more_, sized);
   out.insert(out.end(), more_.begin(), more_.end());
   return n;
+}
+
+int ArucoDetector::detect_window(const cv::Mat& gray, const cv::Rect& area, double module_px,
+                                 std::vector<MarkerDetection>& out, bool& sized) {
+  sized = false;
+  if (module_px > 0) {
+    // An odd window about one module wide: the border and the bits stand out of the mean around them.
+    const int w = std::clamp(2 * static_cast<int>(std::lround(module_px / 2)) + 1, 3, 23);
+    sized_params_->adaptiveThreshWinSizeMin = sized_params_->adaptiveThreshWinSizeMax = w;
+    const int n = detect_in(gray, area, sized_params_, out);
+    if (n > 0) return sized = true, n;
+  }
+  // Then OpenCV's three thresholds in the window.
+  return detect_in(gray, area, params_, out);
 }
 
 int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
@@ -84,14 +93,8 @@ int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<
   const cv::Rect area = roi & frame;
   if (area.area() > 0) {
     used_roi_ = true;
-    if (module_px_ > 0) {
-      // An odd window about one module wide: the border and the bits stand out of the mean around them.
-      const int w = std::clamp(2 * static_cast<int>(std::lround(module_px_ / 2)) + 1, 3, 23);
-      sized_params_->adaptiveThreshWinSizeMin = sized_params_->adaptiveThreshWinSizeMax = w;
-      used_sized_ = detect_in(gray, area, sized_params_, out) > 0;
-    }
-    // Then OpenCV's three thresholds in the window, and when that finds none either, the whole frame.
-    if (!used_sized_ && detect_in(gray, area, params_, out) == 0 && fallback) used_roi_ = false;
+    // When the window holds none either, the whole frame.
+    if (detect_window(gray, area, module_px_, out, used_sized_) == 0 && fallback) used_roi_ = false;
   }
   if (!used_roi_) detect_in(gray, frame, params_, out);
   note_found(out);

@@ -55,6 +55,10 @@ class ArucoDetector {
   int detect_in(const cv::Mat& gray, const cv::Rect& area,
                 const cv::Ptr<cv::aruco::DetectorParameters>& params, std::vector<MarkerDetection>& out);
   void note_found(const std::vector<MarkerDetection>& out);
+  // A window: one adaptive threshold sized to `module_px` first (when > 0; `sized` says it found some), then
+  // OpenCV's three.
+  int detect_window(const cv::Mat& gray, const cv::Rect& area, double module_px,
+                    std::vector<MarkerDetection>& out, bool& sized);
   ArucoConfig config_;
   const CameraModel& camera_;
   bool any_id_;
