@@ -188,18 +188,29 @@ void step_crowd(const Case& c, Path& p, TimeNs stamp) {
   CALLGRIND_TOGGLE_COLLECT;
 }
 
-void run_path(benchmark::State& state, const Case& c, bool dump) {
-  // The loop's clock starts where the frames' stamps start (a crowd's loop is stepped on them).
+// One frame after another through the frame processor, each decoded on demand (`whole_decode` false) or, as
+// before decoding on demand, whole by OpenCV's imdecode first.
+void run_path(benchmark::State& state, const Case& c, bool whole_decode, bool dump) {
   Path p(c);
   const std::vector<std::uint8_t>& bytes = bytes_for(c);
   v4l2::EncodedFrame frame;
+  cv::Mat gray(480, 640, CV_8UC1);
   std::uint64_t i = 0, found = 0;
   const TimeNs t0 = p.now;
   auto one = [&] {
     const TimeNs stamp =
         c.mode == Mode::kTracked ? t0 + static_cast<TimeNs>(i) * kFrameNs : stamp_for(c.mode, p, i);
-    (void)frame.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, bytes.data(), bytes.size());
-    found += p.processor.process(frame, stamp, i) ? 1u : 0u;
+    bool hit = false;
+    if (whole_decode) {
+      const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
+                            const_cast<std::uint8_t*>(bytes.data()));
+      cv::imdecode(encoded, cv::IMREAD_GRAYSCALE, &gray);
+      hit = p.processor.process(gray, stamp, i);
+    } else {
+      (void)frame.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, bytes.data(), bytes.size());
+      hit = p.processor.process(frame, stamp, i);
+    }
+    found += hit ? 1u : 0u;
     if (dump) CALLGRIND_DUMP_STATS;
     step_crowd(c, p, stamp);
     ++i;
@@ -209,49 +220,29 @@ void run_path(benchmark::State& state, const Case& c, bool dump) {
   for (int k = 0; k < (c.crowd() ? 30 : 1); ++k) one();
   for (auto _ : state) one();
   state.counters["found_fraction"] = static_cast<double>(found) / static_cast<double>(i);
-  state.counters["decoded_px"] = static_cast<double>(p.processor.stats().decoded_px) / static_cast<double>(i);
-  state.counters["tracked_fraction"] =
-      static_cast<double>(p.processor.stats().tracked) / static_cast<double>(i);
-}
-
-// Before decoding on demand: every frame decoded whole by imdecode, then processed.
-void run_whole_decode_path(benchmark::State& state, const Case& c, bool dump) {
-  Path p(c);
-  const std::vector<std::uint8_t>& bytes = bytes_for(c);
-  cv::Mat gray(480, 640, CV_8UC1);
-  std::uint64_t i = 0, found = 0;
-  const TimeNs t0 = p.now;
-  auto one = [&] {
-    const TimeNs stamp =
-        c.mode == Mode::kTracked ? t0 + static_cast<TimeNs>(i) * kFrameNs : stamp_for(c.mode, p, i);
-    const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
-                          const_cast<std::uint8_t*>(bytes.data()));
-    cv::imdecode(encoded, cv::IMREAD_GRAYSCALE, &gray);
-    found += p.processor.process(gray, stamp, i) ? 1u : 0u;
-    if (dump) CALLGRIND_DUMP_STATS;
-    step_crowd(c, p, stamp);
-    ++i;
-  };
-  for (int k = 0; k < (c.crowd() ? 30 : 1); ++k) one();
-  for (auto _ : state) one();
-  state.counters["found_fraction"] = static_cast<double>(found) / static_cast<double>(i);
-  state.counters["decoded_px"] = 640.0 * 480.0;
+  state.counters["decoded_px"] =
+      whole_decode ? 640.0 * 480.0
+                   : static_cast<double>(p.processor.stats().decoded_px) / static_cast<double>(i);
+  if (!whole_decode) {
+    state.counters["tracked_fraction"] =
+        static_cast<double>(p.processor.stats().tracked) / static_cast<double>(i);
+  }
 }
 
 // Each path: BM_Path* (timed), BM_PathWholeDecode* (its baseline) and, for scripts/bench under callgrind,
 // Frames_Path* and Frames_PathWholeDecode*: 100 frames, each its own dump (and Short_Path*: 20 of them).
 #define FOLLOWD_PATH(name, ...)                                        \
   void BM_Path##name(benchmark::State& s) {                            \
-    run_path(s, Case{__VA_ARGS__}, false);                             \
+    run_path(s, Case{__VA_ARGS__}, false, false);                      \
   }                                                                    \
   void BM_PathWholeDecode##name(benchmark::State& s) {                 \
-    run_whole_decode_path(s, Case{__VA_ARGS__}, false);                \
+    run_path(s, Case{__VA_ARGS__}, true, false);                       \
   }                                                                    \
   void Frames_Path##name(benchmark::State& s) {                        \
-    run_path(s, Case{__VA_ARGS__}, true);                              \
+    run_path(s, Case{__VA_ARGS__}, false, true);                       \
   }                                                                    \
   void Frames_PathWholeDecode##name(benchmark::State& s) {             \
-    run_whole_decode_path(s, Case{__VA_ARGS__}, true);                 \
+    run_path(s, Case{__VA_ARGS__}, true, true);                        \
   }                                                                    \
   BENCHMARK(BM_Path##name)->Unit(benchmark::kMicrosecond);             \
   BENCHMARK(BM_PathWholeDecode##name)->Unit(benchmark::kMicrosecond);  \
