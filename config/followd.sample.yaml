@@ -229,6 +229,10 @@ beacon:
   max_reprojection_px: 2.0
   # reject poses with the puck upside down (floor reflections) (true/false); reloaded by SIGHUP
   upright_only: true
+  # the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor [-1, 5] m; reloaded by SIGHUP
+  min_height_m: 0.6
+  # ...and at most this high [0, 10] m; reloaded by SIGHUP
+  max_height_m: 2.0
   # Newton stops when the step norm is below this [1e-16, 0.01]; reloaded by SIGHUP
   newton_tolerance: 1e-10
   # Newton iteration cap [1, 200]; reloaded by SIGHUP

@@ -445,6 +445,9 @@ void ConfigLoader::finish() {
   if (f.coast_s < f.target_timeout_s) {
     error_at_key("follower.coast_s", "must not be shorter than follower.target_timeout_s");
   }
+  if (config_.beacon.min_height_m >= config_.beacon.max_height_m) {
+    error_at_key("beacon.min_height_m", "must be smaller than beacon.max_height_m");
+  }
   if (config_.beacon.min_side_px >= config_.beacon.max_side_px) {
     error_at_key("beacon.min_side_px", "must be smaller than beacon.max_side_px");
   }

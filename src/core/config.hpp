@@ -128,6 +128,10 @@ struct BeaconConfig {
   std::int64_t centre_threshold = 120;
   double max_reprojection_px = 2.0;
   bool upright_only = true;
+  // The puck is worn on the chest: a pose whose centre is outside these heights above the floor is not a
+  // beacon (a triangle of a beacon's LEDs and another light, or LEDs mirrored in the floor).
+  double min_height_m = 0.6;
+  double max_height_m = 2.0;
   double newton_tolerance = 1e-10;
   std::int64_t newton_max_iterations = 30;
   double roi_margin_px = 40.0;

@@ -375,6 +375,14 @@ std::vector<KeySpec> build_schema() {
       "beacon.upright_only", "", 0, 0, "reject poses with the puck upside down (floor reflections)",
       [](Config & c) -> auto& { return c.beacon.upright_only; });
   b.add(
+      "beacon.min_height_m", "m", -1, 5,
+      "the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's "
+      "LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor",
+      [](Config & c) -> auto& { return c.beacon.min_height_m; });
+  b.add(
+      "beacon.max_height_m", "m", 0, 10, "...and at most this high",
+      [](Config & c) -> auto& { return c.beacon.max_height_m; });
+  b.add(
       "beacon.newton_tolerance", "", 1e-16, 1e-2, "Newton stops when the step norm is below this",
       [](Config & c) -> auto& { return c.beacon.newton_tolerance; });
   b.add(

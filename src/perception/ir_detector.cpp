@@ -15,7 +15,9 @@ constexpr std::size_t kMaxTrianglesSolved = 4;
 constexpr double kMinUprightCos = 0.2;   // the puck's up axis at least this much above horizontal
 constexpr std::size_t kMaxDarkApex = 3;  // pairs of base LEDs reported per search
 static_assert(2 * kMaxTrianglesSolved + kMaxDarkApex <= IrBeaconDetector::kMaxDetections);
-constexpr double kMinPairHeightM = 0.4;  // a beacon seen by its base alone is worn at least this high
+// While tracking, a beacon whose pose lies this near the tracked one's (a person's stride in a frame or
+// two, and the pose's own noise) is that beacon.
+constexpr double kPriorAgreeM = 0.3;
 constexpr double kLevelOfBase = 0.25;  // the base LEDs' elevations differ by at most this part of their angle
 constexpr double kLevelSlackRad = 0.01;
 constexpr double kApexClearOfBase = 0.25;  // no blob this near (in base lengths) the dark apex's place
@@ -31,9 +33,51 @@ bool is_upright(const CameraModel& camera, const PoseSolution& pose) {
   return up.z() > kMinUprightCos;
 }
 
-bool is_below_floor(const CameraModel& camera, const PoseSolution& pose) {
-  constexpr double kBelowFloorM = 0.1;  // the base frame's z = 0 is the floor; beyond a mounting error
-  return (camera.base_from_camera() * pose.translation).z() < -kBelowFloorM;
+bool is_worn_height(const CameraModel& camera, const PoseSolution& pose, const BeaconConfig& config) {
+  const double z = (camera.base_from_camera() * pose.translation).z();  // the base frame's z = 0: the floor
+  return z >= config.min_height_m && z <= config.max_height_m;
+}
+
+bool shares_blob(const BeaconDetection& a, const BeaconDetection& b) {
+  constexpr float kSamePx = 0.5f;
+  for (const cv::Point2f& p : a.points_px) {
+    for (const cv::Point2f& q : b.points_px) {
+      if (std::abs(p.x - q.x) <= kSamePx && std::abs(p.y - q.y) <= kSamePx) return true;
+    }
+  }
+  return false;
+}
+
+std::size_t drop_ghosts(std::vector<BeaconDetection>& found, std::size_t from, const PoseSolution* prior) {
+  // The beacon's own first: with a prior, one whose pose agrees with it (a triangle of its LEDs and another
+  // light can score better than the beacon itself, but lies nearer, elsewhere); then the best.
+  auto agrees = [&](const BeaconDetection& d) {
+    if (prior == nullptr) return false;
+    for (int i = 0; i < d.pose_count; ++i) {
+      if ((d.poses[static_cast<std::size_t>(i)].translation - prior->translation).norm() <= kPriorAgreeM)
+        return true;
+    }
+    return false;
+  };
+  const auto begin = found.begin() + static_cast<std::ptrdiff_t>(from);
+  std::sort(begin, found.end(), [&](const BeaconDetection& a, const BeaconDetection& b) {
+    const bool ga = agrees(a), gb = agrees(b);
+    return ga != gb ? ga : a.quality > b.quality;
+  });
+  // Each blob is one beacon's LED: a triangle that borrows one from a beacon kept before it is a ghost.
+  std::size_t kept = from;
+  for (std::size_t i = from; i < found.size(); ++i) {
+    const bool ghost = std::any_of(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(kept),
+                                   [&](const BeaconDetection& k) { return shares_blob(found[i], k); });
+    if (ghost) continue;
+    if (kept != i) found[kept] = found[i];
+    ++kept;
+  }
+  const std::size_t dropped = found.size() - kept;
+  found.resize(kept);
+  std::sort(begin, found.end(),
+            [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
+  return dropped;
 }
 
 IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera)
@@ -55,8 +99,9 @@ void IrBeaconDetector::set_config(const BeaconConfig& config) {
                              static_cast<int>(config.newton_max_iterations));
 }
 
-void IrBeaconDetector::set_prior(const PoseSolution* prior) {
+void IrBeaconDetector::set_prior(const PoseSolution* prior, bool warm_start) {
   have_prior_ = prior != nullptr;
+  warm_start_ = have_prior_ && warm_start;
   if (prior) prior_ = *prior;
 }
 
@@ -253,13 +298,13 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     std::array<PoseSolution, kMaxPoseSolutions> poses;
     int count = 0;
     // Tracking: the warm solve and its mirror twin, nearest the prior first; the tracker's prior decides.
-    if (have_prior_) count = solver_.solve_tracked(rays, prior_.rotation, prior_.translation, poses);
+    if (warm_start_) count = solver_.solve_tracked(rays, prior_.rotation, prior_.translation, poses);
     if (count == 0) count = solver_.solve_cold(rays, poses);
     for (int i = 0; i < count; ++i) {
       const PoseSolution& p = poses[static_cast<std::size_t>(i)];
       if (p.error_rad * f > config_.max_reprojection_px) continue;
       if (config_.upright_only && !is_upright(camera_, p)) continue;
-      if (floor_known_ && is_below_floor(camera_, p)) continue;  // the LEDs' reflection in a shiny floor
+      if (floor_known_ && !is_worn_height(camera_, p, config_)) continue;  // a ghost, or a reflection
       d.poses[static_cast<std::size_t>(d.pose_count++)] = p;
     }
     if (debug_)
@@ -271,24 +316,15 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     d.quality = std::exp(-tri.score) * std::exp(-d.reprojection_px / config_.max_reprojection_px);
     out.push_back(d);
   }
-  std::sort(out.begin(), out.end(),
-            [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
+  stats_.ghosts = static_cast<int>(drop_ghosts(out, 0, have_prior_ ? &prior_ : nullptr));
   if (config_.blink_period_s > 0) {
-    // The blobs of the beacons found, best first; a triangle that borrows a better one's blob is its
-    // ghost (the frame processing drops it) and leaves its other blobs to a pair.
+    // The blobs of the beacons found; the ghosts' other blobs are left to a pair.
     in_beacon_.assign(blobs_.size(), 0);
     for (const BeaconDetection& d : out) {
-      std::array<std::size_t, 3> at{};
-      bool ghost = false;
-      for (std::size_t i = 0; i < 3; ++i) {
-        at[i] = blobs_.size();
+      for (const cv::Point2f& p : d.points_px) {
         for (std::size_t b = 0; b < blobs_.size(); ++b) {
-          if (blobs_[b].centre == d.points_px[i]) at[i] = b;
+          if (blobs_[b].centre == p) in_beacon_[b] = 1;
         }
-        ghost = ghost || at[i] == blobs_.size() || in_beacon_[at[i]];
-      }
-      if (!ghost) {
-        for (const std::size_t b : at) in_beacon_[b] = 1;
       }
     }
     find_dark_apex(gray, area, out);
@@ -350,7 +386,7 @@ void IrBeaconDetector::find_dark_apex(const cv::Mat& gray, const cv::Rect& area,
       pose.converged = true;
       // The base's reflection in the floor, or two reflections of different beacons (whose angle puts
       // them near the lens and low).
-      if (floor_known_ && (camera_.base_from_camera() * pose.translation).z() < kMinPairHeightM) continue;
+      if (floor_known_ && !is_worn_height(camera_, pose, config_)) continue;
       Eigen::Vector2d apex_px, mid_px, centre_px;
       if (!camera_.project(mid + y_axis * h, apex_px) || !camera_.project(mid, mid_px) ||
           !camera_.project(pose.translation, centre_px))

@@ -37,6 +37,7 @@ struct IrStats {
   int blobs = 0;
   int triangles_tested = 0;
   int triangles_passed = 0;
+  int ghosts = 0;  // solved triangles dropped for borrowing a beacon's LED
   bool used_roi = false;
 };
 
@@ -80,13 +81,14 @@ class IrBeaconDetector {
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out,
              bool fallback = true);
   /// With a prior pose (the tracked beacon, optical frame): warm-started solves (the prior's solution and its
-  /// mirror twin) instead of the cold starts.
-  void set_prior(const PoseSolution* prior);
+  /// mirror twin) instead of the cold starts (`warm_start` false: cold starts still), and of the triangles
+  /// that share a blob the one that agrees with it is the beacon (drop_ghosts).
+  void set_prior(const PoseSolution* prior, bool warm_start = true);
   const IrStats& stats() const { return stats_; }
   const std::vector<Blob>& blobs() const { return blobs_; }
-  /// Whether the camera's mount is known, so that a beacon solved below the floor is taken for the LEDs'
-  /// reflection in it and dropped (default). Without a mount (`followd detect` on an image) the floor is
-  /// nowhere in particular, and nothing is dropped for it.
+  /// Whether the camera's mount is known, so that a beacon solved outside the heights it is worn at is taken
+  /// for a ghost or the LEDs' reflection in the floor, and dropped (default). Without a mount (`followd
+  /// detect` on an image) the floor is nowhere in particular, and nothing is dropped for it.
   void set_floor_known(bool known) { floor_known_ = known; }
   /// Records what each frame's search looked at into `debug` (null: nothing recorded, the default).
   void set_debug(IrDebug* debug) { debug_ = debug; }
@@ -113,15 +115,24 @@ class IrBeaconDetector {
   std::vector<std::uint8_t> in_beacon_;  // per blob: in a pair reported already
   void note(int a, int j, int k, TriangleVerdict v);
   IrDebug* debug_ = nullptr;
-  bool have_prior_ = false;
+  bool have_prior_ = false, warm_start_ = false;
   PoseSolution prior_;
   IrStats stats_;
 };
 
 /// The beacon's up axis in the base frame is up (not a reflection in the floor).
 bool is_upright(const CameraModel& camera, const PoseSolution& pose);
-/// The beacon stands below the floor (the base frame's z = 0): the LEDs' mirror image in a shiny floor,
-/// which an upright solution of its flipped triangle can still match.
-bool is_below_floor(const CameraModel& camera, const PoseSolution& pose);
+/// The pose's centre is where a beacon is worn: between beacon.min_height_m and max_height_m above the
+/// floor (the base frame's z = 0). Below are the LEDs' mirror image in a shiny floor (which an upright
+/// solution of its flipped triangle can still match), and the ghosts: a triangle of a beacon's LEDs and
+/// another light is larger than the beacon's own, so it solves nearer along the same rays, and lower.
+bool is_worn_height(const CameraModel& camera, const PoseSolution& pose, const BeaconConfig& config);
+/// Whether two detections have an image point (a blob) in common.
+bool shares_blob(const BeaconDetection& a, const BeaconDetection& b);
+/// The one rule for beacons that share LEDs, applied to found[from..]: each blob is one beacon's, so of the
+/// detections that share one only the first is kept: one whose pose agrees with `prior` (the tracked
+/// beacon's, when given), else the best. The rest (ghosts: a beacon's LEDs and another light's, or another
+/// beacon's) are erased, and the kept are left best first. Returns how many were dropped. No allocation.
+std::size_t drop_ghosts(std::vector<BeaconDetection>& found, std::size_t from, const PoseSolution* prior);
 
 }  // namespace followd::perception

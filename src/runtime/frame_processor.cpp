@@ -27,17 +27,6 @@ cv::Rect tracking_window(const std::array<cv::Point2f, N>& points, double margin
       cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1, static_cast<int>(std::ceil(y1 + m)) + 1));
 }
 
-// Whether two triangles of image points have a point (a blob) in common.
-bool shares_blob(const std::array<cv::Point2f, 3>& a, const std::array<cv::Point2f, 3>& b) {
-  constexpr float kSamePx = 0.5f;
-  for (const cv::Point2f& p : a) {
-    for (const cv::Point2f& q : b) {
-      if (std::abs(p.x - q.x) <= kSamePx && std::abs(p.y - q.y) <= kSamePx) return true;
-    }
-  }
-  return false;
-}
-
 bool same_aruco(const ArucoConfig& a, const ArucoConfig& b) {
   return a.dictionary == b.dictionary && a.marker_id == b.marker_id &&
          a.marker_length_m == b.marker_length_m && a.aruco3 == b.aruco3;
@@ -54,7 +43,7 @@ FrameProcessor::FrameProcessor(CameraId id, const Config& config, const percepti
       ir_(config.beacon, camera_),
       aruco_(config.aruco, camera_, /*any_id=*/true),
       builder_(camera_, config.camera(id), id) {
-  beacons_.reserve(perception::IrBeaconDetector::kMaxDetections);
+  beacons_.reserve(2 * perception::IrBeaconDetector::kMaxDetections);  // the person's window and another's
   take_tunables();
 }
 
@@ -97,7 +86,8 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   bool person_found = true;  // (ArUco: the person's own marker among those found)
   // Tracking: search a window around the last detection first (the detectors fall back to the whole frame),
   // and warm-start the beacon's pose from the last one.
-  bool tracking = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
+  const bool recent = last_found_ns_ > 0 && stamp_ns - last_found_ns_ <= kTrackWindowNs;
+  bool tracking = recent;
   // Idle: the person is tracked through the other camera and this one has not seen them lately. It looks at
   // one frame in cameras.*.idle_detect_every, enough to notice them coming round.
   bool idle = false;
@@ -141,14 +131,9 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     double nearest = std::numeric_limits<double>::infinity();
     std::array<std::size_t, kMaxFrameBeacons> taken{};
     for (std::size_t i = 0; i < beacons_.size() && found_count < kMaxFrameBeacons; ++i) {
-      // Another beacon has LEDs of its own: a triangle that borrows a blob from a better one is a ghost of it
-      // (a LED and a lamp), not a second person; and a beacon found in two windows is one beacon.
       const perception::BeaconDetection& b = beacons_[i];
-      const bool ghost = std::any_of(taken.begin(), taken.begin() + found_count, [&](std::size_t k) {
-        return shares_blob(b.points_px, beacons_[k].points_px);
-      });
       TargetObservation& o = obs[found_count];
-      if (ghost || !builder_.from_beacon(b, stamp_ns, o)) continue;
+      if (!builder_.from_beacon(b, stamp_ns, o)) continue;
       taken[found_count] = i;
       if (recorder_ != nullptr) note_shape(b.points_px.data(), 3, !b.apex_lit, o);
       const double d = std::hypot(o.candidates[0].x_m - to_x, o.candidates[0].y_m - to_y);
@@ -233,7 +218,11 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
               if (!searched(k, roi)) continue;
               ir_.set_prior(&others_[k].pose);
               ir_.detect(*gray, others_[k].window & frame_rect, more_beacons_, false);
+              // A beacon found in two windows is one beacon, and a triangle that borrows a blob of one
+              // found in the person's window is a ghost of it (the detector's rule, across windows).
+              const std::size_t from = beacons_.size();
               beacons_.insert(beacons_.end(), more_beacons_.begin(), more_beacons_.end());
+              (void)perception::drop_ghosts(beacons_, from, &others_[k].pose);
             }
             found = take_beacons();
             if (found) ++stats_.tracked;  // (a window whose beacons all fail is searched whole below)
@@ -260,8 +249,22 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       corrupt = gray == nullptr;
       if (gray) {
         if (detector_ == Detector::kIr) {
-          ir_.set_prior(nullptr);
-          ir_.detect(*gray, cv::Rect(), beacons_, true);
+          // The person's beacon tracked lately, on a frame searched whole to find others: their window first,
+          // warm-started, so that theirs is found however many triangles of other lights the frame holds
+          // (the whole frame's search solves the best-shaped few).
+          beacons_.clear();
+          const cv::Rect window = window_ & frame_rect;
+          if (recent && roi.area() == 0 && window.area() > 0) {
+            ir_.set_prior(&last_pose_);
+            ir_.detect(*gray, window, beacons_, false);
+          }
+          // Cold solves; the person's beacon (if tracked lately) decides which of the triangles that share
+          // its LEDs is theirs.
+          ir_.set_prior(recent ? &last_pose_ : nullptr, /*warm_start=*/false);
+          ir_.detect(*gray, cv::Rect(), more_beacons_, true);
+          const std::size_t from = beacons_.size();
+          beacons_.insert(beacons_.end(), more_beacons_.begin(), more_beacons_.end());
+          (void)perception::drop_ghosts(beacons_, from, recent ? &last_pose_ : nullptr);
           found = take_beacons();
         } else {
           aruco_.detect(*gray, cv::Rect(), markers_, true);

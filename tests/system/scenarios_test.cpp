@@ -231,7 +231,12 @@ INSTANTIATE_TEST_SUITE_P(
         // ...and through the ArUco detector (the distractors wear a marker with another id).
         Variant{"straight", "aruco"}, Variant{"zigzag", "aruco"}, Variant{"stop-and-go", "aruco"},
         Variant{"walk-around", "aruco"}, Variant{"occlusion", "aruco"}, Variant{"distractor", "aruco"},
-        Variant{"gone", "aruco"}, Variant{"reflections", "aruco"}, Variant{"too-fast", "aruco"}),
+        Variant{"gone", "aruco"}, Variant{"reflections", "aruco"}, Variant{"too-fast", "aruco"},
+        // IR sources that are not beacons (small ones near the path, two lamps), with the person alone and
+        // with two other wearers: a triangle of a beacon's LEDs and another light is no one.
+        Variant{"ir-sources", "synthetic"}, Variant{"ir-sources", "ir"},
+        Variant{"ir-sources-wearers", "synthetic"}, Variant{"ir-sources-wearers", "ir"},
+        Variant{"ir-sources-wearers", "aruco"}),
     [](const auto& p) {
       std::string n = p.param.cameras + "_" + p.param.scenario;
       for (char& c : n) c = c == '-' || c == '+' ? '_' : c;

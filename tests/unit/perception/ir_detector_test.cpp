@@ -58,8 +58,8 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
       const double b = bearing_deg * std::numbers::pi / 180;
       sim::IrScene scene;
       // Chest height; at half a metre a chest-high puck would sit 60° above the lens, so it is held lower
-      // there.
-      const double height = range < 0.8 ? 0.5 : kChestM;
+      // there (at 0.7 m: still above beacon.min_height_m, below which nothing is a beacon).
+      const double height = range < 0.8 ? 0.7 : kChestM;
       scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), height, 0.0);
       Eigen::Vector3d est;
       const bool found = rig.run(scene, est);
@@ -408,4 +408,55 @@ TEST(IrDetector, PairsNeedTheApexPlaceDark) {
 }
 
 }  // namespace
+// One rule for triangles that share LEDs (a beacon's LEDs and another light make a triangle too): of those
+// that share a blob only one is kept, the one that agrees with the tracked beacon when there is one, else the
+// best; a beacon that shares nothing is kept whatever its quality.
+TEST(IrDetector, OfTrianglesThatShareABlobTheTrackedBeaconsIsKept) {
+  auto detection = [](std::array<cv::Point2f, 3> px, double z_m, double quality) {
+    BeaconDetection d;
+    d.points_px = px;
+    d.poses[0].translation = Eigen::Vector3d(0, 0, z_m);
+    d.pose_count = 1;
+    d.quality = quality;
+    return d;
+  };
+  const BeaconDetection beacon = detection({{{100, 80}, {90, 100}, {110, 100}}}, 1.2, 0.6);
+  const BeaconDetection ghost = detection({{{100, 80}, {90, 100}, {140, 110}}}, 0.4, 0.8);  // its apex
+  const BeaconDetection other = detection({{{300, 80}, {290, 100}, {310, 100}}}, 3.0, 0.3);
+  std::vector<BeaconDetection> found = {beacon, ghost, other};
+  EXPECT_EQ(drop_ghosts(found, 0, nullptr), 1u);
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].quality, 0.8) << "no prior: the better of the two that share a blob";
+  EXPECT_EQ(found[1].quality, 0.3) << "the beacon that shares nothing is kept";
+  PoseSolution prior;
+  prior.translation = Eigen::Vector3d(0, 0.05, 1.25);  // the beacon, tracked a frame ago
+  found = {ghost, beacon, other};
+  EXPECT_EQ(drop_ghosts(found, 0, &prior), 1u);
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].quality, 0.6) << "the tracked beacon, not the better-shaped ghost";
+  EXPECT_EQ(found[1].quality, 0.3);
+  // Found[0..from) are kept already (the person's window): a later one that shares their blob goes.
+  found = {beacon, ghost, other};
+  EXPECT_EQ(drop_ghosts(found, 1, nullptr), 1u);
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].quality, 0.6);
+}
+
+// A triangle of the person's LEDs and another light solves nearer along the same rays, so lower: below the
+// height a beacon is worn at (beacon.min_height_m) it is no beacon, nor is a puck held that low.
+TEST(IrDetector, APuckBelowTheHeightItIsWornAtIsNotABeacon) {
+  Rig rig;
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.2, 0.1, 0.45, 0.0);
+  Eigen::Vector3d est;
+  EXPECT_FALSE(rig.run(scene, est)) << "a puck at the lens's height, below beacon.min_height_m";
+  rig.config.beacon.min_height_m = 0.3;
+  rig.detector.set_config(rig.config.beacon);
+  ASSERT_TRUE(rig.run(scene, est)) << "with the band lowered";
+  EXPECT_NEAR(est.z(), 0.45, 0.05);
+  rig.config.beacon.max_height_m = 0.4;
+  rig.detector.set_config(rig.config.beacon);
+  EXPECT_FALSE(rig.run(scene, est)) << "above beacon.max_height_m";
+}
+
 }  // namespace followd::perception
