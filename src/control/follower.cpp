@@ -178,14 +178,18 @@ FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool saf
     const bool too_close =
         !config_.allow_reverse && ahead &&
         (holding ? range_error < std::max(config_.deadband_m, margin_m) : range_error < 0.0);
-    bool hold = too_close || (!person_moving_ && (holding ? !outside : inside));
+    bool hold = too_close || (!person_moving_ && (holding ? !outside : inside)) || target.reading_code;
     // Dwell: no switch back within state_dwell_s of the last one, but a person too close is held at once.
     since_switch_s_ += dt_s;
     const bool switching = hold != holding && (holding || state_ == FollowerState::kFollow);
-    if (switching && since_switch_s_ < config_.state_dwell_s && !(hold && too_close)) hold = holding;
+    if (switching && since_switch_s_ < config_.state_dwell_s && !(hold && (too_close || target.reading_code)))
+      hold = holding;
     if (hold) {
       enter(FollowerState::kHold,
-            too_close && !inside ? "the person is too close" : "the person stands inside the deadband", out);
+            target.reading_code    ? "reading the beacon's code"
+            : too_close && !inside ? "the person is too close"
+                                   : "the person stands inside the deadband",
+            out);
       brake = true;
     } else {
       enter(FollowerState::kFollow,
@@ -201,7 +205,9 @@ FollowerOutput Follower::update(const TargetInput& target, double dt_s, bool saf
     if (!ever_seen_) {
       enter(FollowerState::kIdle, "no person seen yet", out);
     } else if (state_ == FollowerState::kSearch) {
-      if (lost_for_s_ >= config_.search_delay_s) {  // first come to a stop, then turn
+      // Wearers in view whose codes are being read: the search waits, standing (turning would take them out
+      // of the cameras' best view before it is known whether one is the person).
+      if (lost_for_s_ >= config_.search_delay_s && !target.reading_code) {  // first come to a stop, then turn
         searched_s_ += dt_s;
         const double w = w_limiter_.value();
         searched_rad_ += std::abs(w) * dt_s;

@@ -26,6 +26,8 @@ struct TargetInput {
   // On the person's trail: range is the way along it (plus the standoff once they are out of sight), bearing
   // that of the next point on it; age_s does not count as the detection latency.
   bool trail = false;
+  // The person's beacon code is being read on the wearers in view: neither driven to nor searched for yet.
+  bool reading_code = false;
 };
 
 struct FollowerOutput {

@@ -122,7 +122,8 @@ control::TargetInput FollowPipeline::target_input(const tracking::TrackEstimate&
                          .bearing_rad = est.bearing_rad,
                          .vx_mps = est.vx_mps,
                          .vy_mps = est.vy_mps,
-                         .position_sigma_m = est.position_sigma_m};
+                         .position_sigma_m = est.position_sigma_m,
+                         .reading_code = est.reading_code};
   if (!fc.trail_enabled) {
     // No trail kept: the control tick does none of its work (a reload that enables it starts afresh).
     trail_.clear();

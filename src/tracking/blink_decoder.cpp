@@ -94,12 +94,20 @@ void BlinkDecoder::decide(TimeNs now_ns, const BlinkParams& p) {
       return;
     }
   }
-  if (count_ < 3) return;
   auto fits = [&](TimeNs a, TimeNs b) {
     const double d = std::abs(ns_to_s(b - a));
     const double k = std::round(d / p.period_s);
     return k >= 1 && std::abs(d - k * p.period_s) <= p.tolerance_s;
   };
+  // Two pulses one period apart, lit between them: the person's code, read within two periods of first
+  // seeing the beacon (a third pulse can still undo it, below: a stray dark frame and a pulse that fit by
+  // chance are outvoted).
+  if (count_ == 2 && code_ == BeaconCode::kUnknown) {
+    const double d = ns_to_s(onsets_[(head_ + 1) % kOnsets] - onsets_[head_]);
+    if (std::abs(d - p.period_s) <= p.tolerance_s) code_ = BeaconCode::kPerson;
+    return;
+  }
+  if (count_ < 3) return;
   // The onset that the most others fall in phase with: the code's phase, a stray dark frame left out.
   std::size_t best = 0;
   for (std::size_t i = 0; i < count_; ++i) {

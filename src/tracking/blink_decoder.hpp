@@ -2,8 +2,9 @@
 // One track's beacon code, read over frames: a coded beacon's apex LED goes dark for a short pulse once
 // every period. The decoder is fed each of the track's observations in capture order (the apex lit or dark)
 // and keeps the onsets of the last few dark pulses (a dark run no longer than the pulse; a longer one is
-// the apex hidden, not a code). The code is the person's when the onsets fall on one phase of the person's
-// period (within the tolerance, a missed pulse allowed); someone else's when they do not, or when the beacon
+// the apex hidden, not a code). The code is the person's when the first two pulses come one period apart,
+// and when the onsets fall on one phase of the person's period (within the tolerance, a missed pulse
+// allowed); someone else's when they do not, or when the beacon
 // stays lit, observed closely enough that a pulse could not have been missed, for longer than a period. Only
 // a coded person's beacon (period > 0) is read. Trivially copyable; no allocation.
 #pragma once

@@ -62,6 +62,9 @@ struct TrackEstimate {
   CameraId last_camera = CameraId::kFront;
   std::uint64_t updates = 0, rejected = 0, replaced = 0;
   std::uint32_t track_id = 0;  // the followed person's track (PeopleTracker); 0: none
+  // The person's beacon carries a code not read yet on anyone in view (PeopleTracker): the track followed,
+  // if any, may be someone else's, and the robot holds still until it is read rather than drive or search.
+  bool reading_code = false;
 };
 
 /// The filter's state in the odometry frame: the mean and the position covariance.

@@ -18,7 +18,8 @@ constexpr double kMinLifeS = 0.5;                     // a confirmed track unsee
 constexpr double kLifePerSeenS = 0.5;  // ...plus this much per second it was seen (at most hidden_hold_s)
 constexpr double kCoastAfterS = 0.3;   // unseen this long, a track's velocity starts to decay...
 constexpr double kCoastDecayS = 1.0;   // ...with this time constant
-constexpr TimeNs kBesideNs = 200 * kNsPerMs;  // observed this close in time to the person: someone else
+constexpr TimeNs kBesideNs = 200 * kNsPerMs;       // observed this close in time to the person: someone else
+constexpr TimeNs kReadingSeenNs = 500 * kNsPerMs;  // a wearer seen this lately may be the person, code unread
 constexpr TimeNs kReappearAfterNs = 300 * kNsPerMs;  // a hidden person may reappear as a new track
 constexpr double kReappearMps = 1.0;           // where they may be grows this fast while they are hidden...
 constexpr double kMaxReappearM = 3.0;          // ...up to this far beyond the gate
@@ -52,6 +53,7 @@ void PeopleTracker::reset() {
   for (Track& t : tracks_) t = {};
   followed_ = -1;
   person_known_ = false;
+  person_code_read_ = false;
   person_onset_ns_ = 0;
   published_ = {};
   sightings_count_ = sightings_next_ = 0;
@@ -383,8 +385,10 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
     tracks_[idx(followed_)].used = false;
     followed_ = -1;
   }
-  if (followed_ >= 0 && coded() && tracks_[idx(followed_)].decoder.code() == BeaconCode::kPerson)
+  if (followed_ >= 0 && coded() && tracks_[idx(followed_)].decoder.code() == BeaconCode::kPerson) {
     person_onset_ns_ = tracks_[idx(followed_)].decoder.last_onset_ns();
+    person_code_read_ = true;
+  }
   // Seen at the same time as the person: someone else, for as long as their track lives.
   if (followed_ >= 0) {
     const Track& person = tracks_[idx(followed_)];
@@ -439,6 +443,7 @@ void PeopleTracker::choose_person() {
     // Nobody followed yet, or the person is long gone: whoever stands nearest the robot is the person now
     // (someone seen beside the one before too).
     for (Track& t : tracks_) t.beside_person = false;
+    person_code_read_ = false;
     const Eigen::Vector2d robot(robot_.x_m, robot_.y_m);
     // A nearer track still being confirmed (the person's frames dropped while a farther source's came) is
     // waited for.
@@ -528,8 +533,24 @@ void PeopleTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   publish();
 }
 
+bool PeopleTracker::reading_code() const {
+  // Until the person's code is read on someone: the one followed (the nearest, at a fresh start) or any
+  // other wearer in view whose code is not read yet (seen beside the one followed or not: where the code
+  // decides, that is no evidence).
+  if (!coded() || person_code_read_) return false;
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    const Track& t = tracks_[i];
+    const bool candidate = static_cast<int>(i) == followed_ || t.confirmed;
+    if (t.used && candidate && t.decoder.code() == BeaconCode::kUnknown &&
+        now_ns_ - t.last_ns <= kReadingSeenNs)
+      return true;
+  }
+  return false;
+}
+
 TrackEstimate PeopleTracker::estimate() const {
   TrackEstimate e = pf_.estimate();
+  e.reading_code = reading_code();
   e.track_id = followed_id();
   if (followed_ < 0 && e.state == TrackState::kTracking) e.state = TrackState::kLost;
   if (followed_ < 0) e.confidence = 0;

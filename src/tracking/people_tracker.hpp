@@ -120,6 +120,9 @@ class PeopleTracker {
   TimeNs person_seen_ns_ = 0, person_ended_ns_ = 0;
   Eigen::Vector2d person_at_{0, 0}, person_v_{0, 0};
   std::uint64_t identity_switches_ = 0;
+  // The person's code read on their track since the person became known (a fresh start forgets it).
+  bool person_code_read_ = false;
+  bool reading_code() const;
   // The person's track's positions at their newest sightings (odometry frame): the pace they walked over the
   // last second, which the hidden person's prediction coasts at (the filter's own velocity is a few frames').
   struct Sighting {

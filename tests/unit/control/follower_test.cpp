@@ -107,6 +107,30 @@ TEST(Follower, SearchTurnsTowardTheLastSeenSideThenGivesUp) {
   EXPECT_EQ(out.state, FollowerState::kFollow);
 }
 
+// The person's beacon carries a code not read yet on the wearers in view: the robot holds still rather than
+// drive to one who may be someone else, or turn away searching; once it is read it follows.
+TEST(Follower, HoldsStillWhileThePersonsCodeIsRead) {
+  FollowerConfig c;
+  Follower f(c);
+  TargetInput unread = at(3.0, 0.3, 0.5);
+  unread.reading_code = true;
+  FollowerOutput out = run(f, unread, 1.0);
+  EXPECT_EQ(out.state, FollowerState::kHold);
+  EXPECT_EQ(out.command, (VelocityCommand{0, 0}));
+  out = run(f, at(3.0, 0.3, 0.5), 1.0);
+  EXPECT_EQ(out.state, FollowerState::kFollow);
+  EXPECT_GT(out.command.v_mps, 0.3);
+  // Followed, then the track ends (its code was another's): the search waits, standing, while codes are read.
+  TargetInput none;
+  none.reading_code = true;
+  out = run(f, none, c.search_delay_s + 1.0);
+  EXPECT_EQ(out.state, FollowerState::kSearch);
+  EXPECT_NEAR(out.command.v_mps, 0.0, 1e-9);
+  EXPECT_NEAR(out.command.w_radps, 0.0, 1e-9) << "no turn while the wearers' codes are read";
+  out = run(f, {}, 1.0);
+  EXPECT_NEAR(out.command.w_radps, c.search_yaw_rate_radps, 1e-6) << "nobody left to read: it turns";
+}
+
 TEST(Follower, SearchStopsAtTheAngleLimit) {
   FollowerConfig c;
   c.search_max_s = 100;

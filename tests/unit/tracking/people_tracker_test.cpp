@@ -457,5 +457,32 @@ TEST(PeopleTracker, TheCodeKeepsTheFollowedPersonThroughADecoy) {
   }
 }
 
+// Two wearers in view, the person (coded) farther than a stranger whose beacon is steady: while no beacon in
+// view shows the person's code the estimate says the code is being read (the follower holds still), the
+// person's code is read on them within a second and a half, and from then on it is not being read.
+TEST(PeopleTracker, ThePersonsCodeIsReadWithinASecondAndAHalfWhileTheRobotWaits) {
+  for (const double phase : {0.0, 0.17, 0.33, 0.49}) {
+    PeopleTracker t(test_config(), kNoIdentity);
+    t.set_person_code(kCode);
+    Walker person{[](double) { return std::pair{2.5, 0.4}; }};
+    person.blink_period_s = 0.5;
+    person.blink_phase_s = phase;
+    Walker stranger{[](double) { return std::pair{1.5, -0.3}; }};
+    double read_at = -1, reading_after = -1, on_person_from = -1;
+    (void)simulate(t, {person, stranger}, 4.0, [&](double ts, const TrackEstimate& e) {
+      if (ts < 0.2) return;
+      if (read_at < 0 && !e.reading_code) read_at = ts;
+      if (read_at >= 0 && e.reading_code && reading_after < 0) reading_after = ts;
+      const bool on_person = e.valid() && std::hypot(e.x_m - 2.5, e.y_m - 0.4) < 0.3;
+      if (on_person && on_person_from < 0) on_person_from = ts;
+    });
+    EXPECT_GE(read_at, 0) << phase;
+    EXPECT_LE(read_at, 1.5) << phase;
+    EXPECT_LT(reading_after, 0) << phase << ": read, then reading again at " << reading_after;
+    EXPECT_GE(on_person_from, 0) << phase;
+    EXPECT_LE(on_person_from, read_at + 0.05) << phase;
+  }
+}
+
 }  // namespace
 }  // namespace followd::tracking
