@@ -230,7 +230,7 @@ beacon:
   # reject poses with the puck upside down (floor reflections) (true/false); reloaded by SIGHUP
   upright_only: true
   # the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor [-1, 5] m; reloaded by SIGHUP
-  min_height_m: 0.6
+  min_height_m: 0.7
   # ...and at most this high [0, 10] m; reloaded by SIGHUP
   max_height_m: 2.0
   # Newton stops when the step norm is below this [1e-16, 0.01]; reloaded by SIGHUP

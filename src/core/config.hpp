@@ -130,7 +130,7 @@ struct BeaconConfig {
   bool upright_only = true;
   // The puck is worn on the chest: a pose whose centre is outside these heights above the floor is not a
   // beacon (a triangle of a beacon's LEDs and another light, or LEDs mirrored in the floor).
-  double min_height_m = 0.6;
+  double min_height_m = 0.7;
   double max_height_m = 2.0;
   double newton_tolerance = 1e-10;
   std::int64_t newton_max_iterations = 30;

@@ -58,8 +58,8 @@ TEST(IrDetector, FindsTheBeaconAcrossRangeAndBearing) {
       const double b = bearing_deg * std::numbers::pi / 180;
       sim::IrScene scene;
       // Chest height; at half a metre a chest-high puck would sit 60° above the lens, so it is held lower
-      // there (at 0.7 m: still above beacon.min_height_m, below which nothing is a beacon).
-      const double height = range < 0.8 ? 0.7 : kChestM;
+      // there (at 0.75 m: above beacon.min_height_m, below which nothing is a beacon).
+      const double height = range < 0.8 ? 0.75 : kChestM;
       scene.beacon_in_base = sim::beacon_facing(range * std::cos(b), range * std::sin(b), height, 0.0);
       Eigen::Vector3d est;
       const bool found = rig.run(scene, est);
