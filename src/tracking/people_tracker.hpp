@@ -27,7 +27,8 @@
 
 namespace followd::tracking {
 
-constexpr std::size_t kMaxTracks = 8;
+constexpr std::size_t kMaxTracks = 16;  // as many as the assignment takes
+static_assert(kMaxTracks <= AssignmentProblem::kCapacity);
 
 /// One person's track as published (telemetry, pictures); trivially copyable.
 struct PersonTrack {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The tracker's cost per control tick: a track for each of six people in view (the people tracker, the
-// person's particle filter among them) beside today's single-target particle filter given the same frames.
+// person's particle filter among them) beside today's single-target particle filter given the same frames,
+// and the people tracker with twelve in view (a crowd, or a fleet's people).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -10,13 +11,13 @@
 namespace followd::tracking {
 namespace {
 
-constexpr int kPeople = 6;
 constexpr TimeNs kTick = 20 * kNsPerMs;
 
-// One frame at 30 fps per tick and a half: six people walking slowly in front of a standing robot.
-void frame_at(int tick, std::array<TargetObservation, kPeople>& frame) {
+// One frame at 30 fps per tick and a half: N people walking slowly in front of a standing robot.
+template <std::size_t N>
+void frame_at(int tick, std::array<TargetObservation, N>& frame) {
   const double ts = 0.02 * tick;
-  for (int k = 0; k < kPeople; ++k) {
+  for (int k = 0; k < static_cast<int>(N); ++k) {
     TargetObservation& o = frame[static_cast<std::size_t>(k)];
     o = {};
     o.stamp_ns = kNsPerSecond + tick * kTick;
@@ -29,9 +30,9 @@ void frame_at(int tick, std::array<TargetObservation, kPeople>& frame) {
   }
 }
 
-template <class Tracker>
+template <std::size_t N = 6, class Tracker>
 void run(benchmark::State& state, Tracker& t) {
-  std::array<TargetObservation, kPeople> frame;
+  std::array<TargetObservation, N> frame;
   int tick = 0;
   for (auto _ : state) {
     const TimeNs now = kNsPerSecond + tick * kTick;
@@ -60,6 +61,13 @@ void BM_PeopleTrackerSixInView(benchmark::State& state) {
   state.counters["tracks"] = t.tracks().count;
 }
 BENCHMARK(BM_PeopleTrackerSixInView)->Unit(benchmark::kMicrosecond);
+
+void BM_PeopleTrackerTwelveInView(benchmark::State& state) {
+  PeopleTracker t(config(), kNoIdentity);
+  run<12>(state, t);
+  state.counters["tracks"] = t.tracks().count;
+}
+BENCHMARK(BM_PeopleTrackerTwelveInView)->Unit(benchmark::kMicrosecond);
 
 void BM_SingleTargetSixInView(benchmark::State& state) {
   TargetTracker t(config());

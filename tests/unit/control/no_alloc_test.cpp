@@ -116,9 +116,9 @@ TEST(NoAllocation, ControlTickDoesNotAllocate) {
   EXPECT_EQ(t.loop->applied_revision(), 1u);
 }
 
-// Six wearers of the same beacon in view, each a track of their own, who come and go (tracks born, confirmed
-// and ended) and cross: the tick still allocates nothing.
-void six_people_in_view(double blink_period_s, bool recording) {
+// Six (or twelve) wearers of the same beacon in view, each a track of their own, who come and go (tracks
+// born, confirmed and ended) and cross: the tick still allocates nothing.
+void people_in_view(int people, double blink_period_s, bool recording) {
   Tick t(blink_period_s);
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("followd-noalloc-" + std::to_string(::getpid()));
@@ -141,9 +141,9 @@ void six_people_in_view(double blink_period_s, bool recording) {
   std::uint64_t frame = 0;
   auto tick = [&](int i) {
     const double ts = 0.02 * i;
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < people; ++k) {
       // One of them walks out of view for 1.5 s in every 4, so tracks end and are born again.
-      if (k == (i / 200) % 6 && i % 200 < 75) continue;
+      if (k == (i / 200) % people && i % 200 < 75) continue;
       TargetObservation o;
       o.count = 1;
       o.camera = CameraId::kFront;
@@ -167,7 +167,8 @@ void six_people_in_view(double blink_period_s, bool recording) {
     most = std::max<std::size_t>(most, t.loop->records().load().tracks.count);
   }
   EXPECT_EQ(g_allocations.load(), 0u);
-  EXPECT_GE(most, 6u) << "six tracks at once were part of the measured ticks";
+  EXPECT_GE(most, static_cast<std::size_t>(people))
+      << people << " tracks at once were part of the measured ticks";
   if (recorder) {
     recorder->mark();  // an event: a file of the last seconds
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -182,18 +183,23 @@ void six_people_in_view(double blink_period_s, bool recording) {
 }
 
 TEST(NoAllocation, SixPeopleInViewDoNotAllocate) {
-  six_people_in_view(0.0, false);
+  people_in_view(6, 0.0, false);
+}
+
+// Twelve: a crowd, or the people of a fleet of robots, every one with a track.
+TEST(NoAllocation, TwelvePeopleInViewDoNotAllocate) {
+  people_in_view(12, 0.0, false);
 }
 
 // ...nor with the flight recorder taking every tick and observation (around events, so that its ring and
 // files are at work; the writer thread allocates, the control thread does not).
 TEST(NoAllocation, TheRecorderTakesTicksWithoutAllocating) {
-  six_people_in_view(0.0, true);
+  people_in_view(6, 0.0, true);
 }
 
 // The same with the person's beacon coded: every track reads its pulses.
 TEST(NoAllocation, SixCodedBeaconsInViewDoNotAllocate) {
-  six_people_in_view(0.5, false);
+  people_in_view(6, 0.5, false);
 }
 
 // The follow pipeline alone, for inputs no device would send.
