@@ -336,6 +336,20 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
     }
     case VIDIOC_STREAMON:
       if (d.buffers.empty()) return fail(EINVAL);
+      // The emulated sensor renders each frame in the reader's ioctl, not beside it as a camera does: its
+      // first render and encode (cold: the scene's and the encoder's buffers) would take the reader's time
+      // for a frame period or more, and the reader would find two frames waiting and skip one. They are
+      // warmed here, before the frame clock starts.
+      if (d.source && !d.warmed) {
+        d.render.create(d.height, d.width, CV_8UC1);
+        d.source(monotonic_now_ns(), d.render);
+        if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
+          cv::imencode(
+              ".jpg", d.render, d.encoded,
+              {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_RST_INTERVAL, d.options.jpeg_restart_mcus});
+        }
+        d.warmed = true;
+      }
       d.streaming = true;
       d.next_frame_ns = 0;
       return 0;

@@ -65,6 +65,7 @@ class EmulatedV4l2 final : public hal::VideoDevice {
     std::vector<std::uint32_t> sequences;
     std::vector<std::uint32_t> done;  // indices in fill order
     bool streaming = false;
+    bool warmed = false;  // the source rendered and encoded once, before the first STREAMON
     TimeNs next_frame_ns = 0;
     std::uint32_t sequence = 0;
     int corrupt = 0;
