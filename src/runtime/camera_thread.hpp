@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // One V4L2 camera: capture (reopening with backoff after an unplug, reporting a stalled camera) and the
-// frame processing on the frame just captured. Frames never queue up behind a slow detector: the capture
-// hands out the newest and counts the rest as skipped.
+// frame processing on the frame just captured. Frames never queue up behind a slow detector: one frame
+// behind is caught up, more and the capture hands out the newest and counts the rest as skipped.
 #pragma once
 
 #include <atomic>

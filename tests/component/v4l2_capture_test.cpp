@@ -102,6 +102,39 @@ TEST(V4l2Capture, AWindowOfAFrameWithRestartMarkersIsCutFromItsIntervals) {
   }
 }
 
+// One frame behind (a stall of a little over a period: a scheduling hiccup, a slow frame): the older is
+// handed out, then the newer at once, and nothing is skipped.
+TEST(V4l2Capture, OneFrameBehindIsCaughtUpNotSkipped) {
+  sim::EmulatedV4l2 video;
+  video.add_device("/dev/video0", {}, pattern);
+  CameraConfig c = camera("grey", 4);
+  c.fps_hz = 15;
+  v4l2::V4l2Capture cap(video, "/dev/video0", c);
+  ASSERT_TRUE(cap.open());
+  const TimeNs period = kNsPerSecond / 15;
+  bool tried = false;
+  // (A sleep that overshoots past the third frame is more than one behind: tried again.)
+  for (int attempt = 0; attempt < 5 && !tried; ++attempt) {
+    auto f = cap.next(1000);
+    ASSERT_TRUE(f);
+    const std::uint32_t first = (*f)->sequence;
+    const TimeNs first_ns = (*f)->stamp_ns;
+    const std::uint64_t skipped = cap.stats().skipped;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(period * 5 / 2));
+    f = cap.next(1000);
+    ASSERT_TRUE(f);
+    const std::uint32_t second = (*f)->sequence;
+    if (monotonic_now_ns() - first_ns >= 3 * period) continue;
+    tried = true;
+    EXPECT_EQ(second, first + 1) << "the older of the two waiting";
+    f = cap.next(0);
+    ASSERT_TRUE(f) << "the newer one, kept: no wait";
+    EXPECT_EQ((*f)->sequence, first + 2);
+    EXPECT_EQ(cap.stats().skipped, skipped);
+  }
+  EXPECT_TRUE(tried) << "the sleeps overshot three periods five times";
+}
+
 TEST(V4l2Capture, TheNewestFrameWinsAndSkippedFramesAreCounted) {
   sim::EmulatedV4l2 video;
   video.add_device("/dev/video0", {}, pattern);

@@ -90,6 +90,7 @@ Status V4l2Capture::open() {
   }
   buffers_.resize(req.count);
   stats_.buffers = static_cast<int>(req.count);
+  have_sequence_ = false;
   for (std::uint32_t i = 0; i < req.count; ++i) {
     v4l2_buffer buf{};
     buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -109,6 +110,7 @@ Status V4l2Capture::open() {
 
 void V4l2Capture::close() {
   holding_ = false;
+  pending_ = false;
   if (fd_ < 0) return;
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   (void)video_.ioctl(fd_, VIDIOC_STREAMOFF, &type);
@@ -138,11 +140,17 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
   if (fd_ < 0) return make_error(Errc::kNoDevice, path_ + ": not open");
   // The last frame's buffer goes back to the driver first.
   if (!requeue_held()) return fail("VIDIOC_QBUF");
+  // A frame kept from the call before (one period behind) is handed out unless newer ones came meanwhile:
+  // poll only looks whether they did.
   pollfd pfd{fd_, POLLIN, 0};
-  const int r = video_.poll(&pfd, 1, timeout_ms);
+  const int r = video_.poll(&pfd, 1, pending_ ? 0 : timeout_ms);
   if (r < 0) {
     if (errno == EINTR) return make_error(Errc::kTimeout, path_ + ": interrupted");
     return fail("poll");
+  }
+  if (r == 0 && pending_) {
+    pending_ = false;
+    return deliver(pending_buf_);
   }
   if (r == 0) {
     ++stats_.timeouts;
@@ -152,11 +160,19 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
     errno = ENODEV;
     return fail("the device went away");
   }
-  // Take every filled buffer; keep the newest, give the others back at once. At most as many as the driver
-  // holds: one more could only be a frame filled into a buffer given back during this loop, and a driver that
-  // fills them as fast as they come back would keep the loop from ever ending.
-  v4l2_buffer newest{};
-  bool have = false;
+  // Take every filled buffer (at most as many as the driver holds: one more could only be a frame filled into
+  // a buffer given back during this loop, and a driver that fills them as fast as they come back would keep
+  // the loop from ever ending). One frame behind, the older is handed out and the newer kept for the next
+  // call, which catches up (a frame takes a small part of a period to process; a stall of a period, a
+  // scheduling hiccup, loses nothing, and a coded beacon's pulse is not missed). More behind, the newest is
+  // handed out and the others are given back at once: the detector does not work through stale frames.
+  v4l2_buffer older{}, newest{};
+  bool have_older = false, have = false;
+  if (pending_) {
+    newest = pending_buf_;
+    have = true;
+    pending_ = false;
+  }
   for (std::size_t taken = 0; taken < buffers_.size(); ++taken) {
     v4l2_buffer buf{};
     buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -169,14 +185,29 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
       errno = EPROTO;
       return fail("VIDIOC_DQBUF returned a buffer index out of range");
     }
-    if (have) {
-      ++stats_.skipped;
-      if (video_.ioctl(fd_, VIDIOC_QBUF, &newest) < 0) return fail("VIDIOC_QBUF");
-    }
+    if (have_older && video_.ioctl(fd_, VIDIOC_QBUF, &older) < 0) return fail("VIDIOC_QBUF");
+    older = newest;
+    have_older = have;
     newest = buf;
     have = true;
   }
   if (!have) return make_error(Errc::kTimeout, path_ + ": readable but no buffer");
+  if (have_older) {
+    // One frame behind (two or more would have given the older back above): the older now, the newer next.
+    pending_buf_ = newest;
+    pending_ = true;
+    return deliver(older);
+  }
+  return deliver(newest);
+}
+
+Result<Frame*> V4l2Capture::deliver(v4l2_buffer& newest) {
+  // The frames between this one and the one before never reached the caller: skipped here, or dropped by the
+  // driver (no buffer free when they came).
+  if (have_sequence_ && newest.sequence > last_sequence_ + 1)
+    stats_.skipped += newest.sequence - last_sequence_ - 1;
+  if (!have_sequence_ || newest.sequence > last_sequence_) last_sequence_ = newest.sequence;
+  have_sequence_ = true;
   const bool error_flag = (newest.flags & V4L2_BUF_FLAG_ERROR) != 0;
   const std::size_t used = std::min<std::size_t>(newest.bytesused, buffers_[newest.index].length);
   // The container is checked now (a frame cut short is refused at once); the pixels are decoded when asked.

@@ -2,9 +2,13 @@
 // V4L2 mmap streaming capture: QUERYCAP checks, format negotiation that re-reads what the driver set (MJPEG,
 // YUYV or GREY), a small buffer count so frames are fresh, controls from the config, buffer timestamps, and
 // frames handed out as the camera sent them, decoded to 8-bit grey on demand (frame_decoder.hpp: all of it, a
-// window, or nothing). The frame's buffer stays dequeued until the next call of next(). When several frames
-// wait, the newest wins and the others are counted as skipped. Thread-bound (the camera's thread).
+// window, or nothing). The frame's buffer stays dequeued until the next call of next(). Two frames waiting
+// (one period behind) are both handed out, the older first; more, and the newest wins. Every frame that never
+// reached the caller counts as skipped, by the gaps in the driver's sequence numbers: those given back here,
+// and those the driver dropped for want of a free buffer. Thread-bound (the camera's thread).
 #pragma once
+
+#include <linux/videodev2.h>
 
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -51,6 +55,8 @@ class V4l2Capture {
  private:
   Error fail(const char* what);
   [[nodiscard]] bool requeue_held();
+  // Hands out the frame in `buf` (dequeued), or gives it back and says why it is refused.
+  [[nodiscard]] Result<Frame*> deliver(v4l2_buffer& buf);
   hal::VideoDevice& video_;
   std::string path_;
   CameraConfig config_;
@@ -64,6 +70,10 @@ class V4l2Capture {
   Frame frame_;
   bool holding_ = false;  // frame_'s buffer is dequeued
   std::uint32_t held_index_ = 0;
+  bool have_sequence_ = false;  // last_sequence_ is a frame handed out since open()
+  std::uint32_t last_sequence_ = 0;
+  bool pending_ = false;  // pending_buf_ is dequeued, a frame newer than frame_, handed out next
+  v4l2_buffer pending_buf_{};
   CaptureStats stats_;
 };
 
