@@ -168,10 +168,12 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
   // handed out and the others are given back at once: the detector does not work through stale frames.
   v4l2_buffer older{}, newest{};
   bool have_older = false, have = false;
+  std::size_t waiting = 0;
   if (pending_) {
     newest = pending_buf_;
     have = true;
     pending_ = false;
+    waiting = 1;
   }
   for (std::size_t taken = 0; taken < buffers_.size(); ++taken) {
     v4l2_buffer buf{};
@@ -190,14 +192,16 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
     have_older = have;
     newest = buf;
     have = true;
+    ++waiting;
   }
   if (!have) return make_error(Errc::kTimeout, path_ + ": readable but no buffer");
-  if (have_older) {
-    // One frame behind (two or more would have given the older back above): the older now, the newer next.
+  if (have_older && waiting == 2) {
+    // One frame behind: the older now, the newer next.
     pending_buf_ = newest;
     pending_ = true;
     return deliver(older);
   }
+  if (have_older && video_.ioctl(fd_, VIDIOC_QBUF, &older) < 0) return fail("VIDIOC_QBUF");
   return deliver(newest);
 }
 
