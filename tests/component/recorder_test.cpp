@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <random>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -24,9 +25,15 @@ struct TempDir {
     fs::create_directories(path);
   }
   ~TempDir() { fs::remove_all(path); }
+  // (While the recorder runs it deletes its oldest files: one listed and gone before its size is read counts
+  // nothing, rather than throw.)
   std::uint64_t bytes() const {
     std::uint64_t total = 0;
-    for (const auto& e : fs::directory_iterator(path)) total += e.file_size();
+    for (const auto& e : fs::directory_iterator(path)) {
+      std::error_code ec;
+      const std::uintmax_t size = fs::file_size(e.path(), ec);
+      if (!ec) total += size;
+    }
     return total;
   }
   std::size_t files() const {
