@@ -316,7 +316,7 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     d.quality = std::exp(-tri.score) * std::exp(-d.reprojection_px / config_.max_reprojection_px);
     out.push_back(d);
   }
-  stats_.ghosts = static_cast<int>(drop_ghosts(out, 0, have_prior_ ? &prior_ : nullptr));
+  (void)drop_ghosts(out, 0, have_prior_ ? &prior_ : nullptr);
   if (config_.blink_period_s > 0) {
     // The blobs of the beacons found; the ghosts' other blobs are left to a pair.
     in_beacon_.assign(blobs_.size(), 0);

@@ -37,7 +37,6 @@ struct IrStats {
   int blobs = 0;
   int triangles_tested = 0;
   int triangles_passed = 0;
-  int ghosts = 0;  // solved triangles dropped for borrowing a beacon's LED
   bool used_roi = false;
 };
 

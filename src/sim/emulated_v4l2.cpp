@@ -130,6 +130,15 @@ int EmulatedV4l2::munmap(void* /*addr*/, std::size_t /*length*/) {
   return 0;
 }
 
+void EmulatedV4l2::render(Device& d, TimeNs stamp) {
+  d.render.create(d.height, d.width, CV_8UC1);
+  if (d.source) d.source(stamp, d.render);
+  if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
+    cv::imencode(".jpg", d.render, d.encoded,
+                 {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_RST_INTERVAL, d.options.jpeg_restart_mcus});
+  }
+}
+
 void EmulatedV4l2::produce(Device& d, TimeNs now) {
   if (!d.streaming) return;
   const auto period = static_cast<TimeNs>(1e9 / d.options.fps);
@@ -148,14 +157,10 @@ void EmulatedV4l2::produce(Device& d, TimeNs now) {
       continue;
     }
     const auto i = static_cast<std::size_t>(queued - d.state.begin());
-    d.render.create(d.height, d.width, CV_8UC1);
-    if (d.source) d.source(stamp, d.render);
+    render(d, stamp);
     std::vector<std::uint8_t>& buf = d.buffers[i];
     std::uint32_t used = 0;
     if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
-      cv::imencode(
-          ".jpg", d.render, d.encoded,
-          {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_RST_INTERVAL, d.options.jpeg_restart_mcus});
       used = static_cast<std::uint32_t>(std::min(d.encoded.size(), buf.size()));
       if (used > 0) std::memcpy(buf.data(), d.encoded.data(), used);
       if (d.corrupt > 0) {
@@ -341,13 +346,7 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
       // for a frame period or more, and the reader would find two frames waiting and skip one. They are
       // warmed here, before the frame clock starts.
       if (d.source && !d.warmed) {
-        d.render.create(d.height, d.width, CV_8UC1);
-        d.source(monotonic_now_ns(), d.render);
-        if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
-          cv::imencode(
-              ".jpg", d.render, d.encoded,
-              {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_RST_INTERVAL, d.options.jpeg_restart_mcus});
-        }
+        render(d, monotonic_now_ns());
         d.warmed = true;
       }
       d.streaming = true;

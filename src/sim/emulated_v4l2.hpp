@@ -76,6 +76,8 @@ class EmulatedV4l2 final : public hal::VideoDevice {
   };
   Device* by_fd(int fd);
   static void set_format(Device& d);
+  // Renders the source's frame for `stamp` into d.render (and, MJPEG, encodes it into d.encoded).
+  void render(Device& d, TimeNs stamp);
   void produce(Device& d, TimeNs now);
   int handle(Device& d, unsigned long request, void* arg);
 

@@ -167,11 +167,9 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
   // scheduling hiccup, loses nothing, and a coded beacon's pulse is not missed). More behind, the newest is
   // handed out and the others are given back at once: the detector does not work through stale frames.
   v4l2_buffer older{}, newest{};
-  bool have_older = false, have = false;
-  std::size_t waiting = 0;
+  std::size_t waiting = 0;  // frames taken: newest, and older when two or more
   if (pending_) {
     newest = pending_buf_;
-    have = true;
     pending_ = false;
     waiting = 1;
   }
@@ -187,21 +185,19 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
       errno = EPROTO;
       return fail("VIDIOC_DQBUF returned a buffer index out of range");
     }
-    if (have_older && video_.ioctl(fd_, VIDIOC_QBUF, &older) < 0) return fail("VIDIOC_QBUF");
+    if (waiting >= 2 && video_.ioctl(fd_, VIDIOC_QBUF, &older) < 0) return fail("VIDIOC_QBUF");
     older = newest;
-    have_older = have;
     newest = buf;
-    have = true;
     ++waiting;
   }
-  if (!have) return make_error(Errc::kTimeout, path_ + ": readable but no buffer");
-  if (have_older && waiting == 2) {
+  if (waiting == 0) return make_error(Errc::kTimeout, path_ + ": readable but no buffer");
+  if (waiting == 2) {
     // One frame behind: the older now, the newer next.
     pending_buf_ = newest;
     pending_ = true;
     return deliver(older);
   }
-  if (have_older && video_.ioctl(fd_, VIDIOC_QBUF, &older) < 0) return fail("VIDIOC_QBUF");
+  if (waiting > 2 && video_.ioctl(fd_, VIDIOC_QBUF, &older) < 0) return fail("VIDIOC_QBUF");
   return deliver(newest);
 }
 
