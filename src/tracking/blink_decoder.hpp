@@ -3,7 +3,7 @@
 // every period. The decoder is fed each of the track's observations in capture order (the apex lit or dark)
 // and keeps the onsets of the last few dark pulses (a dark run no longer than the pulse; a longer one is
 // the apex hidden, not a code). The code is the person's when the first two pulses come one period apart,
-// and when the onsets fall on one phase of the person's period (within the tolerance, a missed pulse
+// or when the onsets fall on one phase of the person's period (within the tolerance, a missed pulse
 // allowed); someone else's when they do not, or when the beacon
 // stays lit, observed closely enough that a pulse could not have been missed, for longer than a period. Only
 // a coded person's beacon (period > 0) is read. Trivially copyable; no allocation.
