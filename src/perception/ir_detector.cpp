@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace followd::perception {
@@ -49,20 +50,22 @@ bool shares_blob(const BeaconDetection& a, const BeaconDetection& b) {
 }
 
 std::size_t drop_ghosts(std::vector<BeaconDetection>& found, std::size_t from, const PoseSolution* prior) {
-  // The beacon's own first: with a prior, one whose pose agrees with it (a triangle of its LEDs and another
-  // light can score better than the beacon itself, but lies nearer, elsewhere); then the best.
-  auto agrees = [&](const BeaconDetection& d) {
-    if (prior == nullptr) return false;
+  // The beacon's own first: with a prior, those whose pose agrees with it, nearest first (a triangle of its
+  // LEDs and another light can score better than the beacon itself, but lies nearer the lens, elsewhere);
+  // then the best.
+  auto off_prior = [&](const BeaconDetection& d) {
+    double nearest = std::numeric_limits<double>::infinity();
+    if (prior == nullptr) return nearest;
     for (int i = 0; i < d.pose_count; ++i) {
-      if ((d.poses[static_cast<std::size_t>(i)].translation - prior->translation).norm() <= kPriorAgreeM)
-        return true;
+      nearest =
+          std::min(nearest, (d.poses[static_cast<std::size_t>(i)].translation - prior->translation).norm());
     }
-    return false;
+    return nearest <= kPriorAgreeM ? nearest : std::numeric_limits<double>::infinity();
   };
   const auto begin = found.begin() + static_cast<std::ptrdiff_t>(from);
   std::sort(begin, found.end(), [&](const BeaconDetection& a, const BeaconDetection& b) {
-    const bool ga = agrees(a), gb = agrees(b);
-    return ga != gb ? ga : a.quality > b.quality;
+    const double oa = off_prior(a), ob = off_prior(b);
+    return oa != ob ? oa < ob : a.quality > b.quality;
   });
   // Each blob is one beacon's LED: a triangle that borrows one from a beacon kept before it is a ghost.
   std::size_t kept = from;
@@ -316,21 +319,10 @@ int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     d.quality = std::exp(-tri.score) * std::exp(-d.reprojection_px / config_.max_reprojection_px);
     out.push_back(d);
   }
+  // A coded beacon in its pulse shows its base alone, and its two LEDs with a third light make a triangle
+  // that solves elsewhere: the pairs compete with the triangles for their blobs, under the one rule.
+  if (config_.blink_period_s > 0) find_dark_apex(gray, area, out);
   (void)drop_ghosts(out, 0, have_prior_ ? &prior_ : nullptr);
-  if (config_.blink_period_s > 0) {
-    // The blobs of the beacons found; the ghosts' other blobs are left to a pair.
-    in_beacon_.assign(blobs_.size(), 0);
-    for (const BeaconDetection& d : out) {
-      for (const cv::Point2f& p : d.points_px) {
-        for (std::size_t b = 0; b < blobs_.size(); ++b) {
-          if (blobs_[b].centre == p) in_beacon_[b] = 1;
-        }
-      }
-    }
-    find_dark_apex(gray, area, out);
-    std::sort(out.begin(), out.end(),
-              [](const BeaconDetection& a, const BeaconDetection& b) { return a.quality > b.quality; });
-  }
   return static_cast<int>(out.size());
 }
 
@@ -338,14 +330,15 @@ void IrBeaconDetector::find_dark_apex(const cv::Mat& gray, const cv::Rect& area,
                                       std::vector<BeaconDetection>& out) {
   // A coded beacon in its pulse shows two LEDs: the base, level (the puck is worn upright), as far apart
   // as the beacon's width at the range their angle gives, with the puck dark between them and nothing lit
-  // where the apex stands above them (so never a lit beacon's base). Only blobs that no beacon found in
-  // this search has taken, nor another pair.
+  // where the apex stands above them (so never a lit beacon's base). A blob is in one pair at most; a
+  // triangle that shares one with a pair is settled by drop_ghosts.
   const Eigen::Matrix3d base_rot = camera_.base_from_camera().linear();
   const Eigen::Vector3d up_cam = base_rot.transpose() * Eigen::Vector3d::UnitZ();
   const double w = config_.width_m, h = config_.height_m;
   const double f = camera_.focal_px();
   std::size_t found = 0;
   const std::size_t n = blobs_.size();
+  in_beacon_.assign(n, 0);
   for (std::size_t j = 0; j < n && found < kMaxDarkApex; ++j) {
     if (in_beacon_[j]) continue;
     for (std::size_t k = j + 1; k < n && found < kMaxDarkApex; ++k) {

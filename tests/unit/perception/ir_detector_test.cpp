@@ -407,6 +407,56 @@ TEST(IrDetector, PairsNeedTheApexPlaceDark) {
   EXPECT_FALSE(rig.run(scene, best)) << rig.found.size() << " found: a lit apex where the pair's would be";
 }
 
+// A coded beacon in its pulse, tracked, with another light below and beside it (another wearer's LED showing
+// past the person): the dark base and that light make a triangle that solves nearer, elsewhere. The pair
+// agrees with the tracked beacon and is kept; the triangle, which shares its blobs, is not.
+TEST(IrDetector, ADarkApexBaseAndAnotherLightAreNoTriangleWhileTheBeaconIsTracked) {
+  Rig rig;
+  rig.config.beacon.blink_period_s = 0.5;
+  rig.detector.set_config(rig.config.beacon);
+  IrDebug debug;
+  int ghosts_solved = 0, tested = 0;
+  for (const double range : {1.1, 1.6}) {
+    sim::IrScene scene;
+    scene.beacon_in_base = sim::beacon_facing(range, -0.1, kChestM, 0.0);
+    Eigen::Vector3d lit;
+    ASSERT_TRUE(rig.run(scene, lit));
+    const PoseSolution prior = rig.found[0].poses[0];
+    scene.apex_level = 0.0;
+    // The beacon's right LED (as the robot sees it) in the base frame; the light below it and to the right.
+    const Eigen::Vector3d right_led =
+        scene.beacon_in_base *
+        Eigen::Vector3d(-0.5 * rig.config.beacon.width_m, -rig.config.beacon.height_m / 3, 0);
+    for (const double dx : {0.0, 0.2}) {
+      for (double dy = 0.05; dy <= 0.301; dy += 0.05) {
+        for (double dz = 0.05; dz <= 0.251; dz += 0.05) {
+          scene.point_sources = {right_led + Eigen::Vector3d(dx, -dy, -dz)};
+          rig.detector.set_prior(&prior);
+          rig.detector.set_debug(&debug);
+          debug.clear();
+          Eigen::Vector3d best;
+          const bool any = rig.run(scene, best);
+          rig.detector.set_debug(nullptr);
+          const bool ghost = std::any_of(debug.triangles.begin(), debug.triangles.end(), [](const auto& t) {
+            return t.verdict == TriangleVerdict::kDetected;
+          });
+          if (!ghost) continue;  // no triangle of the base and the light solved here: nothing to settle
+          ++ghosts_solved;
+          const std::string where = std::to_string(range) + " m, light +" + std::to_string(dx) + " -" +
+                                    std::to_string(dy) + " -" + std::to_string(dz);
+          ASSERT_TRUE(any) << where;
+          ASSERT_EQ(rig.found.size(), 1u) << where << ": the pair only";
+          EXPECT_FALSE(rig.found[0].apex_lit) << where;
+          EXPECT_LT((best - lit).norm(), 0.1) << where;
+          ++tested;
+        }
+      }
+    }
+  }
+  EXPECT_GT(ghosts_solved, 3) << "the lights must make triangles with the base for the test to test anything";
+  std::printf("dark apex beside another light: %d placings made a triangle with the base\n", ghosts_solved);
+}
+
 }  // namespace
 // One rule for triangles that share LEDs (a beacon's LEDs and another light make a triangle too): of those
 // that share a blob only one is kept, the one that agrees with the tracked beacon when there is one, else the
