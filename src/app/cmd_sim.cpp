@@ -100,6 +100,74 @@ void add_tracks(PlotTracks& tracks, const runtime::TickRecord& rec, const kobuki
   }
 }
 
+// The control loop's figures of a run.
+void add_loop_figures(Report& r, const runtime::LoopStats& stats) {
+  r.max_tick_ms = static_cast<double>(stats.max_tick_ns) / 1e6;
+  r.jitter_p50_ms = static_cast<double>(stats.jitter.percentile(0.5)) / 1e6;
+  r.jitter_p99_ms = static_cast<double>(stats.jitter.percentile(0.99)) / 1e6;
+  r.jitter_max_ms = static_cast<double>(stats.jitter.max()) / 1e6;
+  r.tick_p99_ms = static_cast<double>(stats.duration.percentile(0.99)) / 1e6;
+  r.latency_p50_ms = static_cast<double>(stats.latency.percentile(0.5)) / 1e6;
+  r.latency_p99_ms = static_cast<double>(stats.latency.percentile(0.99)) / 1e6;
+  r.missed_periods = stats.missed_periods;
+  r.ticks = stats.ticks;
+  r.observations = stats.observations;
+}
+
+double process_cpu_s() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
+}
+
+// One robot's picture, bars and report.json in `dir`.
+struct Written {
+  std::vector<Bar> bars;
+  std::string json_path, picture;
+  long long missed = 0;
+};
+Result<Written> write_run(const Report& r, const sim::Scenario& sc, const sim::World& world,
+                          const Config& config, const PictureSamples& picture_samples,
+                          const PlotTracks& tracks, double ran_s, const std::string& dir, bool lockstep,
+                          double wall_s, const FaultRunner* runner, const std::string& title_name) {
+  Written w;
+  w.picture = (std::filesystem::path(dir) / "trajectory.png").string();
+  w.json_path = (std::filesystem::path(dir) / "report.json").string();
+  char title[256];
+  std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
+                title_name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
+  if (auto st = draw_trajectory(picture_samples.samples(), config.follower.standoff_m, title,
+                                "person (pale: hidden)", w.picture, plot_world(world, 0, ran_s), tracks);
+      !st) {
+    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+  }
+  w.bars = scenario_bars(r, sc, config.follower);
+  if (runner) add_fault_bars(r, *runner, ran_s, w.bars);
+  w.missed = std::count_if(w.bars.begin(), w.bars.end(), [](const Bar& b) { return !b.met; });
+  if (auto st = write_file_atomically(
+          w.json_path, report_json(r, w.bars, sc, ran_s, w.picture, sim_cameras_name(config.sim_cameras),
+                                   lockstep, wall_s, runner));
+      !st) {
+    return st.error();
+  }
+  return w;
+}
+
+void print_missed(const std::vector<Bar>& bars, long long missed, const char* indent) {
+  if (missed == 0) {
+    std::printf("%sbars                 all %zu met\n", indent, bars.size());
+    return;
+  }
+  std::printf("%sbars                 %lld of %zu missed:\n", indent, missed, bars.size());
+  for (const Bar& b : bars) {
+    if (!b.met) std::printf("%s  %-20s %s\n", indent, b.name.c_str(), b.what.c_str());
+  }
+}
+
+int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std::string& report_dir,
+              std::uint32_t seed, bool check_bars);
+
 }  // namespace
 
 int cmd_sim(const Args& args) {
@@ -180,6 +248,20 @@ int cmd_sim(const Args& args) {
   if (!scenario) {
     std::fprintf(stderr, "followd sim: %s\n", scenario.error().message.c_str());
     return kExitNoInput;
+  }
+  if (!scenario->robots.empty()) {
+    // A fleet: every robot a whole robot of its own, stepped in turn in one world.
+    const char* unsupported = !lockstep              ? "runs in lockstep only (add --lockstep)"
+                              : !faults_path.empty() ? "takes no --faults"
+                              : !record_path.empty() ? "takes no --record"
+                                                     : nullptr;
+    if (unsupported != nullptr) {
+      std::fprintf(stderr, "followd sim: scenario '%s' is a fleet (robots:): it %s\n", scenario->name.c_str(),
+                   unsupported);
+      return kExitUsage;
+    }
+    if (duration_s > 0) scenario->duration_s = duration_s;
+    return run_fleet(common, *scenario, report_dir, seed, check_bars);
   }
   if (auto st = sim::check_detector(*scenario, config.detector); !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
@@ -362,6 +444,7 @@ int cmd_sim(const Args& args) {
 
   samples.finish();
   Report r = measures.report(static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
+  add_loop_figures(r, stats);
   r.rss_first_minute_kb = rss_first_minute_kb;
   r.rss_end_kb = rss_end_kb;
   r.rss_hourly_kb = rss_hourly_kb;
@@ -370,44 +453,21 @@ int cmd_sim(const Args& args) {
         static_cast<double>(picture_samples.bytes() + tracks.bytes() - picture_at_first_minute) / 1024.0;
   }
   r.telemetry_dropped = telemetry_dropped;
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-            static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
-  r.max_tick_ms = static_cast<double>(stats.max_tick_ns) / 1e6;
-  r.jitter_p50_ms = static_cast<double>(stats.jitter.percentile(0.5)) / 1e6;
-  r.jitter_p99_ms = static_cast<double>(stats.jitter.percentile(0.99)) / 1e6;
-  r.jitter_max_ms = static_cast<double>(stats.jitter.max()) / 1e6;
-  r.tick_p99_ms = static_cast<double>(stats.duration.percentile(0.99)) / 1e6;
-  r.latency_p50_ms = static_cast<double>(stats.latency.percentile(0.5)) / 1e6;
-  r.latency_p99_ms = static_cast<double>(stats.latency.percentile(0.99)) / 1e6;
-  r.missed_periods = stats.missed_periods;
+  r.cpu_s = process_cpu_s();
   r.thread_cpu_s = per_thread;
   r.cameras = cameras;
-  r.ticks = stats.ticks;
-  r.observations = stats.observations;
   r.dropped_observations = dropped;
   const double ran_s = samples.last_s();
-  const std::string picture = (std::filesystem::path(report_dir) / "trajectory.png").string();
-  const std::string json_path = (std::filesystem::path(report_dir) / "report.json").string();
-  char title[256];
-  std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
-                scenario->name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
-  if (auto st = draw_trajectory(picture_samples.samples(), config.follower.standoff_m, title,
-                                "person (pale: hidden)", picture, plot_world(report_world, 0, ran_s), tracks);
-      !st) {
-    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
-  }
-  std::vector<Bar> bars = scenario_bars(r, *scenario, config.follower);
-  if (runner) add_fault_bars(r, *runner, ran_s, bars);
-  const auto missed = std::count_if(bars.begin(), bars.end(), [](const Bar& b) { return !b.met; });
-  if (auto st = write_file_atomically(
-          json_path, report_json(r, bars, *scenario, ran_s, picture, sim_cameras_name(config.sim_cameras),
-                                 lockstep, wall_s, runner.get()));
-      !st) {
-    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+  auto written = write_run(r, *scenario, report_world, config, picture_samples, tracks, ran_s, report_dir,
+                           lockstep, wall_s, runner.get(), scenario->name);
+  if (!written) {
+    std::fprintf(stderr, "followd sim: %s\n", written.error().message.c_str());
     return kExitIoErr;
   }
+  const std::vector<Bar>& bars = written->bars;
+  const long long missed = written->missed;
+  const std::string& json_path = written->json_path;
+  const std::string& picture = written->picture;
   std::printf("scenario %s, %.1f s%s%s\n", scenario->name.c_str(), ran_s, lockstep ? " in lockstep" : "",
               stop_signal ? " (stopped early)" : "");
   if (lockstep) {
@@ -468,20 +528,173 @@ int cmd_sim(const Args& args) {
       std::printf(" kB");
     }
   }
-  if (missed == 0) {
-    std::printf("\n  bars                 all %zu met\n", bars.size());
-  } else {
-    std::printf("\n  bars                 %lld of %zu missed:\n", static_cast<long long>(missed),
-                bars.size());
-    for (const Bar& b : bars) {
-      if (!b.met) std::printf("    %-20s %s\n", b.name.c_str(), b.what.c_str());
-    }
-  }
+  std::printf("\n");
+  print_missed(bars, missed, "  ");
   std::printf("  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
   if (config.telemetry.enabled)
     std::printf("  telemetry %s (followd plot draws it)\n", telemetry_path.c_str());
   if (check_bars && (missed > 0 || stop_signal)) return kExitFailure;
   return kExitOk;
 }
+
+namespace {
+
+// One robot of a fleet: its view of the world, its config, its measures as it runs.
+struct FleetMember {
+  std::string name, follows, dir;
+  Config config;
+  sim::Scenario view;
+  std::unique_ptr<sim::World> report_world;
+  std::unique_ptr<RunMeasures> measures;
+  PictureSamples picture;
+  std::unique_ptr<SampleFlow> samples;
+  PlotTracks tracks;
+  std::unique_ptr<Lockstep> sim;
+  double next_progress = 0;
+};
+
+int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std::string& report_dir,
+              std::uint32_t seed, bool check_bars) {
+  const std::size_t n = fleet.robots.size();
+  sim::FleetBodies bodies(n);
+  std::vector<std::unique_ptr<FleetMember>> robots;
+  std::error_code ec;
+  for (std::size_t k = 0; k < n; ++k) {
+    const sim::RobotSpec& spec = fleet.robots[k];
+    auto m = std::make_unique<FleetMember>();
+    m->name = spec.name;
+    m->follows = spec.follows;
+    m->dir = (std::filesystem::path(report_dir) / spec.name).string();
+    CommonOptions c = common;
+    for (std::string& o : sim::fleet_overrides(fleet, k)) c.overrides.push_back(std::move(o));
+    const ConfigLoader loader = c.config_given ? load_from_args(c) : load_config("", c.overrides, true);
+    if (!loader.ok()) {
+      std::fprintf(stderr, "followd sim: robot '%s' (its config with the scenario's set: on top):\n",
+                   spec.name.c_str());
+      (void)report_config_errors(loader);
+      return kExitConfig;
+    }
+    m->config = loader.config();
+    // Each robot's noise and tracker draw from a seed of their own; the first robot's is the run's.
+    const std::uint32_t robot_seed = seed + static_cast<std::uint32_t>(k);
+    if (m->config.tracker.seed == 0) m->config.tracker.seed = robot_seed;
+    m->config.state_dir = m->dir;
+    m->view = sim::fleet_view(fleet, k);
+    if (auto st = sim::check_detector(m->view, m->config.detector); !st) {
+      std::fprintf(stderr, "followd sim: robot '%s': %s\n", spec.name.c_str(), st.error().message.c_str());
+      return kExitConfig;
+    }
+    std::filesystem::create_directories(m->dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "followd sim: cannot create %s: %s\n", m->dir.c_str(), ec.message().c_str());
+      return kExitIoErr;
+    }
+    LockstepOptions lo;
+    lo.seed = robot_seed;
+    lo.telemetry_path = (std::filesystem::path(m->dir) / "telemetry.jsonl").string();
+    std::filesystem::remove(lo.telemetry_path, ec);
+    m->report_world = std::make_unique<sim::World>(m->view);
+    m->report_world->join_fleet(&bodies, k);
+    m->measures = std::make_unique<RunMeasures>(*m->report_world, m->config.follower);
+    m->samples = std::make_unique<SampleFlow>(*m->measures, m->picture, nullptr);
+    m->sim = std::make_unique<Lockstep>(m->config, m->view, lo);
+    m->sim->devices().join_fleet(&bodies, k);
+    bodies.set(k, m->report_world->to_fleet({}));  // where it starts, before anyone moves
+    robots.push_back(std::move(m));
+  }
+  for (const auto& m : robots) {
+    if (auto st = m->sim->start(); !st) {
+      std::fprintf(stderr, "followd sim: robot '%s': %s\n", m->name.c_str(), st.error().message.c_str());
+      return kExitSoftware;
+    }
+  }
+  std::fprintf(stderr, "followd sim: fleet scenario '%s' (%s), %zu robots, %.0f s in lockstep, seed %u\n",
+               fleet.name.c_str(), fleet.description.c_str(), n, fleet.duration_s, seed);
+  const auto wall_start = std::chrono::steady_clock::now();
+  for (const auto& m : robots) m->sim->begin(fleet.duration_s);
+  // Every robot steps its millisecond in turn; each one's true pose is a body in the others' worlds.
+  for (bool running = true; running;) {
+    running = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      FleetMember& m = *robots[k];
+      running |= m.sim->step([&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
+        const Sample smp = make_sample(t, robot, rec, m.sim->world(), m.config);
+        m.samples->add(smp);
+        add_tracks(m.tracks, rec, robot);
+        if (t >= m.next_progress) {
+          m.next_progress += 5.0;
+          std::fprintf(stderr, "%-10s t=%5.1f s  state=%-11s distance=%.2f m  %s\n", m.name.c_str(), t,
+                       control::follower_state_name(smp.state), smp.distance_m,
+                       smp.tracked ? "tracked" : "not tracked");
+        }
+      });
+      bodies.set(k, m.sim->world().to_fleet(m.sim->devices().truth()));
+    }
+  }
+  for (const auto& m : robots) m->sim->end();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double cpu_s = process_cpu_s();
+
+  std::printf("fleet scenario %s, %zu robots, %.1f s in lockstep in %.2f s of wall time\n",
+              fleet.name.c_str(), n, fleet.duration_s, wall_s);
+  JsonWriter j(4, 2);
+  j.begin_object().field("scenario", fleet.name).field("duration_s", fleet.duration_s);
+  j.field("mode", "lockstep").field("wall_s", wall_s).field("cpu_s", cpu_s);
+  j.key("robots").begin_array();
+  bool all_met = true;
+  for (const auto& m : robots) {
+    m->samples->finish();
+    const runtime::LoopStats stats = m->sim->loop().stats();
+    Report r = m->measures->report(static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
+    add_loop_figures(r, stats);
+    r.cpu_s = cpu_s;  // the whole fleet's: its robots share one thread
+    r.cameras = camera_figures(m->sim->robot());
+    r.dropped_observations = m->sim->loop().detections().dropped();
+    if (m->sim->robot().telemetry()) r.telemetry_dropped = m->sim->robot().telemetry()->dropped();
+    const double ran_s = m->samples->last_s();
+    auto written = write_run(r, m->view, *m->report_world, m->config, m->picture, m->tracks, ran_s, m->dir,
+                             true, wall_s, nullptr, fleet.name + " " + m->name);
+    if (!written) {
+      std::fprintf(stderr, "followd sim: %s\n", written.error().message.c_str());
+      return kExitIoErr;
+    }
+    all_met &= written->missed == 0;
+    std::printf("  %s (follows %s)\n", m->name.c_str(), m->follows.c_str());
+    std::printf(
+        "    distance error RMS %.3f m, tracked %.3f, on someone else %.2f s, %llu identity switches, %d "
+        "contacts%s\n",
+        r.distance_error_rms_m, r.tracked_fraction, r.followed_other_s,
+        static_cast<unsigned long long>(r.identity_switches), r.contacts, r.contacts > 0 ? ":" : "");
+    for (const std::string& with : r.contact_with) std::printf("      %s\n", with.c_str());
+    print_missed(written->bars, written->missed, "    ");
+    std::printf("    report %s\n", written->json_path.c_str());
+    j.begin_object().field("name", m->name).field("follows", m->follows);
+    j.field("report", (std::filesystem::path(m->name) / "report.json").string());
+    j.field("picture", written->picture);
+    j.field("distance_error_rms_m", r.distance_error_rms_m).field("tracked_fraction", r.tracked_fraction);
+    j.field("followed_other_s", r.followed_other_s).field("identity_switches", r.identity_switches);
+    j.field("min_distance_m", r.min_distance_m).field("contacts", r.contacts);
+    j.key("contact_with").begin_array();
+    for (const std::string& with : r.contact_with) j.value(with);
+    j.end_array();
+    j.key("bars").begin_array();
+    for (const Bar& b : written->bars)
+      j.begin_object().field("bar", b.name).field("met", b.met).field("what", b.what).end_object();
+    j.end_array();
+    j.field("bars_met", written->missed == 0).end_object();
+  }
+  j.end_array();
+  j.field("bars_met", all_met).end_object();
+  const std::string json_path = (std::filesystem::path(report_dir) / "report.json").string();
+  if (auto st = write_file_atomically(json_path, j.take() + "\n"); !st) {
+    std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+    return kExitIoErr;
+  }
+  std::printf("  report %s\n", json_path.c_str());
+  if (check_bars && !all_met) return kExitFailure;
+  return kExitOk;
+}
+
+}  // namespace
 
 }  // namespace followd::app

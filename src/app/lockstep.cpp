@@ -35,20 +35,32 @@ Status Lockstep::start() {
 
 void Lockstep::run(double duration_s, const SampleFn& each_sample,
                    const std::function<void(TimeNs)>& each_step) {
-  const TimeNs end = robot_.t0_ns() + s_to_ns(duration_s);
-  robot_.begin_stepping(now_ns_);
-  TimeNs next_sample = now_ns_;
-  while (now_ns_ <= end) {
-    robot_.step(now_ns_);
-    if (each_step) each_step(now_ns_);
-    if (now_ns_ >= next_sample) {
-      next_sample += kSampleNs;
-      if (each_sample) {
-        each_sample(ns_to_s(now_ns_ - robot_.t0_ns()), devices_.truth(), robot_.loop().records().load());
-      }
-    }
-    now_ns_ += kStepNs;
+  begin(duration_s);
+  while (step(each_sample, each_step)) {
   }
+  end();
+}
+
+void Lockstep::begin(double duration_s) {
+  end_ns_ = robot_.t0_ns() + s_to_ns(duration_s);
+  robot_.begin_stepping(now_ns_);
+  next_sample_ns_ = now_ns_;
+}
+
+bool Lockstep::step(const SampleFn& each_sample, const std::function<void(TimeNs)>& each_step) {
+  if (now_ns_ > end_ns_) return false;
+  robot_.step(now_ns_);
+  if (each_step) each_step(now_ns_);
+  if (now_ns_ >= next_sample_ns_) {
+    next_sample_ns_ += kSampleNs;
+    if (each_sample)
+      each_sample(ns_to_s(now_ns_ - robot_.t0_ns()), devices_.truth(), robot_.loop().records().load());
+  }
+  now_ns_ += kStepNs;
+  return true;
+}
+
+void Lockstep::end() {
   robot_.finish(now_ns_);
 }
 

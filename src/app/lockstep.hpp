@@ -37,6 +37,13 @@ class Lockstep {
   /// Runs `duration_s` of simulated time; `each_sample` every 50 ms of it, `each_step` (if given) after every
   /// step of 1 ms. Ends with zero sent to the base.
   void run(double duration_s, const SampleFn& each_sample, const std::function<void(TimeNs)>& each_step = {});
+  // run() in its parts, for a fleet that steps its robots in turn: begin, step until it says the time is
+  // over, end.
+  void begin(double duration_s);
+  /// One step of 1 ms; false (and nothing done) once `duration_s` of simulated time has run.
+  bool step(const SampleFn& each_sample, const std::function<void(TimeNs)>& each_step = {});
+  /// Zero sent to the base, the robot stopped.
+  void end();
   runtime::Robot& robot() { return robot_; }
   runtime::ControlLoop& loop() { return robot_.loop(); }
   const sim::World& world() const { return devices_.world(); }
@@ -45,6 +52,7 @@ class Lockstep {
 
  private:
   TimeNs now_ns_;
+  TimeNs end_ns_ = 0, next_sample_ns_ = 0;
   sim::SimulatedDevices devices_;
   runtime::Robot robot_;
 };

@@ -113,8 +113,10 @@ void RunMeasures::add(const Sample& s) {
   if (s.touching != sim::Hit::kNothing && (first || p.touching != s.touching)) {
     ++r_.contacts;
     if (r_.contact_with.size() < kMaxListed) {
-      const std::string with =
-          s.touching == sim::Hit::kWall ? "a wall or pillar" : names_[static_cast<std::size_t>(s.touching)];
+      const std::string with = s.touching == sim::Hit::kWall ? "a wall or pillar"
+                               : s.touching == sim::Hit::kRobot
+                                   ? "another robot"
+                                   : names_[static_cast<std::size_t>(s.touching)];
       r_.contact_with.push_back(with + " at " + std::to_string(static_cast<int>(s.t_s)) + " s");
     }
   }

@@ -90,6 +90,7 @@ void CameraScene::draw_occluders(const World::Frame& frame, const kobuki::Pose2d
     panel(c - across, c + across, height, 4, shade, d - r);
   };
   for (const World::Circle& b : frame.bodies()) round(b.c, b.r, kPersonHeightM, body);
+  for (const World::Circle& b : frame.robots()) round(b.c, b.r, kRobotHeightM, body);
   for (const World::Circle& p : frame.round_pillars()) round(p.c, p.r, kWallHeightM, wall);
   constexpr double kPieceM = 0.25;
   for (const World::Segment& g : frame.segments()) {
@@ -169,16 +170,18 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
   if (aruco_) {
     MarkerScene scene;
     scene.dictionary = dictionary_;
-    scene.id = static_cast<int>(aruco_config_.marker_id);
+    scene.id = static_cast<int>(world_.marker_id(0, aruco_config_.marker_id, marker_ids_));
     scene.length_m = visible ? aruco_config_.marker_length_m : kHiddenLengthM;
     scene.marker_in_base = beacon_facing(b.x(), b.y(), kChestHeightM, 0.0);
     // A distractor wears a marker of the same dictionary and size with another id; so does anyone else
-    // wearing one, each their own (the person's id + i for the world's i-th person, as the synthetic cameras
-    // give). Bodies and walls hide them pixel by pixel (lamps too, by their depth).
+    // wearing one, each their own (World::marker_id, as the synthetic cameras give). Bodies and walls hide
+    // them pixel by pixel (lamps too, by their depth).
     for (const Eigen::Vector3d& d : distractors)
       scene.others.emplace_back(distractor_id_, beacon_facing(d.x(), d.y(), d.z(), 0.0));
     for (const auto& [who, pose] : others)
-      scene.others.emplace_back(static_cast<int>((aruco_config_.marker_id + who) % marker_ids_), pose);
+      scene.others.emplace_back(static_cast<int>(world_.marker_id(static_cast<std::size_t>(who),
+                                                                  aruco_config_.marker_id, marker_ids_)),
+                                pose);
     scene.lamps = std::move(lamps);
     scene.occluder_depth = &occluder_depth_;
     scene.occluder_shade = &occluder_shade_;

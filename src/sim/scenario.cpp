@@ -6,7 +6,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace followd::sim {
@@ -36,6 +38,23 @@ struct Reader {
       return v;
     } catch (const YAML::Exception&) {
       fail(n, key, "expected a number");
+      return fallback;
+    }
+  }
+  long long integer(const YAML::Node& parent, const std::string& key, long long fallback, long long lo,
+                    long long hi) {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    try {
+      const long long v = n.as<long long>();
+      if (v < lo || v > hi) {
+        fail(n, key,
+             std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return fallback;
+      }
+      return v;
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected a whole number");
       return fallback;
     }
   }
@@ -86,7 +105,8 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
   if (!root.IsMap()) return make_error(Errc::kInvalidArgument, path + ": a scenario is a YAML mapping");
   r.check_keys(root, "",
                {"version", "name", "description", "duration_s", "target", "person", "people", "occlusions",
-                "gone_at_s", "distractors", "lamps", "loop", "faults", "walls", "pillars", "bars"});
+                "gone_at_s", "distractors", "lamps", "loop", "faults", "walls", "pillars", "bars", "robots"});
+  const bool fleet = static_cast<bool>(root["robots"]);
   Scenario s;
   if (r.text(root, "version", "") != "1")
     r.fail(root["version"] ? root["version"] : root, "version", "must be 1");
@@ -155,7 +175,8 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
         r.fail(n, "people", "expected a person: {name, wears, start, path}");
         continue;
       }
-      r.check_keys(n, "people.", {"name", "target", "wears", "start", "path", "loop", "blink_period_s"});
+      r.check_keys(n, "people.",
+                   {"name", "target", "wears", "start", "path", "loop", "blink_period_s", "marker_id"});
       bool is_target = false;
       if (n["target"]) {
         try {
@@ -169,7 +190,14 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
       p.wears = r.text(n, "wears", is_target ? "both" : "none");
       if (p.wears != "ir" && p.wears != "aruco" && p.wears != "both" && p.wears != "none")
         r.fail(n["wears"], "people.wears", "expected ir, aruco, both or none");
+      if (is_target && fleet) {
+        r.fail(n["target"], "people.target", "a fleet's robots name whom they follow (robots: follows:)");
+        continue;
+      }
       if (is_target) {
+        if (n["marker_id"])
+          r.fail(n["marker_id"], "people.marker_id",
+                 "the target's marker is the robot's config (aruco.marker_id)");
         if (have_target) {
           r.fail(n["target"], "people.target",
                  "the scenario has its target already (one person: or target: true)");
@@ -192,12 +220,81 @@ Result<Scenario> parse_scenario(const YAML::Node& root, const std::string& path)
       read_path(n, "people.", p.start_x_m, p.start_y_m, p.path);
       p.loop = read_loop(n, "people.");
       p.blink_period_s = r.number(n, "blink_period_s", 0, 0, 10);
+      p.marker_id = static_cast<std::int64_t>(r.integer(n, "marker_id", -1, 0, 1023));
       check_loop(p.loop, n["loop"], "people.loop", p.start_x_m, p.start_y_m, p.path);
       s.people.push_back(std::move(p));
     }
   }
-  if (!have_target)
+  if (fleet) {
+    if (person)
+      r.fail(person, "person", "a fleet's people are all under people:, each followed by its robot");
+    for (const char* key : {"target", "occlusions", "gone_at_s", "faults", "loop"}) {
+      if (root[key]) r.fail(root[key], key, "not with robots: (each robot's person is one of people:)");
+    }
+    const YAML::Node robots = root["robots"];
+    if (!robots.IsSequence() || robots.size() == 0) {
+      r.fail(robots, "robots", "expected a list of robots: {name, start: [x, y, yaw], follows, set}");
+    } else {
+      for (const auto& n : robots) {
+        if (!n.IsMap()) {
+          r.fail(n, "robots", "expected a robot: {name, start: [x, y, yaw], follows, set}");
+          continue;
+        }
+        r.check_keys(n, "robots.", {"name", "start", "follows", "set"});
+        RobotSpec spec;
+        spec.name = r.text(n, "name", "");
+        const bool safe = !spec.name.empty() && std::all_of(spec.name.begin(), spec.name.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+        });
+        if (!safe)
+          r.fail(n["name"] ? n["name"] : n, "robots.name", "expected a name of letters, digits, - and _");
+        for (const RobotSpec& o : s.robots) {
+          if (o.name == spec.name) r.fail(n["name"], "robots.name", "two robots named '" + spec.name + "'");
+        }
+        const YAML::Node start = n["start"];
+        if (!start || !start.IsSequence() || start.size() != 3) {
+          r.fail(start ? start : n, "robots.start", "expected [x, y, yaw] (metres, metres, radians)");
+        } else {
+          YAML::Node holder;
+          holder["p"] = YAML::Node(YAML::NodeType::Sequence);
+          holder["p"].push_back(start[0]);
+          holder["p"].push_back(start[1]);
+          std::tie(spec.x_m, spec.y_m) = r.point(holder, "p");
+          YAML::Node yaw;
+          yaw["yaw"] = start[2];
+          spec.yaw_rad = r.number(yaw, "yaw", 0, -10, 10);
+        }
+        spec.follows = r.text(n, "follows", "");
+        const bool known = std::any_of(s.people.begin(), s.people.end(),
+                                       [&](const Person& p) { return p.name == spec.follows; });
+        if (!known) {
+          r.fail(n["follows"] ? n["follows"] : n, "robots.follows",
+                 "expected the name of one of people: ('" + spec.follows + "' is none)");
+        } else {
+          const Person& p = *std::find_if(s.people.begin(), s.people.end(),
+                                          [&](const Person& q) { return q.name == spec.follows; });
+          if (p.wears == "none")
+            r.fail(n["follows"], "robots.follows", p.name + " wears neither beacon nor marker");
+        }
+        if (const YAML::Node set = n["set"]) {
+          if (!set.IsMap()) {
+            r.fail(set, "robots.set", "expected KEY: VALUE pairs of the config");
+          } else {
+            for (const auto& kv : set) {
+              if (!kv.second.IsScalar()) {
+                r.fail(kv.second, "robots.set." + kv.first.as<std::string>(), "expected a value");
+                continue;
+              }
+              spec.set.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+            }
+          }
+        }
+        s.robots.push_back(std::move(spec));
+      }
+    }
+  } else if (!have_target) {
     r.fail(root, "person", "missing: expected person: {start, path}, or a people: entry with target: true");
+  }
   // Geometry: lists of [x, y] points.
   auto read_points = [&](const YAML::Node& n, const std::string& key, std::size_t min_points) {
     std::vector<std::pair<double, double>> points;
@@ -341,6 +438,70 @@ Status check_detector(const Scenario& s, Detector detector) {
                                                 detector_name(detector) +
                                                 ": nothing to follow (set detector: " + s.target +
                                                 ", or the scenario's target: both)");
+}
+
+Scenario fleet_view(const Scenario& fleet, std::size_t k) {
+  const RobotSpec& robot = fleet.robots.at(k);
+  const double c = std::cos(robot.yaw_rad), sn = std::sin(robot.yaw_rad);
+  // The fleet's frame into the robot's: translate to its start, turn by its yaw.
+  auto to_view = [&](double& x, double& y) {
+    const double dx = x - robot.x_m, dy = y - robot.y_m;
+    x = c * dx + sn * dy;
+    y = -sn * dx + c * dy;
+  };
+  auto place = [&](Person& p) {
+    to_view(p.start_x_m, p.start_y_m);
+    for (PathStep& step : p.path) {
+      if (step.speed_mps > 0) to_view(step.x_m, step.y_m);
+    }
+  };
+  Scenario v = fleet;
+  v.robots.clear();
+  v.people.clear();
+  v.frame_x_m = robot.x_m;
+  v.frame_y_m = robot.y_m;
+  v.frame_yaw_rad = robot.yaw_rad;
+  for (std::size_t i = 0; i < fleet.people.size(); ++i) {
+    Person p = fleet.people[i];
+    p.phase_index = static_cast<int>(i);
+    place(p);
+    if (p.name != robot.follows) {
+      v.people.push_back(std::move(p));
+      continue;
+    }
+    v.target = p.wears;
+    v.target_name = p.name;
+    v.start_x_m = p.start_x_m;
+    v.start_y_m = p.start_y_m;
+    v.path = p.path;
+    v.loop = p.loop;
+    v.target_blink_period_s = p.blink_period_s;
+    v.target_marker_id = p.marker_id;
+    v.target_phase_index = p.phase_index;
+  }
+  for (Wall& w : v.walls) {
+    for (auto& [x, y] : w.points) to_view(x, y);
+  }
+  for (Pillar& p : v.pillars) {
+    for (auto& [x, y] : p.points) to_view(x, y);
+  }
+  for (auto& [x, y] : v.distractors) to_view(x, y);
+  for (Lamp& l : v.lamps) to_view(l.x_m, l.y_m);
+  return v;
+}
+
+std::vector<std::string> fleet_overrides(const Scenario& fleet, std::size_t k) {
+  const RobotSpec& robot = fleet.robots.at(k);
+  std::vector<std::string> out;
+  for (const Person& p : fleet.people) {
+    if (p.name != robot.follows) continue;
+    char v[64];
+    std::snprintf(v, sizeof v, "beacon.blink_period_s=%.17g", p.blink_period_s);
+    out.emplace_back(v);
+    if (p.marker_id >= 0) out.push_back("aruco.marker_id=" + std::to_string(p.marker_id));
+  }
+  out.insert(out.end(), robot.set.begin(), robot.set.end());
+  return out;
 }
 
 Trajectory::Trajectory(const Scenario& s) : occlusions_(s.occlusions), gone_at_s_(s.gone_at_s) {

@@ -2,6 +2,7 @@
 // Scenarios of the simulated world: where the person walks, when the target is hidden, what else is in view.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,18 @@ struct Person {
   double start_x_m = 0, start_y_m = 0;
   std::vector<PathStep> path;
   bool loop = false;
-  double blink_period_s = 0;  // their IR beacon's code (0: steady); the target's is beacon.blink_period_s
+  double blink_period_s = 0;    // their IR beacon's code (0: steady); the target's is beacon.blink_period_s
+  std::int64_t marker_id = -1;  // their ArUco marker (-1: an id of the robot's dictionary besides its own)
+  int phase_index = -1;         // whose phase their code blinks on (-1: their index in the world)
+};
+
+/// One robot of a fleet: where it starts in the scenario's frame, whom it follows, and its config on top of
+/// the run's (`set:` KEY: VALUE, as --set KEY=VALUE).
+struct RobotSpec {
+  std::string name;
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+  std::string follows;
+  std::vector<std::string> set;  // KEY=VALUE, in the file's order
 };
 
 /// Static geometry, from the floor to kWallHeightM: a wall is a polyline (a segment or more), a pillar a
@@ -75,7 +87,24 @@ struct Scenario {
   std::vector<Wall> walls;
   std::vector<Pillar> pillars;
   ScenarioBars bars;
+  /// A fleet (`robots:`): every person is in `people`, and each robot follows one of them. Such a scenario
+  /// runs as each robot's view of it (fleet_view).
+  std::vector<RobotSpec> robots;
+  // A fleet's view: the target's own code and marker (-1: the robot's config), the phase its code blinks on
+  // (-1: the target's index, 0), and where the view's frame (the robot's start) lies in the fleet's.
+  double target_blink_period_s = -1;
+  std::int64_t target_marker_id = -1;
+  int target_phase_index = -1;
+  double frame_x_m = 0, frame_y_m = 0, frame_yaw_rad = 0;
 };
+
+/// Robot `k`'s view of a fleet scenario: the person it follows is the target, everyone else is someone
+/// else, and every place is in the robot's frame (it starts at the origin facing +x). The view keeps no
+/// robots; the others are bodies in its world (FleetBodies).
+[[nodiscard]] Scenario fleet_view(const Scenario& fleet, std::size_t k);
+/// The config a fleet's robot `k` runs with, on top of the run's: its person's code and marker (when they
+/// have them), then the robot's `set:`; as --set KEY=VALUE.
+std::vector<std::string> fleet_overrides(const Scenario& fleet, std::size_t k);
 
 /// Loads a scenario from a YAML file; errors name FILE:LINE:COLUMN and the key.
 [[nodiscard]] Result<Scenario> load_scenario(const std::string& path);

@@ -49,6 +49,8 @@ class SimulatedDevices final : public runtime::DeviceFactory {
   void stop() override;
 
   const World& world() const { return world_; }
+  /// A fleet's robot: the others are bodies in this robot's world (World::join_fleet). Before begin().
+  void join_fleet(const FleetBodies* bodies, std::size_t self) { world_.join_fleet(bodies, self); }
   /// The robot's true pose in the world: the simulated base's, else the real base's odometry.
   kobuki::Pose2d truth() const;
   /// World time at `now_ns` on the robot's clock. Before begin() the world has not started: the people stand

@@ -132,7 +132,8 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
   const Trajectory::Sample p = world_.at(t);
   const World::Frame frame = world_.frame(t, {robot.x_m, robot.y_m});
   if (world_.visible(t) && u(rng_) >= options_.drop_probability &&
-      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0, options_.marker_id,
+      observe(p.x_m, p.y_m, robot, stamp, obs[0], frame, 0,
+              static_cast<std::int32_t>(world_.marker_id(0, options_.marker_id)),
               world_.beacon_code(0, options_.beacon).lit_fraction(t, kExposureS)))
     ++n;
   for (const auto& [dx, dy] : world_.scenario().distractors) {
@@ -145,7 +146,7 @@ int SyntheticCamera::capture(TimeNs stamp, std::uint64_t seq,
     if (!world_.wears(i, options_.detector)) continue;
     const Eigen::Vector2d c = world_.chest(i, t);
     if (observe(c.x(), c.y(), robot, stamp, obs[static_cast<std::size_t>(n)], frame, static_cast<int>(i),
-                options_.marker_id + static_cast<std::int32_t>(i),
+                static_cast<std::int32_t>(world_.marker_id(i, options_.marker_id)),
                 world_.beacon_code(i, options_.beacon).lit_fraction(t, kExposureS)))
       ++n;
   }

@@ -80,9 +80,39 @@ const std::string& World::wears(std::size_t i) const {
 BlinkCode World::beacon_code(std::size_t i, const BeaconConfig& robot_beacon) const {
   BlinkCode c;
   c.dark_s = robot_beacon.blink_dark_s;
-  c.period_s = i == 0 ? robot_beacon.blink_period_s : scenario_.people[i - 1].blink_period_s;
-  c.phase_s = c.period_s * std::fmod(0.37 * static_cast<double>(i), 1.0);
+  const bool own = i == 0 && scenario_.target_blink_period_s >= 0;
+  c.period_s = own      ? scenario_.target_blink_period_s
+               : i == 0 ? robot_beacon.blink_period_s
+                        : scenario_.people[i - 1].blink_period_s;
+  const int phase = i == 0 ? scenario_.target_phase_index : scenario_.people[i - 1].phase_index;
+  c.phase_s = c.period_s *
+              std::fmod(0.37 * static_cast<double>(phase >= 0 ? static_cast<std::size_t>(phase) : i), 1.0);
   return c;
+}
+
+std::int64_t World::marker_id(std::size_t i, std::int64_t robot_marker_id, std::int64_t ids) const {
+  const std::int64_t own = i == 0 ? scenario_.target_marker_id : scenario_.people[i - 1].marker_id;
+  if (own >= 0) return own;
+  if (i == 0) return robot_marker_id;
+  const std::int64_t id = robot_marker_id + static_cast<std::int64_t>(i);
+  return ids > 0 ? id % ids : id;
+}
+
+std::vector<Eigen::Vector2d> World::other_robots() const {
+  if (fleet_ == nullptr) return {};
+  std::vector<Eigen::Vector2d> out = fleet_->others(self_);
+  const double c = std::cos(scenario_.frame_yaw_rad), s = std::sin(scenario_.frame_yaw_rad);
+  for (Eigen::Vector2d& p : out) {
+    const double dx = p.x() - scenario_.frame_x_m, dy = p.y() - scenario_.frame_y_m;
+    p = {c * dx + s * dy, -s * dx + c * dy};
+  }
+  return out;
+}
+
+kobuki::Pose2d World::to_fleet(const kobuki::Pose2d& pose) const {
+  const double c = std::cos(scenario_.frame_yaw_rad), s = std::sin(scenario_.frame_yaw_rad);
+  return {scenario_.frame_x_m + c * pose.x_m - s * pose.y_m,
+          scenario_.frame_y_m + s * pose.x_m + c * pose.y_m, pose.yaw_rad + scenario_.frame_yaw_rad};
 }
 
 const std::string& World::name(std::size_t i) const {
@@ -113,6 +143,7 @@ World::Frame World::frame(double t_s, const Eigen::Vector2d& robot_xy) const {
                           across(-u.y() * kTorsoRadiusM, u.x() * kTorsoRadiusM);
     f.fronts_.push_back({front - across, front + across});
   }
+  for (const Eigen::Vector2d& r : other_robots()) f.robots_.push_back({r, kRobotRadiusM, Hit::kRobot});
   return f;
 }
 
@@ -137,6 +168,9 @@ Hit World::Frame::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir
     if (c.what == skip) continue;
     consider(ray_segment(o, d, fronts_[i].a, fronts_[i].b), kPersonHeightM, c.what);
     consider(ray_circle(o, d, c.c, c.r), kPersonHeightM, c.what);
+  }
+  for (const Circle& c : robots_) {
+    if (c.what != skip) consider(ray_circle(o, d, c.c, c.r), kRobotHeightM, c.what);
   }
   if (best.what == Hit::kNothing) best.distance_m = std::numeric_limits<double>::infinity();
   return best;
@@ -176,6 +210,7 @@ World::Clearance World::clearance(const kobuki::Pose2d& robot, double t_s) const
     if (!present(i, t_s)) continue;
     consider(body_centre(i, t_s, p), kTorsoRadiusM, static_cast<int>(i));
   }
+  for (const Eigen::Vector2d& r : other_robots()) consider(r, kRobotRadiusM, Hit::kRobot);
   return best;
 }
 

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 #include "core/config.hpp"
@@ -26,11 +28,41 @@ constexpr double kRobotRadiusM = 0.176;   // the Kobuki's round body
 constexpr double kLidarHeightM = 0.3;     // the forward lidar's beam over the floor
 constexpr double kLidarOpenRangeM = 8.0;  // what the lidar reads when its beam meets nothing nearer
 
-/// What a ray met: the distance along it, and what (kNothing, kWall, or a person's index: 0 the target).
+constexpr double kRobotHeightM = 0.5;  // ...and how tall it stands, with its camera mast
+
+/// What a ray met: the distance along it, and what (kNothing, kWall, kRobot: another robot of a fleet, or a
+/// person's index: 0 the target).
 struct Hit {
-  static constexpr int kNothing = -2, kWall = -1;
+  static constexpr int kRobot = -3, kNothing = -2, kWall = -1;
   double distance_m = std::numeric_limits<double>::infinity();
   int what = kNothing;
+};
+
+/// The robots of a fleet as bodies to each other: each one's true pose in the fleet's frame (the scenario's),
+/// set as the fleet steps. Thread-safe.
+class FleetBodies {
+ public:
+  explicit FleetBodies(std::size_t robots) : poses_(robots), placed_(robots, false) {}
+  void set(std::size_t robot, const kobuki::Pose2d& pose_in_fleet) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    poses_.at(robot) = pose_in_fleet;
+    placed_.at(robot) = true;
+  }
+  /// Every robot's position but `self`'s (those placed yet), in the fleet's frame.
+  std::vector<Eigen::Vector2d> others(std::size_t self) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t i = 0; i < poses_.size(); ++i) {
+      if (i != self && placed_[i]) out.emplace_back(poses_[i].x_m, poses_[i].y_m);
+    }
+    return out;
+  }
+  std::size_t size() const { return poses_.size(); }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<kobuki::Pose2d> poses_;
+  std::vector<bool> placed_;
 };
 
 class World {
@@ -66,9 +98,23 @@ class World {
     return w == "both" || w == detector_name(detector);
   }
   const std::string& name(std::size_t i) const;
-  /// Person `i`'s IR beacon code: the target wears the beacon the robot is configured for, everyone else
-  /// their scenario's (each on a phase of their own).
+  /// Person `i`'s IR beacon code: the target wears the beacon the robot is configured for (a fleet's view:
+  /// their own), everyone else their scenario's (each on a phase of their own).
   BlinkCode beacon_code(std::size_t i, const BeaconConfig& robot_beacon) const;
+  /// Person `i`'s ArUco marker id: the target's is the robot's (a fleet's view: their own), anyone else's
+  /// their scenario's, else the robot's + i (modulo the dictionary's `ids`, when > 0).
+  std::int64_t marker_id(std::size_t i, std::int64_t robot_marker_id, std::int64_t ids = 0) const;
+
+  /// A fleet's view: the other robots are bodies in this world (`self` is this view's robot). Before the
+  /// world is used; `bodies` outlives it.
+  void join_fleet(const FleetBodies* bodies, std::size_t self) {
+    fleet_ = bodies;
+    self_ = self;
+  }
+  /// The other robots' positions in this world's frame (none outside a fleet).
+  std::vector<Eigen::Vector2d> other_robots() const;
+  /// A pose of this world's frame in the fleet's (the scenario's frame outside a fleet).
+  kobuki::Pose2d to_fleet(const kobuki::Pose2d& pose) const;
   /// The centre of person `i`'s body: everyone faces the robot (at `robot_xy`), their beacon or marker on
   /// the chest toward it, the torso behind.
   Eigen::Vector2d body_centre(std::size_t i, double t_s, const Eigen::Vector2d& robot_xy) const;
@@ -104,6 +150,8 @@ class World {
 
     /// The people's bodies (what: their index) and the walls' and pillars' outlines, for drawing.
     const std::vector<Circle>& bodies() const { return bodies_; }
+    /// The other robots of a fleet (what: Hit::kRobot), kRobotHeightM tall.
+    const std::vector<Circle>& robots() const { return robots_; }
     const std::vector<Segment>& segments() const { return world_->segments_; }
     const std::vector<Circle>& round_pillars() const { return world_->circles_; }
 
@@ -112,6 +160,7 @@ class World {
     const World* world_ = nullptr;
     std::vector<Circle> bodies_;
     std::vector<Segment> fronts_;  // each body's chest, flat toward the robot
+    std::vector<Circle> robots_;
   };
   Frame frame(double t_s, const Eigen::Vector2d& robot_xy) const;
 
@@ -120,6 +169,8 @@ class World {
   std::vector<Trajectory> people_;
   std::vector<Segment> segments_;  // walls' and polygon pillars' edges
   std::vector<Circle> circles_;    // round pillars
+  const FleetBodies* fleet_ = nullptr;
+  std::size_t self_ = 0;
 };
 
 /// What the forward lidar's narrow beam (three rays 4 mrad apart) meets first at world time `t_s` with the

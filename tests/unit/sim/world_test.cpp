@@ -129,5 +129,79 @@ TEST(World, EveryPersonWalksTheirOwnPath) {
   EXPECT_DOUBLE_EQ(forward_lidar_range_m(g, 3.0, {}), kLidarOpenRangeM);
 }
 
+// A fleet: each robot sees the scenario from where it starts, follows its own person, and the other robots
+// are bodies in its world, as low as a robot is (the lidar meets them; a line of sight to a chest passes
+// over them), and the robot's round body touches them.
+TEST(World, AFleetsRobotsEachSeeTheWorldFromTheirStartAndAreBodiesToEachOther) {
+  Scenario fleet;
+  fleet.duration_s = 10;
+  Person alice = stranger(1.1, -0.7, "both");
+  alice.name = "alice";
+  alice.blink_period_s = 0.5;
+  alice.marker_id = 7;
+  Person bob = stranger(12.9, 0.7, "ir");
+  bob.name = "bob";
+  bob.blink_period_s = 0.7;
+  fleet.people = {alice, bob};
+  fleet.walls.push_back({{{-2.0, 1.8}, {16.0, 1.8}}});
+  fleet.robots = {{"east", 0.0, -0.7, 0.0, "alice", {}},
+                  {"west", 14.0, 0.7, M_PI, "bob", {"follower.standoff_m=1.2"}}};
+  const Scenario east = fleet_view(fleet, 0), west = fleet_view(fleet, 1);
+  EXPECT_EQ(east.target_name, "alice");
+  EXPECT_EQ(west.target_name, "bob");
+  EXPECT_EQ(west.target, "ir");
+  EXPECT_NEAR(east.start_x_m, 1.1, 1e-9);
+  EXPECT_NEAR(east.start_y_m, 0.0, 1e-9);
+  // West faces -x from (14, 0.7): bob stands 1.1 m ahead of it, alice 12.9 m ahead and 1.4 m to its left...
+  EXPECT_NEAR(west.start_x_m, 1.1, 1e-9);
+  EXPECT_NEAR(west.start_y_m, 0.0, 1e-9);
+  ASSERT_EQ(west.people.size(), 1u);
+  EXPECT_NEAR(west.people[0].start_x_m, 12.9, 1e-9);
+  EXPECT_NEAR(west.people[0].start_y_m, 1.4, 1e-9);
+  // ...and the wall at y = 1.8 lies 1.1 m to its right.
+  EXPECT_NEAR(west.walls[0].points[0].second, -1.1, 1e-9);
+  // Each person's code and marker are their own in every view, on one phase.
+  const World we(east), ww(west);
+  BeaconConfig robot_beacon;
+  robot_beacon.blink_period_s = 0.0;  // a robot configured otherwise does not change what alice wears
+  EXPECT_DOUBLE_EQ(we.beacon_code(0, robot_beacon).period_s, 0.5);
+  EXPECT_DOUBLE_EQ(ww.beacon_code(1, robot_beacon).period_s, 0.5);
+  EXPECT_DOUBLE_EQ(we.beacon_code(0, robot_beacon).phase_s, ww.beacon_code(1, robot_beacon).phase_s);
+  EXPECT_DOUBLE_EQ(we.beacon_code(1, robot_beacon).phase_s, ww.beacon_code(0, robot_beacon).phase_s);
+  EXPECT_EQ(we.marker_id(0, 3), 7);
+  EXPECT_EQ(ww.marker_id(1, 3), 7);
+  EXPECT_EQ(ww.marker_id(0, 3), 3) << "bob has no marker id of his own: the robot's";
+  const std::vector<std::string> west_set = fleet_overrides(fleet, 1);
+  EXPECT_EQ(west_set.front(), "beacon.blink_period_s=0.69999999999999996");
+  EXPECT_EQ(west_set.back(), "follower.standoff_m=1.2");
+
+  // The other robot as a body: alone, no robot; with west 2 m behind east, east's lidar meets it.
+  World a(east), b(west);
+  EXPECT_DOUBLE_EQ(forward_lidar_range_m(a, 0.0, {0, 0, M_PI}), kLidarOpenRangeM);
+  FleetBodies bodies(2);
+  a.join_fleet(&bodies, 0);
+  b.join_fleet(&bodies, 1);
+  bodies.set(0, a.to_fleet({}));
+  bodies.set(1, {-2.0, -0.7, 0.0});
+  ASSERT_EQ(a.other_robots().size(), 1u);
+  EXPECT_NEAR(a.other_robots()[0].x(), -2.0, 1e-9);
+  EXPECT_NEAR(a.other_robots()[0].y(), 0.0, 1e-9);
+  ASSERT_EQ(b.other_robots().size(), 1u);
+  EXPECT_NEAR(b.other_robots()[0].x(), 14.0, 1e-9) << "east, seen from west's start";
+  EXPECT_NEAR(b.other_robots()[0].y(), 1.4, 1e-9);
+  EXPECT_NEAR(forward_lidar_range_m(a, 0.0, {0, 0, M_PI}), 2.0 - kRobotRadiusM, 1e-6);
+  // Low: a camera's line of sight over it to a chest beyond is clear; one below its top is not.
+  EXPECT_FALSE(a.blocked({0, 0, 0.45}, {-4.0, 0, kChestHeightM}, 0.0, {0, 0}));
+  EXPECT_TRUE(a.blocked({0, 0, 0.3}, {-4.0, 0, 0.3}, 0.0, {0, 0}));
+  const World::Frame f = a.frame(0.0, {0, 0});
+  EXPECT_EQ(f.cast({0, 0, 0.3}, {-1, 0, 0}, 10.0).what, Hit::kRobot);
+  ASSERT_EQ(f.robots().size(), 1u);
+  // Touching: the round bodies meet.
+  bodies.set(1, {-2.0 * kRobotRadiusM - 0.01, -0.7, 0.0});
+  const World::Clearance c = a.clearance({}, 0.0);
+  EXPECT_EQ(c.what, Hit::kRobot);
+  EXPECT_NEAR(c.gap_m, 0.01, 1e-9);
+}
+
 }  // namespace
 }  // namespace followd::sim
