@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -130,15 +131,18 @@ struct Written {
 Result<Written> write_run(const Report& r, const sim::Scenario& sc, const sim::World& world,
                           const Config& config, const PictureSamples& picture_samples,
                           const PlotTracks& tracks, double ran_s, const std::string& dir, bool lockstep,
-                          double wall_s, const FaultRunner* runner, const std::string& title_name) {
+                          double wall_s, const FaultRunner* runner, const std::string& title_name,
+                          std::vector<PlotWorld::Walker> robots = {}) {
   Written w;
   w.picture = (std::filesystem::path(dir) / "trajectory.png").string();
   w.json_path = (std::filesystem::path(dir) / "report.json").string();
   char title[256];
   std::snprintf(title, sizeof title, "%s: distance error RMS %.3f m, min distance %.2f m, tracked %.1f %%",
                 title_name.c_str(), r.distance_error_rms_m, r.min_distance_m, 100 * r.tracked_fraction);
+  PlotWorld plotted = plot_world(world, 0, ran_s);
+  plotted.robots = std::move(robots);
   if (auto st = draw_trajectory(picture_samples.samples(), config.follower.standoff_m, title,
-                                "person (pale: hidden)", w.picture, plot_world(world, 0, ran_s), tracks);
+                                "person (pale: hidden)", w.picture, plotted, tracks);
       !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
   }
@@ -551,7 +555,41 @@ struct FleetMember {
   PlotTracks tracks;
   std::unique_ptr<Lockstep> sim;
   double next_progress = 0;
+  kobuki::Pose2d in_fleet;  // its true pose in the fleet's frame, after its last step
+  // Where it drove, in the fleet's frame, for the others' pictures: a point every 0.1 s, or coarser over a
+  // long run (at most kMaxPath points: past them every other one goes and the spacing doubles).
+  std::vector<std::pair<double, double>> path;
+  double path_step_s = 0.1, next_path_s = 0;
+  static constexpr std::size_t kMaxPath = 20000;
+  void add_path(double t) {
+    if (t < next_path_s) return;
+    next_path_s = t + path_step_s;
+    path.emplace_back(in_fleet.x_m, in_fleet.y_m);
+    if (path.size() < kMaxPath) return;
+    for (std::size_t i = 0; 2 * i < path.size(); ++i) path[i] = path[2 * i];
+    path.resize((path.size() + 1) / 2);
+    path_step_s *= 2;
+  }
 };
+
+// The other robots' paths in robot `k`'s frame.
+std::vector<PlotWorld::Walker> other_robots(const std::vector<std::unique_ptr<FleetMember>>& robots,
+                                            std::size_t k) {
+  const sim::Scenario& view = robots[k]->view;
+  const double c = std::cos(view.frame_yaw_rad), s = std::sin(view.frame_yaw_rad);
+  std::vector<PlotWorld::Walker> out;
+  for (std::size_t j = 0; j < robots.size(); ++j) {
+    if (j == k) continue;
+    PlotWorld::Walker w{robots[j]->name, {}};
+    w.points.reserve(robots[j]->path.size());
+    for (const auto& [x, y] : robots[j]->path) {
+      const double dx = x - view.frame_x_m, dy = y - view.frame_y_m;
+      w.points.emplace_back(c * dx + s * dy, -s * dx + c * dy);
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
 
 int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std::string& report_dir,
               std::uint32_t seed, bool check_bars) {
@@ -599,7 +637,8 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     m->samples = std::make_unique<SampleFlow>(*m->measures, m->picture, nullptr);
     m->sim = std::make_unique<Lockstep>(m->config, m->view, lo);
     m->sim->devices().join_fleet(&bodies, k);
-    bodies.set(k, m->report_world->to_fleet({}));  // where it starts, before anyone moves
+    m->in_fleet = m->report_world->to_fleet({});  // where it starts, before anyone moves
+    bodies.set(k, m->in_fleet);
     robots.push_back(std::move(m));
   }
   for (const auto& m : robots) {
@@ -612,6 +651,8 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
                fleet.name.c_str(), fleet.description.c_str(), n, fleet.duration_s, seed);
   const auto wall_start = std::chrono::steady_clock::now();
   for (const auto& m : robots) m->sim->begin(fleet.duration_s);
+  double closest_gap_m = std::numeric_limits<double>::infinity();
+  std::pair<std::size_t, std::size_t> closest_pair{0, 0};
   // Every robot steps its millisecond in turn; each one's true pose is a body in the others' worlds.
   for (bool running = true; running;) {
     running = false;
@@ -621,6 +662,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
         const Sample smp = make_sample(t, robot, rec, m.sim->world(), m.config);
         m.samples->add(smp);
         add_tracks(m.tracks, rec, robot);
+        m.add_path(t);
         if (t >= m.next_progress) {
           m.next_progress += 5.0;
           std::fprintf(stderr, "%-10s t=%5.1f s  state=%-11s distance=%.2f m  %s\n", m.name.c_str(), t,
@@ -628,7 +670,17 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
                        smp.tracked ? "tracked" : "not tracked");
         }
       });
-      bodies.set(k, m.sim->world().to_fleet(m.sim->devices().truth()));
+      m.in_fleet = m.sim->world().to_fleet(m.sim->devices().truth());
+      bodies.set(k, m.in_fleet);
+    }
+    // How near two robots came (between their round bodies: 0 is touching).
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t b = a + 1; b < n; ++b) {
+        const double gap = std::hypot(robots[a]->in_fleet.x_m - robots[b]->in_fleet.x_m,
+                                      robots[a]->in_fleet.y_m - robots[b]->in_fleet.y_m) -
+                           2 * sim::kRobotRadiusM;
+        if (gap < closest_gap_m) closest_gap_m = gap, closest_pair = {a, b};
+      }
     }
   }
   for (const auto& m : robots) m->sim->end();
@@ -642,7 +694,8 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
   j.field("mode", "lockstep").field("wall_s", wall_s).field("cpu_s", cpu_s);
   j.key("robots").begin_array();
   bool all_met = true;
-  for (const auto& m : robots) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& m = robots[k];
     m->samples->finish();
     const runtime::LoopStats stats = m->sim->loop().stats();
     Report r = m->measures->report(static_cast<double>(stats.latency.percentile(0.5)) / 1e9);
@@ -653,7 +706,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     if (m->sim->robot().telemetry()) r.telemetry_dropped = m->sim->robot().telemetry()->dropped();
     const double ran_s = m->samples->last_s();
     auto written = write_run(r, m->view, *m->report_world, m->config, m->picture, m->tracks, ran_s, m->dir,
-                             true, wall_s, nullptr, fleet.name + " " + m->name);
+                             true, wall_s, nullptr, fleet.name + " " + m->name, other_robots(robots, k));
     if (!written) {
       std::fprintf(stderr, "followd sim: %s\n", written.error().message.c_str());
       return kExitIoErr;
@@ -684,11 +737,19 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     j.field("bars_met", written->missed == 0).end_object();
   }
   j.end_array();
+  j.field("closest_robots_m", closest_gap_m);
+  j.key("closest_robots").begin_array().value(robots[closest_pair.first]->name);
+  j.value(robots[closest_pair.second]->name).end_array();
   j.field("bars_met", all_met).end_object();
   const std::string json_path = (std::filesystem::path(report_dir) / "report.json").string();
   if (auto st = write_file_atomically(json_path, j.take() + "\n"); !st) {
     std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
     return kExitIoErr;
+  }
+  if (n > 1) {
+    std::printf("  closest two robots   %s and %s, %.2f m apart (between their bodies)\n",
+                robots[closest_pair.first]->name.c_str(), robots[closest_pair.second]->name.c_str(),
+                closest_gap_m);
   }
   std::printf("  report %s\n", json_path.c_str());
   if (check_bars && !all_met) return kExitFailure;

@@ -32,8 +32,8 @@ std::string label(double v, double step) {
 
 const cv::Scalar kInk(40, 40, 40), kGrid(232, 232, 232), kPerson(200, 120, 30), kPersonPale(220, 200, 170),
     kRobot(30, 140, 255), kLost(0, 0, 230), kHoldBand(238, 238, 238), kLostBand(225, 225, 255),
-    kFaultBand(120, 200, 255), kWall(110, 110, 110), kOther(190, 140, 190), kTrack(130, 60, 130),
-    kTrackFollowed(140, 80, 20);
+    kFaultBand(120, 200, 255), kWall(110, 110, 110), kOther(190, 140, 190), kOtherRobot(40, 100, 160),
+    kTrack(130, 60, 130), kTrackFollowed(140, 80, 20);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const cv::Scalar& colour,
@@ -116,8 +116,10 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   }
   // The walls may run on out of the picture; a pillar and the people who walked are in it.
   for (const PlotWorld::Disc& d : world.pillars) take(d.x - d.r, d.y - d.r), take(d.x + d.r, d.y + d.r);
-  for (const PlotWorld::Walker& p : world.others) {
-    for (const auto& [x, y] : p.points) take(x, y);
+  for (const auto* walkers : {&world.others, &world.robots}) {
+    for (const PlotWorld::Walker& p : *walkers) {
+      for (const auto& [x, y] : p.points) take(x, y);
+    }
   }
   if (minx > maxx) minx = -1, maxx = 1, miny = -1, maxy = 1;
   const double pad = 0.5 + standoff_m;
@@ -160,15 +162,19 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
     cv::circle(map, mp(d.x, d.y), std::max(2, static_cast<int>(std::lround(d.r * scale))), kWall, cv::FILLED,
                cv::LINE_AA);
   }
-  for (const PlotWorld::Walker& p : world.others) {
-    for (std::size_t i = 1; i < p.points.size(); ++i) {
-      cv::line(map, mp(p.points[i - 1].first, p.points[i - 1].second),
-               mp(p.points[i].first, p.points[i].second), kOther, 2, cv::LINE_AA);
-    }
-    if (!p.points.empty()) {
-      const cv::Point at = mp(p.points.back().first, p.points.back().second);
-      cv::circle(map, at, 4, kOther, cv::FILLED);
-      text(map, p.name, at + cv::Point(7, -5), 0.4, kOther);
+  // A fleet's other robots the same way, in a colour of their own.
+  for (const auto& [walkers, colour] :
+       {std::pair{&world.others, kOther}, std::pair{&world.robots, kOtherRobot}}) {
+    for (const PlotWorld::Walker& p : *walkers) {
+      for (std::size_t i = 1; i < p.points.size(); ++i) {
+        cv::line(map, mp(p.points[i - 1].first, p.points[i - 1].second),
+                 mp(p.points[i].first, p.points[i].second), colour, 2, cv::LINE_AA);
+      }
+      if (!p.points.empty()) {
+        const cv::Point at = mp(p.points.back().first, p.points.back().second);
+        cv::circle(map, at, 4, colour, cv::FILLED);
+        text(map, p.name, at + cv::Point(7, -5), 0.4, colour);
+      }
     }
   }
   // The tracker's tracks over the world, thin, each with its id where it ended: the followed person's in the
@@ -241,6 +247,7 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
   legend("search / lost", kLostBand, true);
   if (!world.walls.empty() || !world.pillars.empty()) legend("obstacles", kWall, false);
   if (!world.others.empty()) legend("others", kOther, false);
+  if (!world.robots.empty()) legend("other robots", kOtherRobot, false);
   if (!tracks.tracks.empty()) legend("tracks #id", kTrack, false);
   const bool any_fault =
       std::any_of(samples.begin(), samples.end(), [](const TrajectorySample& s) { return s.faulted; });

@@ -53,6 +53,7 @@ struct PlotWorld {
   std::vector<Segment> walls;  // walls' and polygon pillars' edges
   std::vector<Disc> pillars;   // round pillars
   std::vector<Walker> others;  // everyone besides the target
+  std::vector<Walker> robots;  // a fleet's other robots, where they drove
 };
 
 /// Everyone the tracker kept a track of, in the picture's frame, each drawn with its id: the followed
