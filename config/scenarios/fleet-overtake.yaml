@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Two pairs in one lane: the pair ahead walks slowly, the pair behind overtakes it on the left and walks on
-# ahead.
+# ahead in the left lane.
 version: 1
 name: fleet-overtake
 description: one robot and its person overtake another pair on the left
@@ -17,7 +17,7 @@ people:
     start: [4.1, 0.0]
     path:
       - {pause_s: 2}
-      - {to: [14.0, 0.0], speed_mps: 0.3}
+      - {to: [14.0, 0.0], speed_mps: 0.35}
   - name: fast
     wears: both
     blink_period_s: 0.7
@@ -27,9 +27,7 @@ people:
       - {pause_s: 2}
       - {to: [1.5, 0.0], speed_mps: 0.6}
       - {to: [4.5, 1.4], speed_mps: 0.6}
-      - {to: [11.0, 1.4], speed_mps: 0.6}
-      - {to: [14.0, 0.0], speed_mps: 0.6}
-      - {to: [18.0, 0.0], speed_mps: 0.6}
+      - {to: [17.0, 1.4], speed_mps: 0.6}
       - {pause_s: 2}
 robots:
   - {name: ahead, start: [3.0, 0.0, 0.0], follows: slow}

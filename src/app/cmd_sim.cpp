@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // `followd sim`: the whole daemon against the simulated world, in real time, with a report and a picture.
+#include <malloc.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -594,6 +595,12 @@ std::vector<PlotWorld::Walker> other_robots(const std::vector<std::unique_ptr<Fl
 int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std::string& report_dir,
               std::uint32_t seed, bool check_bars) {
   const std::size_t n = fleet.robots.size();
+  // The robots' frames interleave in one thread, and so do OpenCV's large buffers: freed at the heap's top,
+  // glibc hands them back to the kernel and faults them in again on the next frame (two rendered ArUco
+  // robots ran 3.6x one robot's time, a quarter of it in page faults). Keep what was freed, and serve the
+  // frames' buffers from the heap.
+  (void)::mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  (void)::mallopt(M_MMAP_THRESHOLD, 32 << 20);
   sim::FleetBodies bodies(n);
   std::vector<std::unique_ptr<FleetMember>> robots;
   std::error_code ec;

@@ -185,8 +185,8 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
     scene.lamps = std::move(lamps);
     scene.occluder_depth = &occluder_depth_;
     scene.occluder_shade = &occluder_shade_;
-    if (rays_.empty()) rays_ = pixel_rays(model_);
-    render_marker(model_, scene, gray, &rays_);
+    if (!rays_) rays_ = shared_pixel_rays(model_);
+    render_marker(model_, scene, gray, rays_.get());
     return;
   }
   IrScene scene;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <opencv2/core.hpp>
 
 #include "core/config.hpp"
@@ -53,7 +54,8 @@ class CameraScene {
   int marker_ids_ = 1;     // the dictionary's ids: wearer i's marker is the person's id + i, modulo these
   perception::BeaconGeometry ir_geometry_;
   IrRenderer ir_;
-  std::vector<Eigen::Vector3f> rays_;  // for the marker, computed on first use
+  std::shared_ptr<const std::vector<Eigen::Vector3f>>
+      rays_;  // for the marker, on first use (shared_pixel_rays)
 };
 
 }  // namespace followd::sim

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -135,6 +136,27 @@ void render_texture(const perception::CameraModel& camera, const cv::Mat& textur
                     double noise_sigma, cv::Mat& out, const std::vector<Eigen::Vector3f>* rays) {
   render_sheets(camera, {Sheet{&texture, width_m, height_m, pose_in_base}}, background, noise_sigma, out,
                 rays);
+}
+
+std::shared_ptr<const std::vector<Eigen::Vector3f>> shared_pixel_rays(const perception::CameraModel& camera) {
+  static std::mutex mutex;
+  static std::vector<std::pair<perception::Intrinsics, std::weak_ptr<const std::vector<Eigen::Vector3f>>>>
+      tables;
+  const perception::Intrinsics& k = camera.intrinsics();
+  auto same = [&](const perception::Intrinsics& o) {
+    return o.width == k.width && o.height == k.height && o.fx == k.fx && o.fy == k.fy && o.cx == k.cx &&
+           o.cy == k.cy && o.model == k.model && o.d == k.d;
+  };
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::erase_if(tables, [](const auto& t) { return t.second.expired(); });
+  for (const auto& [lens, table] : tables) {
+    if (same(lens)) {
+      if (auto shared = table.lock()) return shared;
+    }
+  }
+  auto made = std::make_shared<const std::vector<Eigen::Vector3f>>(pixel_rays(camera));
+  tables.emplace_back(k, made);
+  return made;
 }
 
 std::vector<Eigen::Vector3f> pixel_rays(const perception::CameraModel& camera) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <utility>
 #include <vector>
@@ -38,6 +39,9 @@ struct Sheet {
 /// The unit ray of every pixel of `camera`, row by row: unprojecting through the fisheye is the costly part
 /// of rendering, and it never changes for a camera.
 std::vector<Eigen::Vector3f> pixel_rays(const perception::CameraModel& camera);
+/// pixel_rays(camera), one table for every camera of the process with the same lens (a robot's two cameras,
+/// a fleet's robots): 3.7 MB each at 640x480, and rendering reads all of it every frame. Thread-safe.
+std::shared_ptr<const std::vector<Eigen::Vector3f>> shared_pixel_rays(const perception::CameraModel& camera);
 
 /// `rays`: pixel_rays(camera), to render many frames of one camera quickly (null: computed per pixel).
 void render_marker(const perception::CameraModel& camera, const MarkerScene& scene, cv::Mat& out,

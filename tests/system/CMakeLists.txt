@@ -23,12 +23,14 @@ target_compile_definitions(system_scenarios_test PRIVATE FOLLOWD_SOURCE_DIR="${C
                                                          FOLLOWD_BINARY="$<TARGET_FILE:followd>")
 add_dependencies(system_scenarios_test followd)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "-*/ir_*:*/aruco_*:*Rendered" PROPERTIES LABELS scenario)
+                     TEST_FILTER "-*/ir_*:*/aruco_*:*Rendered:FleetSeeds.*" PROPERTIES LABELS scenario)
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                     TEST_FILTER "*/ir_*:*/aruco_*:*Rendered:-Identity.*" PROPERTIES LABELS rendered)
+                     TEST_FILTER "*/ir_*:*/aruco_*:*Rendered:-Identity.*:FleetSeeds.*" PROPERTIES LABELS rendered)
 # Minutes on their own: the long runs (`scripts/test --long`), rendered (not under the sanitizers).
 gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      TEST_FILTER "Identity.*" PROPERTIES LABELS long-rendered TIMEOUT 1500 COST 50000)
+gtest_discover_tests(system_scenarios_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "FleetSeeds.*" PROPERTIES LABELS long-rendered TIMEOUT 1500 COST 60000)
 
 # The flight recorder's files through the MCAP project's own reader (node, tests/mcap).
 add_executable(system_recording_test recording_test.cpp run_process.cpp)

@@ -351,6 +351,112 @@ TEST(Lockstep, IsDeterministicForASeed) {
   EXPECT_NE(a, c) << "another seed gives another run";
 }
 
+// A fleet (robots:): every robot's report in DIR/NAME/report.json and the fleet's in DIR/report.json.
+YAML::Node run_fleet(const std::string& scenario, const std::string& tag, std::uint32_t seed,
+                     const std::string& cameras) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("followd-fleet-" + tag + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  std::vector<std::string> args = {"sim",        "--scenario", scenario,    "--seed", std::to_string(seed),
+                                   "--lockstep", "--report",   dir.string()};
+  if (cameras != "synthetic")
+    args.insert(args.end(), {"--set", "sim_cameras=rendered", "--set", "detector=" + cameras});
+  const ProcessResult r = run_followd(args, 280.0);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  YAML::Node report;
+  try {
+    report = YAML::LoadFile((dir / "report.json").string());
+    for (const auto& robot : report["robots"]) {
+      const fs::path own = dir / robot["report"].as<std::string>();
+      EXPECT_TRUE(fs::is_regular_file(own)) << own;
+      EXPECT_TRUE(fs::is_regular_file(dir / robot["name"].as<std::string>() / "trajectory.png"));
+      EXPECT_TRUE(fs::is_regular_file(dir / robot["name"].as<std::string>() / "telemetry.jsonl"));
+      // Each robot's own report is the single robot's, with its bars.
+      EXPECT_EQ(YAML::LoadFile(own.string())["bars"].size(), robot["bars"].size()) << own;
+    }
+  } catch (const YAML::Exception& e) {
+    ADD_FAILURE() << scenario << ": " << e.what() << "\n" << r.err;
+  }
+  report["_out"] = r.out;
+  fs::remove_all(dir);
+  return report;
+}
+
+const std::vector<std::string> kFleets = {"fleet-corridor", "fleet-swap", "fleet-overtake", "fleet-door",
+                                          "fleet-group-split"};
+// Bars a fleet's robot does not meet yet: {cameras, scenario, seed, robot, bar}. The test fails when one is
+// met.
+// fleet-swap with rendered IR: alice crosses between bob and his robot at 0.7 m, and bob's track, hidden
+// behind her, takes her beacon until his code's pulse fails to come, then ends.
+const std::set<std::tuple<std::string, std::string, std::uint32_t, std::string, std::string>> kFleetGaps = {
+    {"ir", "fleet-swap", 1, "bobs", "rms"},
+    {"ir", "fleet-swap", 1, "bobs", "walking_distance"},
+    {"ir", "fleet-swap", 2, "bobs", "tracked"},
+    {"ir", "fleet-swap", 3, "bobs", "rms"},
+    {"ir", "fleet-swap", 3, "bobs", "walking_distance"},
+    {"ir", "fleet-swap", 4, "alices", "followed_target"},
+    {"ir", "fleet-swap", 4, "alices", "identity_switches"},
+    {"ir", "fleet-swap", 4, "bobs", "rms"},
+    {"ir", "fleet-swap", 4, "bobs", "tracked"},
+    {"ir", "fleet-swap", 4, "bobs", "standing_motion"},
+    {"ir", "fleet-swap", 4, "bobs", "walking_distance"},
+    {"ir", "fleet-swap", 5, "alices", "followed_target"},
+    {"ir", "fleet-swap", 5, "alices", "identity_switches"},
+    {"ir", "fleet-swap", 5, "bobs", "rms"},
+    {"ir", "fleet-swap", 5, "bobs", "walking_distance"},
+};
+
+// Every robot of every fleet meets every bar: its own person only (never on someone else, no identity switch
+// judged on the truth), RMS, tracked, no contact with a person, a wall or another robot.
+void expect_fleets(const std::string& cameras, std::initializer_list<std::uint32_t> seeds) {
+  for (const std::string& scenario : kFleets) {
+    for (const std::uint32_t seed : seeds) {
+      const YAML::Node r =
+          run_fleet(scenario, cameras + "-" + scenario + std::to_string(seed), seed, cameras);
+      ASSERT_TRUE(r["robots"]) << scenario << r["_out"].as<std::string>();
+      EXPECT_EQ(r["mode"].as<std::string>(), "lockstep");
+      std::printf("%-9s %-18s seed %u, wall %.2f s, closest two robots %.2f m apart\n", cameras.c_str(),
+                  scenario.c_str(), seed, r["wall_s"].as<double>(), r["closest_robots_m"].as<double>());
+      for (const auto& robot : r["robots"]) {
+        const std::string name = robot["name"].as<std::string>();
+        std::printf(
+            "  %-8s rms %.3f m, tracked %.3f, on someone else %.2f s, identity switches %d, contacts %d\n",
+            name.c_str(), robot["distance_error_rms_m"].as<double>(), robot["tracked_fraction"].as<double>(),
+            robot["followed_other_s"].as<double>(), robot["identity_switches"].as<int>(),
+            robot["contacts"].as<int>());
+        const auto bars = bars_of(robot);
+        for (const char* must : {"followed_target", "identity_switches", "rms", "tracked", "collisions"}) {
+          EXPECT_TRUE(bars.count(must)) << scenario << " " << name << ": no bar " << must;
+        }
+        for (const auto& [bar, result] : bars) {
+          const std::string what = cameras + " " + scenario + " seed " + std::to_string(seed) + " " + name;
+          if (kFleetGaps.count({cameras, scenario, seed, name, bar})) {
+            EXPECT_FALSE(result.met) << what << ": " << bar << " is met now: take it off kFleetGaps";
+          } else {
+            EXPECT_TRUE(result.met) << what << ": " << bar << ": " << result.what;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Synthetic cameras, seed 1: in the quick suite.
+TEST(Fleet, EveryRobotFollowsItsOwnPerson) {
+  expect_fleets("synthetic", {1});
+}
+
+// Seeds 1-5 and the rendered cameras: the long runs.
+TEST(FleetSeeds, Synthetic) {
+  expect_fleets("synthetic", {1, 2, 3, 4, 5});
+}
+TEST(FleetSeeds, RenderedIr) {
+  expect_fleets("ir", {1, 2, 3, 4, 5});
+}
+TEST(FleetSeeds, RenderedAruco) {
+  expect_fleets("aruco", {1, 2, 3, 4, 5});
+}
+
 // One short scenario in real time, every thread as on the robot: it meets the same bars, and its figures are
 // printed beside lockstep's (real time adds scheduling noise, so the comparison is reported, not asserted).
 TEST(Realtime, AShortScenarioMeetsTheBarsAsInLockstep) {

@@ -43,6 +43,22 @@ int detections(const Scenario& s, Detector detector, const std::string& name) {
   return ir.detect(frame, {}, found);
 }
 
+// Every camera with one lens renders from one table of pixel rays (a fleet's four cameras held four, 3.7 MB
+// each); another lens has its own, and a table no camera holds any more is made again.
+TEST(MarkerRenderer, CamerasWithOneLensShareTheirPixelRays) {
+  const Config config;
+  const perception::CameraModel front(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  const perception::CameraModel rear(perception::simulated_fisheye(), config.camera(CameraId::kRear));
+  perception::Intrinsics other = perception::simulated_fisheye();
+  other.fx = other.fy = 200;
+  const perception::CameraModel wide(other, config.camera(CameraId::kFront));
+  const auto a = shared_pixel_rays(front), b = shared_pixel_rays(rear), c = shared_pixel_rays(wide);
+  EXPECT_EQ(a.get(), b.get());
+  EXPECT_NE(a.get(), c.get());
+  EXPECT_EQ(*a, pixel_rays(front));
+  EXPECT_EQ(*c, pixel_rays(wide));
+}
+
 TEST(CameraScene, APersonInBetweenHidesTheBeaconAndTheMarker) {
   Scenario s = standing(2.5, 0.0);
   EXPECT_GE(detections(s, Detector::kIr, "ir-open"), 1);
