@@ -747,6 +747,34 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
   j.field("closest_robots_m", closest_gap_m);
   j.key("closest_robots").begin_array().value(robots[closest_pair.first]->name);
   j.value(robots[closest_pair.second]->name).end_array();
+  // One picture of the whole fleet, in the scenario's frame: the first robot and its person as in its own
+  // picture, the other robots and everyone else beneath.
+  {
+    const FleetMember& first = *robots[0];
+    sim::Scenario at_origin = fleet;
+    at_origin.robots[0].x_m = at_origin.robots[0].y_m = at_origin.robots[0].yaw_rad = 0;
+    const sim::World world(sim::fleet_view(at_origin, 0));
+    std::vector<RunSample> samples = first.picture.samples();
+    for (RunSample& smp : samples) {
+      const kobuki::Pose2d robot = first.report_world->to_fleet({smp.robot_x, smp.robot_y, smp.robot_yaw});
+      const kobuki::Pose2d person = first.report_world->to_fleet({smp.person_x, smp.person_y, 0});
+      smp.robot_x = robot.x_m, smp.robot_y = robot.y_m, smp.robot_yaw = robot.yaw_rad;
+      smp.person_x = person.x_m, smp.person_y = person.y_m;
+    }
+    PlotWorld plotted = plot_world(world, 0, fleet.duration_s);
+    for (std::size_t k = 1; k < n; ++k) plotted.robots.push_back({robots[k]->name, robots[k]->path});
+    char title[256];
+    std::snprintf(title, sizeof title,
+                  "%s: %zu robots (%s and its person in colour), closest two %.2f m apart",
+                  fleet.name.c_str(), n, first.name.c_str(), closest_gap_m);
+    const std::string picture = (std::filesystem::path(report_dir) / "trajectory.png").string();
+    if (auto st = draw_trajectory(samples, first.config.follower.standoff_m, title, first.follows, picture,
+                                  plotted, {});
+        !st) {
+      std::fprintf(stderr, "followd sim: %s\n", st.error().message.c_str());
+    }
+    j.field("picture", picture);
+  }
   j.field("bars_met", all_met).end_object();
   const std::string json_path = (std::filesystem::path(report_dir) / "report.json").string();
   if (auto st = write_file_atomically(json_path, j.take() + "\n"); !st) {

@@ -366,6 +366,7 @@ YAML::Node run_fleet(const std::string& scenario, const std::string& tag, std::u
   YAML::Node report;
   try {
     report = YAML::LoadFile((dir / "report.json").string());
+    EXPECT_TRUE(fs::is_regular_file(dir / "trajectory.png")) << "the whole fleet's picture";
     for (const auto& robot : report["robots"]) {
       const fs::path own = dir / robot["report"].as<std::string>();
       EXPECT_TRUE(fs::is_regular_file(own)) << own;
