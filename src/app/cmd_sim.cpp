@@ -763,6 +763,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     }
     PlotWorld plotted = plot_world(world, 0, fleet.duration_s);
     for (std::size_t k = 1; k < n; ++k) plotted.robots.push_back({robots[k]->name, robots[k]->path});
+    plotted.frame = "the scenario's frame, where robots: start: [x, y, yaw] places each robot";
     char title[256];
     std::snprintf(title, sizeof title,
                   "%s: %zu robots (%s and its person in colour), closest two %.2f m apart",

@@ -148,8 +148,7 @@ Status draw_trajectory(const std::vector<TrajectorySample>& samples, double stan
     text(img, label(g, step), {left - 6, px(vx0, g).y + 4}, 0.4, kInk, true);
   }
   cv::rectangle(img, {left, top}, {right, bottom}, {190, 190, 190});
-  text(img, "x [m] (odometry frame; the robot starts at 0, 0 facing +x)",
-       {left + (right - left) / 2, bottom + 36}, 0.42, kInk, false, true);
+  text(img, "x [m] (" + world.frame + ")", {left + (right - left) / 2, bottom + 36}, 0.42, kInk, false, true);
   cv::putText(img, "y [m]", {8, top - 2}, kFont, 0.42, kInk, 1, cv::LINE_AA);
   // The world beneath the run: walls and pillars filled dark, other people's paths pale with their names
   // where they ended. Lines leaving the plot area are clipped to it.

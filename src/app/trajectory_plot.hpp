@@ -54,6 +54,7 @@ struct PlotWorld {
   std::vector<Disc> pillars;   // round pillars
   std::vector<Walker> others;  // everyone besides the target
   std::vector<Walker> robots;  // a fleet's other robots, where they drove
+  std::string frame = "odometry frame; the robot starts at 0, 0 facing +x";  // what the axes measure
 };
 
 /// Everyone the tracker kept a track of, in the picture's frame, each drawn with its id: the followed
