@@ -649,7 +649,9 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     robots.push_back(std::move(m));
   }
   for (const auto& m : robots) {
+    set_thread_log_tag(m->name);  // each robot's log lines say whose they are
     if (auto st = m->sim->start(); !st) {
+      set_thread_log_tag("");
       std::fprintf(stderr, "followd sim: robot '%s': %s\n", m->name.c_str(), st.error().message.c_str());
       return kExitSoftware;
     }
@@ -657,7 +659,10 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
   std::fprintf(stderr, "followd sim: fleet scenario '%s' (%s), %zu robots, %.0f s in lockstep, seed %u\n",
                fleet.name.c_str(), fleet.description.c_str(), n, fleet.duration_s, seed);
   const auto wall_start = std::chrono::steady_clock::now();
-  for (const auto& m : robots) m->sim->begin(fleet.duration_s);
+  for (const auto& m : robots) {
+    set_thread_log_tag(m->name);
+    m->sim->begin(fleet.duration_s);
+  }
   double closest_gap_m = std::numeric_limits<double>::infinity();
   std::pair<std::size_t, std::size_t> closest_pair{0, 0};
   // Every robot steps its millisecond in turn; each one's true pose is a body in the others' worlds.
@@ -665,6 +670,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     running = false;
     for (std::size_t k = 0; k < n; ++k) {
       FleetMember& m = *robots[k];
+      set_thread_log_tag(m.name);
       running |= m.sim->step([&](double t, const kobuki::Pose2d& robot, const runtime::TickRecord& rec) {
         const Sample smp = make_sample(t, robot, rec, m.sim->world(), m.config);
         m.samples->add(smp);
@@ -690,7 +696,11 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
       }
     }
   }
-  for (const auto& m : robots) m->sim->end();
+  for (const auto& m : robots) {
+    set_thread_log_tag(m->name);
+    m->sim->end();
+  }
+  set_thread_log_tag("");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double cpu_s = process_cpu_s();
 

@@ -205,12 +205,24 @@ LogSink& log_sink() {
   return sink;
 }
 
+namespace {
+thread_local std::string t_log_tag;  // set_thread_log_tag's
+}  // namespace
+
+void set_thread_log_tag(std::string_view tag) {
+  t_log_tag.assign(tag);
+}
+
 void Logger::vlog(LogLevel level, const char* fmt, va_list args) const {
   LogSink& sink = log_sink();
   if (!sink.enabled(component_, level)) return;
   char buffer[1024];
   std::vsnprintf(buffer, sizeof buffer, fmt, args);
-  sink.write(component_, level, buffer, monotonic_now_ns());
+  if (t_log_tag.empty()) {
+    sink.write(component_, level, buffer, monotonic_now_ns());
+  } else {
+    sink.write(t_log_tag + "/" + component_, level, buffer, monotonic_now_ns());
+  }
 }
 
 #define FOLLOWD_LOG_BODY(level) \

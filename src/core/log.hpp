@@ -68,6 +68,10 @@ class LogSink {
 
 LogSink& log_sink();
 
+/// A name put before the component of every line this thread logs from now on ("east/control": a fleet's
+/// robot, its robots stepped in turn in one thread). Empty: none.
+void set_thread_log_tag(std::string_view tag);
+
 /// A component's handle on the sink.
 class Logger {
  public:

@@ -53,5 +53,25 @@ TEST(Log, RepeatedLinesAreAggregated) {
   EXPECT_EQ(c.lines.size(), 4u);
 }
 
+// A fleet's robots log from one thread in turn: each line says whose it is, and one robot's repeated line is
+// not counted as another's.
+TEST(Log, AThreadsTagNamesWhoseLineItIs) {
+  std::vector<std::string> lines;
+  log_sink().set_writer([&](std::string_view l) { lines.emplace_back(l); });
+  log_sink().set_journal_prefix(false);
+  const Logger control("control");
+  set_thread_log_tag("east");
+  control.info("hold");
+  set_thread_log_tag("west");
+  control.info("hold");
+  set_thread_log_tag("");
+  control.info("follow");
+  log_sink().set_writer({});
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0], "info east/control: hold\n");
+  EXPECT_EQ(lines[1], "info west/control: hold\n");
+  EXPECT_EQ(lines[2], "info control: follow\n");
+}
+
 }  // namespace
 }  // namespace followd
