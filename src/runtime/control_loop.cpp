@@ -179,6 +179,7 @@ void ControlLoop::run_tick(const TickReadings& r) {
   const TickRecord& rec = pipeline_.end_tick(in);
   if (kobuki_ != nullptr) kobuki_->command(rec.command.v_mps, rec.command.w_radps, rec.seq);
   records_.store(rec);
+  camera_view_.store({rec.seq, rec.estimate, rec.tracks.others});
   if (telemetry_ != nullptr) {
     telemetry_->push({rec, r.base.pose.x_m, r.base.pose.y_m, r.base.pose.yaw_rad});
   }

@@ -70,6 +70,8 @@ class ControlLoop {
   /// The flight recorder: each tick with the readings it used, and each observation applied.
   void attach_recorder(RecordSink* recorder) { recorder_ = recorder; }
   const Mailbox<TickRecord>& records() const { return records_; }
+  /// The part of each tick's record that the cameras read (CameraView), stored right after it.
+  const Mailbox<CameraView>& camera_view() const { return camera_view_; }
   LoopStats stats() const { return stats_.load(); }
   /// Publishes a reloaded config's tunables: the next tick runs with them, and each camera's next frame.
   /// One thread publishes (the one that reloads).
@@ -97,6 +99,7 @@ class ControlLoop {
   RecordSink* recorder_ = nullptr;
   TickSnapshot snapshot_;  // the tick handed to the recorder, built in place (it is large)
   Mailbox<TickRecord> records_;
+  Mailbox<CameraView> camera_view_;
   Mailbox<LoopStats> stats_;
   std::atomic<bool> running_{false};
   std::thread thread_;

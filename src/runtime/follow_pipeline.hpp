@@ -46,6 +46,15 @@ struct TickRecord {
   std::uint64_t identity_switches = 0;    // since start: times the followed track id changed
 };
 
+/// What a camera's frame processing reads of the last tick, published beside the TickRecord: the track its
+/// window follows, and whether anyone else is tracked. A frame copies this (under 200 bytes) rather than the
+/// whole record with its track list.
+struct CameraView {
+  std::uint64_t seq = 0;
+  tracking::TrackEstimate estimate;
+  std::uint8_t others = 0;  // tracks besides the followed person's (TrackList::others)
+};
+
 class FollowPipeline {
  public:
   explicit FollowPipeline(const Config& config);

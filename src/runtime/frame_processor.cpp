@@ -93,7 +93,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   bool idle = false;
   // The track as the control loop last published it, read once per frame: for the idle rule and for the
   // beacon the tracking window follows.
-  const TickRecord published = loop_.records().load();
+  const CameraView published = loop_.camera_view().load();
   const tracking::TrackEstimate& est = published.estimate;
   // The window holds the person's beacon or marker. Every other wearer seen in this camera keeps a window of
   // their own, searched on each tracked frame beside the person's, so that each keeps a track of their own
@@ -101,7 +101,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   // coming into view) is found on the frames searched whole, one in beacon.search_every (aruco.*), one in
   // others_search_every while someone else is tracked.
   if (tracking) {
-    const std::int64_t every = published.tracks.others > 0 ? others_search_every_ : search_every_;
+    const std::int64_t every = published.others > 0 ? others_search_every_ : search_every_;
     if (++since_whole_ >= every) tracking = false;
   }
   if (!tracking) since_whole_ = 0;
