@@ -127,8 +127,11 @@ double process_cpu_s() {
 struct Written {
   std::vector<Bar> bars;
   std::string json_path, picture;
-  long long missed = 0;
 };
+
+long long missed(const std::vector<Bar>& bars) {
+  return std::count_if(bars.begin(), bars.end(), [](const Bar& b) { return !b.met; });
+}
 Result<Written> write_run(const Report& r, const sim::Scenario& sc, const sim::World& world,
                           const Config& config, const PictureSamples& picture_samples,
                           const PlotTracks& tracks, double ran_s, const std::string& dir, bool lockstep,
@@ -149,7 +152,6 @@ Result<Written> write_run(const Report& r, const sim::Scenario& sc, const sim::W
   }
   w.bars = scenario_bars(r, sc, config.follower);
   if (runner) add_fault_bars(r, *runner, ran_s, w.bars);
-  w.missed = std::count_if(w.bars.begin(), w.bars.end(), [](const Bar& b) { return !b.met; });
   if (auto st = write_file_atomically(
           w.json_path, report_json(r, w.bars, sc, ran_s, w.picture, sim_cameras_name(config.sim_cameras),
                                    lockstep, wall_s, runner));
@@ -159,12 +161,13 @@ Result<Written> write_run(const Report& r, const sim::Scenario& sc, const sim::W
   return w;
 }
 
-void print_missed(const std::vector<Bar>& bars, long long missed, const char* indent) {
-  if (missed == 0) {
+void print_missed(const std::vector<Bar>& bars, const char* indent) {
+  const long long n = missed(bars);
+  if (n == 0) {
     std::printf("%sbars                 all %zu met\n", indent, bars.size());
     return;
   }
-  std::printf("%sbars                 %lld of %zu missed:\n", indent, missed, bars.size());
+  std::printf("%sbars                 %lld of %zu missed:\n", indent, n, bars.size());
   for (const Bar& b : bars) {
     if (!b.met) std::printf("%s  %-20s %s\n", indent, b.name.c_str(), b.what.c_str());
   }
@@ -470,7 +473,6 @@ int cmd_sim(const Args& args) {
     return kExitIoErr;
   }
   const std::vector<Bar>& bars = written->bars;
-  const long long missed = written->missed;
   const std::string& json_path = written->json_path;
   const std::string& picture = written->picture;
   std::printf("scenario %s, %.1f s%s%s\n", scenario->name.c_str(), ran_s, lockstep ? " in lockstep" : "",
@@ -534,11 +536,11 @@ int cmd_sim(const Args& args) {
     }
   }
   std::printf("\n");
-  print_missed(bars, missed, "  ");
+  print_missed(bars, "  ");
   std::printf("  report %s\n  picture %s\n", json_path.c_str(), picture.c_str());
   if (config.telemetry.enabled)
     std::printf("  telemetry %s (followd plot draws it)\n", telemetry_path.c_str());
-  if (check_bars && (missed > 0 || stop_signal)) return kExitFailure;
+  if (check_bars && (missed(bars) > 0 || stop_signal)) return kExitFailure;
   return kExitOk;
 }
 
@@ -576,16 +578,15 @@ struct FleetMember {
 // The other robots' paths in robot `k`'s frame.
 std::vector<PlotWorld::Walker> other_robots(const std::vector<std::unique_ptr<FleetMember>>& robots,
                                             std::size_t k) {
-  const sim::Scenario& view = robots[k]->view;
-  const double c = std::cos(view.frame_yaw_rad), s = std::sin(view.frame_yaw_rad);
+  const sim::World& world = *robots[k]->report_world;
   std::vector<PlotWorld::Walker> out;
   for (std::size_t j = 0; j < robots.size(); ++j) {
     if (j == k) continue;
     PlotWorld::Walker w{robots[j]->name, {}};
     w.points.reserve(robots[j]->path.size());
     for (const auto& [x, y] : robots[j]->path) {
-      const double dx = x - view.frame_x_m, dy = y - view.frame_y_m;
-      w.points.emplace_back(c * dx + s * dy, -s * dx + c * dy);
+      const Eigen::Vector2d p = world.from_fleet({x, y});
+      w.points.emplace_back(p.x(), p.y());
     }
     out.push_back(std::move(w));
   }
@@ -728,7 +729,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
       std::fprintf(stderr, "followd sim: %s\n", written.error().message.c_str());
       return kExitIoErr;
     }
-    all_met &= written->missed == 0;
+    all_met &= missed(written->bars) == 0;
     std::printf("  %s (follows %s)\n", m->name.c_str(), m->follows.c_str());
     std::printf(
         "    distance error RMS %.3f m, tracked %.3f, on someone else %.2f s, %llu identity switches, %d "
@@ -736,7 +737,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
         r.distance_error_rms_m, r.tracked_fraction, r.followed_other_s,
         static_cast<unsigned long long>(r.identity_switches), r.contacts, r.contacts > 0 ? ":" : "");
     for (const std::string& with : r.contact_with) std::printf("      %s\n", with.c_str());
-    print_missed(written->bars, written->missed, "    ");
+    print_missed(written->bars, "    ");
     std::printf("    report %s\n", written->json_path.c_str());
     j.begin_object().field("name", m->name).field("follows", m->follows);
     j.field("report", (std::filesystem::path(m->name) / "report.json").string());
@@ -751,7 +752,7 @@ int run_fleet(const CommonOptions& common, const sim::Scenario& fleet, const std
     for (const Bar& b : written->bars)
       j.begin_object().field("bar", b.name).field("met", b.met).field("what", b.what).end_object();
     j.end_array();
-    j.field("bars_met", written->missed == 0).end_object();
+    j.field("bars_met", missed(written->bars) == 0).end_object();
   }
   j.end_array();
   j.field("closest_robots_m", closest_gap_m);

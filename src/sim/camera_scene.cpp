@@ -14,12 +14,6 @@
 
 namespace followd::sim {
 namespace {
-// World point → base frame of the robot at `r`.
-Eigen::Vector2d to_base(double x, double y, const kobuki::Pose2d& r) {
-  const double dx = x - r.x_m, dy = y - r.y_m;
-  return {std::cos(r.yaw_rad) * dx + std::sin(r.yaw_rad) * dy,
-          -std::sin(r.yaw_rad) * dx + std::cos(r.yaw_rad) * dy};
-}
 constexpr double kHiddenLengthM = 1e-6;  // a marker this small renders to nothing
 }  // namespace
 
@@ -82,7 +76,7 @@ void CameraScene::draw_occluders(const World::Frame& frame, const kobuki::Pose2d
   };
   // A round body: its outline as the camera sees it, a panel across it facing the lens.
   auto round = [&](const Eigen::Vector2d& centre_world, double r, double height, std::uint8_t shade) {
-    const Eigen::Vector2d c = to_base(centre_world.x(), centre_world.y(), robot);
+    const Eigen::Vector2d c = to_base(centre_world, robot);
     const Eigen::Vector2d to = c - cam_xy;
     const double d = to.norm();
     if (d <= r + 0.05) return;  // the lens is inside or against it
@@ -94,7 +88,7 @@ void CameraScene::draw_occluders(const World::Frame& frame, const kobuki::Pose2d
   for (const World::Circle& p : frame.round_pillars()) round(p.c, p.r, kWallHeightM, wall);
   constexpr double kPieceM = 0.25;
   for (const World::Segment& g : frame.segments()) {
-    const Eigen::Vector2d a = to_base(g.a.x(), g.a.y(), robot), b = to_base(g.b.x(), g.b.y(), robot);
+    const Eigen::Vector2d a = to_base(g.a, robot), b = to_base(g.b, robot);
     const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / kPieceM)));
     for (int i = 0; i < pieces; ++i) {
       const Eigen::Vector2d p0 = a + (b - a) * i / pieces, p1 = a + (b - a) * (i + 1) / pieces;
@@ -139,7 +133,7 @@ unsigned CameraScene::hidden_leds(const World::Frame& frame, const Eigen::Isomet
 
 void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray) {
   const Trajectory::Sample p = world_.at(t_s);
-  const Eigen::Vector2d b = to_base(p.x_m, p.y_m, robot);
+  const Eigen::Vector2d b = to_base({p.x_m, p.y_m}, robot);
   const Eigen::Vector2d robot_xy(robot.x_m, robot.y_m);
   const World::Frame frame = world_.frame(t_s, robot_xy);
   const Eigen::Vector3d cam = camera_in_world(robot);
@@ -151,12 +145,12 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
   std::vector<Eigen::Vector3d> distractors, lamps;
   for (const auto& [dx, dy] : world_.scenario().distractors) {
     if (frame.blocked(cam, {dx, dy, kChestHeightM})) continue;
-    const Eigen::Vector2d d = to_base(dx, dy, robot);
+    const Eigen::Vector2d d = to_base({dx, dy}, robot);
     distractors.emplace_back(d.x(), d.y(), kChestHeightM);
   }
   for (const Lamp& lamp : world_.scenario().lamps) {
     if (frame.blocked(cam, {lamp.x_m, lamp.y_m, lamp.height_m})) continue;
-    const Eigen::Vector2d l = to_base(lamp.x_m, lamp.y_m, robot);
+    const Eigen::Vector2d l = to_base({lamp.x_m, lamp.y_m}, robot);
     lamps.emplace_back(l.x(), l.y(), lamp.height_m);
   }
   // Everyone else who wears what this camera's detector looks for, facing the robot as the target does.
@@ -164,7 +158,7 @@ void CameraScene::render(double t_s, const kobuki::Pose2d& robot, cv::Mat& gray)
   for (std::size_t i = 1; i < world_.people(); ++i) {
     if (!world_.wears(i, aruco_ ? Detector::kAruco : Detector::kIr)) continue;
     const Eigen::Vector2d c = world_.chest(i, t_s);
-    const Eigen::Vector2d o = to_base(c.x(), c.y(), robot);
+    const Eigen::Vector2d o = to_base(c, robot);
     others.emplace_back(static_cast<int>(i), beacon_facing(o.x(), o.y(), kChestHeightM, 0.0));
   }
   if (aruco_) {

@@ -7,9 +7,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+
+#include "sim/world.hpp"
 
 namespace followd::sim {
 namespace {
@@ -442,12 +445,10 @@ Status check_detector(const Scenario& s, Detector detector) {
 
 Scenario fleet_view(const Scenario& fleet, std::size_t k) {
   const RobotSpec& robot = fleet.robots.at(k);
-  const double c = std::cos(robot.yaw_rad), sn = std::sin(robot.yaw_rad);
-  // The fleet's frame into the robot's: translate to its start, turn by its yaw.
-  auto to_view = [&](double& x, double& y) {
-    const double dx = x - robot.x_m, dy = y - robot.y_m;
-    x = c * dx + sn * dy;
-    y = -sn * dx + c * dy;
+  // The fleet's frame into the robot's: where it starts is its base frame.
+  auto to_view = [start = kobuki::Pose2d{robot.x_m, robot.y_m, robot.yaw_rad}](double& x, double& y) {
+    const Eigen::Vector2d p = to_base({x, y}, start);
+    x = p.x(), y = p.y();
   };
   auto place = [&](Person& p) {
     to_view(p.start_x_m, p.start_y_m);
@@ -495,9 +496,10 @@ std::vector<std::string> fleet_overrides(const Scenario& fleet, std::size_t k) {
   std::vector<std::string> out;
   for (const Person& p : fleet.people) {
     if (p.name != robot.follows) continue;
-    char v[64];
-    std::snprintf(v, sizeof v, "beacon.blink_period_s=%.17g", p.blink_period_s);
-    out.emplace_back(v);
+    char v[32];
+    const auto [end, ec] =
+        std::to_chars(v, v + sizeof v, p.blink_period_s);  // shortest, and reads back exactly
+    out.push_back("beacon.blink_period_s=" + std::string(v, ec == std::errc() ? end : v));
     if (p.marker_id >= 0) out.push_back("aruco.marker_id=" + std::to_string(p.marker_id));
   }
   out.insert(out.end(), robot.set.begin(), robot.set.end());

@@ -51,6 +51,18 @@ Eigen::Vector2d point(const std::pair<double, double>& p) {
 
 }  // namespace
 
+Eigen::Vector2d to_base(const Eigen::Vector2d& p, const kobuki::Pose2d& frame) {
+  const double c = std::cos(frame.yaw_rad), s = std::sin(frame.yaw_rad);
+  const double dx = p.x() - frame.x_m, dy = p.y() - frame.y_m;
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
+
+kobuki::Pose2d from_base(const kobuki::Pose2d& pose, const kobuki::Pose2d& frame) {
+  const double c = std::cos(frame.yaw_rad), s = std::sin(frame.yaw_rad);
+  return {frame.x_m + c * pose.x_m - s * pose.y_m, frame.y_m + s * pose.x_m + c * pose.y_m,
+          pose.yaw_rad + frame.yaw_rad};
+}
+
 World::World(const Scenario& scenario) : scenario_(scenario) {
   people_.emplace_back(scenario);
   for (const Person& p : scenario.people) people_.emplace_back(p, scenario.duration_s);
@@ -101,18 +113,8 @@ std::int64_t World::marker_id(std::size_t i, std::int64_t robot_marker_id, std::
 std::vector<Eigen::Vector2d> World::other_robots() const {
   if (fleet_ == nullptr) return {};
   std::vector<Eigen::Vector2d> out = fleet_->others(self_);
-  const double c = std::cos(scenario_.frame_yaw_rad), s = std::sin(scenario_.frame_yaw_rad);
-  for (Eigen::Vector2d& p : out) {
-    const double dx = p.x() - scenario_.frame_x_m, dy = p.y() - scenario_.frame_y_m;
-    p = {c * dx + s * dy, -s * dx + c * dy};
-  }
+  for (Eigen::Vector2d& p : out) p = from_fleet(p);
   return out;
-}
-
-kobuki::Pose2d World::to_fleet(const kobuki::Pose2d& pose) const {
-  const double c = std::cos(scenario_.frame_yaw_rad), s = std::sin(scenario_.frame_yaw_rad);
-  return {scenario_.frame_x_m + c * pose.x_m - s * pose.y_m,
-          scenario_.frame_y_m + s * pose.x_m + c * pose.y_m, pose.yaw_rad + scenario_.frame_yaw_rad};
 }
 
 const std::string& World::name(std::size_t i) const {

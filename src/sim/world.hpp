@@ -30,6 +30,11 @@ constexpr double kLidarOpenRangeM = 8.0;  // what the lidar reads when its beam 
 
 constexpr double kRobotHeightM = 0.5;  // ...and how tall it stands, with its camera mast
 
+/// A point of the plane into the frame of a pose (`frame`: a robot's pose, for its base frame), and a pose
+/// out of that frame into the one `frame` is given in.
+Eigen::Vector2d to_base(const Eigen::Vector2d& p, const kobuki::Pose2d& frame);
+kobuki::Pose2d from_base(const kobuki::Pose2d& pose, const kobuki::Pose2d& frame);
+
 /// What a ray met: the distance along it, and what (kNothing, kWall, kRobot: another robot of a fleet, or a
 /// person's index: 0 the target).
 struct Hit {
@@ -113,8 +118,10 @@ class World {
   }
   /// The other robots' positions in this world's frame (none outside a fleet).
   std::vector<Eigen::Vector2d> other_robots() const;
-  /// A pose of this world's frame in the fleet's (the scenario's frame outside a fleet).
-  kobuki::Pose2d to_fleet(const kobuki::Pose2d& pose) const;
+  /// A pose of this world's frame in the fleet's, and a point of the fleet's in this world's (the same frame
+  /// outside a fleet).
+  kobuki::Pose2d to_fleet(const kobuki::Pose2d& pose) const { return from_base(pose, frame()); }
+  Eigen::Vector2d from_fleet(const Eigen::Vector2d& p) const { return to_base(p, frame()); }
   /// The centre of person `i`'s body: everyone faces the robot (at `robot_xy`), their beacon or marker on
   /// the chest toward it, the torso behind.
   Eigen::Vector2d body_centre(std::size_t i, double t_s, const Eigen::Vector2d& robot_xy) const;
@@ -171,6 +178,7 @@ class World {
   std::vector<Circle> circles_;    // round pillars
   const FleetBodies* fleet_ = nullptr;
   std::size_t self_ = 0;
+  kobuki::Pose2d frame() const { return {scenario_.frame_x_m, scenario_.frame_y_m, scenario_.frame_yaw_rad}; }
 };
 
 /// What the forward lidar's narrow beam (three rays 4 mrad apart) meets first at world time `t_s` with the

@@ -201,30 +201,30 @@ Result<Frame*> V4l2Capture::next(int timeout_ms) {
   return deliver(newest);
 }
 
-Result<Frame*> V4l2Capture::deliver(v4l2_buffer& newest) {
+Result<Frame*> V4l2Capture::deliver(v4l2_buffer& buf) {
   // The frames between this one and the one before never reached the caller: skipped here, or dropped by the
   // driver (no buffer free when they came).
-  if (have_sequence_ && newest.sequence > last_sequence_ + 1)
-    stats_.skipped += newest.sequence - last_sequence_ - 1;
-  if (!have_sequence_ || newest.sequence > last_sequence_) last_sequence_ = newest.sequence;
+  if (have_sequence_ && buf.sequence > last_sequence_ + 1)
+    stats_.skipped += buf.sequence - last_sequence_ - 1;
+  if (!have_sequence_ || buf.sequence > last_sequence_) last_sequence_ = buf.sequence;
   have_sequence_ = true;
-  const bool error_flag = (newest.flags & V4L2_BUF_FLAG_ERROR) != 0;
-  const std::size_t used = std::min<std::size_t>(newest.bytesused, buffers_[newest.index].length);
+  const bool error_flag = (buf.flags & V4L2_BUF_FLAG_ERROR) != 0;
+  const std::size_t used = std::min<std::size_t>(buf.bytesused, buffers_[buf.index].length);
   // The container is checked now (a frame cut short is refused at once); the pixels are decoded when asked.
-  const bool ok = !error_flag &&
-                  frame_.pixels.reset(stats_.fourcc, stats_.width, stats_.height, bytesperline_,
-                                      static_cast<const std::uint8_t*>(buffers_[newest.index].start), used);
-  frame_.stamp_ns = static_cast<TimeNs>(newest.timestamp.tv_sec) * kNsPerSecond +
-                    static_cast<TimeNs>(newest.timestamp.tv_usec) * 1000;
-  frame_.sequence = newest.sequence;
+  const bool ok =
+      !error_flag && frame_.pixels.reset(stats_.fourcc, stats_.width, stats_.height, bytesperline_,
+                                         static_cast<const std::uint8_t*>(buffers_[buf.index].start), used);
+  frame_.stamp_ns = static_cast<TimeNs>(buf.timestamp.tv_sec) * kNsPerSecond +
+                    static_cast<TimeNs>(buf.timestamp.tv_usec) * 1000;
+  frame_.sequence = buf.sequence;
   if (!ok) {
-    if (video_.ioctl(fd_, VIDIOC_QBUF, &newest) < 0) return fail("VIDIOC_QBUF");
+    if (video_.ioctl(fd_, VIDIOC_QBUF, &buf) < 0) return fail("VIDIOC_QBUF");
     ++stats_.corrupt;
     return make_error(Errc::kProtocol,
                       path_ + ": a corrupt frame (" + std::to_string(used) + " bytes) was dropped");
   }
   holding_ = true;
-  held_index_ = newest.index;
+  held_index_ = buf.index;
   ++stats_.frames;
   return &frame_;
 }

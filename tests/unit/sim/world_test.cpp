@@ -172,7 +172,7 @@ TEST(World, AFleetsRobotsEachSeeTheWorldFromTheirStartAndAreBodiesToEachOther) {
   EXPECT_EQ(ww.marker_id(1, 3), 7);
   EXPECT_EQ(ww.marker_id(0, 3), 3) << "bob has no marker id of his own: the robot's";
   const std::vector<std::string> west_set = fleet_overrides(fleet, 1);
-  EXPECT_EQ(west_set.front(), "beacon.blink_period_s=0.69999999999999996");
+  EXPECT_EQ(west_set.front(), "beacon.blink_period_s=0.7");
   EXPECT_EQ(west_set.back(), "follower.standoff_m=1.2");
 
   // The other robot as a body: alone, no robot; with west 2 m behind east, east's lidar meets it.
