@@ -263,6 +263,8 @@ aruco:
   search_every: 10
   # ...and one in this many while someone else is tracked [1, 1000]; reloaded by SIGHUP
   others_search_every: 10
+  # a tracked frame searched whole (search_every) is looked at at half resolution first, and read at full resolution only in the windows of the squares that look finds: a quarter of the cost on a frame with few markers, more in a busy scene of many squares (true/false); reloaded by SIGHUP
+  coarse_search: false
 
 tracker:
   # particle count [16, 1e+05]

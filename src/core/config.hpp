@@ -151,6 +151,8 @@ struct ArucoConfig {
   double roi_margin_px = 60.0;
   std::int64_t search_every = 10;
   std::int64_t others_search_every = 10;
+  // A tracked frame searched whole is searched coarsely (ArucoDetector::search_coarse).
+  bool coarse_search = false;
 };
 
 struct TrackerConfig {

@@ -435,6 +435,12 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "aruco.others_search_every", "", 1, 1000, "...and one in this many while someone else is tracked",
       [](Config & c) -> auto& { return c.aruco.others_search_every; });
+  b.add(
+      "aruco.coarse_search", "", 0, 0,
+      "a tracked frame searched whole (search_every) is looked at at half resolution first, and read at full "
+      "resolution only in the windows of the squares that look finds: a quarter of the cost on a frame with "
+      "few markers, more in a busy scene of many squares",
+      [](Config & c) -> auto& { return c.aruco.coarse_search; });
 
   b.tunable = false;
   b.add(

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace followd::perception {
 
@@ -36,6 +37,16 @@ void ArucoDetector::set_config(const ArucoConfig& config) {
     params_->minSideLengthCanonicalImg = 16;
   }
   sized_params_ = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
+  // The coarse look finds squares, read at full resolution: small ones too (a marker's side from 2 % of the
+  // half frame's width, against 3 %, and its outline approximated to 6 % of it, against 3 %), at the two
+  // smaller of OpenCV's three thresholds, and unrefined (the full-resolution read refines what it reads).
+  // Measured on rendered markers at 1-5 m and -60 to 45 degrees, it then finds every marker the whole
+  // frame's search finds (tests/unit/perception/aruco_test.cpp).
+  coarse_params_ = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
+  coarse_params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+  coarse_params_->minMarkerPerimeterRate = 0.02;
+  coarse_params_->polygonalApproxAccuracyRate = 0.06;
+  coarse_params_->adaptiveThreshWinSizeMax = 13;
   module_px_ = 0;
 }
 
@@ -107,28 +118,86 @@ int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
   out.clear();
   cv::aruco::detectMarkers(gray(area), dictionary_, corners_, ids_, params, rejected_);
   rejected_origin_ = cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
+  for (std::size_t m = 0; m < ids_.size(); ++m) {
+    if (!any_id_ && ids_[m] != config_.marker_id) continue;  // another marker is never the person
+    std::array<cv::Point2f, 4> corners;
+    for (std::size_t c = 0; c < 4; ++c)
+      corners[c] = corners_[m][c] + cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
+    MarkerDetection d;
+    if (solve(ids_[m], corners, d)) out.push_back(d);
+  }
+  return static_cast<int>(out.size());
+}
+
+int ArucoDetector::search_coarse(const cv::Mat& gray, std::vector<MarkerDetection>& out) {
+  out.clear();
+  if (gray.empty() || gray.type() != CV_8UC1) return 0;
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  cv::resize(gray, half_, cv::Size(gray.cols / 2, gray.rows / 2), 0, 0, cv::INTER_AREA);
+  cv::aruco::detectMarkers(half_, dictionary_, corners_, ids_, coarse_params_, rejected_);
+  // Every square the look found, read or not, is read again at full resolution in a window of its own: a
+  // marker too small to read at half resolution is still a square there. A half-resolution pixel (i, j)
+  // covers the frame's (2i, 2j) to (2i + 1, 2j + 1).
+  boxes_.clear();
+  auto add = [&](const std::vector<cv::Point2f>& quad) {
+    const cv::Rect2f r = cv::boundingRect(quad);
+    const float m = 4 + 0.25f * std::max(r.width, r.height);
+    cv::Rect box(
+        cv::Point(static_cast<int>(std::floor(2 * (r.x - m))), static_cast<int>(std::floor(2 * (r.y - m)))),
+        cv::Point(static_cast<int>(std::ceil(2 * (r.x + r.width + m))) + 1,
+                  static_cast<int>(std::ceil(2 * (r.y + r.height + m))) + 1));
+    box &= frame;
+    for (cv::Rect& b : boxes_) {
+      if ((b & box).area() > 0) {
+        b |= box;
+        return;
+      }
+    }
+    boxes_.push_back(box);
+  };
+  for (const auto& q : corners_) add(q);
+  for (const auto& q : rejected_) add(q);
+  // A busy scene's many squares: one search of the area that holds them all (each search has a cost of its
+  // own beside its pixels').
+  if (boxes_.size() > kCoarseWindows) {
+    cv::Rect all = boxes_[0];
+    for (const cv::Rect& b : boxes_) all |= b;
+    boxes_.assign(1, all);
+  }
+  for (const cv::Rect& b : boxes_) {
+    detect_in(gray, b, params_, more_);
+    for (const MarkerDetection& d : more_) {
+      // (Windows that touch were merged, so a marker is read once; a rounding's overlap is not.)
+      const bool twice = std::any_of(out.begin(), out.end(), [&](const MarkerDetection& e) {
+        return e.id == d.id && cv::norm(e.corners_px[0] - d.corners_px[0]) < 2;
+      });
+      if (!twice) out.push_back(d);
+    }
+  }
+  return static_cast<int>(out.size());
+}
+
+bool ArucoDetector::solve(int id, const std::array<cv::Point2f, 4>& corners, MarkerDetection& d) const {
   const double half = config_.marker_length_m / 2;
   const std::vector<cv::Point3f> object = {{static_cast<float>(-half), static_cast<float>(half), 0},
                                            {static_cast<float>(half), static_cast<float>(half), 0},
                                            {static_cast<float>(half), static_cast<float>(-half), 0},
                                            {static_cast<float>(-half), static_cast<float>(-half), 0}};
-  for (std::size_t m = 0; m < ids_.size(); ++m) {
-    if (!any_id_ && ids_[m] != config_.marker_id) continue;  // another marker is never the person
-    MarkerDetection d;
-    d.id = ids_[m];
+  {
+    d.id = id;
     std::vector<cv::Point2f> normalised(4);
     bool ok = true;
     for (std::size_t c = 0; c < 4; ++c) {
-      d.corners_px[c] = corners_[m][c] + cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
+      d.corners_px[c] = corners[c];
       const Eigen::Vector3d ray = camera_.unproject({d.corners_px[c].x, d.corners_px[c].y});
       if (ray.z() <= 0.05) ok = false;  // a corner beyond 87°: no pinhole pose for it
       normalised[c] = {static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z())};
     }
-    if (!ok) continue;
+    if (!ok) return false;
     cv::Mat rvec, tvec;
     if (!cv::solvePnP(object, normalised, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false,
                       cv::SOLVEPNP_IPPE_SQUARE)) {
-      continue;
+      return false;
     }
     cv::Mat r;
     cv::Rodrigues(rvec, r);
@@ -144,9 +213,8 @@ int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
         sq += (px - Eigen::Vector2d(d.corners_px[c].x, d.corners_px[c].y)).squaredNorm();
     }
     d.reprojection_px = std::sqrt(sq / 4);
-    out.push_back(d);
   }
-  return static_cast<int>(out.size());
+  return true;
 }
 
 }  // namespace followd::perception

@@ -39,6 +39,12 @@ class ArucoDetector {
   /// `module_px` > 0 (the marker's side over its modules, as module_px_of gives) one adaptive threshold
   /// sized to it first, OpenCV's three when that finds none.
   int search(const cv::Mat& gray, const cv::Rect& area, double module_px, std::vector<MarkerDetection>& out);
+  /// The whole frame searched coarsely: OpenCV's detector looks at it at half resolution (the pixels averaged
+  /// two by two: a quarter of them to threshold, at two thresholds rather than three), and every square that
+  /// look finds, read as a marker or not, is read at full resolution in a window of its own (more than
+  /// kCoarseWindows of them: in one window that holds them all). Leaves the tracking state as it was.
+  static constexpr std::size_t kCoarseWindows = 2;
+  int search_coarse(const cv::Mat& gray, std::vector<MarkerDetection>& out);
   /// A detection's side over its modules (bits and border) in this dictionary.
   double module_px_of(const MarkerDetection& m) const;
   /// The last detection came from the window's one threshold sized to the marker found before.
@@ -55,6 +61,8 @@ class ArucoDetector {
   int detect_in(const cv::Mat& gray, const cv::Rect& area,
                 const cv::Ptr<cv::aruco::DetectorParameters>& params, std::vector<MarkerDetection>& out);
   void note_found(const std::vector<MarkerDetection>& out);
+  // A marker's pose from its corners in the frame (false: no pose for them).
+  bool solve(int id, const std::array<cv::Point2f, 4>& corners, MarkerDetection& d) const;
   // A window: one adaptive threshold sized to `module_px` first (when > 0; `sized` says it found some), then
   // OpenCV's three.
   int detect_window(const cv::Mat& gray, const cv::Rect& area, double module_px,
@@ -67,10 +75,13 @@ class ArucoDetector {
   // A window around a marker found in the frame before: one adaptive threshold sized to that marker's modules
   // instead of OpenCV's three (3, 13 and 23 px, for a marker of any size), the three when it finds none.
   cv::Ptr<cv::aruco::DetectorParameters> sized_params_;
+  cv::Ptr<cv::aruco::DetectorParameters> coarse_params_;  // search_coarse()'s look at half resolution
   double module_px_ = 0;  // the last marker's side over its modules (bits and border); 0: none found
   std::vector<std::vector<cv::Point2f>> corners_, rejected_;
   std::vector<int> ids_;
   std::vector<MarkerDetection> more_;  // search()'s, before they are appended
+  cv::Mat half_;                       // search_coarse()'s frame at half resolution
+  std::vector<cv::Rect> boxes_;        // ...the windows it searches at full resolution
   cv::Point2f rejected_origin_;
   bool used_roi_ = false, used_sized_ = false;
 };

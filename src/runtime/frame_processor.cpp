@@ -66,6 +66,7 @@ void FrameProcessor::take_tunables() {
     roi_margin_px_ = t.aruco.roi_margin_px;
     search_every_ = t.aruco.search_every;
     others_search_every_ = t.aruco.others_search_every;
+    coarse_search_ = t.aruco.coarse_search;
     reach_px_ =
         6;  // the corners' sub-pixel refinement window (OpenCV's cornerRefinementWinSize 5) and one more
   }
@@ -267,7 +268,13 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
           (void)perception::drop_ghosts(beacons_, from, recent ? &last_pose_ : nullptr);
           found = take_beacons();
         } else {
-          aruco_.detect(*gray, cv::Rect(), markers_, true);
+          // A tracked frame's whole search for others, coarse where configured (while the person is lost,
+          // the whole frame at full resolution: the detector's reach).
+          if (coarse_search_ && recent && roi.area() == 0) {
+            aruco_.search_coarse(*gray, markers_);
+          } else {
+            aruco_.detect(*gray, cv::Rect(), markers_, true);
+          }
           found = take_markers(true);
         }
       }

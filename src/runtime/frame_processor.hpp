@@ -83,6 +83,7 @@ class FrameProcessor {
   // is tracked.
   std::int64_t search_every_ = 1, others_search_every_ = 1;
   std::int64_t since_whole_ = 0;  // tracked frames since the last whole one
+  bool coarse_search_ = false;    // aruco.coarse_search
   // The other wearers seen lately, each with a window of their own that tracked frames search too.
   std::array<OtherWindow, kMaxOthers> others_{};
   std::size_t other_count_ = 0;

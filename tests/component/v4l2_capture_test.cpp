@@ -419,6 +419,37 @@ TEST(CameraThread, ANewWearerIsFoundWithinHalfASecondAndKeepsAWindow) {
   EXPECT_GE(front.stats().tracked, 30u) << "tracked frames, not whole searches";
 }
 
+// aruco.coarse_search: the tracked frame searched whole looks at half resolution and reads the squares it
+// finds at full resolution; the person's marker and the other's are passed on from it as from every frame.
+TEST(CameraThread, ACoarseWholeSearchPassesOnThePersonsMarkerAndAnothers) {
+  Config config;
+  config.detector = Detector::kAruco;
+  config.aruco.search_every = 4;
+  config.aruco.coarse_search = true;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::MarkerScene scene;
+  scene.dictionary = perception::to_opencv(config.aruco.dictionary);
+  scene.id = static_cast<int>(config.aruco.marker_id);
+  scene.length_m = config.aruco.marker_length_m;
+  scene.marker_in_base = sim::beacon_facing(2.0, 0.6, 1.1, 0.0);
+  const int other_id = static_cast<int>(config.aruco.marker_id + 1);
+  scene.others.emplace_back(other_id, sim::beacon_facing(2.5, -1.0, 1.1, 0.0));
+  cv::Mat frame;
+  sim::render_marker(model, scene, frame);
+  for (std::uint64_t seq = 1; seq < 10; ++seq) {
+    ASSERT_TRUE(front.process(frame, rig.now, seq));
+    std::vector<std::int32_t> ids;
+    TargetObservation o;
+    while (rig.loop.detections().pop(o)) ids.push_back(o.identity);
+    std::sort(ids.begin(), ids.end());
+    EXPECT_EQ(ids, (std::vector<std::int32_t>{static_cast<std::int32_t>(config.aruco.marker_id), other_id}))
+        << "frame " << seq;
+  }
+  EXPECT_EQ(front.stats().tracked, 6u) << "one frame in four searched whole (the first: nothing tracked yet)";
+}
+
 // Two people in view wearing markers, the person's id and another: both go to the tracker with their ids
 // (the other keeps a track of their own, and does not pull the person's when passing in front); the window
 // follows the person's marker, the other's has a window of its own, a frame in aruco.search_every is searched

@@ -199,6 +199,18 @@ TEST(Aruco, TheTutorialPhotoKeepsItsSmallMarkers) {
   ArucoConfig aruco3 = defaults;
   aruco3.aruco3 = true;
   EXPECT_EQ(ids_found(aruco3), all);
+  {
+    // The coarse search too, in the one window that holds the photo's many squares.
+    Config config;
+    const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
+    ArucoDetector detector(defaults, camera, /*any_id=*/true);
+    std::vector<MarkerDetection> found;
+    detector.search_coarse(photo, found);
+    std::vector<int> ids;
+    for (const auto& m : found) ids.push_back(m.id);
+    std::sort(ids.begin(), ids.end());
+    EXPECT_EQ(ids, all) << "coarse";
+  }
 
   // What the setting guards against: OpenCV's own ArUco3 defaults on the same photo.
   auto params = cv::aruco::DetectorParameters::create();
@@ -264,6 +276,55 @@ TEST(Aruco, DictionaryChoicesAreOpenCvsDictionaries) {
   const auto theirs = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
   EXPECT_EQ(ours->markerSize, theirs->markerSize);
   EXPECT_EQ(cv::norm(ours->bytesList, theirs->bytesList, cv::NORM_INF), 0);
+}
+
+// The coarse search (half resolution, then full resolution in the windows of the squares it finds) finds
+// every marker the whole frame's search finds, out to where neither does, with the same corners: at half
+// resolution alone a marker beyond 1.75 m (and at -60 degrees, beyond none) is too small to read.
+TEST(Aruco, TheCoarseSearchFindsWhatTheWholeFramesSearchFinds) {
+  Config config;
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
+  ArucoDetector detector(config.aruco, camera);
+  cv::Mat frame;
+  std::vector<MarkerDetection> whole, coarse;
+  int found = 0;
+  double farthest = 0;
+  for (double bearing_deg : {0.0, 45.0, -60.0}) {
+    for (double range = 1.0; range <= 5.0; range += 0.25) {
+      sim::render_marker(camera, marker_at(config, range, bearing_deg), frame);
+      ASSERT_EQ(detector.search_coarse(frame, coarse), detector.detect(frame, {}, whole))
+          << range << " m, " << bearing_deg << "°";
+      for (std::size_t m = 0; m < whole.size(); ++m) {
+        EXPECT_EQ(coarse[m].id, whole[m].id);
+        for (std::size_t c = 0; c < 4; ++c)
+          EXPECT_LT(cv::norm(coarse[m].corners_px[c] - whole[m].corners_px[c]), 0.05);
+        ++found;
+        farthest = std::max(farthest, range);
+      }
+    }
+  }
+  EXPECT_GE(found, 35);
+  EXPECT_GE(farthest, 4.0);
+}
+
+// A tracked frame searched whole with aruco.coarse_search: the person's marker and another's, both found
+// and passed on, the frame as tracked as its neighbours.
+TEST(Aruco, ACoarseSearchFindsThePersonAndAnotherBesideThem) {
+  Config config;
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
+  ArucoDetector detector(config.aruco, camera, /*any_id=*/true);
+  sim::MarkerScene scene = marker_at(config, 1.5, 10);
+  scene.others.emplace_back(static_cast<int>(config.aruco.marker_id) + 1,
+                            sim::beacon_facing(2.6, -1.4, 0.6, 0.0));
+  cv::Mat frame;
+  sim::render_marker(camera, scene, frame);
+  std::vector<MarkerDetection> found;
+  ASSERT_EQ(detector.search_coarse(frame, found), 2);
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  EXPECT_EQ(found[0].id, config.aruco.marker_id);
+  EXPECT_EQ(found[1].id, config.aruco.marker_id + 1);
+  // The tracking state is the window's: untouched by the search.
+  EXPECT_FALSE(detector.used_roi());
 }
 
 }  // namespace
