@@ -5,8 +5,8 @@
 // rendered and encoded as the emulated camera encodes them (grey JPEG, quality 90); the ArUco path also runs
 // on a real colour photo (OpenCV's marker photo, 4:2:0). The tracked paths also run on the same frames
 // encoded with restart markers, as many UVC cameras send them: every 4 MCUs ("Restart4") and once a row of
-// MCUs ("RestartRow"). The baseline is today's path before decoding on demand: every frame decoded whole by
-// OpenCV's imdecode, then processed.
+// MCUs ("RestartRow"). The ArUco tracked paths also run with aruco.coarse_search ("Coarse"). The baseline is
+// today's path before decoding on demand: every frame decoded whole by OpenCV's imdecode, then processed.
 #include <benchmark/benchmark.h>
 #include <linux/videodev2.h>
 
@@ -113,6 +113,7 @@ struct Case {
   Mode mode;
   Frame frame;
   int restart;
+  bool coarse = false;  // aruco.coarse_search
   bool crowd() const { return frame == Frame::kIrCrowd || frame == Frame::kMarkerCrowd; }
 };
 
@@ -129,6 +130,7 @@ struct Path {
     Config config;
     config.detector = c.detector;
     config.camera(CameraId::kRear).idle_detect_every = c.mode == Mode::kIdle ? 1000000 : 1;
+    config.aruco.coarse_search = c.coarse;
     if (c.frame == Frame::kPhoto) {
       config.aruco.dictionary = ArucoDictionary::k6x6_250;
       config.aruco.marker_id = 23;
@@ -272,6 +274,10 @@ FOLLOWD_PATH(IrSearchRestart4, kIrDetector, kSearch, Frame::kIr, kRestart4);
 FOLLOWD_PATH(ArucoTrackedRestart4, kArucoDetector, kTracked, Frame::kMarker, kRestart4);
 FOLLOWD_PATH(ArucoTrackedRestartRow, kArucoDetector, kTracked, Frame::kMarker, kRestartRow);
 FOLLOWD_PATH(ArucoPhotoTrackedRestart4, kArucoDetector, kTracked, Frame::kPhoto, kRestart4);
+// aruco.coarse_search: the tracked frames searched whole, coarsely.
+FOLLOWD_PATH(ArucoTrackedCoarse, kArucoDetector, kTracked, Frame::kMarker, kNoRestart, true);
+FOLLOWD_PATH(ArucoCrowdTrackedCoarse, kArucoDetector, kTracked, Frame::kMarkerCrowd, kNoRestart, true);
+FOLLOWD_PATH(ArucoPhotoTrackedCoarse, kArucoDetector, kTracked, Frame::kPhoto, kNoRestart, true);
 
 }  // namespace
 }  // namespace followd
