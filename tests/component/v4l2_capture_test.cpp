@@ -419,6 +419,17 @@ TEST(CameraThread, ANewWearerIsFoundWithinHalfASecondAndKeepsAWindow) {
   EXPECT_GE(front.stats().tracked, 30u) << "tracked frames, not whole searches";
 }
 
+// The person's marker at (2.0, 0.6) and another's (the next id) at (x, y).
+sim::MarkerScene person_and_another(const Config& config, double x, double y) {
+  sim::MarkerScene scene;
+  scene.dictionary = perception::to_opencv(config.aruco.dictionary);
+  scene.id = static_cast<int>(config.aruco.marker_id);
+  scene.length_m = config.aruco.marker_length_m;
+  scene.marker_in_base = sim::beacon_facing(2.0, 0.6, 1.1, 0.0);
+  scene.others.emplace_back(static_cast<int>(config.aruco.marker_id + 1), sim::beacon_facing(x, y, 1.1, 0.0));
+  return scene;
+}
+
 // aruco.coarse_search: the tracked frame searched whole looks at half resolution and reads the squares it
 // finds at full resolution; the person's marker and the other's are passed on from it as from every frame.
 TEST(CameraThread, ACoarseWholeSearchPassesOnThePersonsMarkerAndAnothers) {
@@ -429,13 +440,8 @@ TEST(CameraThread, ACoarseWholeSearchPassesOnThePersonsMarkerAndAnothers) {
   test::LoopRig rig(config);
   runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
   const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
-  sim::MarkerScene scene;
-  scene.dictionary = perception::to_opencv(config.aruco.dictionary);
-  scene.id = static_cast<int>(config.aruco.marker_id);
-  scene.length_m = config.aruco.marker_length_m;
-  scene.marker_in_base = sim::beacon_facing(2.0, 0.6, 1.1, 0.0);
-  const int other_id = static_cast<int>(config.aruco.marker_id + 1);
-  scene.others.emplace_back(other_id, sim::beacon_facing(2.5, -1.0, 1.1, 0.0));
+  sim::MarkerScene scene = person_and_another(config, 2.5, -1.0);
+  const int other_id = scene.others[0].first;
   cv::Mat frame;
   sim::render_marker(model, scene, frame);
   for (std::uint64_t seq = 1; seq < 10; ++seq) {
@@ -461,13 +467,8 @@ TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePer
   test::LoopRig rig(config);
   runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
   const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
-  sim::MarkerScene scene;
-  scene.dictionary = perception::to_opencv(config.aruco.dictionary);
-  scene.id = static_cast<int>(config.aruco.marker_id);
-  scene.length_m = config.aruco.marker_length_m;
-  scene.marker_in_base = sim::beacon_facing(2.0, 0.6, 1.1, 0.0);
-  const int other_id = static_cast<int>(config.aruco.marker_id + 1);
-  scene.others.emplace_back(other_id, sim::beacon_facing(1.5, -0.5, 1.1, 0.0));
+  sim::MarkerScene scene = person_and_another(config, 1.5, -0.5);
+  const int other_id = scene.others[0].first;
   cv::Mat frame;
   sim::render_marker(model, scene, frame);
   auto drain = [&] {
