@@ -32,6 +32,13 @@ constexpr double kInitialVelocitySigmaMps = 1.0;
 constexpr TimeNs kHidingSeenNs = 200 * kNsPerMs;  // someone seen this lately may hide the person...
 constexpr double kHidingNearerM = 0.2;            // ...standing at least this much nearer the robot...
 constexpr double kShadowHalfWidthM = 0.4;  // ...and this near the line of sight (a body and the beacon)
+constexpr double kOverlapM =
+    0.3;  // someone this near the person overlaps them in view: either may hide the other
+// The held person's prediction: where they were walking to, at their pace, this uncertain at first and
+// growing this fast (their own filter's spread grows with the velocity noise, and soon reaches everyone
+// near).
+constexpr double kCoastSigmaM = 0.15;
+constexpr double kCoastSigmaMps = 0.25;
 constexpr double kWalkedOverS = 1.0;  // the hidden person's prediction coasts at their pace over this long
 constexpr double kInitialPositionSigmaM = 0.3;
 
@@ -95,9 +102,18 @@ Eigen::Matrix2d PeopleTracker::observation_noise(const Eigen::Vector2d& z,
 
 double PeopleTracker::cost(const Track& t, bool followed, const Eigen::Vector2d& c,
                            const Eigen::Vector2d& robot, double dt_back_s, double* nll) const {
-  const Eigen::Vector2d predicted = t.x.head<2>() - t.x.tail<2>() * dt_back_s;
+  Eigen::Vector2d predicted = t.x.head<2>() - t.x.tail<2>() * dt_back_s;
+  Eigen::Matrix2d pos = t.p.topLeftCorner<2, 2>();
+  if (followed && hidden_held_) {
+    // Held behind someone: the person comes out where they were walking to, at the pace they walked. (Their
+    // own filter's spread grows fast while unseen: someone else's track beside them would fit their
+    // reappearance as well, and take it.)
+    const double since = std::max(0.0, ns_to_s(now_ns_ - coast_seen_ns_) - dt_back_s);
+    predicted = coast_at_ + coast_v_ * since;
+    const double sigma = kCoastSigmaM + kCoastSigmaMps * since;
+    pos = Eigen::Matrix2d::Identity() * sigma * sigma;
+  }
   const Eigen::Vector2d e = c - predicted;
-  const Eigen::Matrix2d pos = t.p.topLeftCorner<2, 2>();
   const Eigen::Matrix2d s = pos + observation_noise(c, robot);
   const double det = s.determinant();
   if (!(det > 0) || !e.allFinite()) return AssignmentProblem::kForbidden;
@@ -149,7 +165,16 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   if (hidden) {
     // (Coasting at the pace they walked over the last second.)
     Eigen::Vector2d v;
-    if (!hidden_held_ && walked_velocity(v)) pf_.set_mean_velocity(v.x(), v.y());
+    if (!hidden_held_) {
+      if (walked_velocity(v)) {
+        pf_.set_mean_velocity(v.x(), v.y());
+      } else {
+        v = person_v_;
+      }
+      coast_at_ = person_at_;
+      coast_v_ = v;
+      coast_seen_ns_ = person_seen_ns_;
+    }
     pf_.hold_hidden(now_ns);
   }
   hidden_held_ = hidden;
@@ -191,6 +216,9 @@ bool PeopleTracker::someone_hides_person() const {
     const Eigen::Vector2d d = t.x.head<2>() - robot;
     const double along = d.dot(axis), across = std::abs(axis.x() * d.y() - axis.y() * d.x());
     if (along > 0 && along < range - kHidingNearerM && across <= kShadowHalfWidthM) return true;
+    // (Or beside them: the two overlap in view, and the tracks' positions are not certain to a few
+    // decimetres. One who turns back in front of the person hides them at nearly their range.)
+    if ((t.x.head<2>() - tracks_[idx(followed_)].x.head<2>()).norm() <= kOverlapM) return true;
   }
   return false;
 }
@@ -514,6 +542,9 @@ void PeopleTracker::adopt(int i, bool keep_person_id) {
 
 void PeopleTracker::update_lidar(TimeNs stamp_ns, double range_m) {
   if (followed_ < 0 || !std::isfinite(range_m) || range_m <= 0) return;
+  // Held behind someone: the beam meets whoever hides them, and would hold the person's track on that body
+  // (stopping it where the other turns back).
+  if (hidden_held_) return;
   // The return is someone else's when another person stands in the beam nearer that range than the person
   // (passing between them and the robot): it neither holds nor pulls the person's track.
   const TrackEstimate& person = pf_.estimate();

@@ -134,6 +134,9 @@ class PeopleTracker {
   std::array<Sighting, kSightings> sightings_{};
   std::size_t sightings_count_ = 0, sightings_next_ = 0;
   bool hidden_held_ = false;  // the person's track held behind someone, since the tick it began
+  // Where the held person is walking to: from their last sighting, at the pace they walked.
+  Eigen::Vector2d coast_at_{0, 0}, coast_v_{0, 0};
+  TimeNs coast_seen_ns_ = 0;
   void note_sighting(TimeNs t_ns, const Eigen::Vector2d& at);
   bool walked_velocity(Eigen::Vector2d& v) const;
   // The newest pulse of the person's coded beacon: its phase, for a new track's first pulse to match.

@@ -237,7 +237,12 @@ INSTANTIATE_TEST_SUITE_P(
         // cameras do not see them; with three markers in view that run is the slowest of the suite under
         // TSan, 127 s, and is left to `followd sim`: its bars are met, tracked 0.990-0.997 on seeds 1-5.)
         Variant{"ir-sources", "synthetic"}, Variant{"ir-sources", "ir"},
-        Variant{"ir-sources-wearers", "synthetic"}, Variant{"ir-sources-wearers", "ir"}),
+        Variant{"ir-sources-wearers", "synthetic"}, Variant{"ir-sources-wearers", "ir"},
+        // A crowd of four wearers who bend together: two cut across the person's path, one turns back in
+        // front of them (everyone's beacon steady, or each with a code of its own). (Rendered IR misses its
+        // bars there: README, "Scenarios".)
+        Variant{"crowd-bend", "synthetic"}, Variant{"crowd-bend-coded", "synthetic"},
+        Variant{"crowd-bend", "aruco"}),
     [](const auto& p) {
       std::string n = p.param.cameras + "_" + p.param.scenario;
       for (char& c : n) c = c == '-' || c == '+' ? '_' : c;
@@ -253,8 +258,9 @@ const std::set<std::tuple<std::string, std::uint32_t, std::string>> kIdentityGap
 const std::set<std::tuple<std::string, std::uint32_t, std::string>> kCodedIdentityGaps = {};
 
 TEST(Identity, KeptAcrossSeedsRendered) {
-  for (const char* scenario : {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap",
-                               "overtake", "group-split", "corner-stranger", "side-by-side", "crossing"}) {
+  for (const char* scenario :
+       {"stranger-crossing", "stranger-crossing-near", "stranger-crossing-far", "swap", "overtake",
+        "group-split", "corner-stranger", "side-by-side", "crossing", "crowd-bend"}) {
     for (const std::string cameras : {"synthetic", "synthetic+coded"}) {
       const auto& gaps = cameras == "synthetic" ? kIdentityGaps : kCodedIdentityGaps;
       for (const std::uint32_t seed : {2u, 3u, 4u, 5u}) {
@@ -392,17 +398,13 @@ const std::vector<std::string> kFleets = {"fleet-corridor", "fleet-swap", "fleet
 const std::set<std::tuple<std::string, std::string, std::uint32_t, std::string, std::string>> kFleetGaps = {
     {"ir", "fleet-swap", 1, "bobs", "rms"},
     {"ir", "fleet-swap", 1, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 2, "bobs", "tracked"},
+    {"ir", "fleet-swap", 2, "bobs", "walking_distance"},
     {"ir", "fleet-swap", 3, "bobs", "rms"},
     {"ir", "fleet-swap", 3, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 4, "alices", "followed_target"},
-    {"ir", "fleet-swap", 4, "alices", "identity_switches"},
     {"ir", "fleet-swap", 4, "bobs", "rms"},
     {"ir", "fleet-swap", 4, "bobs", "tracked"},
     {"ir", "fleet-swap", 4, "bobs", "standing_motion"},
     {"ir", "fleet-swap", 4, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 5, "alices", "followed_target"},
-    {"ir", "fleet-swap", 5, "alices", "identity_switches"},
     {"ir", "fleet-swap", 5, "bobs", "rms"},
     {"ir", "fleet-swap", 5, "bobs", "walking_distance"},
 };

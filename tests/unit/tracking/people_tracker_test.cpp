@@ -321,6 +321,37 @@ TEST(PeopleTracker, ATrackGrownUncertainWhileHiddenDoesNotTakeThePersonsObservat
   EXPECT_GT(worst_other_m, 0.4) << "the stranger's track took the person's observations";
 }
 
+// A crowd's bend, as `crowd-bend` has it: someone walking beside the person turns back right in front of
+// them (0.2 m nearer, hiding them for 0.8 s), and a third wearer crosses where the person comes out. The
+// person's track is held on where they were walking to, at their pace (not pulled back by the one turning,
+// whom the lidar meets), and they come out on their own track, not on the crossing wearer's.
+TEST(PeopleTracker, APersonHiddenBySomeoneTurningBackComesOutOnTheirOwnTrack) {
+  Walker person{[](double ts) {
+                  return std::pair{2.0 + 0.5 * ts, 0.0};
+                },
+                [](double ts) { return ts < 3.0 || ts > 3.8; }};
+  Walker turner{[](double ts) {
+    if (ts < 2.5) return std::pair{2.3 + 0.5 * ts, -0.45};
+    if (ts < 3.0) {  // in front of the person by 3 s
+      const double f = (ts - 2.5) / 0.5;
+      return std::pair{3.55 + f * (3.3 - 3.55), -0.45 + f * 0.45};
+    }
+    return std::pair{3.3 - 0.6 * (ts - 3.0), 0.4 * (ts - 3.0)};
+  }};
+  Walker cutter{[](double ts) {
+                  return std::pair{4.6 - 0.51 * (ts - 2.52), -0.9 + 0.74 * (ts - 2.52)};
+                },
+                [](double ts) { return ts < 3.5 || ts > 3.9; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  const Outcome run = simulate(t, {person, turner, cutter}, 6.0);
+  for (const auto& [ts, id] : run.followed) {
+    if (ts > 0.5) {
+      ASSERT_EQ(id, run.first_followed) << ts;
+    }
+  }
+  EXPECT_LT(run.worst_error_m, 0.3);
+}
+
 TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
   // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam 0.4 m nearer, in view: their
   // lidar return, within the single-target filter's 0.5 m of the person's range, must not hold the person's
