@@ -393,8 +393,9 @@ const std::vector<std::string> kFleets = {"fleet-corridor", "fleet-swap", "fleet
                                           "fleet-group-split"};
 // Bars a fleet's robot does not meet yet: {cameras, scenario, seed, robot, bar}. The test fails when one is
 // met.
-// fleet-swap with rendered IR: alice crosses between bob and his robot at 0.7 m, and bob's track, hidden
-// behind her, takes her beacon until his code's pulse fails to come, then ends.
+// fleet-swap with rendered IR, bob's robot: RMS and walking distance a few centimetres over their bars, and
+// on seed 4 bob lost for 2 s, where alice's robot stands between his robot and him (his robot sees one skewed
+// triangle there, and not his beacon). Alice's robot meets every bar.
 const std::set<std::tuple<std::string, std::string, std::uint32_t, std::string, std::string>> kFleetGaps = {
     {"ir", "fleet-swap", 1, "bobs", "rms"},
     {"ir", "fleet-swap", 1, "bobs", "walking_distance"},
