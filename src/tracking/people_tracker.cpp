@@ -32,8 +32,8 @@ constexpr double kInitialVelocitySigmaMps = 1.0;
 constexpr TimeNs kHidingSeenNs = 200 * kNsPerMs;  // someone seen this lately may hide the person...
 constexpr double kHidingNearerM = 0.2;            // ...standing at least this much nearer the robot...
 constexpr double kShadowHalfWidthM = 0.4;  // ...and this near the line of sight (a body and the beacon)
-constexpr double kOverlapM =
-    0.3;  // someone this near the person overlaps them in view: either may hide the other
+// Someone this near the person overlaps them in view: either may hide the other.
+constexpr double kOverlapM = 0.3;
 // The held person's prediction: where they were walking to, at their pace, this uncertain at first and
 // growing this fast (their own filter's spread grows with the velocity noise, and soon reaches everyone
 // near).

@@ -5,8 +5,9 @@
 // each frame's observations are assigned to the tracks together (global nearest neighbour, the Hungarian
 // method on each pair's negative log-likelihood, gated on the predicted position with the track's covariance
 // and the observation's range-dependent noise). The followed person's track is the paper's particle filter
-// (TargetTracker), fed only what the assignment gives it. Hidden behind someone tracked, it holds on its
-// prediction, coasting at the pace they walked. It is kept while hidden for tracker.hidden_hold_s and never
+// (TargetTracker), fed only what the assignment gives it. Hidden behind someone tracked (or beside them), it
+// holds on its prediction, coasting at the pace they walked, and comes out on its own track where they were
+// walking to, not on a track beside them. It is kept while hidden for tracker.hidden_hold_s and never
 // handed to another track for going unseen; once it has ended, a track becomes the person only on evidence:
 // the person's marker id, or a track that appeared where the person was predicted to reappear after they
 // vanished. Someone seen at the same time as the person is never them. Where the person's IR beacon carries a
