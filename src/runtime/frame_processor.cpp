@@ -189,7 +189,11 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   };
   // A tracked frame searches one other wearer's window beside the person's, each in turn (a frame's cost
   // does not grow with the crowd), unless the person's window holds it.
-  const std::size_t turn = other_count_ > 0 ? next_other_++ % other_count_ : 0;
+  // The turn is the window searched longest ago: the order of the windows changes as they are found again.
+  std::size_t turn = 0;
+  for (std::size_t k = 1; k < other_count_; ++k) {
+    if (others_[k].searched_ns < others_[turn].searched_ns) turn = k;
+  }
   auto searched = [&](std::size_t k, const cv::Rect& roi) {
     const OtherWindow& w = others_[k];
     return k == turn && fresh(w) && (w.window & frame_rect & roi) != (w.window & frame_rect);
@@ -206,6 +210,9 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       cv::Rect wanted = widened(roi);
       for (std::size_t k = 0; k < other_count_; ++k) {
         if (searched(k, roi)) wanted |= widened(others_[k].window & frame_rect);
+      }
+      for (std::size_t k = 0; k < other_count_; ++k) {
+        if (searched(k, roi)) others_[k].searched_ns = stamp_ns;
       }
       cv::Rect decoded;
       const cv::Mat* gray = frame.window(wanted, decoded);
@@ -281,13 +288,19 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
     }
     if (!corrupt) {
       // The others seen this frame, and those seen lately that it did not find again (a wearer hidden for a
-      // frame keeps their window while it is fresh), none inside the person's window.
+      // frame keeps their window while it is fresh), none wholly inside the person's window (searched with
+      // it). Found again: a window seen this frame and a kept one that each hold the other's centre (the same
+      // wearer, moved less than the margin). Two wearers side by side have windows that overlap by their
+      // margins, and each keeps theirs; so does one whose window the person's overlaps.
+      auto centre = [](const cv::Rect& r) { return cv::Point(r.x + r.width / 2, r.y + r.height / 2); };
       for (std::size_t k = 0; k < other_count_ && kept_count_ < kMaxOthers; ++k) {
         const OtherWindow& w = others_[k];
         const bool again =
             std::any_of(kept_.begin(), kept_.begin() + static_cast<std::ptrdiff_t>(kept_count_),
-                        [&](const OtherWindow& n) { return (n.window & w.window).area() > 0; });
-        if (!again && fresh(w) && (w.window & window_).area() == 0) kept_[kept_count_++] = w;
+                        [&](const OtherWindow& n) {
+                          return n.window.contains(centre(w.window)) && w.window.contains(centre(n.window));
+                        });
+        if (!again && fresh(w) && (w.window & window_) != w.window) kept_[kept_count_++] = w;
       }
       others_ = kept_;
       other_count_ = kept_count_;
@@ -311,7 +324,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
 void FrameProcessor::keep_other(const cv::Rect& window, TimeNs stamp_ns, double module_px,
                                 const perception::PoseSolution& pose) {
   if (kept_count_ >= kMaxOthers) return;
-  kept_[kept_count_++] = {window, stamp_ns, module_px, pose};
+  kept_[kept_count_++] = {window, stamp_ns, stamp_ns, module_px, pose};
 }
 
 void FrameProcessor::note_shape(const cv::Point2f* points, std::size_t n, bool apex_dark,

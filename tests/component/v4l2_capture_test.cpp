@@ -430,6 +430,58 @@ sim::MarkerScene person_and_another(const Config& config, double x, double y) {
   return scene;
 }
 
+// The same through the control loop: wearers who come into view while the person is tracked have confirmed
+// tracks of their own within 0.5 s (the whole-frame search finds them, their windows keep them), and the
+// person is still the one followed.
+TEST(CameraThread, ANewWearerIsTrackedWithinHalfASecond) {
+  Config config;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, 1.1, 0.0);
+  cv::Mat frame;
+  renderer.render(scene, frame);
+  constexpr TimeNs kFrameNs = 33 * kNsPerMs;
+  std::uint64_t seq = 1;
+  TimeNs frame_ns = rig.now;
+  // A frame every 33 ms, the loop ticking every 20 ms between them (and taking the frame's detections at its
+  // next tick).
+  auto one_frame = [&] {
+    frame_ns += kFrameNs;
+    while (rig.now + 20 * kNsPerMs <= frame_ns) rig.tick();
+    ASSERT_TRUE(front.process(frame, frame_ns, seq++));
+  };
+  for (int k = 0; k < 30; ++k) one_frame();
+  const tracking::TrackList before = rig.loop.records().load().tracks;
+  ASSERT_EQ(before.count, 1u) << "the person alone";
+  ASSERT_TRUE(before.tracks[0].followed);
+  scene.other_beacons.push_back({sim::beacon_facing(2.5, 1.3, 1.1, 0.0), 0u, 1.0});
+  scene.other_beacons.push_back({sim::beacon_facing(3.0, -1.2, 1.1, 0.0), 0u, 1.0});
+  scene.other_beacons.push_back({sim::beacon_facing(2.0, -2.0, 1.1, 0.0), 0u, 1.0});
+  renderer.render(scene, frame);
+  const TimeNs entered = frame_ns;
+  TimeNs tracked_at = -1;
+  for (int k = 0; k < 40 && tracked_at < 0; ++k) {
+    one_frame();
+    rig.tick();
+    const tracking::TrackList list = rig.loop.records().load().tracks;
+    if (list.count == 4) tracked_at = rig.now;
+  }
+  ASSERT_GE(tracked_at, 0) << "the new wearers never had tracks of their own";
+  EXPECT_LE(tracked_at - entered, 500 * kNsPerMs);
+  const tracking::TrackList after = rig.loop.records().load().tracks;
+  std::size_t followed = 0;
+  for (std::size_t i = 0; i < after.count; ++i) {
+    if (after.tracks[i].followed) {
+      ++followed;
+      EXPECT_EQ(after.tracks[i].id, before.tracks[0].id) << "the person is still the one followed";
+    }
+  }
+  EXPECT_EQ(followed, 1u);
+}
+
 // aruco.coarse_search: the tracked frame searched whole looks at half resolution and reads the squares it
 // finds at full resolution; the person's marker and the other's are passed on from it as from every frame.
 TEST(CameraThread, ACoarseWholeSearchPassesOnThePersonsMarkerAndAnothers) {
