@@ -189,11 +189,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   };
   // A tracked frame searches one other wearer's window beside the person's, each in turn (a frame's cost
   // does not grow with the crowd), unless the person's window holds it.
-  // The turn is the window searched longest ago: the order of the windows changes as they are found again.
-  std::size_t turn = 0;
-  for (std::size_t k = 1; k < other_count_; ++k) {
-    if (others_[k].searched_ns < others_[turn].searched_ns) turn = k;
-  }
+  const std::size_t turn = other_count_ > 0 ? next_other_++ % other_count_ : 0;
   auto searched = [&](std::size_t k, const cv::Rect& roi) {
     const OtherWindow& w = others_[k];
     return k == turn && fresh(w) && (w.window & frame_rect & roi) != (w.window & frame_rect);
@@ -210,9 +206,6 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       cv::Rect wanted = widened(roi);
       for (std::size_t k = 0; k < other_count_; ++k) {
         if (searched(k, roi)) wanted |= widened(others_[k].window & frame_rect);
-      }
-      for (std::size_t k = 0; k < other_count_; ++k) {
-        if (searched(k, roi)) others_[k].searched_ns = stamp_ns;
       }
       cv::Rect decoded;
       const cv::Mat* gray = frame.window(wanted, decoded);
@@ -324,7 +317,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
 void FrameProcessor::keep_other(const cv::Rect& window, TimeNs stamp_ns, double module_px,
                                 const perception::PoseSolution& pose) {
   if (kept_count_ >= kMaxOthers) return;
-  kept_[kept_count_++] = {window, stamp_ns, stamp_ns, module_px, pose};
+  kept_[kept_count_++] = {window, stamp_ns, module_px, pose};
 }
 
 void FrameProcessor::note_shape(const cv::Point2f* points, std::size_t n, bool apex_dark,

@@ -62,7 +62,6 @@ class FrameProcessor {
   struct OtherWindow {
     cv::Rect window;
     TimeNs seen_ns = 0;
-    TimeNs searched_ns = 0;         // when a frame last searched it (found or not): the turn is the oldest
     double module_px = 0;           // ArUco: their marker's side over its modules (the window's threshold)
     perception::PoseSolution pose;  // IR: their beacon's last pose (the window's solves start from it)
   };
@@ -88,6 +87,7 @@ class FrameProcessor {
   // The other wearers seen lately, each with a window of their own that tracked frames search too.
   std::array<OtherWindow, kMaxOthers> others_{};
   std::size_t other_count_ = 0;
+  std::size_t next_other_ = 0;  // the one whose window the next tracked frame searches (one a frame, in turn)
   std::array<OtherWindow, kMaxOthers> kept_{};  // this frame's, becoming others_
   std::size_t kept_count_ = 0;
   std::vector<perception::BeaconDetection> more_beacons_;  // another wearer's window's
