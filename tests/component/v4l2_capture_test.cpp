@@ -372,6 +372,23 @@ TEST(CameraThread, EveryBeaconOfAFrameIsPassedOnAndTheWindowTakesTheNearer) {
   EXPECT_EQ(front.stats().tracked, 4u);
 }
 
+// The front camera's view of the person's beacon 1.5 m ahead, and with `wearers` three other wearers of the
+// same beacon beside and beyond them.
+cv::Mat person_and_wearers(const Config& config, bool wearers) {
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
+  sim::IrScene scene;
+  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, 1.1, 0.0);
+  if (wearers) {
+    scene.other_beacons.push_back({sim::beacon_facing(2.5, 1.3, 1.1, 0.0), 0u, 1.0});
+    scene.other_beacons.push_back({sim::beacon_facing(3.0, -1.2, 1.1, 0.0), 0u, 1.0});
+    scene.other_beacons.push_back({sim::beacon_facing(2.0, -2.0, 1.1, 0.0), 0u, 1.0});
+  }
+  cv::Mat frame;
+  renderer.render(scene, frame);
+  return frame;
+}
+
 // A wearer who comes into view while the person is tracked is found by the whole-frame search within 0.5 s
 // at 30 frames a second (beacon.search_every), and is then seen in a window of their own on every frame
 // that searches it: three others in view, each searched in turn, none dropped.
@@ -379,12 +396,7 @@ TEST(CameraThread, ANewWearerIsFoundWithinHalfASecondAndKeepsAWindow) {
   Config config;
   test::LoopRig rig(config);
   runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
-  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
-  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
-  sim::IrScene scene;
-  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, 1.1, 0.0);
-  cv::Mat frame;
-  renderer.render(scene, frame);
+  cv::Mat frame = person_and_wearers(config, false);
   constexpr TimeNs kFrameNs = 33 * kNsPerMs;
   TimeNs t = rig.now;
   std::uint64_t seq = 1;
@@ -398,10 +410,7 @@ TEST(CameraThread, ANewWearerIsFoundWithinHalfASecondAndKeepsAWindow) {
     ASSERT_TRUE(front.process(frame, t, seq));
     EXPECT_EQ(count(), 1u);
   }
-  scene.other_beacons.push_back({sim::beacon_facing(2.5, 1.3, 1.1, 0.0), 0u, 1.0});
-  scene.other_beacons.push_back({sim::beacon_facing(3.0, -1.2, 1.1, 0.0), 0u, 1.0});
-  scene.other_beacons.push_back({sim::beacon_facing(2.0, -2.0, 1.1, 0.0), 0u, 1.0});
-  renderer.render(scene, frame);
+  frame = person_and_wearers(config, true);
   const TimeNs entered = t;
   TimeNs found_at = -1;
   for (int k = 0; k < 40; ++k, ++seq, t += kFrameNs) {
@@ -437,12 +446,7 @@ TEST(CameraThread, ANewWearerIsTrackedWithinHalfASecond) {
   Config config;
   test::LoopRig rig(config);
   runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
-  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
-  sim::IrRenderer renderer(model, {config.beacon.width_m, config.beacon.height_m});
-  sim::IrScene scene;
-  scene.beacon_in_base = sim::beacon_facing(1.5, 0.0, 1.1, 0.0);
-  cv::Mat frame;
-  renderer.render(scene, frame);
+  cv::Mat frame = person_and_wearers(config, false);
   constexpr TimeNs kFrameNs = 33 * kNsPerMs;
   std::uint64_t seq = 1;
   TimeNs frame_ns = rig.now;
@@ -457,10 +461,7 @@ TEST(CameraThread, ANewWearerIsTrackedWithinHalfASecond) {
   const tracking::TrackList before = rig.loop.records().load().tracks;
   ASSERT_EQ(before.count, 1u) << "the person alone";
   ASSERT_TRUE(before.tracks[0].followed);
-  scene.other_beacons.push_back({sim::beacon_facing(2.5, 1.3, 1.1, 0.0), 0u, 1.0});
-  scene.other_beacons.push_back({sim::beacon_facing(3.0, -1.2, 1.1, 0.0), 0u, 1.0});
-  scene.other_beacons.push_back({sim::beacon_facing(2.0, -2.0, 1.1, 0.0), 0u, 1.0});
-  renderer.render(scene, frame);
+  frame = person_and_wearers(config, true);
   const TimeNs entered = frame_ns;
   TimeNs tracked_at = -1;
   for (int k = 0; k < 40 && tracked_at < 0; ++k) {
