@@ -37,6 +37,10 @@ void ArucoDetector::set_config(const ArucoConfig& config) {
     params_->minSideLengthCanonicalImg = 16;
   }
   sized_params_ = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
+  // The marker's corners in its own frame, in OpenCV's order (for the pose of each one found).
+  const auto half = static_cast<float>(config.marker_length_m / 2);
+  object_ = {cv::Point3f(-half, half, 0), cv::Point3f(half, half, 0), cv::Point3f(half, -half, 0),
+             cv::Point3f(-half, -half, 0)};
   // The coarse look finds squares, read at full resolution: small ones too (a marker's side from 2 % of the
   // half frame's width, against 3 %, and its outline approximated to 6 % of it, against 3 %), at the two
   // smaller of OpenCV's three thresholds, and unrefined (the full-resolution read refines what it reads).
@@ -147,10 +151,14 @@ int ArucoDetector::search_coarse(const cv::Mat& gray, std::vector<MarkerDetectio
         cv::Point(static_cast<int>(std::ceil(2 * (r.x + r.width + m))) + 1,
                   static_cast<int>(std::ceil(2 * (r.y + r.height + m))) + 1));
     box &= frame;
-    for (cv::Rect& b : boxes_) {
-      if ((b & box).area() > 0) {
-        b |= box;
-        return;
+    // Merged with every window it touches, and those it then touches (no area is searched twice).
+    for (std::size_t k = 0; k < boxes_.size();) {
+      if ((boxes_[k] & box).area() > 0) {
+        box |= boxes_[k];
+        boxes_.erase(boxes_.begin() + static_cast<std::ptrdiff_t>(k));
+        k = 0;
+      } else {
+        ++k;
       }
     }
     boxes_.push_back(box);
@@ -166,55 +174,43 @@ int ArucoDetector::search_coarse(const cv::Mat& gray, std::vector<MarkerDetectio
   }
   for (const cv::Rect& b : boxes_) {
     detect_in(gray, b, params_, more_);
-    for (const MarkerDetection& d : more_) {
-      // (Windows that touch were merged, so a marker is read once; a rounding's overlap is not.)
-      const bool twice = std::any_of(out.begin(), out.end(), [&](const MarkerDetection& e) {
-        return e.id == d.id && cv::norm(e.corners_px[0] - d.corners_px[0]) < 2;
-      });
-      if (!twice) out.push_back(d);
-    }
+    out.insert(out.end(), more_.begin(), more_.end());  // (the windows do not touch: each marker once)
   }
   return static_cast<int>(out.size());
 }
 
 bool ArucoDetector::solve(int id, const std::array<cv::Point2f, 4>& corners, MarkerDetection& d) const {
-  const double half = config_.marker_length_m / 2;
-  const std::vector<cv::Point3f> object = {{static_cast<float>(-half), static_cast<float>(half), 0},
-                                           {static_cast<float>(half), static_cast<float>(half), 0},
-                                           {static_cast<float>(half), static_cast<float>(-half), 0},
-                                           {static_cast<float>(-half), static_cast<float>(-half), 0}};
-  {
-    d.id = id;
-    std::vector<cv::Point2f> normalised(4);
-    bool ok = true;
-    for (std::size_t c = 0; c < 4; ++c) {
-      d.corners_px[c] = corners[c];
-      const Eigen::Vector3d ray = camera_.unproject({d.corners_px[c].x, d.corners_px[c].y});
-      if (ray.z() <= 0.05) ok = false;  // a corner beyond 87°: no pinhole pose for it
-      normalised[c] = {static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z())};
-    }
-    if (!ok) return false;
-    cv::Mat rvec, tvec;
-    if (!cv::solvePnP(object, normalised, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false,
-                      cv::SOLVEPNP_IPPE_SQUARE)) {
-      return false;
-    }
-    cv::Mat r;
-    cv::Rodrigues(rvec, r);
-    for (int i = 0; i < 3; ++i) {
-      d.t_cam(i) = tvec.at<double>(i);
-      for (int k = 0; k < 3; ++k) d.rotation(i, k) = r.at<double>(i, k);
-    }
-    double sq = 0;
-    for (std::size_t c = 0; c < 4; ++c) {
-      const Eigen::Vector3d p = d.rotation * Eigen::Vector3d(object[c].x, object[c].y, 0) + d.t_cam;
-      Eigen::Vector2d px;
-      if (camera_.project(p, px))
-        sq += (px - Eigen::Vector2d(d.corners_px[c].x, d.corners_px[c].y)).squaredNorm();
-    }
-    d.reprojection_px = std::sqrt(sq / 4);
+  d.id = id;
+  d.corners_px = corners;
+  std::array<cv::Point2f, 4> normalised;
+  for (std::size_t c = 0; c < 4; ++c) {
+    const Eigen::Vector3d ray = camera_.unproject({corners[c].x, corners[c].y});
+    if (ray.z() <= 0.05) return false;  // a corner beyond 87°: no pinhole pose for it
+    normalised[c] = {static_cast<float>(ray.x() / ray.z()), static_cast<float>(ray.y() / ray.z())};
   }
+  cv::Mat rvec, tvec;
+  if (!cv::solvePnP(object_, normalised, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false,
+                    cv::SOLVEPNP_IPPE_SQUARE)) {
+    return false;
+  }
+  cv::Mat r;
+  cv::Rodrigues(rvec, r);
+  for (int i = 0; i < 3; ++i) {
+    d.t_cam(i) = tvec.at<double>(i);
+    for (int k = 0; k < 3; ++k) d.rotation(i, k) = r.at<double>(i, k);
+  }
+  double sq = 0;
+  for (std::size_t c = 0; c < 4; ++c) {
+    const Eigen::Vector3d p = d.rotation * Eigen::Vector3d(object_[c].x, object_[c].y, 0) + d.t_cam;
+    Eigen::Vector2d px;
+    if (camera_.project(p, px)) sq += (px - Eigen::Vector2d(corners[c].x, corners[c].y)).squaredNorm();
+  }
+  d.reprojection_px = std::sqrt(sq / 4);
   return true;
+}
+
+bool same_marker(const MarkerDetection& a, const MarkerDetection& b) {
+  return a.id == b.id && cv::norm(a.corners_px[0] - b.corners_px[0]) < 2;
 }
 
 }  // namespace followd::perception

@@ -24,6 +24,9 @@ struct MarkerDetection {
 /// OpenCV's dictionary of the config's choice.
 cv::aruco::PREDEFINED_DICTIONARY_NAME to_opencv(ArucoDictionary d);
 
+/// The same marker found twice (in two windows of one frame): its id, and its first corner within 2 px.
+bool same_marker(const MarkerDetection& a, const MarkerDetection& b);
+
 class ArucoDetector {
  public:
   /// `any_id`: report every marker, not only config.marker_id.
@@ -82,6 +85,7 @@ class ArucoDetector {
   std::vector<MarkerDetection> more_;  // search()'s, before they are appended
   cv::Mat half_;                       // search_coarse()'s frame at half resolution
   std::vector<cv::Rect> boxes_;        // ...the windows it searches at full resolution
+  std::array<cv::Point3f, 4> object_;  // the marker's corners in its own frame (marker_length_m)
   cv::Point2f rejected_origin_;
   bool used_roi_ = false, used_sized_ = false;
 };

@@ -170,9 +170,7 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       const perception::MarkerDetection& m = markers_[i];
       // A marker found in two windows is one marker.
       const bool twice = std::any_of(markers_.begin(), markers_.begin() + static_cast<std::ptrdiff_t>(i),
-                                     [&](const perception::MarkerDetection& e) {
-                                       return e.id == m.id && cv::norm(e.corners_px[0] - m.corners_px[0]) < 2;
-                                     });
+                                     [&](const perception::MarkerDetection& e) { return same_marker(e, m); });
       TargetObservation& o = obs[found_count];
       if (twice || !builder_.from_marker(m, stamp_ns, o)) continue;
       if (recorder_ != nullptr) note_shape(m.corners_px.data(), 4, false, o);

@@ -307,8 +307,8 @@ TEST(Aruco, TheCoarseSearchFindsWhatTheWholeFramesSearchFinds) {
   EXPECT_GE(farthest, 4.0);
 }
 
-// A tracked frame searched whole with aruco.coarse_search: the person's marker and another's, both found
-// and passed on, the frame as tracked as its neighbours.
+// The coarse search finds the person's marker and another's in one frame, and leaves the tracking state (the
+// window's last find) as it was.
 TEST(Aruco, ACoarseSearchFindsThePersonAndAnotherBesideThem) {
   Config config;
   const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
@@ -319,12 +319,22 @@ TEST(Aruco, ACoarseSearchFindsThePersonAndAnotherBesideThem) {
   cv::Mat frame;
   sim::render_marker(camera, scene, frame);
   std::vector<MarkerDetection> found;
+  // Tracking: the person's marker found in a window around it.
+  ASSERT_EQ(detector.detect(frame, {}, found), 2);
+  const auto theirs = std::find_if(found.begin(), found.end(),
+                                   [&](const MarkerDetection& m) { return m.id == config.aruco.marker_id; });
+  ASSERT_NE(theirs, found.end());
+  const cv::Rect window =
+      cv::boundingRect(std::vector<cv::Point2f>(theirs->corners_px.begin(), theirs->corners_px.end())) +
+      cv::Size(40, 40) - cv::Point(20, 20);
+  ASSERT_GE(detector.detect(frame, window, found, false), 1);
+  ASSERT_TRUE(detector.used_roi());
   ASSERT_EQ(detector.search_coarse(frame, found), 2);
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   EXPECT_EQ(found[0].id, config.aruco.marker_id);
   EXPECT_EQ(found[1].id, config.aruco.marker_id + 1);
-  // The tracking state is the window's: untouched by the search.
-  EXPECT_FALSE(detector.used_roi());
+  // The tracking state is still the window's.
+  EXPECT_TRUE(detector.used_roi());
 }
 
 }  // namespace
