@@ -151,14 +151,10 @@ int ArucoDetector::search_coarse(const cv::Mat& gray, std::vector<MarkerDetectio
         cv::Point(static_cast<int>(std::ceil(2 * (r.x + r.width + m))) + 1,
                   static_cast<int>(std::ceil(2 * (r.y + r.height + m))) + 1));
     box &= frame;
-    // Merged with every window it touches, and those it then touches (no area is searched twice).
-    for (std::size_t k = 0; k < boxes_.size();) {
-      if ((boxes_[k] & box).area() > 0) {
-        box |= boxes_[k];
-        boxes_.erase(boxes_.begin() + static_cast<std::ptrdiff_t>(k));
-        k = 0;
-      } else {
-        ++k;
+    for (cv::Rect& b : boxes_) {
+      if ((b & box).area() > 0) {
+        b |= box;
+        return;
       }
     }
     boxes_.push_back(box);
@@ -174,7 +170,11 @@ int ArucoDetector::search_coarse(const cv::Mat& gray, std::vector<MarkerDetectio
   }
   for (const cv::Rect& b : boxes_) {
     detect_in(gray, b, params_, more_);
-    out.insert(out.end(), more_.begin(), more_.end());  // (the windows do not touch: each marker once)
+    // (A window grown by a merge may overlap another: a marker in both is one.)
+    for (const MarkerDetection& d : more_) {
+      if (std::none_of(out.begin(), out.end(), [&](const MarkerDetection& e) { return same_marker(e, d); }))
+        out.push_back(d);
+    }
   }
   return static_cast<int>(out.size());
 }
