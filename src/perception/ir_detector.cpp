@@ -94,6 +94,7 @@ IrBeaconDetector::IrBeaconDetector(const BeaconConfig& config, const CameraModel
   triangles_.reserve(1024);
   polygon_.reserve(64);
   in_beacon_.reserve(kMaxBlobs);
+  pairs_.reserve(kMaxBlobs * (kMaxBlobs - 1) / 2);
 }
 
 void IrBeaconDetector::set_config(const BeaconConfig& config) {
@@ -330,19 +331,18 @@ void IrBeaconDetector::find_dark_apex(const cv::Mat& gray, const cv::Rect& area,
                                       std::vector<BeaconDetection>& out) {
   // A coded beacon in its pulse shows two LEDs: the base, level (the puck is worn upright), as far apart
   // as the beacon's width at the range their angle gives, with the puck dark between them and nothing lit
-  // where the apex stands above them (so never a lit beacon's base). A blob is in one pair at most; a
-  // triangle that shares one with a pair is settled by drop_ghosts.
+  // where the apex stands above them (so never a lit beacon's base). A blob is in one pair at most, the most
+  // level pair first: taken in the blobs' order, a pulsing beacon's base LED went to a pair with another
+  // beacon's LED a few pixels off level, and the beacon's own pair was never reported (wearers standing
+  // close, each with a code). A triangle that shares a blob with a pair is settled by drop_ghosts.
   const Eigen::Matrix3d base_rot = camera_.base_from_camera().linear();
   const Eigen::Vector3d up_cam = base_rot.transpose() * Eigen::Vector3d::UnitZ();
   const double w = config_.width_m, h = config_.height_m;
   const double f = camera_.focal_px();
-  std::size_t found = 0;
   const std::size_t n = blobs_.size();
-  in_beacon_.assign(n, 0);
-  for (std::size_t j = 0; j < n && found < kMaxDarkApex; ++j) {
-    if (in_beacon_[j]) continue;
-    for (std::size_t k = j + 1; k < n && found < kMaxDarkApex; ++k) {
-      if (in_beacon_[k]) continue;
+  pairs_.clear();
+  for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t k = j + 1; k < n; ++k) {
       const Blob& bj = blobs_[j];
       const Blob& bk = blobs_[k];
       const double base_px = dist(bj.centre, bk.centre);
@@ -417,10 +417,19 @@ void IrBeaconDetector::find_dark_apex(const cv::Mat& gray, const cv::Rect& area,
       d.pose_count = 1;
       d.reprojection_px = 0;
       d.quality = 0.5 * std::exp(-static_cast<double>(std::abs(ej - ek)) * f / std::max(base_px, 1.0));
-      in_beacon_[j] = in_beacon_[k] = 1;
-      out.push_back(d);
-      ++found;
+      pairs_.push_back({d, static_cast<std::uint8_t>(j), static_cast<std::uint8_t>(k)});
     }
+  }
+  std::sort(pairs_.begin(), pairs_.end(),
+            [](const DarkPair& a, const DarkPair& b) { return a.d.quality > b.d.quality; });
+  in_beacon_.assign(n, 0);
+  std::size_t found = 0;
+  for (const DarkPair& p : pairs_) {
+    if (found == kMaxDarkApex) break;
+    if (in_beacon_[p.j] || in_beacon_[p.k]) continue;
+    in_beacon_[p.j] = in_beacon_[p.k] = 1;
+    out.push_back(p.d);
+    ++found;
   }
 }
 

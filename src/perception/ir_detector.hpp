@@ -112,6 +112,11 @@ class IrBeaconDetector {
   };
   std::vector<Triangle> triangles_;
   std::vector<std::uint8_t> in_beacon_;  // per blob: in a pair reported already
+  struct DarkPair {
+    BeaconDetection d;
+    std::uint8_t j, k;  // its blobs
+  };
+  std::vector<DarkPair> pairs_;  // the pairs that pass, before each blob is given to one
   void note(int a, int j, int k, TriangleVerdict v);
   IrDebug* debug_ = nullptr;
   bool have_prior_ = false, warm_start_ = false;

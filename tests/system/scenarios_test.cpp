@@ -392,23 +392,8 @@ YAML::Node run_fleet(const std::string& scenario, const std::string& tag, std::u
 const std::vector<std::string> kFleets = {"fleet-corridor", "fleet-swap", "fleet-overtake", "fleet-door",
                                           "fleet-group-split"};
 // Bars a fleet's robot does not meet yet: {cameras, scenario, seed, robot, bar}. The test fails when one is
-// met.
-// fleet-swap with rendered IR, bob's robot: RMS and walking distance a few centimetres over their bars, and
-// on seed 4 bob lost for 2 s, where alice's robot stands between his robot and him (his robot sees one skewed
-// triangle there, and not his beacon). Alice's robot meets every bar.
-const std::set<std::tuple<std::string, std::string, std::uint32_t, std::string, std::string>> kFleetGaps = {
-    {"ir", "fleet-swap", 1, "bobs", "rms"},
-    {"ir", "fleet-swap", 1, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 2, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 3, "bobs", "rms"},
-    {"ir", "fleet-swap", 3, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 4, "bobs", "rms"},
-    {"ir", "fleet-swap", 4, "bobs", "tracked"},
-    {"ir", "fleet-swap", 4, "bobs", "standing_motion"},
-    {"ir", "fleet-swap", 4, "bobs", "walking_distance"},
-    {"ir", "fleet-swap", 5, "bobs", "rms"},
-    {"ir", "fleet-swap", 5, "bobs", "walking_distance"},
-};
+// met. None now.
+const std::set<std::tuple<std::string, std::string, std::uint32_t, std::string, std::string>> kFleetGaps = {};
 
 // Every robot of every fleet meets every bar: its own person only (never on someone else, no identity switch
 // judged on the truth), RMS, tracked, no contact with a person, a wall or another robot.

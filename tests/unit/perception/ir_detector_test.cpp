@@ -457,6 +457,50 @@ TEST(IrDetector, ADarkApexBaseAndAnotherLightAreNoTriangleWhileTheBeaconIsTracke
   std::printf("dark apex beside another light: %d placings made a triangle with the base\n", ghosts_solved);
 }
 
+// A coded beacon in its pulse, and behind it and to its right another wearer's beacon, one of its base LEDs
+// hidden (a crowd walking close): that beacon's apex, lower in the image for standing farther, is nearly
+// level with the pulsing beacon's far base LED, and the two make a pair of their own. Each blob is in one
+// pair, the most level first: the pulsing beacon's own base is reported, where it stands.
+TEST(IrDetector, APulsingBeaconsBaseIsReportedBesideAnotherWearersLeds) {
+  Rig rig;
+  rig.config.beacon.blink_period_s = 0.5;
+  rig.detector.set_config(rig.config.beacon);
+  int placings = 0;
+  std::ptrdiff_t rival_pairs = 0;
+  for (const double range : {1.0, 1.2}) {
+    sim::IrScene scene;
+    scene.beacon_in_base = sim::beacon_facing(range, 0.0, kChestM, 0.0);
+    Eigen::Vector3d lit;
+    ASSERT_TRUE(rig.run(scene, lit));
+    const PoseSolution prior = rig.found[0].poses[0];  // tracked
+    rig.detector.set_prior(&prior);
+    scene.apex_level = 0.0;
+    for (const double behind : {0.4, 0.5, 0.6}) {
+      for (double right = 0.3; right <= 0.551; right += 0.05) {
+        for (const unsigned hidden : {2u, 4u}) {  // the other's left or right base LED
+          scene.other_beacons = {{sim::beacon_facing(range + behind, -right, kChestM, 0.0), hidden, 1.0}};
+          Eigen::Vector3d best;
+          const std::string where = std::to_string(range) + " m, the other " + std::to_string(behind) +
+                                    " m behind, " + std::to_string(right) + " m right, hidden " +
+                                    std::to_string(hidden);
+          ASSERT_TRUE(rig.run(scene, best)) << where;
+          ++placings;
+          auto own = [&](const BeaconDetection& d) {
+            return !d.apex_lit && (rig.camera.base_from_camera() * d.poses[0].translation - lit).norm() < 0.1;
+          };
+          EXPECT_TRUE(std::any_of(rig.found.begin(), rig.found.end(), own))
+              << where << ": the beacon's own base is not reported (" << rig.found.size() << " found)";
+          rival_pairs += std::count_if(rig.found.begin(), rig.found.end(),
+                                       [&](const BeaconDetection& d) { return !d.apex_lit && !own(d); });
+        }
+      }
+    }
+    rig.detector.set_prior(nullptr);
+  }
+  std::printf("pulsing beacon beside another's: %d placings, %td other pairs reported beside its base\n",
+              placings, rival_pairs);
+}
+
 }  // namespace
 // One rule for triangles that share LEDs (a beacon's LEDs and another light make a triangle too): of those
 // that share a blob only one is kept, the one that agrees with the tracked beacon when there is one, else the
