@@ -39,8 +39,16 @@ constexpr double kOverlapM = 0.3;
 // near).
 constexpr double kCoastSigmaM = 0.15;
 constexpr double kCoastSigmaMps = 0.25;
+constexpr double kHeldReachSigmas = 2.0;
 constexpr double kWalkedOverS = 1.0;  // the hidden person's prediction coasts at their pace over this long
 constexpr double kInitialPositionSigmaM = 0.3;
+// Across the line of sight a camera places a beacon or marker within millimetres (its bearing), along it
+// within centimetres (its size): an observation this far across the line of sight from the person's last one
+// in the same camera a moment before (plus a walker's pace since) is someone else's. (Someone turning back
+// in front of the person hides them, and their beacon shows a step aside from the person's.)
+constexpr double kAcrossSlackM = 0.08;
+constexpr double kAcrossMps = 1.5;
+constexpr TimeNs kAcrossWithinNs = 100 * kNsPerMs;
 
 }  // namespace
 
@@ -65,6 +73,7 @@ void PeopleTracker::reset() {
   published_ = {};
   sightings_count_ = sightings_next_ = 0;
   hidden_held_ = false;
+  last_seen_ = {};
 }
 
 void PeopleTracker::note_sighting(TimeNs t_ns, const Eigen::Vector2d& at) {
@@ -127,6 +136,9 @@ double PeopleTracker::cost(const Track& t, bool followed, const Eigen::Vector2d&
     const TrackEstimate& person = pf_.estimate();
     reach = person.state == TrackState::kTracking ? config_.gate_m + 2.0 * person.position_sigma_m
                                                   : kRelockGates * config_.gate_m;
+    // Held behind someone, within two of its prediction's sigmas: someone unseen so far who steps out
+    // beside the one hiding them is not the person coming out.
+    if (hidden_held_) reach = kHeldReachSigmas * sigma;
   }
   // The person's own track is gated in metres alone, as the single-target filter was (its particles may be
   // more certain than the detector's errors at the fisheye's edge, and its filter still refuses what no
@@ -200,6 +212,18 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   }
   choose_person();
   publish();
+}
+
+bool PeopleTracker::stepped_across(const TargetObservation& obs, const Eigen::Vector2d& at,
+                                   const Eigen::Vector2d& robot) const {
+  const LastSeen& seen = last_seen_[obs.camera == CameraId::kRear ? 1 : 0];
+  if (seen.t_ns == 0 || obs.stamp_ns < seen.t_ns || obs.stamp_ns - seen.t_ns > kAcrossWithinNs) return false;
+  const Eigen::Vector2d sight = at - robot;
+  const double r = sight.norm();
+  if (!(r > 1e-3)) return false;
+  const Eigen::Vector2d step = at - seen.at;
+  const double across = std::abs(sight.x() * step.y() - sight.y() * step.x()) / r;
+  return across > kAcrossSlackM + kAcrossMps * ns_to_s(obs.stamp_ns - seen.t_ns);
 }
 
 bool PeopleTracker::someone_hides_person() const {
@@ -323,6 +347,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       // hidden (someone behind the person) would take the person's observation from their own certain track.
       double best = AssignmentProblem::kForbidden;
       for (std::size_t c = 0; c < obs.count; ++c) {
+        if (followed && stepped_across(obs, odom[r][c], robot_at[r])) continue;
         double nll = 0;
         const double d2 = cost(t, followed, odom[r][c], robot_at[r], dt_back[r], &nll);
         if (d2 < AssignmentProblem::kForbidden && nll < best) {
@@ -384,6 +409,8 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       person_at_ = t.x.head<2>();
       person_v_ = t.x.tail<2>();
       note_sighting(t.last_ns, person_at_);
+      LastSeen& seen = last_seen_[obs.camera == CameraId::kRear ? 1 : 0];
+      if (obs.stamp_ns >= seen.t_ns) seen = {obs.stamp_ns, odom[r][best_candidate_[r][idx(col)]]};
     } else {
       kf_update(t, odom[r][best_candidate_[r][idx(col)]], robot_at[r], dt_back[r]);
       if (coded()) t.decoder.observe(obs.stamp_ns, obs.apex_dark, code_);
@@ -532,6 +559,7 @@ void PeopleTracker::adopt(int i, bool keep_person_id) {
   // The filter starts at the track's newest observation, standing, as the single-target filter started on
   // a confirmed target (a velocity from a few frames is mostly noise).
   pf_.start_at(t.newest);
+  last_seen_ = {};
   sightings_count_ = sightings_next_ = 0;
   hidden_held_ = false;
   person_seen_ns_ = t.last_ns;

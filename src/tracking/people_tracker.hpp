@@ -7,12 +7,14 @@
 // and the observation's range-dependent noise). The followed person's track is the paper's particle filter
 // (TargetTracker), fed only what the assignment gives it. Hidden behind someone tracked (or beside them), it
 // holds on its prediction, coasting at the pace they walked, and comes out on its own track where they were
-// walking to, not on a track beside them. It is kept while hidden for tracker.hidden_hold_s and never
-// handed to another track for going unseen; once it has ended, a track becomes the person only on evidence:
-// the person's marker id, or a track that appeared where the person was predicted to reappear after they
-// vanished. Someone seen at the same time as the person is never them. Where the person's IR beacon carries a
-// blink code, a track is the person only while its beacon shows their code. Thread-bound; no allocation after
-// construction.
+// walking to (within two of that prediction's sigmas), not on a track beside them. An observation a step
+// across the line of sight from the person's last one in the same camera a moment before is someone else's
+// (a camera places a beacon or marker within millimetres across it). It is kept while hidden for
+// tracker.hidden_hold_s and never handed to another track for going unseen; once it has ended, a track
+// becomes the person only on evidence: the person's marker id, or a track that appeared where the person was
+// predicted to reappear after they vanished. Someone seen at the same time as the person is never them. Where
+// the person's IR beacon carries a blink code, a track is the person only while its beacon shows their code.
+// Thread-bound; no allocation after construction.
 #pragma once
 
 #include <Eigen/Core>
@@ -97,6 +99,10 @@ class PeopleTracker {
   void sync_followed();
   // Whether someone seen lately stands between the robot and the person's prediction (and so may hide them).
   bool someone_hides_person() const;
+  // Whether an observation at `at` (odometry frame) lies too far across the line of sight from the person's
+  // last one in the same camera a moment before to be theirs.
+  bool stepped_across(const TargetObservation& obs, const Eigen::Vector2d& at,
+                      const Eigen::Vector2d& robot) const;
   void kf_update(Track& t, const Eigen::Vector2d& z, const Eigen::Vector2d& robot, double dt_back_s);
   int birth(const TargetObservation& obs, const Eigen::Vector2d& at);
   void adopt(int i, bool keep_person_id);
@@ -134,6 +140,12 @@ class PeopleTracker {
   static constexpr std::size_t kSightings = 64;
   std::array<Sighting, kSightings> sightings_{};
   std::size_t sightings_count_ = 0, sightings_next_ = 0;
+  // The person's newest observation in each camera (front, rear): its capture time and where (odometry).
+  struct LastSeen {
+    TimeNs t_ns = 0;
+    Eigen::Vector2d at{0, 0};
+  };
+  std::array<LastSeen, 2> last_seen_{};
   bool hidden_held_ = false;  // the person's track held behind someone, since the tick it began
   // Where the held person is walking to: from their last sighting, at the pace they walked.
   Eigen::Vector2d coast_at_{0, 0}, coast_v_{0, 0};

@@ -352,6 +352,63 @@ TEST(PeopleTracker, APersonHiddenBySomeoneTurningBackComesOutOnTheirOwnTrack) {
   EXPECT_LT(run.worst_error_m, 0.3);
 }
 
+// Someone walking beside the person turns back in front of them, their beacon turned away while they turn
+// (their track coasts on, where they no longer are): it shows again a step nearer and aside from the person's
+// as their body hides the person. Across the line of sight a camera places a beacon within millimetres: that
+// step is someone else's, and the person's track is never on them.
+TEST(PeopleTracker, ABeaconAStepAsideFromThePersonsIsSomeoneElses) {
+  Walker person{[](double ts) {
+                  return std::pair{1.0 + 0.5 * ts, 0.0};
+                },
+                [](double ts) { return ts < 2.8 || ts > 3.4; }};
+  Walker turner{[](double ts) {
+                  if (ts < 2.8) return std::pair{1.3 + 0.5 * std::min(ts, 2.0), -0.45};
+                  return std::pair{2.28 - 0.48 * (ts - 2.8), -0.16 + 0.6 * (ts - 2.8)};
+                },
+                [](double ts) { return ts < 2.0 || ts >= 2.8; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  double worst_m = 0, worst_t = 0;
+  (void)simulate(t, {person, turner}, 5.0, [&](double ts, const TrackEstimate& e) {
+    if (ts < 1.0 || !e.valid()) return;
+    const auto [px, py] = person.at(ts);
+    const auto [tx, ty] = turner.at(ts);
+    const double to_person = std::hypot(e.x_m - px, e.y_m - py),
+                 to_turner = std::hypot(e.x_m - tx, e.y_m - ty);
+    // (On the turner: nearer them than the person, and off the person.)
+    if (to_turner < to_person && to_person > worst_m) worst_m = to_person, worst_t = ts;
+  });
+  EXPECT_LT(worst_m, 0.15) << "the person's estimate was on the one turning back at " << worst_t << " s";
+}
+
+// The person held behind someone who walks in front of them; a wearer never seen before (hidden behind the
+// one in front until now) steps out beside them, 0.7 m from where the person is walking to. The held track
+// takes only what lies within two of its prediction's sigmas: the person, coming out.
+TEST(PeopleTracker, SomeoneSteppingOutBesideTheOneWhoHidesThePersonIsNotThem) {
+  Walker person{[](double ts) {
+                  return std::pair{1.0 + 0.5 * ts, 0.0};
+                },
+                [](double ts) { return ts < 2.6 || ts > 3.6; }};
+  Walker hider{[](double ts) {
+                 return std::pair{1.3 + 0.5 * std::min(ts, 2.0), -0.8 + 0.4 * std::clamp(ts - 2.0, 0.0, 2.0)};
+               },
+               [](double ts) { return ts > 2.0; }};
+  Walker stepping{[](double ts) {
+                    return std::pair{2.95 + 0.5 * (ts - 3.1), -0.5 + 0.2 * (ts - 3.1)};
+                  },
+                  [](double ts) { return ts >= 3.1; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  double worst_m = 0, worst_t = 0;
+  (void)simulate(t, {person, hider, stepping}, 5.0, [&](double ts, const TrackEstimate& e) {
+    if (ts < 3.1 || !e.valid()) return;
+    const auto [px, py] = person.at(ts);
+    const auto [sx, sy] = stepping.at(ts);
+    const double to_person = std::hypot(e.x_m - px, e.y_m - py),
+                 to_other = std::hypot(e.x_m - sx, e.y_m - sy);
+    if (to_other < to_person && to_person > worst_m) worst_m = to_person, worst_t = ts;
+  });
+  EXPECT_LT(worst_m, 0.15) << "the person's estimate was on the one stepping out at " << worst_t << " s";
+}
+
 TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
   // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam 0.4 m nearer, in view: their
   // lidar return, within the single-target filter's 0.5 m of the person's range, must not hold the person's
