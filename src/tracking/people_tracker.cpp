@@ -44,7 +44,8 @@ constexpr double kWalkedOverS = 1.0;  // the hidden person's prediction coasts a
 constexpr double kInitialPositionSigmaM = 0.3;
 // Across the line of sight a camera places a beacon or marker within millimetres (its bearing), along it
 // within centimetres (its size): an observation this far across the line of sight from the person's last one
-// in the same camera a moment before (plus a walker's pace since) is someone else's. (Someone turning back
+// in the same camera a moment before (or the configured bearing noise at its range, where more; plus a
+// walker's pace since) is someone else's. (Someone turning back
 // in front of the person hides them, and their beacon shows a step aside from the person's.)
 constexpr double kAcrossSlackM = 0.08;
 constexpr double kAcrossMps = 1.5;
@@ -223,7 +224,8 @@ bool PeopleTracker::stepped_across(const TargetObservation& obs, const Eigen::Ve
   if (!(r > 1e-3)) return false;
   const Eigen::Vector2d step = at - seen.at;
   const double across = std::abs(sight.x() * step.y() - sight.y() * step.x()) / r;
-  return across > kAcrossSlackM + kAcrossMps * ns_to_s(obs.stamp_ns - seen.t_ns);
+  const double slack = std::max(kAcrossSlackM, config_.bearing_sigma_rad * r);
+  return across > slack + kAcrossMps * ns_to_s(obs.stamp_ns - seen.t_ns);
 }
 
 bool PeopleTracker::someone_hides_person() const {

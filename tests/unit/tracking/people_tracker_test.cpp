@@ -354,16 +354,16 @@ TEST(PeopleTracker, APersonHiddenBySomeoneTurningBackComesOutOnTheirOwnTrack) {
 
 // Someone walking beside the person turns back in front of them, their beacon turned away while they turn
 // (their track coasts on, where they no longer are): it shows again a step nearer and aside from the person's
-// as their body hides the person. Across the line of sight a camera places a beacon within millimetres: that
-// step is someone else's, and the person's track is never on them.
+// as their body hides the person, 1.8 m from the robot. Across the line of sight a camera places a beacon
+// within millimetres: that step is someone else's, and the person's track is never on them.
 TEST(PeopleTracker, ABeaconAStepAsideFromThePersonsIsSomeoneElses) {
   Walker person{[](double ts) {
-                  return std::pair{1.0 + 0.5 * ts, 0.0};
+                  return std::pair{0.4 + 0.5 * ts, 0.0};
                 },
                 [](double ts) { return ts < 2.8 || ts > 3.4; }};
   Walker turner{[](double ts) {
-                  if (ts < 2.8) return std::pair{1.3 + 0.5 * std::min(ts, 2.0), -0.45};
-                  return std::pair{2.28 - 0.48 * (ts - 2.8), -0.16 + 0.6 * (ts - 2.8)};
+                  if (ts < 2.8) return std::pair{0.7 + 0.5 * std::min(ts, 2.0), -0.45};
+                  return std::pair{1.68 - 0.48 * (ts - 2.8), -0.16 + 0.6 * (ts - 2.8)};
                 },
                 [](double ts) { return ts < 2.0 || ts >= 2.8; }};
   PeopleTracker t(test_config(), kNoIdentity);
