@@ -390,14 +390,18 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
     const int ti = column_track[idx(col)];
     Track& t = tracks_[idx(ti)];
     if (ti == followed_) {
-      // Nearly as likely someone else's who has no observation of their own in this frame: the two overlap
-      // in view (one may hide the other), and the observation could be either's. The person's track coasts
-      // rather than be pulled over.
+      // Nearly as likely someone else's who has no observation of their own in this frame, and whose
+      // prediction lies within kOverlapM of it: the two overlap in view (one may hide the other), and the
+      // observation could be either's. The person's track coasts rather than be pulled over. (A track
+      // farther off is no rival however uncertain: a wearer glimpsed for a moment 0.6 m away left the
+      // person's own beacon unused while they came out from behind someone, and then took it.)
       bool ambiguous = false;
       for (std::size_t other = 0; other < cols; ++other) {
         const Track& o = tracks_[idx(column_track[other])];
         if (static_cast<int>(other) == col || !o.confirmed || taken[other]) continue;
-        if (problem_.cost(r, other) < AssignmentProblem::kForbidden &&
+        const Eigen::Vector2d o_at = o.x.head<2>() - o.x.tail<2>() * dt_back[r];
+        const bool overlaps = (o_at - odom[r][best_candidate_[r][idx(col)]]).norm() <= kOverlapM;
+        if (overlaps && problem_.cost(r, other) < AssignmentProblem::kForbidden &&
             nll_[r][other] < nll_[r][idx(col)] + kAmbiguousNll)
           ambiguous = true;
       }

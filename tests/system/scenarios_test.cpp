@@ -303,6 +303,18 @@ TEST(Identity, CodedBeaconRendered) {
   }
 }
 
+// A crowd of four whose beacons each blink a code of their own, with rendered IR frames, seeds 1-5: every
+// bar.
+TEST(Identity, CodedCrowdRendered) {
+  for (const std::uint32_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    const std::string what = "ir+coded crowd-bend-coded seed " + std::to_string(seed);
+    const YAML::Node r = run_lockstep("crowd-bend-coded", "coded-crowd", seed, "ir+coded");
+    ASSERT_TRUE(r["mode"]) << what << r["_out"].as<std::string>();
+    for (const auto& [bar, result] : bars_of(r))
+      EXPECT_TRUE(result.met) << what << ": " << bar << ": " << result.what;
+  }
+}
+
 // The calm-following bars hold for other seeds too, where the person stops most.
 void expect_calm_across_seeds(const std::string& cameras) {
   for (const std::uint32_t seed : {2u, 3u}) {
