@@ -5,7 +5,9 @@
 // rendered and encoded as the emulated camera encodes them (grey JPEG, quality 90); the ArUco path also runs
 // on a real colour photo (OpenCV's marker photo, 4:2:0). The tracked paths also run on the same frames
 // encoded with restart markers, as many UVC cameras send them: every 4 MCUs ("Restart4") and once a row of
-// MCUs ("RestartRow"). The ArUco tracked paths also run with aruco.coarse_search ("Coarse"). The baseline is
+// MCUs ("RestartRow"). The ArUco tracked paths also run with aruco.coarse_search ("Coarse"), and the IR crowd
+// with the person's beacon coded ("Coded": its apex dark in 3 frames of 15, a 0.5 s code at 30 fps, where the
+// detector also looks for pulsing beacons' base LEDs). The baseline is
 // today's path before decoding on demand: every frame decoded whole by OpenCV's imdecode, then processed.
 #include <benchmark/benchmark.h>
 #include <linux/videodev2.h>
@@ -49,21 +51,23 @@ std::vector<std::uint8_t> encode(const cv::Mat& image, int restart) {
   return out;
 }
 
-enum class Frame { kIr, kDark, kMarker, kPhoto, kIrCrowd, kMarkerCrowd };
+enum class Frame { kIr, kDark, kMarker, kPhoto, kIrCrowd, kMarkerCrowd, kIrCrowdPulse };
 
 struct Jpegs {
   cv::Mat ir, marker, photo, dark;  // as rendered (the photo as read: colour)
   cv::Mat ir_crowd, marker_crowd;   // the person and three other wearers
+  cv::Mat ir_crowd_pulse;           // the same, the person's beacon in its code's pulse (apex dark)
   std::map<std::pair<Frame, int>, std::vector<std::uint8_t>> encoded;
   const std::vector<std::uint8_t>& get(Frame f, int restart) {
     std::vector<std::uint8_t>& out = encoded[{f, restart}];
     if (out.empty()) {
-      const cv::Mat& image = f == Frame::kIr            ? ir
-                             : f == Frame::kDark        ? dark
-                             : f == Frame::kMarker      ? marker
-                             : f == Frame::kIrCrowd     ? ir_crowd
-                             : f == Frame::kMarkerCrowd ? marker_crowd
-                                                        : photo;
+      const cv::Mat& image = f == Frame::kIr             ? ir
+                             : f == Frame::kDark         ? dark
+                             : f == Frame::kMarker       ? marker
+                             : f == Frame::kIrCrowd      ? ir_crowd
+                             : f == Frame::kMarkerCrowd  ? marker_crowd
+                             : f == Frame::kIrCrowdPulse ? ir_crowd_pulse
+                                                         : photo;
       out = encode(image, restart);
     }
     return out;
@@ -93,6 +97,8 @@ struct Jpegs {
           sim::beacon_facing(o.x() - 0.5, o.y() * 0.8, 0.6, 0.0));
     }
     renderer.render(scene, ir_crowd);
+    scene.apex_level = 0.0;
+    renderer.render(scene, ir_crowd_pulse);
     sim::render_marker(camera, ms, marker_crowd);
     photo = cv::imread(FOLLOWD_SOURCE_DIR "/tests/data/aruco/singlemarkersoriginal.jpg");
   }
@@ -114,6 +120,7 @@ struct Case {
   Frame frame;
   int restart;
   bool coarse = false;  // aruco.coarse_search
+  bool coded = false;   // beacon.blink_period_s 0.5 s, the person's apex dark in 3 frames of 15
   bool crowd() const { return frame == Frame::kIrCrowd || frame == Frame::kMarkerCrowd; }
 };
 
@@ -131,6 +138,7 @@ struct Path {
     config.detector = c.detector;
     config.camera(CameraId::kRear).idle_detect_every = c.mode == Mode::kIdle ? 1000000 : 1;
     config.aruco.coarse_search = c.coarse;
+    if (c.coded) config.beacon.blink_period_s = 0.5;
     if (c.frame == Frame::kPhoto) {
       config.aruco.dictionary = ArucoDictionary::k6x6_250;
       config.aruco.marker_id = 23;
@@ -194,7 +202,8 @@ void step_crowd(const Case& c, Path& p, TimeNs stamp) {
 // before decoding on demand, whole by OpenCV's imdecode first.
 void run_path(benchmark::State& state, const Case& c, bool whole_decode, bool dump) {
   Path p(c);
-  const std::vector<std::uint8_t>& bytes = bytes_for(c);
+  const std::vector<std::uint8_t>& lit = bytes_for(c);
+  const std::vector<std::uint8_t>& pulse = c.coded ? jpegs().get(Frame::kIrCrowdPulse, c.restart) : lit;
   v4l2::EncodedFrame frame;
   cv::Mat gray(480, 640, CV_8UC1);
   std::uint64_t i = 0, found = 0;
@@ -202,6 +211,7 @@ void run_path(benchmark::State& state, const Case& c, bool whole_decode, bool du
   auto one = [&] {
     const TimeNs stamp =
         c.mode == Mode::kTracked ? t0 + static_cast<TimeNs>(i) * kFrameNs : stamp_for(c.mode, p, i);
+    const std::vector<std::uint8_t>& bytes = i % 15 < 3 ? pulse : lit;
     bool hit = false;
     if (whole_decode) {
       const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
@@ -278,6 +288,8 @@ FOLLOWD_PATH(ArucoPhotoTrackedRestart4, kArucoDetector, kTracked, Frame::kPhoto,
 FOLLOWD_PATH(ArucoTrackedCoarse, kArucoDetector, kTracked, Frame::kMarker, kNoRestart, true);
 FOLLOWD_PATH(ArucoCrowdTrackedCoarse, kArucoDetector, kTracked, Frame::kMarkerCrowd, kNoRestart, true);
 FOLLOWD_PATH(ArucoPhotoTrackedCoarse, kArucoDetector, kTracked, Frame::kPhoto, kNoRestart, true);
+// The IR crowd with the person's beacon coded.
+FOLLOWD_PATH(IrCrowdTrackedCoded, kIrDetector, kTracked, Frame::kIrCrowd, kNoRestart, false, true);
 
 }  // namespace
 }  // namespace followd
