@@ -27,7 +27,10 @@ constexpr double kLidarBeamHalfWidthM = 0.25;  // someone this near the beam's a
 constexpr double kLidarMatchM = 0.5;
 constexpr double kMinRangeSigmaM = 0.02;
 constexpr double kMaxGateSigmaM = 0.5;  // someone else's gate grows with their uncertainty up to this
-constexpr double kRelockGates = 2.0;    // the person's lost track takes an observation this many gates off
+// ...and reaches no farther than this, plus a brisk walk for the time since the track's last observation.
+constexpr double kStepSlackM = 0.3;
+constexpr double kStepMps = 2.0;
+constexpr double kRelockGates = 2.0;  // the person's lost track takes an observation this many gates off
 constexpr double kInitialVelocitySigmaMps = 1.0;
 constexpr TimeNs kHidingSeenNs = 200 * kNsPerMs;  // someone seen this lately may hide the person...
 constexpr double kHidingNearerM = 0.2;            // ...standing at least this much nearer the robot...
@@ -133,6 +136,14 @@ double PeopleTracker::cost(const Track& t, bool followed, const Eigen::Vector2d&
   // The gate in metres too: however uncertain a track has grown, it does not reach across the room. The
   // person's is the single-target filter's: the gate and two sigmas while tracked, twice the gate once lost.
   double reach = config_.gate_m + 2.0 * std::min(sigma, kMaxGateSigmaM);
+  // Someone else's track reaches no farther than they could have walked since it was last observed (and
+  // the observations' noise): seen a frame ago, a track does not step 0.9 m to someone who has just come
+  // into view (the assignment, placing as many observations as the gates allow, would move it there and
+  // give its own observation to the person's held track).
+  if (!followed && t.last_ns > 0) {
+    const double unseen_s = std::max(0.0, ns_to_s(now_ns_ - t.last_ns) - dt_back_s);
+    reach = std::min(reach, kStepSlackM + kStepMps * unseen_s);
+  }
   if (followed) {
     const TrackEstimate& person = pf_.estimate();
     reach = person.state == TrackState::kTracking ? config_.gate_m + 2.0 * person.position_sigma_m
@@ -539,10 +550,18 @@ void PeopleTracker::choose_person() {
     if (!code_read && (person_identity_ == kNoIdentity || t.identity != person_identity_)) {
       if (t.first_ns < person_seen_ns_) continue;
       const double hidden_s = ns_to_s(t.first_ns - person_seen_ns_);
-      const Eigen::Vector2d predicted =
-          person_at_ + person_v_ * kCoastDecayS * (1.0 - std::exp(-hidden_s / kCoastDecayS));
-      d = (t.born_at - predicted).norm();
-      if (d > config_.gate_m + std::min(kMaxReappearM, kReappearMps * hidden_s)) continue;
+      if (hidden_held_) {
+        // Held behind someone: where they were walking to, at their pace, as their own track is judged
+        // (someone who steps out beside the one hiding them is not the person coming out).
+        const double since = std::max(0.0, ns_to_s(t.first_ns - coast_seen_ns_));
+        d = (t.born_at - (coast_at_ + coast_v_ * since)).norm();
+        if (d > kHeldReachSigmas * (kCoastSigmaM + kCoastSigmaMps * since)) continue;
+      } else {
+        const Eigen::Vector2d predicted =
+            person_at_ + person_v_ * kCoastDecayS * (1.0 - std::exp(-hidden_s / kCoastDecayS));
+        d = (t.born_at - predicted).norm();
+        if (d > config_.gate_m + std::min(kMaxReappearM, kReappearMps * hidden_s)) continue;
+      }
     }
     if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d;
   }

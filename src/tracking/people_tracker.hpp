@@ -4,7 +4,8 @@
 // its own id, position, velocity and covariance in the odometry frame (a constant-velocity Kalman filter);
 // each frame's observations are assigned to the tracks together (global nearest neighbour, the Hungarian
 // method on each pair's negative log-likelihood, gated on the predicted position with the track's covariance
-// and the observation's range-dependent noise). The followed person's track is the paper's particle filter
+// and the observation's range-dependent noise, and no farther than someone could have walked since their
+// track's last observation). The followed person's track is the paper's particle filter
 // (TargetTracker), fed only what the assignment gives it. Hidden behind someone tracked (or beside them), it
 // holds on its prediction, coasting at the pace they walked, and comes out on its own track where they were
 // walking to (within two of that prediction's sigmas), not on a track beside them. An observation a step

@@ -409,6 +409,35 @@ TEST(PeopleTracker, SomeoneSteppingOutBesideTheOneWhoHidesThePersonIsNotThem) {
   EXPECT_LT(worst_m, 0.15) << "the person's estimate was on the one stepping out at " << worst_t << " s";
 }
 
+// Someone steps in front of the person (0.3 m nearer, hiding them) and turns back; as they do, another
+// wearer shows for a moment 0.9 m from them. The one in front, seen a frame ago, cannot have stepped 0.9 m:
+// their track keeps their own observation (the assignment would otherwise place both, the newcomer's on the
+// one in front and theirs on the held person), and the person comes out on their own track.
+TEST(PeopleTracker, ATrackSeenAMomentAgoDoesNotStepToSomeoneNew) {
+  Walker person{[](double ts) {
+                  return std::pair{1.0 + 0.5 * ts, 0.0};
+                },
+                [](double ts) { return ts < 2.6 || ts > 3.4; }};
+  Walker hider{[](double ts) {
+                 if (ts < 3.2) return std::pair{0.7 + 0.5 * ts, std::clamp(2.6 - ts, 0.0, 0.5)};
+                 return std::pair{2.3 - 0.6 * (ts - 3.2), 0.75 * (ts - 3.2)};
+               },
+               [](double ts) { return ts > 1.5; }};
+  Walker glimpsed{[](double) {
+                    return std::pair{3.0, -0.6};
+                  },
+                  [](double ts) { return ts >= 3.0 && ts < 3.2; }};
+  PeopleTracker t(test_config(), kNoIdentity);
+  double off_m = 0, off_t = 0;
+  (void)simulate(t, {person, hider, glimpsed}, 5.0, [&](double ts, const TrackEstimate& e) {
+    if (ts < 3.6 || !e.valid()) return;
+    const auto [px, py] = person.at(ts);
+    const double off = std::hypot(e.x_m - px, e.y_m - py);
+    if (off > off_m) off_m = off, off_t = ts;
+  });
+  EXPECT_LT(off_m, 0.3) << "the person's estimate was " << off_m << " m off them at " << off_t << " s";
+}
+
 TEST(PeopleTracker, TheLidarReturnOfABodyNearerThanThePersonDoesNotHoldThem) {
   // The person at 3 m ahead hidden from 1 s; a stranger stands in the beam 0.4 m nearer, in view: their
   // lidar return, within the single-target filter's 0.5 m of the person's range, must not hold the person's
