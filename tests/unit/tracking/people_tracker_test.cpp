@@ -352,6 +352,23 @@ TEST(PeopleTracker, APersonHiddenBySomeoneTurningBackComesOutOnTheirOwnTrack) {
   EXPECT_LT(run.worst_error_m, 0.3);
 }
 
+// Runs the walkers for `seconds` and returns the followed estimate's worst distance from the person (walker
+// 0) while it sat nearer walker `other` than them (on that one), from `from_s` on, and when.
+std::pair<double, double> worst_on_other(const std::vector<Walker>& walkers, std::size_t other, double from_s,
+                                         double seconds) {
+  PeopleTracker t(test_config(), kNoIdentity);
+  double worst_m = 0, worst_t = 0;
+  (void)simulate(t, walkers, seconds, [&](double ts, const TrackEstimate& e) {
+    if (ts < from_s || !e.valid()) return;
+    const auto [px, py] = walkers[0].at(ts);
+    const auto [ox, oy] = walkers[other].at(ts);
+    const double to_person = std::hypot(e.x_m - px, e.y_m - py),
+                 to_other = std::hypot(e.x_m - ox, e.y_m - oy);
+    if (to_other < to_person && to_person > worst_m) worst_m = to_person, worst_t = ts;
+  });
+  return {worst_m, worst_t};
+}
+
 // Someone walking beside the person turns back in front of them, their beacon turned away while they turn
 // (their track coasts on, where they no longer are): it shows again a step nearer and aside from the person's
 // as their body hides the person, 1.8 m from the robot. Across the line of sight a camera places a beacon
@@ -366,17 +383,7 @@ TEST(PeopleTracker, ABeaconAStepAsideFromThePersonsIsSomeoneElses) {
                   return std::pair{1.68 - 0.48 * (ts - 2.8), -0.16 + 0.6 * (ts - 2.8)};
                 },
                 [](double ts) { return ts < 2.0 || ts >= 2.8; }};
-  PeopleTracker t(test_config(), kNoIdentity);
-  double worst_m = 0, worst_t = 0;
-  (void)simulate(t, {person, turner}, 5.0, [&](double ts, const TrackEstimate& e) {
-    if (ts < 1.0 || !e.valid()) return;
-    const auto [px, py] = person.at(ts);
-    const auto [tx, ty] = turner.at(ts);
-    const double to_person = std::hypot(e.x_m - px, e.y_m - py),
-                 to_turner = std::hypot(e.x_m - tx, e.y_m - ty);
-    // (On the turner: nearer them than the person, and off the person.)
-    if (to_turner < to_person && to_person > worst_m) worst_m = to_person, worst_t = ts;
-  });
+  const auto [worst_m, worst_t] = worst_on_other({person, turner}, 1, 1.0, 5.0);
   EXPECT_LT(worst_m, 0.15) << "the person's estimate was on the one turning back at " << worst_t << " s";
 }
 
@@ -396,16 +403,7 @@ TEST(PeopleTracker, SomeoneSteppingOutBesideTheOneWhoHidesThePersonIsNotThem) {
                     return std::pair{2.95 + 0.5 * (ts - 3.1), -0.5 + 0.2 * (ts - 3.1)};
                   },
                   [](double ts) { return ts >= 3.1; }};
-  PeopleTracker t(test_config(), kNoIdentity);
-  double worst_m = 0, worst_t = 0;
-  (void)simulate(t, {person, hider, stepping}, 5.0, [&](double ts, const TrackEstimate& e) {
-    if (ts < 3.1 || !e.valid()) return;
-    const auto [px, py] = person.at(ts);
-    const auto [sx, sy] = stepping.at(ts);
-    const double to_person = std::hypot(e.x_m - px, e.y_m - py),
-                 to_other = std::hypot(e.x_m - sx, e.y_m - sy);
-    if (to_other < to_person && to_person > worst_m) worst_m = to_person, worst_t = ts;
-  });
+  const auto [worst_m, worst_t] = worst_on_other({person, hider, stepping}, 2, 3.1, 5.0);
   EXPECT_LT(worst_m, 0.15) << "the person's estimate was on the one stepping out at " << worst_t << " s";
 }
 
