@@ -227,7 +227,7 @@ beacon:
   centre_threshold: 120
   # a pose whose LEDs reproject farther than this is rejected [0.1, 50] px; reloaded by SIGHUP
   max_reprojection_px: 2.0
-  # reject poses with the puck upside down (floor reflections) (true/false); reloaded by SIGHUP
+  # reject poses with the puck over 53 degrees off upright (reflections, ghosts) (true/false); reloaded by SIGHUP
   upright_only: true
   # the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor [-1, 5] m; reloaded by SIGHUP
   min_height_m: 0.7

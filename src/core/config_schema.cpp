@@ -372,7 +372,8 @@ std::vector<KeySpec> build_schema() {
       "a pose whose LEDs reproject farther than this is rejected",
       [](Config & c) -> auto& { return c.beacon.max_reprojection_px; });
   b.add(
-      "beacon.upright_only", "", 0, 0, "reject poses with the puck upside down (floor reflections)",
+      "beacon.upright_only", "", 0, 0,
+      "reject poses with the puck over 53 degrees off upright (reflections, ghosts)",
       [](Config & c) -> auto& { return c.beacon.upright_only; });
   b.add(
       "beacon.min_height_m", "m", -1, 5,

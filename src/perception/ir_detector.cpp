@@ -13,7 +13,7 @@ namespace {
 constexpr double kApproxEpsilonPx = 1.0;  // polygon approximation tolerance
 constexpr std::size_t kMaxBlobs = 24;     // the brightest candidates kept; the rest is glare
 constexpr std::size_t kMaxTrianglesSolved = 4;
-constexpr double kMinUprightCos = 0.2;   // the puck's up axis at least this much above horizontal
+constexpr double kMinUprightCos = 0.6;   // the puck's up axis within 53 degrees of upright, as a puck is worn
 constexpr std::size_t kMaxDarkApex = 3;  // pairs of base LEDs reported per search
 static_assert(2 * kMaxTrianglesSolved + kMaxDarkApex <= IrBeaconDetector::kMaxDetections);
 // While tracking, a beacon whose pose lies this near the tracked one's (a person's stride in a frame or

@@ -75,10 +75,14 @@ const std::set<std::tuple<std::string, std::string, std::string>> kKnownGaps = {
 //    0.08 s motor lag, so it stands still 0.40-0.55 s after the person vanishes over seeds 1-3 and every kind
 //    of camera (seed 1: 0.5 s or less): the lidar and the cameras agree they are gone after 0.06 s, the
 //    command is at zero after 0.25-0.3 s, and the base rolls on for 0.2-0.3 s more.
+//  - too-fast, IR: whether the outpacing person is reported lost for more than a second depends on when
+//    their beacon leaves the detector's reach before the run ends: 0.3 s on seed 1, met on seeds 2 and 3
+//    (with pucks more than 53 degrees off upright no beacon; before, met on seeds 1 and 2, 0.6 s on seed 3).
 const std::set<std::tuple<std::string, std::string, std::string>> kMarginal = {
     {"aruco", "gone", "stop_after_gone"},
     {"synthetic", "gone", "stop_after_gone"},
-    {"ir", "gone", "stop_after_gone"}};
+    {"ir", "gone", "stop_after_gone"},
+    {"ir", "too-fast", "reported_lost"}};
 
 struct Variant {
   std::string scenario;

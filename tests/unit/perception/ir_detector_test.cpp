@@ -501,6 +501,36 @@ TEST(IrDetector, APulsingBeaconsBaseIsReportedBesideAnotherWearersLeds) {
               placings, rival_pairs);
 }
 
+// Two wearers side by side at 1.1 m, the one on the right a little nearer, their body hiding the other's
+// base LEDs: the hidden beacon's apex and the other's apex and left base LED make a triangle 60-70 degrees
+// off upright, which solves between the two. A worn puck is within 60 degrees of upright: that triangle is
+// no beacon, and the one beacon seen whole is reported where it stands.
+TEST(IrDetector, ATriangleOfTwoBeaconsLedsTiltedOffUprightIsNoBeacon) {
+  Rig rig;
+  int mixed = 0;
+  for (const double right : {0.15, 0.17, 0.19}) {
+    for (const double nearer : {0.03, 0.05, 0.08}) {
+      sim::IrScene scene;
+      scene.beacon_in_base = sim::beacon_facing(1.16, 0.0, kChestM, 0.0);
+      scene.hidden = 2u | 4u;  // its base LEDs, behind the other's body
+      const Eigen::Isometry3d other = sim::beacon_facing(1.16 - nearer, -right, kChestM, 0.0);
+      scene.other_beacons = {{other, 4u, 1.0}};  // its right base LED out of view
+      Eigen::Vector3d best;
+      (void)rig.run(scene, best);
+      for (const BeaconDetection& d : rig.found) {
+        const Eigen::Vector3d at = rig.camera.base_from_camera() * d.poses[0].translation;
+        const double to_hidden = (at - scene.beacon_in_base.translation()).norm();
+        const double to_other = (at - other.translation()).norm();
+        if (to_hidden > 0.03 && to_other > 0.03) ++mixed;
+        EXPECT_FALSE(to_hidden > 0.03 && to_other > 0.03)
+            << right << " m right, " << nearer << " m nearer: a triangle of both beacons' LEDs at "
+            << at.transpose() << " (quality " << d.quality << ")";
+      }
+    }
+  }
+  std::printf("two beacons side by side, one's base hidden: %d triangles of both beacons' LEDs\n", mixed);
+}
+
 }  // namespace
 // One rule for triangles that share LEDs (a beacon's LEDs and another light make a triangle too): of those
 // that share a blob only one is kept, the one that agrees with the tracked beacon when there is one, else the
