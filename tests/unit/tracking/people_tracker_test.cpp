@@ -321,6 +321,44 @@ TEST(PeopleTracker, ATrackGrownUncertainWhileHiddenDoesNotTakeThePersonsObservat
   EXPECT_GT(worst_other_m, 0.4) << "the stranger's track took the person's observations";
 }
 
+// A wearer walking 1 m behind the person crosses behind them, hidden for 0.8 s, and walks out the other side:
+// they come out on their own track (the id it had before they were hidden), and the person's is never theirs.
+TEST(PeopleTracker, SomeoneHiddenBehindThePersonComesOutOnTheirOwnTrack) {
+  Walker person{[](double ts) { return std::pair{2.0 + 0.3 * ts, 0.0}; }};
+  Walker behind{[](double ts) {
+                  return std::pair{3.0 + 0.3 * ts, 1.0 - 0.4 * ts};
+                },
+                [](double ts) { return std::abs(1.0 - 0.4 * ts) > 0.16; }};  // hidden from 2.1 s to 2.9 s
+  PeopleTracker t(test_config(), kNoIdentity);
+  // The track nearest the wearer behind, and how near, at a moment.
+  auto nearest = [&](double ts) {
+    const auto [bx, by] = behind.at(ts);
+    std::uint32_t id = 0;
+    double best = 10;
+    const TrackList& list = t.tracks();
+    for (std::size_t i = 0; i < list.count; ++i) {
+      const PersonTrack& p = list.tracks[i];
+      const double d = std::hypot(p.x_m - bx, p.y_m - by);
+      if (!p.followed && d < best) best = d, id = p.id;
+    }
+    return std::pair{id, best};
+  };
+  std::uint32_t before = 0;
+  std::vector<std::pair<double, std::uint32_t>> after;
+  const Outcome run = simulate(t, {person, behind}, 5.0, [&](double ts, const TrackEstimate&) {
+    if (ts > 1.8 && ts < 2.0) before = nearest(ts).first;
+    if (ts > 3.3) after.emplace_back(ts, nearest(ts).first);
+  });
+  ASSERT_NE(before, 0u) << "the wearer behind has no track before they pass behind the person";
+  for (const auto& [ts, id] : after) EXPECT_EQ(id, before) << "at " << ts << " s";
+  for (const auto& [ts, id] : run.followed) {
+    if (ts > 0.5) {
+      ASSERT_EQ(id, run.first_followed) << ts;
+    }
+  }
+  EXPECT_LT(run.worst_error_m, 0.25);
+}
+
 // A crowd's bend, as `crowd-bend` has it: someone walking beside the person turns back right in front of
 // them (0.2 m nearer, hiding them for 0.8 s), and a third wearer crosses where the person comes out. The
 // person's track is held on where they were walking to, at their pace (not pulled back by the one turning,
