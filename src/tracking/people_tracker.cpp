@@ -48,8 +48,8 @@ constexpr double kInitialPositionSigmaM = 0.3;
 // Across the line of sight a camera places a beacon or marker within millimetres (its bearing), along it
 // within centimetres (its size): an observation this far across the line of sight from the person's last one
 // in the same camera a moment before (or the configured bearing noise at its range, where more; plus a
-// walker's pace since) is someone else's. (Someone turning back
-// in front of the person hides them, and their beacon shows a step aside from the person's.)
+// walker's pace since) is someone else's. (Someone turning back in front of the person hides them, and their
+// beacon shows a step aside from the person's.)
 constexpr double kAcrossSlackM = 0.08;
 constexpr double kAcrossMps = 1.5;
 constexpr TimeNs kAcrossWithinNs = 100 * kNsPerMs;
@@ -121,9 +121,8 @@ double PeopleTracker::cost(const Track& t, bool followed, const Eigen::Vector2d&
     // Held behind someone: the person comes out where they were walking to, at the pace they walked. (Their
     // own filter's spread grows fast while unseen: someone else's track beside them would fit their
     // reappearance as well, and take it.)
-    const double since = std::max(0.0, ns_to_s(now_ns_ - coast_seen_ns_) - dt_back_s);
-    predicted = coast_at_ + coast_v_ * since;
-    const double sigma = kCoastSigmaM + kCoastSigmaMps * since;
+    double sigma = 0;
+    predicted = coasted(now_ns_ - static_cast<TimeNs>(dt_back_s * 1e9), sigma);
     pos = Eigen::Matrix2d::Identity() * sigma * sigma;
   }
   const Eigen::Vector2d e = c - predicted;
@@ -226,9 +225,15 @@ void PeopleTracker::predict(TimeNs now_ns, const RobotPose& robot) {
   publish();
 }
 
+Eigen::Vector2d PeopleTracker::coasted(TimeNs t_ns, double& sigma_m) const {
+  const double since = std::max(0.0, ns_to_s(t_ns - coast_seen_ns_));
+  sigma_m = kCoastSigmaM + kCoastSigmaMps * since;
+  return coast_at_ + coast_v_ * since;
+}
+
 bool PeopleTracker::stepped_across(const TargetObservation& obs, const Eigen::Vector2d& at,
                                    const Eigen::Vector2d& robot) const {
-  const LastSeen& seen = last_seen_[obs.camera == CameraId::kRear ? 1 : 0];
+  const LastSeen& seen = last_seen_[camera_slot(obs.camera)];
   if (seen.t_ns == 0 || obs.stamp_ns < seen.t_ns || obs.stamp_ns - seen.t_ns > kAcrossWithinNs) return false;
   const Eigen::Vector2d sight = at - robot;
   const double r = sight.norm();
@@ -426,7 +431,7 @@ void PeopleTracker::update_frame(const TargetObservation* frame, std::size_t cou
       person_at_ = t.x.head<2>();
       person_v_ = t.x.tail<2>();
       note_sighting(t.last_ns, person_at_);
-      LastSeen& seen = last_seen_[obs.camera == CameraId::kRear ? 1 : 0];
+      LastSeen& seen = last_seen_[camera_slot(obs.camera)];
       if (obs.stamp_ns >= seen.t_ns) seen = {obs.stamp_ns, odom[r][best_candidate_[r][idx(col)]]};
     } else {
       kf_update(t, odom[r][best_candidate_[r][idx(col)]], robot_at[r], dt_back[r]);
@@ -553,9 +558,9 @@ void PeopleTracker::choose_person() {
       if (hidden_held_) {
         // Held behind someone: where they were walking to, at their pace, as their own track is judged
         // (someone who steps out beside the one hiding them is not the person coming out).
-        const double since = std::max(0.0, ns_to_s(t.first_ns - coast_seen_ns_));
-        d = (t.born_at - (coast_at_ + coast_v_ * since)).norm();
-        if (d > kHeldReachSigmas * (kCoastSigmaM + kCoastSigmaMps * since)) continue;
+        double sigma = 0;
+        d = (t.born_at - coasted(t.first_ns, sigma)).norm();
+        if (d > kHeldReachSigmas * sigma) continue;
       } else {
         const Eigen::Vector2d predicted =
             person_at_ + person_v_ * kCoastDecayS * (1.0 - std::exp(-hidden_s / kCoastDecayS));

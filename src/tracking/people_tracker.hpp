@@ -147,10 +147,13 @@ class PeopleTracker {
     Eigen::Vector2d at{0, 0};
   };
   std::array<LastSeen, 2> last_seen_{};
+  static std::size_t camera_slot(CameraId c) { return c == CameraId::kRear ? 1 : 0; }
   bool hidden_held_ = false;  // the person's track held behind someone, since the tick it began
   // Where the held person is walking to: from their last sighting, at the pace they walked.
   Eigen::Vector2d coast_at_{0, 0}, coast_v_{0, 0};
   TimeNs coast_seen_ns_ = 0;
+  // The held person's prediction at `t_ns`, and its sigma.
+  Eigen::Vector2d coasted(TimeNs t_ns, double& sigma_m) const;
   void note_sighting(TimeNs t_ns, const Eigen::Vector2d& at);
   bool walked_velocity(Eigen::Vector2d& v) const;
   // The newest pulse of the person's coded beacon: its phase, for a new track's first pulse to match.
