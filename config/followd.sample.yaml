@@ -229,7 +229,7 @@ beacon:
   max_reprojection_px: 2.0
   # reject poses with the puck over 53 degrees off upright (reflections, ghosts) (true/false); reloaded by SIGHUP
   upright_only: true
-  # the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor [-1, 5] m; reloaded by SIGHUP
+  # the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor; a whole-frame search looks only at the rows where a puck worn at these heights can be seen [-1, 5] m; reloaded by SIGHUP
   min_height_m: 0.7
   # ...and at most this high [0, 10] m; reloaded by SIGHUP
   max_height_m: 2.0

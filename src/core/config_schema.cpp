@@ -378,7 +378,8 @@ std::vector<KeySpec> build_schema() {
   b.add(
       "beacon.min_height_m", "m", -1, 5,
       "the puck is worn at least this high above the floor: a lower pose is a triangle made of a beacon's "
-      "LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor",
+      "LEDs and another light (nearer than the beacon, so lower), or the LEDs' reflection in the floor; a "
+      "whole-frame search looks only at the rows where a puck worn at these heights can be seen",
       [](Config & c) -> auto& { return c.beacon.min_height_m; });
   b.add(
       "beacon.max_height_m", "m", 0, 10, "...and at most this high",

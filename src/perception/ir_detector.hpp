@@ -131,6 +131,13 @@ bool is_upright(const CameraModel& camera, const PoseSolution& pose);
 /// solution of its flipped triangle can still match), and the ghosts: a triangle of a beacon's LEDs and
 /// another light is larger than the beacon's own, so it solves nearer along the same rays, and lower.
 bool is_worn_height(const CameraModel& camera, const PoseSolution& pose, const BeaconConfig& config);
+/// The rows of the image where a beacon worn between beacon.min_height_m and max_height_m can be seen: at any
+/// range from kNearestWornM on, any bearing the lens sees, tilted as far as is_upright allows, widened by
+/// `margin_px`; the whole frame's width. A beacon whose LEDs lie outside is not at a worn height
+/// (is_worn_height), so the whole-frame search looks there only. Empty when the lens sees no such place.
+cv::Rect worn_rows(const CameraModel& camera, const BeaconConfig& config, int margin_px);
+/// The nearest a worn beacon comes to the camera, along the floor.
+inline constexpr double kNearestWornM = 0.2;
 /// Whether two detections have an image point (a blob) in common.
 bool shares_blob(const BeaconDetection& a, const BeaconDetection& b);
 /// The one rule for beacons that share LEDs, applied to found[from..]: each blob is one beacon's, so of the

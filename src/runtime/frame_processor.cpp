@@ -60,6 +60,7 @@ void FrameProcessor::take_tunables() {
     search_every_ = t.beacon.search_every;
     others_search_every_ = t.beacon.others_search_every;
     reach_px_ = static_cast<int>(std::ceil(t.beacon.max_blob_radius_px)) + 3;  // the LED centre's refinement
+    worn_rows_ = perception::worn_rows(camera_, t.beacon, reach_px_);
   } else {
     // A new dictionary or marker rebuilds OpenCV's detector (it allocates; only on a reload).
     if (!same_aruco(aruco_.config(), t.aruco)) aruco_.set_config(t.aruco);
@@ -243,8 +244,15 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       }
     }
     if (!found && !corrupt) {
-      // Not tracking, or the window held nothing: the whole frame.
-      const cv::Mat* gray = frame.all();
+      // Not tracking, or the window held nothing: the whole frame (IR: the rows where a worn beacon can be
+      // seen, and the person's window).
+      const cv::Rect window = window_ & frame_rect;
+      const bool person_first = detector_ == Detector::kIr && recent && roi.area() == 0 && window.area() > 0;
+      const cv::Rect rows = worn_rows_ & frame_rect;
+      const bool banded = detector_ == Detector::kIr && rows.area() > 0 && rows != frame_rect;
+      cv::Rect decoded;
+      const cv::Mat* gray =
+          banded ? frame.window(person_first ? rows | widened(window) : rows, decoded) : frame.all();
       corrupt = gray == nullptr;
       if (gray) {
         if (detector_ == Detector::kIr) {
@@ -252,15 +260,14 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
           // warm-started, so that theirs is found however many triangles of other lights the frame holds
           // (the whole frame's search solves the best-shaped few).
           beacons_.clear();
-          const cv::Rect window = window_ & frame_rect;
-          if (recent && roi.area() == 0 && window.area() > 0) {
+          if (person_first) {
             ir_.set_prior(&last_pose_);
             ir_.detect(*gray, window, beacons_, false);
           }
           // Cold solves; the person's beacon (if tracked lately) decides which of the triangles that share
           // its LEDs is theirs.
           ir_.set_prior(recent ? &last_pose_ : nullptr, /*warm_start=*/false);
-          ir_.detect(*gray, cv::Rect(), more_beacons_, true);
+          ir_.detect(*gray, banded ? rows : cv::Rect(), more_beacons_, !banded);
           const std::size_t from = beacons_.size();
           beacons_.insert(beacons_.end(), more_beacons_.begin(), more_beacons_.end());
           (void)perception::drop_ghosts(beacons_, from, recent ? &last_pose_ : nullptr);

@@ -91,7 +91,8 @@ class FrameProcessor {
   std::array<OtherWindow, kMaxOthers> kept_{};  // this frame's, becoming others_
   std::size_t kept_count_ = 0;
   std::vector<perception::BeaconDetection> more_beacons_;  // another wearer's window's
-  int reach_px_ = 0;  // how far outside a blob or a corner the detector reads pixels
+  int reach_px_ = 0;    // how far outside a blob or a corner the detector reads pixels
+  cv::Rect worn_rows_;  // IR: the rows where a worn beacon can be seen, which a whole-frame search decodes
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
   RecordSink* recorder_ = nullptr;

@@ -602,8 +602,8 @@ TEST(CameraThread, ThePersonsMarkerIsPassedOnInACrowdOfMarkers) {
 }
 
 // The frame processor decodes what it looks at: an MJPEG frame of an idle camera not at all, a tracked one
-// only around the target, the whole frame when it searches; and a frame whose data is corrupt is counted, not
-// used.
+// only around the target, the rows where a beacon can be seen when it searches; and a frame whose data is
+// corrupt is counted, not used.
 TEST(CameraThread, FramesAreDecodedOnlyWhereTheDetectorLooks) {
   Config config;
   config.camera(CameraId::kRear).idle_detect_every = 3;
@@ -627,13 +627,16 @@ TEST(CameraThread, FramesAreDecodedOnlyWhereTheDetectorLooks) {
   runtime::FrameProcessor rear(CameraId::kRear, config, perception::simulated_fisheye(), rig.loop);
   v4l2::EncodedFrame encoded;
   std::uint64_t seq = 0;
-  // Idle: one frame in three is searched (decoded whole), the others not decoded at all.
+  // Idle: one frame in three is searched, the others not decoded at all. A search decodes the rows where a
+  // worn beacon can be seen, which end short of the floor (perception::worn_rows): about half the frame.
   for (int i = 0; i < 3; ++i) {
     ASSERT_TRUE(encoded.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, empty_jpeg.data(), empty_jpeg.size()));
     EXPECT_FALSE(rear.process(encoded, now - 100 * kNsPerMs, seq++));
   }
   EXPECT_EQ(rear.stats().idle, 2u);
-  EXPECT_EQ(rear.stats().decoded_px, whole);
+  const cv::Rect rows = perception::worn_rows(model, config.beacon, 0);
+  EXPECT_GE(rear.stats().decoded_px, 640u * static_cast<std::uint64_t>(rows.height));
+  EXPECT_LT(rear.stats().decoded_px, 0.6 * static_cast<double>(whole));
   // The person comes round: found in a whole frame, then tracked in a window a few percent of the frame.
   int tries = 0;
   do {

@@ -583,4 +583,51 @@ TEST(IrDetector, APuckBelowTheHeightItIsWornAtIsNotABeacon) {
   EXPECT_FALSE(rig.run(scene, est)) << "above beacon.max_height_m";
 }
 
+// The whole-frame search looks only at the rows where a worn beacon can be seen: every LED of a puck worn
+// between beacon.min_height_m and max_height_m, near or far, at any bearing the lens sees, turned or tilted
+// as far as a worn puck is, lies in them; the floor in front of the robot does not.
+TEST(IrDetector, TheWornRowsHoldEveryWornBeaconAndNotTheFloor) {
+  Rig rig;
+  const cv::Rect rows = worn_rows(rig.camera, rig.config.beacon, 0);
+  ASSERT_GT(rows.area(), 0);
+  EXPECT_EQ(rows.width, 640);
+  const Eigen::Isometry3d cam_from_base = rig.camera.base_from_camera().inverse();
+  int seen = 0;
+  for (double range : {0.3, 0.5, 1.0, 2.0, 4.0, 8.0, 20.0, 100.0}) {
+    for (double bearing_deg = -100; bearing_deg <= 100; bearing_deg += 10) {
+      for (double height : {rig.config.beacon.min_height_m, kChestM, rig.config.beacon.max_height_m}) {
+        for (double tilt_deg : {-50.0, 0.0, 50.0}) {
+          const double b = bearing_deg * std::numbers::pi / 180;
+          const Eigen::Isometry3d pose =
+              sim::beacon_facing(range * std::cos(b), range * std::sin(b), height, 0.0) *
+              Eigen::AngleAxisd(tilt_deg * std::numbers::pi / 180, Eigen::Vector3d::UnitZ());
+          for (const Eigen::Vector3d& led : rig.geometry.leds()) {
+            Eigen::Vector2d px;
+            if (!rig.camera.project(cam_from_base * (pose * led), px) || px.x() < 0 || px.x() >= 640 ||
+                px.y() < 0 || px.y() >= 480) {
+              continue;
+            }
+            ++seen;
+            ASSERT_GE(px.y(), rows.y) << range << " m, " << bearing_deg << " deg, " << height << " m high";
+            ASSERT_LT(px.y(), rows.y + rows.height)
+                << range << " m, " << bearing_deg << " deg, " << height << " m high, tilted " << tilt_deg;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(seen, 1000);
+  // The floor 1-3 m ahead lies below them, and so does nearly half the frame.
+  for (double ahead : {1.0, 2.0, 3.0}) {
+    Eigen::Vector2d px;
+    ASSERT_TRUE(rig.camera.project(cam_from_base * Eigen::Vector3d(ahead, 0, 0), px));
+    EXPECT_GT(px.y(), rows.y + rows.height) << ahead << " m ahead";
+  }
+  EXPECT_LT(rows.y + rows.height, 0.6 * 480);
+  // A lens mounted above the lowest worn height sees beacons below its horizon too.
+  rig.config.camera(CameraId::kFront).z_m = 1.5;
+  const CameraModel high(simulated_fisheye(), rig.config.camera(CameraId::kFront));
+  EXPECT_GT(worn_rows(high, rig.config.beacon, 0).br().y, 0.75 * 480);
+}
+
 }  // namespace followd::perception
