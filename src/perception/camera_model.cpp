@@ -4,9 +4,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -244,6 +246,35 @@ std::string camera_info_yaml(const Intrinsics& k, const std::string& name, doubl
     << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, 0, " << k.fy
     << ", " << k.cy << ", 0, 0, 0, 1, 0]\n";
   return o.str();
+}
+
+cv::Rect CameraModel::rows_between(double low_m, double high_m, double nearest_m, int margin_px) const {
+  // The image row is monotonic in the height and in the range along each bearing (for a camera that is
+  // nearly level): the extremes lie at the nearest and the farthest range. The heights and ranges between
+  // cover a pitched or rolled camera.
+  const std::array<double, 9> ranges_m = {nearest_m,      1.5 * nearest_m, 2.5 * nearest_m,
+                                          5 * nearest_m,  10 * nearest_m,  20 * nearest_m,
+                                          40 * nearest_m, 160 * nearest_m, 1e4};
+  const std::array<double, 3> heights_m = {low_m, 0.5 * (low_m + high_m), high_m};
+  const Eigen::Isometry3d cam_from_base = base_from_cam_.inverse();
+  const Eigen::Vector3d at = base_from_cam_.translation();
+  double y0 = std::numeric_limits<double>::infinity(), y1 = -y0;
+  for (int deg = -180; deg < 180; ++deg) {
+    const double a = deg * (M_PI / 180.0);
+    for (const double r : ranges_m) {
+      for (const double h : heights_m) {
+        const Eigen::Vector3d p(at.x() + r * std::cos(a), at.y() + r * std::sin(a), h);
+        Eigen::Vector2d px;
+        if (!project(cam_from_base * p, px) || px.x() < 0 || px.x() >= k_.width) continue;
+        y0 = std::min(y0, px.y()), y1 = std::max(y1, px.y());
+      }
+    }
+  }
+  if (!(y0 <= y1)) return {};
+  const int top = std::max(0, static_cast<int>(std::floor(y0)) - margin_px);
+  const int bottom = std::min(k_.height, static_cast<int>(std::ceil(y1)) + 1 + margin_px);
+  if (bottom <= top) return {};
+  return cv::Rect(0, top, k_.width, bottom - top);
 }
 
 }  // namespace followd::perception

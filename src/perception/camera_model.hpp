@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <map>
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "core/config.hpp"
@@ -51,6 +52,10 @@ class CameraModel {
   /// The focal length in pixels, to turn angles into pixels.
   double focal_px() const { return 0.5 * (k_.fx + k_.fy); }
   double max_angle_rad() const { return max_theta_; }
+  /// The rows of the image where the lens sees points between `low_m` and `high_m` above the floor (the base
+  /// frame's z = 0), at any bearing and any range along the floor from `nearest_m` on, widened by
+  /// `margin_px`; the image's whole width. Empty when it sees none of them.
+  cv::Rect rows_between(double low_m, double high_m, double nearest_m, int margin_px) const;
 
  private:
   double distort_theta(double theta) const;

@@ -44,33 +44,8 @@ cv::Rect worn_rows(const CameraModel& camera, const BeaconConfig& config, int ma
   // An LED lies within the triangle's size of the pose's centre, and upright within the tilt is_upright
   // allows: at most that far above or below the worn heights.
   const double led_m = std::hypot(0.5 * config.width_m, config.height_m);
-  const std::array<double, 4> heights = {config.min_height_m - led_m, config.min_height_m,
-                                         config.max_height_m, config.max_height_m + led_m};
-  // The image row is monotonic in the height and in the range along each bearing (for a camera that is
-  // nearly level): the extremes lie at the nearest and the farthest range. The ranges between cover a
-  // pitched or rolled camera.
-  constexpr std::array<double, 9> kRangesM = {kNearestWornM, 0.3, 0.5, 1.0, 2.0, 4.0, 8.0, 32.0, 1e4};
-  const Eigen::Isometry3d cam_from_base = camera.base_from_camera().inverse();
-  const Eigen::Vector3d at = camera.base_from_camera().translation();
-  double y0 = std::numeric_limits<double>::infinity(), y1 = -y0;
-  for (int deg = -180; deg < 180; ++deg) {
-    const double a = deg * (M_PI / 180.0);
-    for (const double r : kRangesM) {
-      for (const double h : heights) {
-        const Eigen::Vector3d p(at.x() + r * std::cos(a), at.y() + r * std::sin(a), h);
-        Eigen::Vector2d px;
-        if (!camera.project(cam_from_base * p, px) || px.x() < 0 || px.x() >= camera.intrinsics().width)
-          continue;
-        y0 = std::min(y0, px.y()), y1 = std::max(y1, px.y());
-      }
-    }
-  }
-  const int rows = camera.intrinsics().height;
-  if (!(y0 <= y1)) return {};
-  const int top = std::max(0, static_cast<int>(std::floor(y0)) - margin_px);
-  const int bottom = std::min(rows, static_cast<int>(std::ceil(y1)) + 1 + margin_px);
-  if (bottom <= top) return {};
-  return cv::Rect(0, top, camera.intrinsics().width, bottom - top);
+  return camera.rows_between(config.min_height_m - led_m, config.max_height_m + led_m, kNearestWornM,
+                             margin_px);
 }
 
 bool shares_blob(const BeaconDetection& a, const BeaconDetection& b) {
