@@ -259,11 +259,15 @@ aruco:
   aruco3: false
   # margin of the tracking window around the predicted marker [0, 1000] px; reloaded by SIGHUP
   roi_margin_px: 60.0
-  # while tracking, one frame in this many is searched whole instead of the tracking window, so that wearers of a marker who come into view are seen (and tracked) before they come near the person (each one seen keeps a window of their own, searched in turn on the other frames); 1 = every frame [1, 1000]; reloaded by SIGHUP
-  search_every: 10
+  # the marker is worn at least this high above the floor (its centre): a lower one is no wearer's; a search looks only at the rows where a marker worn at these heights can be seen [-1, 5] m; reloaded by SIGHUP
+  min_height_m: 0.5
+  # ...and at most this high [0, 10] m; reloaded by SIGHUP
+  max_height_m: 2.0
+  # while tracking, one frame in this many also searches one part of the frame for wearers of a marker who come into view, so that they are seen (and tracked) before they come near the person: OpenCV's adaptive thresholds one at a time, on the left and the right half in turn, so that six such frames make a whole search and no frame carries one (each wearer seen keeps a window of their own, searched in turn on every frame); 1 = every frame [1, 1000]; reloaded by SIGHUP
+  search_every: 3
   # ...and one in this many while someone else is tracked [1, 1000]; reloaded by SIGHUP
-  others_search_every: 10
-  # a tracked frame searched whole (search_every) is looked at at half resolution first, and read at full resolution only in the windows of the squares that look finds: a quarter of the cost on a frame with few markers, more in a busy scene of many squares (true/false); reloaded by SIGHUP
+  others_search_every: 3
+  # instead of a part, a tracked frame's search for others (search_every) is a whole search, looked at at half resolution first and read at full resolution only in the windows of the squares that look finds (true/false); reloaded by SIGHUP
   coarse_search: false
 
 tracker:

@@ -448,6 +448,9 @@ void ConfigLoader::finish() {
   if (config_.beacon.min_height_m >= config_.beacon.max_height_m) {
     error_at_key("beacon.min_height_m", "must be smaller than beacon.max_height_m");
   }
+  if (config_.aruco.min_height_m >= config_.aruco.max_height_m) {
+    error_at_key("aruco.min_height_m", "must be smaller than aruco.max_height_m");
+  }
   if (config_.beacon.min_side_px >= config_.beacon.max_side_px) {
     error_at_key("beacon.min_side_px", "must be smaller than beacon.max_side_px");
   }

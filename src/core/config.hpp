@@ -149,9 +149,14 @@ struct ArucoConfig {
   double marker_length_m = 0.20;
   bool aruco3 = false;
   double roi_margin_px = 60.0;
-  std::int64_t search_every = 10;
-  std::int64_t others_search_every = 10;
-  // A tracked frame searched whole is searched coarsely (ArucoDetector::search_coarse).
+  // The marker is worn on the body: one whose centre is outside these heights above the floor is no
+  // wearer's (a marker on a wall or the floor), and a search looks only where a worn one can be seen.
+  double min_height_m = 0.5;
+  double max_height_m = 2.0;
+  // While tracking, one frame in search_every searches one part of the whole frame for others, in turn.
+  std::int64_t search_every = 3;
+  std::int64_t others_search_every = 3;
+  // A tracked frame's search for others is a whole search, coarse (ArucoDetector::search_coarse).
   bool coarse_search = false;
 };
 

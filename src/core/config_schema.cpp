@@ -429,19 +429,28 @@ std::vector<KeySpec> build_schema() {
       "aruco.roi_margin_px", "px", 0, 1000, "margin of the tracking window around the predicted marker",
       [](Config & c) -> auto& { return c.aruco.roi_margin_px; });
   b.add(
+      "aruco.min_height_m", "m", -1, 5,
+      "the marker is worn at least this high above the floor (its centre): a lower one is no wearer's; a "
+      "search looks only at the rows where a marker worn at these heights can be seen",
+      [](Config & c) -> auto& { return c.aruco.min_height_m; });
+  b.add(
+      "aruco.max_height_m", "m", 0, 10, "...and at most this high",
+      [](Config & c) -> auto& { return c.aruco.max_height_m; });
+  b.add(
       "aruco.search_every", "", 1, 1000,
-      "while tracking, one frame in this many is searched whole instead of the tracking window, so that "
-      "wearers of a marker who come into view are seen (and tracked) before they come near the person (each "
-      "one seen keeps a window of their own, searched in turn on the other frames); 1 = every frame",
+      "while tracking, one frame in this many also searches one part of the frame for wearers of a marker "
+      "who come into view, so that they are seen (and tracked) before they come near the person: OpenCV's "
+      "adaptive thresholds one at a time, on the left and the right half in turn, so that six such frames "
+      "make a whole search and no frame carries one (each wearer seen keeps a window of their own, searched "
+      "in turn on every frame); 1 = every frame",
       [](Config & c) -> auto& { return c.aruco.search_every; });
   b.add(
       "aruco.others_search_every", "", 1, 1000, "...and one in this many while someone else is tracked",
       [](Config & c) -> auto& { return c.aruco.others_search_every; });
   b.add(
       "aruco.coarse_search", "", 0, 0,
-      "a tracked frame searched whole (search_every) is looked at at half resolution first, and read at full "
-      "resolution only in the windows of the squares that look finds: a quarter of the cost on a frame with "
-      "few markers, more in a busy scene of many squares",
+      "instead of a part, a tracked frame's search for others (search_every) is a whole search, looked at at "
+      "half resolution first and read at full resolution only in the windows of the squares that look finds",
       [](Config & c) -> auto& { return c.aruco.coarse_search; });
 
   b.tunable = false;

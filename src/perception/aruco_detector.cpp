@@ -37,6 +37,7 @@ void ArucoDetector::set_config(const ArucoConfig& config) {
     params_->minSideLengthCanonicalImg = 16;
   }
   sized_params_ = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
+  one_params_ = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
   // The marker's corners in its own frame, in OpenCV's order (for the pose of each one found).
   const auto half = static_cast<float>(config.marker_length_m / 2);
   object_ = {cv::Point3f(-half, half, 0), cv::Point3f(half, half, 0), cv::Point3f(half, -half, 0),
@@ -111,7 +112,10 @@ int ArucoDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<
     // When the window holds none either, the whole frame.
     if (detect_window(gray, area, module_px_, out, used_sized_) == 0 && fallback) used_roi_ = false;
   }
-  if (!used_roi_) detect_in(gray, frame, params_, out);
+  if (!used_roi_) {
+    const cv::Rect whole = search_area_ & frame;
+    detect_in(gray, whole.area() > 0 ? whole : frame, params_, out);
+  }
   note_found(out);
   return static_cast<int>(out.size());
 }
@@ -131,6 +135,24 @@ int ArucoDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,
     if (solve(ids_[m], corners, d)) out.push_back(d);
   }
   return static_cast<int>(out.size());
+}
+
+std::size_t ArucoDetector::threshold_count() const {
+  const int span = params_->adaptiveThreshWinSizeMax - params_->adaptiveThreshWinSizeMin;
+  return static_cast<std::size_t>(std::max(0, span) / std::max(1, params_->adaptiveThreshWinSizeStep)) + 1;
+}
+
+int ArucoDetector::search_threshold(const cv::Mat& gray, const cv::Rect& area, std::size_t k,
+                                    std::vector<MarkerDetection>& out) {
+  if (gray.empty() || gray.type() != CV_8UC1) return 0;
+  const cv::Rect a = area & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (a.area() <= 0) return 0;
+  const int w = params_->adaptiveThreshWinSizeMin +
+                static_cast<int>(k % threshold_count()) * params_->adaptiveThreshWinSizeStep;
+  one_params_->adaptiveThreshWinSizeMin = one_params_->adaptiveThreshWinSizeMax = w;
+  const int n = detect_in(gray, a, one_params_, more_);
+  out.insert(out.end(), more_.begin(), more_.end());
+  return n;
 }
 
 int ArucoDetector::search_coarse(const cv::Mat& gray, std::vector<MarkerDetection>& out) {
@@ -211,6 +233,18 @@ bool ArucoDetector::solve(int id, const std::array<cv::Point2f, 4>& corners, Mar
 
 bool same_marker(const MarkerDetection& a, const MarkerDetection& b) {
   return a.id == b.id && cv::norm(a.corners_px[0] - b.corners_px[0]) < 2;
+}
+
+bool is_worn_height(const CameraModel& camera, const MarkerDetection& m, const ArucoConfig& config) {
+  const double z = (camera.base_from_camera() * m.t_cam).z();
+  return z >= config.min_height_m && z <= config.max_height_m;
+}
+
+cv::Rect worn_rows(const CameraModel& camera, const ArucoConfig& config, int margin_px) {
+  // A corner lies half the marker's diagonal from its centre.
+  const double corner_m = config.marker_length_m / std::sqrt(2.0);
+  return camera.rows_between(config.min_height_m - corner_m, config.max_height_m + corner_m, kNearestMarkerM,
+                             margin_px);
 }
 
 }  // namespace followd::perception

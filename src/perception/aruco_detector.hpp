@@ -26,6 +26,14 @@ cv::aruco::PREDEFINED_DICTIONARY_NAME to_opencv(ArucoDictionary d);
 
 /// The same marker found twice (in two windows of one frame): its id, and its first corner within 2 px.
 bool same_marker(const MarkerDetection& a, const MarkerDetection& b);
+/// The marker's centre is where a marker is worn: between aruco.min_height_m and max_height_m above the
+/// floor (the base frame's z = 0).
+bool is_worn_height(const CameraModel& camera, const MarkerDetection& m, const ArucoConfig& config);
+/// The nearest a worn marker comes to the camera, along the floor, and still lies whole in view.
+inline constexpr double kNearestMarkerM = 0.3;
+/// The rows of the image where a marker worn between aruco.min_height_m and max_height_m can be seen (its
+/// corners, turned any way, at any range from kNearestMarkerM on), widened by `margin_px`.
+cv::Rect worn_rows(const CameraModel& camera, const ArucoConfig& config, int margin_px);
 
 class ArucoDetector {
  public:
@@ -48,6 +56,15 @@ class ArucoDetector {
   /// kCoarseWindows of them: in one window that holds them all). Leaves the tracking state as it was.
   static constexpr std::size_t kCoarseWindows = 2;
   int search_coarse(const cv::Mat& gray, std::vector<MarkerDetection>& out);
+  /// Searches `area` at one of OpenCV's adaptive thresholds alone (the `k`th of threshold_count(), from the
+  /// smallest window) and appends what it finds to `out`, leaving the tracking state as it was: one part of
+  /// a whole search spread over frames.
+  int search_threshold(const cv::Mat& gray, const cv::Rect& area, std::size_t k,
+                       std::vector<MarkerDetection>& out);
+  /// How many adaptive thresholds OpenCV's detector uses (adaptiveThreshWinSizeMin to Max by Step).
+  std::size_t threshold_count() const;
+  /// The part of the frame a whole search looks at (empty, the default: all of it).
+  void set_search_area(const cv::Rect& area) { search_area_ = area; }
   /// A detection's side over its modules (bits and border) in this dictionary.
   double module_px_of(const MarkerDetection& m) const;
   /// The last detection came from the window's one threshold sized to the marker found before.
@@ -78,10 +95,12 @@ class ArucoDetector {
   // A window around a marker found in the frame before: one adaptive threshold sized to that marker's modules
   // instead of OpenCV's three (3, 13 and 23 px, for a marker of any size), the three when it finds none.
   cv::Ptr<cv::aruco::DetectorParameters> sized_params_;
+  cv::Ptr<cv::aruco::DetectorParameters> one_params_;     // search_threshold()'s one window size
   cv::Ptr<cv::aruco::DetectorParameters> coarse_params_;  // search_coarse()'s look at half resolution
   double module_px_ = 0;  // the last marker's side over its modules (bits and border); 0: none found
   std::vector<std::vector<cv::Point2f>> corners_, rejected_;
   std::vector<int> ids_;
+  cv::Rect search_area_;
   std::vector<MarkerDetection> more_;  // search()'s, before they are appended
   cv::Mat half_;                       // search_coarse()'s frame at half resolution
   std::vector<cv::Rect> boxes_;        // ...the windows it searches at full resolution

@@ -13,6 +13,9 @@ constexpr TimeNs kTrackWindowNs = 200 * kNsPerMs;
 // Another wearer's window is searched one frame in as many as there are others (in turn): it is kept this
 // long after they were last seen in it.
 constexpr TimeNs kOtherWindowNs = 500 * kNsPerMs;
+// ArUco: the parts of a whole search spread over frames are the left and the right of the frame, each this
+// far past the middle: a marker up to twice as wide (0.2 m at 0.23 m in front of the lens) lies whole in one.
+constexpr int kPartOverlapPx = 80;
 
 // The window around the last detection's image points, widened by the configured margin.
 template <std::size_t N>
@@ -68,8 +71,11 @@ void FrameProcessor::take_tunables() {
     search_every_ = t.aruco.search_every;
     others_search_every_ = t.aruco.others_search_every;
     coarse_search_ = t.aruco.coarse_search;
+    marker_ = t.aruco;
     reach_px_ =
         6;  // the corners' sub-pixel refinement window (OpenCV's cornerRefinementWinSize 5) and one more
+    worn_rows_ = perception::worn_rows(camera_, t.aruco, reach_px_);
+    aruco_.set_search_area(worn_rows_);
   }
 }
 
@@ -102,9 +108,19 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   // and none is taken for the person when it passes through the window; a wearer not seen yet (a stranger
   // coming into view) is found on the frames searched whole, one in beacon.search_every (aruco.*), one in
   // others_search_every while someone else is tracked.
+  // ArUco (unless aruco.coarse_search): that frame is tracked, and searches one part of the whole search
+  // besides, in turn, so that no frame carries a whole search.
+  std::size_t part = kNoPart;
   if (tracking) {
     const std::int64_t every = published.others > 0 ? others_search_every_ : search_every_;
-    if (++since_whole_ >= every) tracking = false;
+    if (++since_whole_ >= every) {
+      since_whole_ = 0;
+      if (detector_ == Detector::kAruco && !coarse_search_) {
+        part = next_part_++ % (2 * aruco_.threshold_count());
+      } else {
+        tracking = false;
+      }
+    }
   }
   if (!tracking) since_whole_ = 0;
   if (!tracking && idle_detect_every_ > 1) {
@@ -173,7 +189,8 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       const bool twice = std::any_of(markers_.begin(), markers_.begin() + static_cast<std::ptrdiff_t>(i),
                                      [&](const perception::MarkerDetection& e) { return same_marker(e, m); });
       TargetObservation& o = obs[found_count];
-      if (twice || !builder_.from_marker(m, stamp_ns, o)) continue;
+      if (twice || !perception::is_worn_height(camera_, m, marker_) || !builder_.from_marker(m, stamp_ns, o))
+        continue;
       if (recorder_ != nullptr) note_shape(m.corners_px.data(), 4, false, o);
       ++found_count;
       if (person || m.id != aruco_.config().marker_id) {
@@ -206,6 +223,8 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       for (std::size_t k = 0; k < other_count_; ++k) {
         if (searched(k, roi)) wanted |= widened(others_[k].window & frame_rect);
       }
+      const cv::Rect part_rect = part != kNoPart ? search_part(part, frame_rect) : cv::Rect();
+      if (part_rect.area() > 0) wanted |= widened(part_rect);
       cv::Rect decoded;
       const cv::Mat* gray = frame.window(wanted, decoded);
       corrupt = gray == nullptr;
@@ -237,6 +256,10 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
                 aruco_.search(*gray, others_[k].window & frame_rect, others_[k].module_px, markers_);
               }
             }
+            // This frame's part of the search for wearers not seen yet: one threshold, one half.
+            if (part_rect.area() > 0) {
+              aruco_.search_threshold(*gray, part_rect, part / 2, markers_);
+            }
             found = take_markers(false);
             if (found) ++stats_.tracked;
           }
@@ -248,8 +271,9 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       // seen, and the person's window).
       const cv::Rect window = window_ & frame_rect;
       const bool person_first = detector_ == Detector::kIr && recent && roi.area() == 0 && window.area() > 0;
+      const bool coarse = detector_ == Detector::kAruco && coarse_search_ && recent && roi.area() == 0;
       const cv::Rect rows = worn_rows_ & frame_rect;
-      const bool banded = detector_ == Detector::kIr && rows.area() > 0 && rows != frame_rect;
+      const bool banded = !coarse && rows.area() > 0 && rows != frame_rect;
       cv::Rect decoded;
       const cv::Mat* gray =
           banded ? frame.window(person_first ? rows | widened(window) : rows, decoded) : frame.all();
@@ -275,10 +299,10 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
         } else {
           // A tracked frame's whole search for others, coarse where configured (while the person is lost,
           // the whole frame at full resolution: the detector's reach).
-          if (coarse_search_ && recent && roi.area() == 0) {
+          if (coarse) {
             aruco_.search_coarse(*gray, markers_);
           } else {
-            aruco_.detect(*gray, cv::Rect(), markers_, true);
+            aruco_.detect(*gray, cv::Rect(), markers_, true);  // (the worn rows: set_search_area)
           }
           found = take_markers(true);
         }
@@ -317,6 +341,17 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   }
   ++stats_.frames;
   return found;
+}
+
+cv::Rect FrameProcessor::search_part(std::size_t part, const cv::Rect& frame) const {
+  const cv::Rect rows = worn_rows_ & frame;
+  const cv::Rect area = rows.area() > 0 ? rows : frame;
+  const int middle = area.x + area.width / 2;
+  const cv::Rect half = part % 2 == 0
+                            ? cv::Rect(area.x, area.y, middle + kPartOverlapPx - area.x, area.height)
+                            : cv::Rect(middle - kPartOverlapPx, area.y,
+                                       area.x + area.width - (middle - kPartOverlapPx), area.height);
+  return half & area;
 }
 
 void FrameProcessor::keep_other(const cv::Rect& window, TimeNs stamp_ns, double module_px,

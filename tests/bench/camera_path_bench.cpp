@@ -138,10 +138,15 @@ struct Path {
     config.detector = c.detector;
     config.camera(CameraId::kRear).idle_detect_every = c.mode == Mode::kIdle ? 1000000 : 1;
     config.aruco.coarse_search = c.coarse;
+    // A coarse search is a whole one: one frame in ten, as it was measured (not a part every third frame).
+    if (c.coarse) config.aruco.search_every = config.aruco.others_search_every = 10;
     if (c.coded) config.beacon.blink_period_s = 0.5;
     if (c.frame == Frame::kPhoto) {
       config.aruco.dictionary = ArucoDictionary::k6x6_250;
       config.aruco.marker_id = 23;
+      // The photo was not taken from the robot's mount: its markers are at no height in particular.
+      config.aruco.min_height_m = -1.0;
+      config.aruco.max_height_m = 10.0;
     }
     return config;
   }

@@ -511,8 +511,9 @@ TEST(CameraThread, ACoarseWholeSearchPassesOnThePersonsMarkerAndAnothers) {
 
 // Two people in view wearing markers, the person's id and another: both go to the tracker with their ids
 // (the other keeps a track of their own, and does not pull the person's when passing in front); the window
-// follows the person's marker, the other's has a window of its own, a frame in aruco.search_every is searched
-// whole, and a window that holds only someone else's marker is no sighting of the person.
+// follows the person's marker, the other's has a window of its own, a frame in aruco.search_every searches a
+// part of the frame for others besides, and a window that holds only someone else's marker is no sighting of
+// the person.
 TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePersons) {
   Config config;
   config.detector = Detector::kAruco;
@@ -551,7 +552,8 @@ TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePer
     counts.push_back(got.size());
   }
   EXPECT_EQ(counts, (std::vector<std::size_t>{2, 2, 2, 2, 2, 2, 2, 2}));
-  EXPECT_EQ(front.stats().tracked, 6u) << "one frame in four searched whole";
+  EXPECT_EQ(front.stats().tracked, 8u)
+      << "every frame tracked (one in four searches a part of the frame too)";
   // The person's marker gone (hidden): the other's is still passed on, from the whole frame, and is no
   // sighting of the person (the window does not move to it).
   scene.marker_in_base = sim::beacon_facing(60.0, 0.0, 1.1, 0.0);  // a dot far away
@@ -564,6 +566,60 @@ TEST(CameraThread, EveryMarkerGoesToTheTrackerWithItsIdAndTheWindowFollowsThePer
     EXPECT_EQ(got[0].identity, other_id);
   }
   EXPECT_EQ(front.stats().tracked, tracked) << "someone else's marker is never the window's";
+}
+
+// ArUco: wearers of markers who come into view while the person is tracked are found within 0.5 s, near and
+// far, left and right, by the parts of the search spread over the tracked frames (no frame is searched
+// whole); a marker worn below aruco.min_height_m is nobody's.
+TEST(CameraThread, ANewMarkerWearerIsFoundWithinHalfASecond) {
+  Config config;
+  config.detector = Detector::kAruco;
+  test::LoopRig rig(config);
+  runtime::FrameProcessor front(CameraId::kFront, config, perception::simulated_fisheye(), rig.loop);
+  const perception::CameraModel model(perception::simulated_fisheye(), config.camera(CameraId::kFront));
+  sim::MarkerScene scene = person_and_another(config, 1.5, -0.5);
+  scene.others.clear();
+  cv::Mat frame;
+  sim::render_marker(model, scene, frame);
+  constexpr TimeNs kFrameNs = 33 * kNsPerMs;
+  TimeNs t = rig.now;
+  std::uint64_t seq = 1;
+  auto ids = [&] {
+    std::vector<std::int64_t> got;
+    TargetObservation o;
+    while (rig.loop.detections().pop(o)) got.push_back(o.identity);
+    return got;
+  };
+  for (; seq <= 10; ++seq, t += kFrameNs) {
+    ASSERT_TRUE(front.process(frame, t, seq));
+    EXPECT_EQ(ids(), std::vector<std::int64_t>{config.aruco.marker_id});
+  }
+  const int first = static_cast<int>(config.aruco.marker_id) + 1;
+  const std::array<Eigen::Vector2d, 4> at = {Eigen::Vector2d(0.9, 0.5), Eigen::Vector2d(2.5, -1.2),
+                                             Eigen::Vector2d(3.5, 1.0), Eigen::Vector2d(1.2, -1.0)};
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    scene.others.emplace_back(first + static_cast<int>(i),
+                              sim::beacon_facing(at[i].x(), at[i].y(), 1.1, 0.0));
+  }
+  scene.others.emplace_back(first + 4, sim::beacon_facing(1.4, 0.3, 0.3, 0.0));  // on a box, not worn
+  sim::render_marker(model, scene, frame);
+  const TimeNs entered = t;
+  std::array<TimeNs, 4> found_at{-1, -1, -1, -1};
+  const std::uint64_t tracked = front.stats().tracked;
+  for (int k = 0; k < 30; ++k, ++seq, t += kFrameNs) {
+    ASSERT_TRUE(front.process(frame, t, seq));
+    for (const std::int64_t id : ids()) {
+      EXPECT_NE(id, first + 4) << "a marker below the heights it is worn at";
+      const std::int64_t i = id - first;
+      if (i >= 0 && i < 4 && found_at[static_cast<std::size_t>(i)] < 0)
+        found_at[static_cast<std::size_t>(i)] = t;
+    }
+  }
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    ASSERT_GE(found_at[i], 0) << "the wearer at " << at[i].transpose() << " was never found";
+    EXPECT_LE(found_at[i] - entered, 500 * kNsPerMs) << "the wearer at " << at[i].transpose();
+  }
+  EXPECT_EQ(front.stats().tracked - tracked, 30u) << "every frame tracked, none searched whole";
 }
 
 // More markers in view than a frame passes on (the person's and seven others'): the person's is always among

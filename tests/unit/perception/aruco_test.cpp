@@ -307,6 +307,49 @@ TEST(Aruco, TheCoarseSearchFindsWhatTheWholeFramesSearchFinds) {
   EXPECT_GE(farthest, 4.0);
 }
 
+// A whole search spread over frames, one adaptive threshold at a time in the rows where a marker is worn:
+// every marker the three thresholds find together in the whole frame (0.5-5 m, -60 to 45 degrees, at the
+// heights a marker is worn, 0.5-1.6 m) each of them finds alone there, at the same corners (on rendered
+// markers; at least two would still find each within four of the six parts), and so does the whole search of
+// those rows alone.
+TEST(Aruco, EachThresholdAloneInTheWornRowsFindsWhatTheWholeSearchFinds) {
+  Config config;
+  const CameraModel camera(simulated_fisheye(), config.camera(CameraId::kFront));
+  ArucoDetector detector(config.aruco, camera);
+  ArucoDetector in_rows(config.aruco, camera);
+  const cv::Rect rows = worn_rows(camera, config.aruco, 6);
+  ASSERT_GT(rows.y + rows.height, 240) << "below the horizon: a marker worn lower than the lens";
+  ASSERT_LT(rows.y + rows.height, 0.75 * 480);
+  in_rows.set_search_area(rows);
+  ASSERT_EQ(detector.threshold_count(), 3u);
+  cv::Mat frame;
+  std::vector<MarkerDetection> whole, banded, one;
+  int found = 0;
+  for (double height : {0.5, 0.6, 1.1, 1.6}) {
+    for (double bearing_deg : {0.0, 45.0, -60.0}) {
+      for (double range = 0.5; range <= 5.0; range += 0.5) {
+        sim::MarkerScene scene = marker_at(config, range, bearing_deg);
+        scene.marker_in_base.translation().z() = height;
+        sim::render_marker(camera, scene, frame);
+        if (detector.detect(frame, {}, whole) == 0) continue;
+        ++found;
+        const std::string at = std::to_string(range) + " m, " + std::to_string(bearing_deg) + " deg, " +
+                               std::to_string(height) + " m high";
+        ASSERT_EQ(in_rows.detect(frame, {}, banded), 1) << at;
+        EXPECT_TRUE(same_marker(banded[0], whole[0])) << at;
+        for (std::size_t k = 0; k < detector.threshold_count(); ++k) {
+          one.clear();
+          detector.search_threshold(frame, rows, k, one);
+          EXPECT_TRUE(std::any_of(one.begin(), one.end(),
+                                  [&](const MarkerDetection& m) { return same_marker(m, whole[0]); }))
+              << at << ", threshold " << k;
+        }
+      }
+    }
+  }
+  EXPECT_GE(found, 55);
+}
+
 // The coarse search finds the person's marker and another's in one frame, and leaves the tracking state (the
 // window's last find) as it was.
 TEST(Aruco, ACoarseSearchFindsThePersonAndAnotherBesideThem) {
