@@ -190,7 +190,19 @@ void EmulatedV4l2::produce(Device& d, TimeNs now) {
   }
 }
 
+void EmulatedV4l2::warm(int fd) {
+  Device* d = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    d = by_fd(fd);
+    if (d == nullptr || !d->present || d->warmed || !d->source || d->buffers.empty() || d->streaming) return;
+    d->warmed = true;
+  }
+  render(*d, monotonic_now_ns());  // this device's own buffers, in its reader's thread
+}
+
 int EmulatedV4l2::ioctl(int fd, unsigned long request, void* arg) {
+  if (request == VIDIOC_STREAMON) warm(fd);
   std::lock_guard lock(mutex_);
   Device* d = by_fd(fd);
   if (!d) return fail(EBADF);
@@ -341,14 +353,6 @@ int EmulatedV4l2::handle(Device& d, unsigned long request, void* arg) {
     }
     case VIDIOC_STREAMON:
       if (d.buffers.empty()) return fail(EINVAL);
-      // The emulated sensor renders each frame in the reader's ioctl, not beside it as a camera does: its
-      // first render and encode (cold: the scene's and the encoder's buffers) would take the reader's time
-      // for a frame period or more, and the reader would find two frames waiting and skip one. They are
-      // warmed here, before the frame clock starts.
-      if (d.source && !d.warmed) {
-        render(d, monotonic_now_ns());
-        d.warmed = true;
-      }
       d.streaming = true;
       d.next_frame_ns = 0;
       return 0;

@@ -78,6 +78,13 @@ class EmulatedV4l2 final : public hal::VideoDevice {
   static void set_format(Device& d);
   // Renders the source's frame for `stamp` into d.render (and, MJPEG, encodes it into d.encoded).
   void render(Device& d, TimeNs stamp);
+  // The emulated sensor renders each frame in the reader's ioctl, not beside it as a camera does: its first
+  // render and encode (cold: the scene's and the encoder's buffers, 25 ms for a rendered ArUco scene) would
+  // take the reader's time for a frame period or more, and the reader would find two frames waiting and skip
+  // one. They are warmed at STREAMON, before the frame clock starts, and outside the lock that every
+  // camera's ioctl takes: warmed under it, one camera starting held up the other one streaming at 120 fps
+  // for as long, and its driver dropped two frames.
+  void warm(int fd);
   void produce(Device& d, TimeNs now);
   int handle(Device& d, unsigned long request, void* arg);
 

@@ -6,6 +6,7 @@
 #include <linux/videodev2.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
@@ -255,6 +256,39 @@ TEST(EmulatedV4l2, FollowsTheIoctlProtocol) {
   EXPECT_EQ(video.close(fd), 0);
   EXPECT_LT(video.open("/dev/video9", 0), 0);
   EXPECT_EQ(errno, ENOENT);
+}
+
+// A camera's first frame, rendered cold when its stream starts (the scene's and the encoder's buffers), holds
+// up no other camera: another camera's ioctl is answered meanwhile (it waited for the whole first render,
+// and at 120 fps its driver dropped the frames that came due).
+TEST(EmulatedV4l2, ACameraStartingHoldsUpNoOther) {
+  sim::EmulatedV4l2 video;
+  std::atomic<bool> warming = false, answered = false;
+  int renders = 0;  // (the rear's reader thread only)
+  video.add_device("/dev/video0", {}, pattern);
+  video.add_device("/dev/video1", {}, [&](TimeNs stamp, cv::Mat& gray) {
+    if (renders++ == 0) {  // the first render: slow until the other camera has been answered (2 s at most)
+      warming = true;
+      const TimeNs end = monotonic_now_ns() + 2 * kNsPerSecond;
+      while (!answered && monotonic_now_ns() < end) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      warming = false;
+    }
+    pattern(stamp, gray);
+  });
+  const int front = video.open("/dev/video0", 0);
+  ASSERT_GE(front, 0);
+  std::thread rear([&] {
+    v4l2::V4l2Capture cap(video, "/dev/video1", camera("grey"));
+    EXPECT_TRUE(cap.open());
+  });
+  while (!warming) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  v4l2_capability cap{};
+  EXPECT_EQ(video.ioctl(front, VIDIOC_QUERYCAP, &cap), 0);
+  const bool during = warming;
+  answered = true;
+  rear.join();
+  EXPECT_TRUE(during) << "the other camera's ioctl waited for the first render";
+  EXPECT_EQ(video.close(front), 0);
 }
 
 TEST(CameraThread, RenderedFramesReachTheDetectionQueueAndAnUnplugIsSurvived) {
