@@ -617,6 +617,7 @@ TEST(IrDetector, TheWornRowsHoldEveryWornBeaconAndNotTheFloor) {
     }
   }
   EXPECT_GT(seen, 1000);
+  std::printf("[ worn rows ] %d to %d of 480\n", rows.y, rows.y + rows.height);
   // The floor 1-3 m ahead lies below them, and so does nearly half the frame.
   for (double ahead : {1.0, 2.0, 3.0}) {
     Eigen::Vector2d px;
