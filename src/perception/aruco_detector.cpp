@@ -27,7 +27,12 @@ ArucoDetector::ArucoDetector(const ArucoConfig& config, const CameraModel& camer
 }
 
 void ArucoDetector::set_config(const ArucoConfig& config) {
+  // The same dictionary and marker: OpenCV's detector stays as it is, and so does the last marker's size.
+  const bool same = dictionary_ && config.dictionary == config_.dictionary &&
+                    config.marker_id == config_.marker_id &&
+                    config.marker_length_m == config_.marker_length_m && config.aruco3 == config_.aruco3;
   config_ = config;
+  if (same) return;
   dictionary_ = cv::aruco::getPredefinedDictionary(to_opencv(config.dictionary));
   params_ = cv::aruco::DetectorParameters::create();
   params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;

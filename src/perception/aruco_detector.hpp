@@ -40,8 +40,8 @@ class ArucoDetector {
   /// `any_id`: report every marker, not only config.marker_id.
   ArucoDetector(const ArucoConfig& config, const CameraModel& camera, bool any_id = false);
   ArucoDetector(const ArucoConfig&, CameraModel&&, bool = false) = delete;  // it keeps a reference
-  /// Detects in an 8-bit grey frame; `roi` (if not empty) is searched first, and the whole frame when it
-  /// holds none (unless `fallback` is false: only the roi's pixels need be valid).
+  /// Detects in an 8-bit grey frame; `roi` (if not empty) is searched first, and the whole frame (its search
+  /// area, where set) when it holds none (unless `fallback` is false: only the roi's pixels need be valid).
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<MarkerDetection>& out,
              bool fallback = true);
   bool used_roi() const { return used_roi_; }
@@ -69,7 +69,8 @@ class ArucoDetector {
   double module_px_of(const MarkerDetection& m) const;
   /// The last detection came from the window's one threshold sized to the marker found before.
   bool used_sized() const { return used_sized_; }
-  /// Takes a reloaded config (allocates: dictionary and parameters are rebuilt, between frames only).
+  /// Takes a reloaded config (a new dictionary or marker allocates: dictionary and parameters are rebuilt,
+  /// between frames only).
   void set_config(const ArucoConfig& config);
   const ArucoConfig& config() const { return config_; }
   /// The last search's candidate squares that decoded to no marker (OpenCV's rejected candidates), in the

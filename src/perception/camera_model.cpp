@@ -260,7 +260,7 @@ cv::Rect CameraModel::rows_between(double low_m, double high_m, double nearest_m
   const Eigen::Vector3d at = base_from_cam_.translation();
   double y0 = std::numeric_limits<double>::infinity(), y1 = -y0;
   for (int deg = -180; deg < 180; ++deg) {
-    const double a = deg * (M_PI / 180.0);
+    const double a = deg * (std::numbers::pi / 180.0);
     for (const double r : ranges_m) {
       for (const double h : heights_m) {
         const Eigen::Vector3d p(at.x() + r * std::cos(a), at.y() + r * std::sin(a), h);

@@ -201,7 +201,8 @@ int IrBeaconDetector::detect(const cv::Mat& gray, const cv::Rect& roi, std::vect
     if (detect_in(gray, area, out) > 0 || !fallback) return static_cast<int>(out.size());
   }
   stats_.used_roi = false;
-  return detect_in(gray, frame, out);
+  const cv::Rect whole = search_area_ & frame;
+  return detect_in(gray, whole.area() > 0 ? whole : frame, out);
 }
 
 int IrBeaconDetector::detect_in(const cv::Mat& gray, const cv::Rect& area,

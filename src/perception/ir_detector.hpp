@@ -75,14 +75,17 @@ class IrBeaconDetector {
   IrBeaconDetector(const BeaconConfig& config, const CameraModel& camera);
   IrBeaconDetector(const BeaconConfig&, CameraModel&&) = delete;  // it keeps a reference
   void set_config(const BeaconConfig& config);
-  /// Detects beacons in an 8-bit grey frame; `roi` (if not empty) is searched first, and the whole frame when
-  /// it holds none (unless `fallback` is false: only the roi's pixels need be valid). Results best first.
+  /// Detects beacons in an 8-bit grey frame; `roi` (if not empty) is searched first, and the whole frame (its
+  /// search area, where set) when it holds none (unless `fallback` is false: only the roi's pixels need be
+  /// valid). Results best first.
   int detect(const cv::Mat& gray, const cv::Rect& roi, std::vector<BeaconDetection>& out,
              bool fallback = true);
   /// With a prior pose (the tracked beacon, optical frame): warm-started solves (the prior's solution and its
   /// mirror twin) instead of the cold starts (`warm_start` false: cold starts still), and of the triangles
   /// that share a blob the one that agrees with it is the beacon (drop_ghosts).
   void set_prior(const PoseSolution* prior, bool warm_start = true);
+  /// The part of the frame a whole search looks at (empty, the default: all of it).
+  void set_search_area(const cv::Rect& area) { search_area_ = area; }
   const IrStats& stats() const { return stats_; }
   const std::vector<Blob>& blobs() const { return blobs_; }
   /// Whether the camera's mount is known, so that a beacon solved outside the heights it is worn at is taken
@@ -100,6 +103,7 @@ class IrBeaconDetector {
   BeaconConfig config_;
   const CameraModel& camera_;
   bool floor_known_ = true;
+  cv::Rect search_area_;
   NewtonPoseSolver solver_;
   cv::Mat binary_;
   std::vector<std::vector<cv::Point>> contours_;

@@ -29,11 +29,6 @@ cv::Rect tracking_window(const std::array<cv::Point2f, N>& points, double margin
       cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
       cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1, static_cast<int>(std::ceil(y1 + m)) + 1));
 }
-
-bool same_aruco(const ArucoConfig& a, const ArucoConfig& b) {
-  return a.dictionary == b.dictionary && a.marker_id == b.marker_id &&
-         a.marker_length_m == b.marker_length_m && a.aruco3 == b.aruco3;
-}
 }  // namespace
 
 FrameProcessor::FrameProcessor(CameraId id, const Config& config, const perception::Intrinsics& intrinsics,
@@ -64,14 +59,13 @@ void FrameProcessor::take_tunables() {
     others_search_every_ = t.beacon.others_search_every;
     reach_px_ = static_cast<int>(std::ceil(t.beacon.max_blob_radius_px)) + 3;  // the LED centre's refinement
     worn_rows_ = perception::worn_rows(camera_, t.beacon, reach_px_);
+    ir_.set_search_area(worn_rows_);
   } else {
-    // A new dictionary or marker rebuilds OpenCV's detector (it allocates; only on a reload).
-    if (!same_aruco(aruco_.config(), t.aruco)) aruco_.set_config(t.aruco);
+    aruco_.set_config(t.aruco);  // (a new dictionary or marker rebuilds OpenCV's detector: it allocates)
     roi_margin_px_ = t.aruco.roi_margin_px;
     search_every_ = t.aruco.search_every;
     others_search_every_ = t.aruco.others_search_every;
     coarse_search_ = t.aruco.coarse_search;
-    marker_ = t.aruco;
     reach_px_ =
         6;  // the corners' sub-pixel refinement window (OpenCV's cornerRefinementWinSize 5) and one more
     worn_rows_ = perception::worn_rows(camera_, t.aruco, reach_px_);
@@ -106,10 +100,9 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
   // The window holds the person's beacon or marker. Every other wearer seen in this camera keeps a window of
   // their own, searched on each tracked frame beside the person's, so that each keeps a track of their own
   // and none is taken for the person when it passes through the window; a wearer not seen yet (a stranger
-  // coming into view) is found on the frames searched whole, one in beacon.search_every (aruco.*), one in
-  // others_search_every while someone else is tracked.
-  // ArUco (unless aruco.coarse_search): that frame is tracked, and searches one part of the whole search
-  // besides, in turn, so that no frame carries a whole search.
+  // coming into view) is found on one frame in beacon.search_every (aruco.*; others_search_every while
+  // someone else is tracked): IR searches it whole; ArUco (unless aruco.coarse_search) tracks it and searches
+  // one part of the whole search besides, in turn, so that no frame carries a whole search.
   std::size_t part = kNoPart;
   if (tracking) {
     const std::int64_t every = published.others > 0 ? others_search_every_ : search_every_;
@@ -189,7 +182,8 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       const bool twice = std::any_of(markers_.begin(), markers_.begin() + static_cast<std::ptrdiff_t>(i),
                                      [&](const perception::MarkerDetection& e) { return same_marker(e, m); });
       TargetObservation& o = obs[found_count];
-      if (twice || !perception::is_worn_height(camera_, m, marker_) || !builder_.from_marker(m, stamp_ns, o))
+      if (twice || !perception::is_worn_height(camera_, m, aruco_.config()) ||
+          !builder_.from_marker(m, stamp_ns, o))
         continue;
       if (recorder_ != nullptr) note_shape(m.corners_px.data(), 4, false, o);
       ++found_count;
@@ -267,8 +261,8 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
       }
     }
     if (!found && !corrupt) {
-      // Not tracking, or the window held nothing: the whole frame (IR: the rows where a worn beacon can be
-      // seen, and the person's window).
+      // Not tracking, or the window held nothing: the whole frame, which is the rows where a worn beacon or
+      // marker can be seen (the detectors' search area), and (IR) the person's window.
       const cv::Rect window = window_ & frame_rect;
       const bool person_first = detector_ == Detector::kIr && recent && roi.area() == 0 && window.area() > 0;
       const bool coarse = detector_ == Detector::kAruco && coarse_search_ && recent && roi.area() == 0;
@@ -291,18 +285,18 @@ bool FrameProcessor::process(v4l2::FrameSource& frame, TimeNs stamp_ns, std::uin
           // Cold solves; the person's beacon (if tracked lately) decides which of the triangles that share
           // its LEDs is theirs.
           ir_.set_prior(recent ? &last_pose_ : nullptr, /*warm_start=*/false);
-          ir_.detect(*gray, banded ? rows : cv::Rect(), more_beacons_, !banded);
+          ir_.detect(*gray, cv::Rect(), more_beacons_, true);
           const std::size_t from = beacons_.size();
           beacons_.insert(beacons_.end(), more_beacons_.begin(), more_beacons_.end());
           (void)perception::drop_ghosts(beacons_, from, recent ? &last_pose_ : nullptr);
           found = take_beacons();
         } else {
-          // A tracked frame's whole search for others, coarse where configured (while the person is lost,
-          // the whole frame at full resolution: the detector's reach).
+          // A tracked frame's whole search for others where aruco.coarse_search is set, coarse (while the
+          // person is lost, at full resolution: the detector's reach).
           if (coarse) {
             aruco_.search_coarse(*gray, markers_);
           } else {
-            aruco_.detect(*gray, cv::Rect(), markers_, true);  // (the worn rows: set_search_area)
+            aruco_.detect(*gray, cv::Rect(), markers_, true);
           }
           found = take_markers(true);
         }

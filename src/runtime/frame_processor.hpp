@@ -84,7 +84,6 @@ class FrameProcessor {
   std::int64_t search_every_ = 1, others_search_every_ = 1;
   std::int64_t since_whole_ = 0;  // tracked frames since the last whole one
   bool coarse_search_ = false;    // aruco.coarse_search
-  ArucoConfig marker_;            // ArUco: the worn heights (the detector keeps what it was built with)
   static constexpr std::size_t kNoPart = ~std::size_t{0};
   std::size_t next_part_ = 0;  // ArUco: the part of the whole search the next search for others takes
   cv::Rect search_part(std::size_t part, const cv::Rect& frame) const;
@@ -96,8 +95,8 @@ class FrameProcessor {
   std::size_t kept_count_ = 0;
   std::vector<perception::BeaconDetection> more_beacons_;  // another wearer's window's
   int reach_px_ = 0;  // how far outside a blob or a corner the detector reads pixels
-  cv::Rect
-      worn_rows_;  // the rows where a worn beacon or marker can be seen: what a whole-frame search decodes
+  // The rows where a worn beacon or marker can be seen: what a whole-frame search decodes and searches.
+  cv::Rect worn_rows_;
   CameraStats stats_;
   std::vector<perception::BeaconDetection> beacons_;
   RecordSink* recorder_ = nullptr;

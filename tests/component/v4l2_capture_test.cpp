@@ -23,6 +23,8 @@
 namespace followd {
 namespace {
 
+constexpr std::array<std::uint8_t, 2> kStartOfScan = {0xFF, 0xDA};  // a JPEG's SOS marker
+
 /// A test pattern that changes with time: each frame's first pixel holds its frame count.
 void pattern(TimeNs stamp, cv::Mat& gray) {
   for (int y = 0; y < gray.rows; ++y) {
@@ -742,9 +744,13 @@ TEST(CameraThread, FramesAreDecodedOnlyWhereTheDetectorLooks) {
   const double per_tracked = static_cast<double>(rear.stats().decoded_px - before) / 4;
   EXPECT_LT(per_tracked, 0.1 * static_cast<double>(whole)) << "a tracked frame decodes its window only";
   EXPECT_GT(per_tracked, 0.0);
-  // Corrupt data inside a frame: counted and dropped.
+  // Corrupt data inside a frame: counted and dropped. (In the first rows' entropy data, which every decode
+  // reads: a third of the way into the file may lie below the rows a tracked frame decodes.)
   std::vector<std::uint8_t> bad = beacon_jpeg;
-  for (std::size_t i = bad.size() / 3; i < bad.size() / 3 + 300; ++i) bad[i] = 0xFF;
+  const auto sos = std::search(bad.begin(), bad.end(), kStartOfScan.begin(), kStartOfScan.end());
+  ASSERT_NE(sos, bad.end());
+  const auto at = static_cast<std::size_t>(sos - bad.begin()) + 64;
+  for (std::size_t i = at; i < at + 300; ++i) bad[i] = 0xFF;
   ASSERT_TRUE(encoded.reset(V4L2_PIX_FMT_MJPEG, 640, 480, 0, bad.data(), bad.size()));
   const std::uint64_t detections = rear.stats().detections;
   (void)rear.process(encoded, now - 40 * kNsPerMs, seq++);
