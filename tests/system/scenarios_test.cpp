@@ -243,8 +243,8 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"ir-sources", "synthetic"}, Variant{"ir-sources", "ir"},
         Variant{"ir-sources-wearers", "synthetic"}, Variant{"ir-sources-wearers", "ir"},
         // A crowd of four wearers who bend together: two cut across the person's path, one turns back in
-        // front of them (everyone's beacon steady, or each with a code of its own). (Rendered IR with
-        // identical steady beacons misses its bars on seeds 2 and 4: README, "Scenarios".)
+        // front of them (everyone's beacon steady, or each with a code of its own); rendered IR meets its
+        // bars on seeds 1-5 too (README, "Scenarios").
         Variant{"crowd-bend", "synthetic"}, Variant{"crowd-bend-coded", "synthetic"},
         Variant{"crowd-bend", "aruco"}, Variant{"crowd-bend", "ir"}),
     [](const auto& p) {
